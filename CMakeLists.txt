@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.25)
+# C is declared because PCL's VTK dependency looks for MPI::MPI_C (see LIBRARIES.md).
+project(scantour VERSION 0.1.0 DESCRIPTION "Tour planning for mobile laser scanning" LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SCANTOUR_BUILD_TESTS "Build the unit and end-to-end tests" ON)
+option(SCANTOUR_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(SCANTOUR_WERROR "Treat warnings in scantour's own code as errors" OFF)
+option(SCANTOUR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+include(cmake/ScantourWarnings.cmake)
+
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+
+if(SCANTOUR_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---- third-party packages (all from Debian 12) -------------------------------
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/scantour/core/version.hpp @ONLY)
+
+add_subdirectory(src)
+add_subdirectory(tools)
+
+if(SCANTOUR_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SCANTOUR_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+# ---- install and package export ---------------------------------------------
+install(DIRECTORY include/scantour DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${CMAKE_BINARY_DIR}/generated/scantour/core/version.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/scantour/core)
+install(EXPORT scantourTargets NAMESPACE scantour::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/scantour)
+configure_package_config_file(cmake/scantourConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/scantourConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/scantour)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/scantourConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/scantourConfig.cmake ${CMAKE_BINARY_DIR}/scantourConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/scantour)

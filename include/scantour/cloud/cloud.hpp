@@ -1,0 +1,111 @@
+#pragma once
+// Point-cloud intake: read a scan from disk, check it, clean it, and shift it to a local
+// origin. Every reader validates the file against its own header before any parser sees it,
+// so a malformed file gives a Status naming the file and the problem, never a crash.
+//
+// Coordinates are read as double. The cleaned cloud stores float coordinates relative to
+// `origin` (scan frame = origin + local point); every output of scantour carries the origin.
+
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scantour/core/geometry.hpp"
+#include "scantour/core/status.hpp"
+
+namespace scantour::cloud {
+
+enum class Format { kPcd, kPly, kText, kKittiBin, kLas };
+const char* to_string(Format f);
+
+/// One per-point attribute the file carries (x, y, z included), as the file declares it.
+struct FieldInfo {
+  std::string name;
+  std::string type;  ///< e.g. "float32", "uint16", "float64"
+  int count = 1;
+};
+
+/// A scan as read from disk: coordinates in the file's frame, nothing dropped yet.
+struct RawCloud {
+  std::string path;
+  Format format = Format::kPcd;
+  std::string encoding;             ///< "ascii", "binary", "binary_compressed", ...
+  std::vector<double> xyz;          ///< x0 y0 z0 x1 y1 z1 ...
+  std::vector<FieldInfo> fields;
+  bool float32_coordinates = false;  ///< the file stores coordinates as float32
+  std::vector<std::string> warnings;
+
+  std::size_t size() const { return xyz.size() / 3; }
+};
+
+/// Reads any supported file. The format is taken from the file's signature, then from its
+/// extension (.pcd .ply .xyz .txt .csv .pts .bin .las). LAZ and E57 are recognised and refused
+/// with a conversion route.
+Result<RawCloud> read_raw(const std::string& path);
+
+/// How to clean a scan. All filters are off by default except dropping invalid returns.
+struct CleanOptions {
+  /// Keep only points inside this box (scan frame).
+  std::optional<Box3d> crop;
+  /// Keep only points whose distance to `range_origin` (scan frame) is in [min_range,
+  /// max_range]. Used when `range_origin` is set.
+  std::optional<Vec3d> range_origin;
+  double min_range = 0.0;
+  double max_range = std::numeric_limits<double>::infinity();
+  /// Edge of the voxels for downsampling (m); 0 keeps every point. Each occupied voxel keeps
+  /// the centroid of its points. Voxel keys are 64-bit: up to 2^21 voxels per axis.
+  double voxel_size = 0.0;
+  /// The local origin. Unset: (0, 0, 0) when the kept points lie within +-1 km of it, else the
+  /// centre of their bounds rounded to whole metres.
+  std::optional<Vec3d> origin;
+  /// Drop returns at exactly (0, 0, 0): the "no return" code of many sensors.
+  bool drop_zero = true;
+
+  Status validate() const;
+};
+
+/// What cleaning did to the points, in the order the filters ran.
+struct CloudStats {
+  std::uint64_t points_read = 0;
+  std::uint64_t dropped_nonfinite = 0;  ///< NaN or Inf in any coordinate
+  std::uint64_t dropped_zero = 0;       ///< exactly (0, 0, 0)
+  std::uint64_t dropped_crop = 0;
+  std::uint64_t dropped_range = 0;
+  std::uint64_t merged_by_voxel = 0;  ///< points folded into a voxel centroid
+  std::uint64_t kept = 0;
+};
+
+/// A cleaned scan in local coordinates.
+struct PointCloud {
+  std::string source;  ///< the path it came from
+  Format format = Format::kPcd;
+  std::string encoding;
+  std::vector<FieldInfo> fields;
+  Vec3d origin = Vec3d::Zero();  ///< scan frame = origin + local
+  std::vector<Vec3f> points;     ///< local coordinates
+  Box3d bounds;                  ///< of the kept points, scan frame
+  CloudStats stats;
+  std::vector<std::string> warnings;
+};
+
+/// Cleans a raw cloud (consumes it).
+Result<PointCloud> clean(RawCloud raw, const CleanOptions& options = {});
+
+/// The text header of an OctoMap binary file (.bt). Only the header is read; the octree itself
+/// is the density layer's business.
+struct OctomapHeader {
+  std::string id;            ///< e.g. "OcTree"
+  double resolution = 0.0;   ///< m
+  std::uint64_t nodes = 0;   ///< the "size" line: nodes in the tree
+  std::uint64_t data_bytes = 0;
+};
+/// True if the file starts with OctoMap's binary signature.
+bool is_octomap_file(const std::string& path);
+Result<OctomapHeader> read_octomap_header(const std::string& path);
+
+/// read_raw followed by clean.
+Result<PointCloud> load_cloud(const std::string& path, const CleanOptions& options = {});
+
+}  // namespace scantour::cloud

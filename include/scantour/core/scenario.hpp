@@ -1,0 +1,68 @@
+#pragma once
+// The scenario: what the user asks scantour to plan. Coordinates are given in the scan's own
+// frame (the frame of the file, before scantour shifts it to a local origin).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scantour/core/geometry.hpp"
+#include "scantour/core/status.hpp"
+
+namespace scantour {
+
+/// A point of interest that must be re-measured.
+struct Poi {
+  std::string id;
+  Vec3d position = Vec3d::Zero();
+};
+
+/// A car-like vehicle. The defaults describe a small survey platform (a sturdy research
+/// robot, about the size of a golf trolley) that both synthetic scenes were designed for.
+struct VehicleParams {
+  double length = 1.2;              ///< m, bumper to bumper
+  double width = 0.8;               ///< m
+  double height = 1.6;              ///< m, with the sensor mast; free space needed above ground
+  double min_turning_radius = 1.5;  ///< m, of the rear-axle centre
+  bool can_reverse = true;
+
+  /// Empty if the numbers describe a vehicle that can exist; else names the bad field.
+  Status validate() const;
+};
+
+struct SensorParams {
+  double height = 1.2;      ///< m above the ground the vehicle stands on
+  double max_range = 30.0;  ///< m; a POI further away is not observed
+  /// Optional vertical field of view (radians, relative to horizontal). Unset: unlimited.
+  std::optional<double> min_elevation;
+  std::optional<double> max_elevation;
+
+  Status validate() const;
+};
+
+/// Parameters of the maps built from the scan.
+struct MapParams {
+  double resolution = 0.1;        ///< m, octree leaf and navigability cell size
+  double max_ground_slope = 0.26;  ///< rad (15 degrees): steeper surfaces are not drivable
+  double max_step = 0.1;           ///< m, the largest height step the vehicle climbs
+
+  Status validate() const;
+};
+
+struct Scenario {
+  std::string name;
+  std::optional<int> epsg;  ///< EPSG code of the scan's frame, when it is georeferenced
+  Pose2 start;
+  VehicleParams vehicle;
+  SensorParams sensor;
+  MapParams map;
+  std::vector<Poi> pois;
+
+  /// Checks the scenario on its own: every number finite and in range, POI ids unique.
+  Status validate() const;
+  /// Checks the scenario against the bounds of the scan it is planned on (scan frame): the
+  /// start and every POI must lie within the bounds grown by `margin` metres.
+  Status validate_against(const Box3d& scan_bounds, double margin) const;
+};
+
+}  // namespace scantour

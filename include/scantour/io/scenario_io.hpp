@@ -1,0 +1,20 @@
+#pragma once
+// Reading and writing scenario files (YAML). The format is documented in docs/formats.md.
+
+#include <string>
+
+#include "scantour/core/scenario.hpp"
+#include "scantour/core/status.hpp"
+
+namespace scantour::io {
+
+/// Parses a scenario file. Unknown keys, wrong types and values that fail
+/// Scenario::validate() are rejected with a message "PATH:LINE: key: problem".
+Result<Scenario> read_scenario(const std::string& path);
+/// Parses scenario text; `name` stands for the file in messages.
+Result<Scenario> parse_scenario(const std::string& text, const std::string& name);
+
+/// The scenario as YAML text, deterministic (shortest round-trip numbers).
+std::string format_scenario(const Scenario& s, const std::string& comment = "");
+
+}  // namespace scantour::io

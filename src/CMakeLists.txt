@@ -1,0 +1,52 @@
+# One library per layer (see ../shared/DESIGN.md). Shared libraries, so that the heavy
+# dependencies stay PRIVATE: a consumer of scantour::scantour never needs PCL on its own link line.
+
+function(scantour_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES" ${ARGN})
+  add_library(${name} SHARED ${ARG_SOURCES})
+  add_library(scantour::${name} ALIAS ${name})
+  target_include_directories(${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  set_target_properties(${name} PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+  scantour_warnings(${name})
+  install(TARGETS ${name} EXPORT scantourTargets
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+endfunction()
+
+scantour_library(scantour_core SOURCES
+  core/geometry.cpp
+  core/random.cpp
+  core/scenario.cpp
+  core/status.cpp)
+target_link_libraries(scantour_core PUBLIC Eigen3::Eigen)
+
+scantour_library(scantour_cloud SOURCES
+  cloud/binary_readers.cpp
+  cloud/common.cpp
+  cloud/load.cpp
+  cloud/pcd_reader.cpp
+  cloud/pcl_adapter.cpp
+  cloud/ply_reader.cpp
+  cloud/text_reader.cpp)
+target_link_libraries(scantour_cloud PUBLIC scantour_core)
+# PCL only for the one adapter file's sake; its headers come in as SYSTEM (no warnings).
+target_include_directories(scantour_cloud SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(scantour_cloud PRIVATE pcl_common pcl_io pcl_io_ply)
+
+scantour_library(scantour_synthetic SOURCES
+  synthetic/scenes.cpp)
+target_link_libraries(scantour_synthetic PUBLIC scantour_core)
+
+scantour_library(scantour_io SOURCES
+  io/files.cpp
+  io/scenario_io.cpp)
+target_link_libraries(scantour_io PUBLIC scantour_core PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+
+# The umbrella target a user links: find_package(scantour) gives scantour::scantour.
+add_library(scantour INTERFACE)
+add_library(scantour::scantour ALIAS scantour)
+target_link_libraries(scantour INTERFACE scantour_core scantour_cloud scantour_synthetic scantour_io)
+install(TARGETS scantour EXPORT scantourTargets)

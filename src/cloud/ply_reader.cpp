@@ -1,0 +1,281 @@
+// PLY: our own header check and a walk over every record (binary and ascii), then PCL's
+// loader for the vertices.
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "readers.hpp"
+
+namespace scantour::cloud::detail {
+namespace {
+
+struct PlyProperty {
+  std::string name;
+  int size = 0;        ///< bytes of the value (or of each list item)
+  bool is_float = false;
+  bool is_signed = false;
+  bool is_list = false;
+  int count_size = 0;  ///< bytes of the list length
+  std::string type_name;
+};
+
+struct PlyElement {
+  std::string name;
+  std::uint64_t count = 0;
+  std::vector<PlyProperty> props;
+};
+
+bool ply_type(std::string_view t, int& size, bool& is_float, bool& is_signed, std::string& name) {
+  struct T {
+    const char* a;
+    const char* b;
+    int size;
+    bool f, s;
+    const char* canonical;
+  };
+  static constexpr T kTypes[] = {
+      {"char", "int8", 1, false, true, "int8"},       {"uchar", "uint8", 1, false, false, "uint8"},
+      {"short", "int16", 2, false, true, "int16"},    {"ushort", "uint16", 2, false, false, "uint16"},
+      {"int", "int32", 4, false, true, "int32"},      {"uint", "uint32", 4, false, false, "uint32"},
+      {"float", "float32", 4, true, true, "float32"}, {"double", "float64", 8, true, true, "float64"}};
+  for (const T& k : kTypes) {
+    if (t == k.a || t == k.b) {
+      size = k.size;
+      is_float = k.f;
+      is_signed = k.s;
+      name = k.canonical;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::vector<std::string_view> words(std::string_view line) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+    std::size_t j = i;
+    while (j < line.size() && line[j] != ' ' && line[j] != '\t' && line[j] != '\r') ++j;
+    if (j > i) out.push_back(line.substr(i, j - i));
+    i = j;
+  }
+  return out;
+}
+
+std::uint64_t read_uint(const char* p, int size, bool big_endian) {
+  unsigned char b[8] = {};
+  std::memcpy(b, p, static_cast<std::size_t>(size));
+  std::uint64_t v = 0;
+  for (int i = 0; i < size; ++i) {
+    const int k = big_endian ? i : size - 1 - i;
+    v = (v << 8) | b[k];
+  }
+  return v;
+}
+
+}  // namespace
+
+Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
+  std::size_t pos = 0;
+  int line_no = 0;
+  auto bad = [&](const std::string& what) {
+    return Status::Invalid(path + ": PLY header line " + std::to_string(line_no) + ": " + what);
+  };
+  std::string format;
+  std::vector<PlyElement> elements;
+  bool ended = false;
+  while (pos < bytes.size() && !ended) {
+    const std::size_t eol = bytes.find('\n', pos);
+    if (eol == std::string::npos) return bad("the header has no end_header line (truncated?)");
+    std::string_view line(bytes.data() + pos, eol - pos);
+    pos = eol + 1;
+    ++line_no;
+    if (line_no > 10000) return bad("no end_header in the first 10000 lines");
+    auto w = words(line);
+    if (line_no == 1) {
+      if (w.size() != 1 || w[0] != "ply") return bad("the file does not start with 'ply'");
+      continue;
+    }
+    if (w.empty()) continue;
+    if (w[0] == "comment" || w[0] == "obj_info") continue;
+    if (w[0] == "format") {
+      if (w.size() != 3) return bad("format needs a kind and a version");
+      format = std::string(w[1]);
+      if (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian")
+        return bad("unknown format '" + format + "'");
+      if (w[2] != "1.0") return bad("unsupported PLY version '" + std::string(w[2]) + "'");
+    } else if (w[0] == "element") {
+      if (w.size() != 3) return bad("element needs a name and a count");
+      PlyElement e;
+      e.name = std::string(w[1]);
+      if (!parse_u64(w[2], e.count))
+        return bad("element '" + e.name + "' count '" + std::string(w[2]) +
+                   "' is not a non-negative integer");
+      if (e.count > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max()))
+        return bad("element '" + e.name + "' count " + std::to_string(e.count) +
+                   " exceeds 2^31-1");
+      elements.push_back(std::move(e));
+    } else if (w[0] == "property") {
+      if (elements.empty()) return bad("property before any element");
+      PlyProperty p;
+      if (w.size() == 5 && w[1] == "list") {
+        bool cf, cs, f, s;
+        std::string cn;
+        if (!ply_type(w[2], p.count_size, cf, cs, cn) || cf)
+          return bad("list count type '" + std::string(w[2]) + "' is not an integer type");
+        if (!ply_type(w[3], p.size, f, s, p.type_name))
+          return bad("unknown property type '" + std::string(w[3]) + "'");
+        p.is_float = f;
+        p.is_signed = s;
+        p.is_list = true;
+        p.name = std::string(w[4]);
+      } else if (w.size() == 3) {
+        bool f, s;
+        if (!ply_type(w[1], p.size, f, s, p.type_name))
+          return bad("unknown property type '" + std::string(w[1]) + "'");
+        p.is_float = f;
+        p.is_signed = s;
+        p.name = std::string(w[2]);
+      } else {
+        return bad("malformed property line");
+      }
+      elements.back().props.push_back(p);
+    } else if (w[0] == "end_header") {
+      ended = true;
+    } else {
+      return bad("unknown keyword '" + std::string(w[0]) + "'");
+    }
+  }
+  if (!ended) return bad("the header has no end_header line (truncated?)");
+  if (format.empty()) return Status::Invalid(path + ": PLY header has no format line");
+  const PlyElement* vertex = nullptr;
+  for (const auto& e : elements)
+    if (e.name == "vertex") vertex = &e;
+  if (!vertex) return Status::Invalid(path + ": PLY header declares no 'vertex' element");
+  RawCloud raw;
+  raw.path = path;
+  raw.format = Format::kPly;
+  raw.encoding = format;
+  for (int a = 0; a < 3; ++a) {
+    const std::string axis(1, "xyz"[a]);
+    bool found = false;
+    for (const auto& p : vertex->props) {
+      if (p.name == axis) {
+        if (p.is_list) return Status::Invalid(path + ": PLY vertex property '" + axis + "' is a list");
+        found = true;
+      }
+    }
+    if (!found)
+      return Status::Invalid(path + ": PLY vertex element has no '" + axis + "' property");
+  }
+  for (const auto& p : vertex->props)
+    if (!p.is_list) raw.fields.push_back({p.name, p.type_name, 1});
+
+  // Walk the body so that every count is backed by bytes (binary) or values (ascii).
+  const bool big = format == "binary_big_endian";
+  if (format != "ascii") {
+    std::uint64_t off = pos;
+    const std::uint64_t end = bytes.size();
+    for (const auto& e : elements) {
+      bool fixed = true;
+      std::uint64_t rec = 0;
+      for (const auto& p : e.props) {
+        if (p.is_list) fixed = false;
+        rec += p.is_list ? static_cast<std::uint64_t>(p.count_size) : static_cast<std::uint64_t>(p.size);
+      }
+      if (rec > 0 && e.count > (end - off) / rec)
+        return Status::Invalid(path + ": PLY element '" + e.name + "' promises " +
+                               std::to_string(e.count) + " records, the file holds at most " +
+                               std::to_string((end - off) / rec));
+      if (fixed) {
+        off += e.count * rec;
+        continue;
+      }
+      for (std::uint64_t r = 0; r < e.count; ++r) {
+        for (const auto& p : e.props) {
+          if (!p.is_list) {
+            off += static_cast<std::uint64_t>(p.size);
+          } else {
+            if (off + static_cast<std::uint64_t>(p.count_size) > end) break;
+            const std::uint64_t n = read_uint(bytes.data() + off, p.count_size, big);
+            off += static_cast<std::uint64_t>(p.count_size);
+            if (n > (end - std::min(off, end)) / static_cast<std::uint64_t>(p.size))
+              return Status::Invalid(path + ": PLY element '" + e.name + "' record " +
+                                     std::to_string(r) + ": list '" + p.name + "' of " +
+                                     std::to_string(n) + " items runs past the end of the file");
+            off += n * static_cast<std::uint64_t>(p.size);
+          }
+          if (off > end) break;
+        }
+        if (off > end)
+          return Status::Invalid(path + ": PLY element '" + e.name + "' record " +
+                                 std::to_string(r) + " runs past the end of the file");
+      }
+    }
+    if (off > end) return Status::Invalid(path + ": PLY data is shorter than its header promises");
+  } else {
+    std::size_t p = pos;
+    std::uint64_t line = static_cast<std::uint64_t>(line_no);
+    for (const auto& e : elements) {
+      for (std::uint64_t r = 0; r < e.count; ++r) {
+        std::string_view text;
+        do {
+          if (p >= bytes.size())
+            return Status::Invalid(path + ": PLY element '" + e.name + "' promises " +
+                                   std::to_string(e.count) + " records, the file ends after " +
+                                   std::to_string(r));
+          const std::size_t eol = bytes.find('\n', p);
+          const std::size_t stop = eol == std::string::npos ? bytes.size() : eol;
+          text = std::string_view(bytes.data() + p, stop - p);
+          p = eol == std::string::npos ? bytes.size() : eol + 1;
+          ++line;
+        } while (words(text).empty());
+        const auto w = words(text);
+        auto bad_line = [&](const std::string& what) {
+          return Status::Invalid(path + ": line " + std::to_string(line) + ": " + what);
+        };
+        std::size_t k = 0;
+        for (const auto& prop : e.props) {
+          std::uint64_t items = 1;
+          if (prop.is_list) {
+            if (k >= w.size() || !parse_u64(w[k], items))
+              return bad_line("list '" + prop.name + "' has no valid length");
+            ++k;
+          }
+          for (std::uint64_t i = 0; i < items; ++i, ++k) {
+            double v;
+            if (k >= w.size())
+              return bad_line("too few values for element '" + e.name + "'");
+            if (!parse_double(w[k], v))
+              return bad_line("'" + std::string(w[k]) + "' is not a number");
+            if (!prop.is_float) {
+              const double lim = std::ldexp(1.0, 8 * prop.size);
+              const bool fits = std::isfinite(v) && v == std::floor(v) &&
+                                (prop.is_signed ? (v >= -lim / 2 && v < lim / 2)
+                                                : (v >= 0 && v < lim));
+              if (!fits)
+                return bad_line("'" + std::string(w[k]) + "' does not fit property '" +
+                                prop.name + "' (" + prop.type_name + ")");
+            }
+          }
+        }
+        if (k != w.size())
+          return bad_line("has " + std::to_string(w.size()) + " values, element '" + e.name +
+                          "' needs " + std::to_string(k));
+      }
+    }
+  }
+  if (vertex->count == 0) return raw;
+  auto table = pcl_load_ply(path);
+  if (!table.ok()) return table.status();
+  if (table->points != vertex->count)
+    return Status::Invalid(path + ": PCL read " + std::to_string(table->points) +
+                           " vertices where the header promises " + std::to_string(vertex->count));
+  raw.fields.clear();
+  if (auto s = extract_xyz(path, *table, raw); !s.ok()) return s;
+  return raw;
+}
+
+}  // namespace scantour::cloud::detail

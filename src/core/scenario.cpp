@@ -1,0 +1,116 @@
+#include "scantour/core/scenario.hpp"
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+namespace scantour {
+namespace {
+
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
+}
+
+Status need_positive(const char* key, double v) {
+  if (!std::isfinite(v) || v <= 0.0)
+    return Status::Invalid(std::string(key) + " must be a finite number > 0 (got " + num(v) + ")");
+  return Status::Ok();
+}
+
+Status need_finite(const std::string& key, double v) {
+  if (!std::isfinite(v)) return Status::Invalid(key + " must be finite (got " + num(v) + ")");
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status VehicleParams::validate() const {
+  for (auto [k, v] : {std::pair{"vehicle.length", length}, {"vehicle.width", width},
+                      {"vehicle.height", height},
+                      {"vehicle.min_turning_radius", min_turning_radius}}) {
+    if (auto s = need_positive(k, v); !s.ok()) return s;
+  }
+  if (length > 50.0 || width > 20.0)
+    return Status::Invalid("vehicle.length/width: " + num(length) + " x " + num(width) +
+                           " m is not a road vehicle (limit 50 x 20 m)");
+  if (min_turning_radius > 1000.0)
+    return Status::Invalid("vehicle.min_turning_radius must be at most 1000 m (got " +
+                           num(min_turning_radius) + ")");
+  return Status::Ok();
+}
+
+Status SensorParams::validate() const {
+  if (auto s = need_positive("sensor.height", height); !s.ok()) return s;
+  if (auto s = need_positive("sensor.max_range", max_range); !s.ok()) return s;
+  if (min_elevation && (!std::isfinite(*min_elevation) || std::abs(*min_elevation) > 1.5708))
+    return Status::Invalid("sensor.min_elevation must be within [-pi/2, pi/2] rad (got " +
+                           num(*min_elevation) + ")");
+  if (max_elevation && (!std::isfinite(*max_elevation) || std::abs(*max_elevation) > 1.5708))
+    return Status::Invalid("sensor.max_elevation must be within [-pi/2, pi/2] rad (got " +
+                           num(*max_elevation) + ")");
+  if (min_elevation && max_elevation && *min_elevation >= *max_elevation)
+    return Status::Invalid("sensor.min_elevation must be below sensor.max_elevation");
+  return Status::Ok();
+}
+
+Status MapParams::validate() const {
+  if (auto s = need_positive("map.resolution", resolution); !s.ok()) return s;
+  if (resolution < 0.01 || resolution > 5.0)
+    return Status::Invalid("map.resolution must be within [0.01, 5] m (got " + num(resolution) +
+                           ")");
+  if (!std::isfinite(max_ground_slope) || max_ground_slope <= 0.0 || max_ground_slope >= 1.5)
+    return Status::Invalid("map.max_ground_slope must be within (0, 1.5) rad (got " +
+                           num(max_ground_slope) + ")");
+  if (!std::isfinite(max_step) || max_step < 0.0 || max_step > 1.0)
+    return Status::Invalid("map.max_step must be within [0, 1] m (got " + num(max_step) + ")");
+  return Status::Ok();
+}
+
+Status Scenario::validate() const {
+  if (auto s = vehicle.validate(); !s.ok()) return s;
+  if (auto s = sensor.validate(); !s.ok()) return s;
+  if (auto s = map.validate(); !s.ok()) return s;
+  if (auto s = need_finite("start.x", start.x); !s.ok()) return s;
+  if (auto s = need_finite("start.y", start.y); !s.ok()) return s;
+  if (auto s = need_finite("start.yaw", start.yaw); !s.ok()) return s;
+  if (epsg && (*epsg <= 0 || *epsg > 999999))
+    return Status::Invalid("epsg must be a positive EPSG code (got " + std::to_string(*epsg) + ")");
+  if (pois.empty()) return Status::Invalid("pois: the scenario lists no point of interest");
+  std::set<std::string> ids;
+  for (std::size_t i = 0; i < pois.size(); ++i) {
+    const Poi& p = pois[i];
+    const std::string key = "pois[" + std::to_string(i) + "]";
+    if (p.id.empty()) return Status::Invalid(key + ".id must not be empty");
+    if (!ids.insert(p.id).second) return Status::Invalid(key + ".id '" + p.id + "' is used twice");
+    for (int a = 0; a < 3; ++a) {
+      if (auto s = need_finite(key + "." + "xyz"[a], p.position[a]); !s.ok()) return s;
+    }
+  }
+  return Status::Ok();
+}
+
+Status Scenario::validate_against(const Box3d& b, double margin) const {
+  if (b.empty()) return Status::Invalid("the scan has no points to check the scenario against");
+  Box3d grown = b;
+  grown.min.array() -= margin;
+  grown.max.array() += margin;
+  auto where = [&](const Vec3d& p) {
+    return "(" + num(p.x()) + ", " + num(p.y()) + ", " + num(p.z()) + ")";
+  };
+  const Vec3d s(start.x, start.y, 0.5 * (b.min.z() + b.max.z()));
+  if (!grown.contains(s))
+    return Status::Invalid("start " + where(s) + " lies more than " + num(margin) +
+                           " m outside the scan's bounds");
+  for (const Poi& p : pois) {
+    if (!grown.contains(p.position))
+      return Status::Invalid("POI '" + p.id + "' at " + where(p.position) + " lies more than " +
+                             num(margin) + " m outside the scan's bounds " + where(b.min) +
+                             " .. " + where(b.max));
+  }
+  return Status::Ok();
+}
+
+}  // namespace scantour

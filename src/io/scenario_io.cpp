@@ -1,0 +1,200 @@
+#include <yaml-cpp/yaml.h>
+#include <algorithm>
+#include <optional>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "scantour/io/files.hpp"
+#include "scantour/io/scenario_io.hpp"
+
+namespace scantour::io {
+namespace {
+
+/// Thrown inside this file only, turned into a Status at the boundary.
+struct ParseError {
+  std::string message;
+};
+
+class Reader {
+ public:
+  explicit Reader(std::string name) : name_(std::move(name)) {}
+
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& what) const {
+    std::string where = name_;
+    if (n.IsDefined() && n.Mark().line >= 0) where += ":" + std::to_string(n.Mark().line + 1);
+    throw ParseError{where + ": " + key + ": " + what};
+  }
+
+  void only_keys(const YAML::Node& map, const std::string& key, std::set<std::string> allowed) const {
+    if (!map.IsMap()) fail(map, key, "must be a mapping of keys to values");
+    for (const auto& kv : map) {
+      const auto k = kv.first.as<std::string>();
+      if (!allowed.count(k)) {
+        std::string known;
+        for (const auto& a : allowed) known += (known.empty() ? "" : ", ") + a;
+        fail(kv.first, key.empty() ? k : key + "." + k, "unknown key (known: " + known + ")");
+      }
+    }
+  }
+
+  double number(const YAML::Node& map, const std::string& parent, const std::string& k,
+                std::optional<double> fallback) const {
+    const std::string key = parent.empty() ? k : parent + "." + k;
+    const YAML::Node n = map[k];
+    if (!n.IsDefined()) {
+      if (fallback) return *fallback;
+      fail(map, key, "is required");
+    }
+    if (!n.IsScalar()) fail(n, key, "must be a number");
+    const std::string text = n.Scalar();
+    std::istringstream is(text);
+    is.imbue(std::locale::classic());
+    double v;
+    is >> v;
+    if (is.fail() || !is.eof()) {
+      // yaml-cpp scalars such as .nan / .inf are numbers YAML allows; we reject them later.
+      if (text == ".nan" || text == ".NaN" || text == "nan") return std::nan("");
+      if (text == ".inf" || text == "inf") return INFINITY;
+      if (text == "-.inf" || text == "-inf") return -INFINITY;
+      fail(n, key, "'" + text + "' is not a number");
+    }
+    return v;
+  }
+
+  bool boolean(const YAML::Node& map, const std::string& parent, const std::string& k,
+               bool fallback) const {
+    const YAML::Node n = map[k];
+    if (!n.IsDefined()) return fallback;
+    bool v;
+    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v))
+      fail(n, parent + "." + k, "must be true or false");
+    return v;
+  }
+
+  std::string text(const YAML::Node& map, const std::string& key, const std::string& k) const {
+    const YAML::Node n = map[k];
+    if (!n.IsDefined()) fail(map, key, "is required");
+    if (!n.IsScalar()) fail(n, key, "must be a string");
+    return n.Scalar();
+  }
+
+  const std::string& name() const { return name_; }
+
+ private:
+  std::string name_;
+};
+
+Scenario parse(const YAML::Node& root, const Reader& r) {
+  Scenario s;
+  if (!root.IsDefined() || root.IsNull()) r.fail(root, "(file)", "is empty");
+  r.only_keys(root, "", {"format", "name", "epsg", "start", "vehicle", "sensor", "map", "pois"});
+  if (root["format"].IsDefined()) {
+    const std::string f = r.text(root, "format", "format");
+    if (f != "scantour-scenario/1")
+      r.fail(root["format"], "format", "'" + f + "' is not 'scantour-scenario/1'");
+  }
+  if (root["name"].IsDefined()) s.name = r.text(root, "name", "name");
+  if (root["epsg"].IsDefined() && !root["epsg"].IsNull()) {
+    const double e = r.number(root, "", "epsg", std::nullopt);
+    if (e != std::floor(e)) r.fail(root["epsg"], "epsg", "must be an integer EPSG code");
+    s.epsg = static_cast<int>(std::clamp(e, -1.0, 1e7));
+  }
+  const YAML::Node start = root["start"];
+  if (!start.IsDefined()) r.fail(root, "start", "is required (x, y, yaw)");
+  r.only_keys(start, "start", {"x", "y", "yaw"});
+  s.start = {r.number(start, "start", "x", std::nullopt), r.number(start, "start", "y", std::nullopt),
+             r.number(start, "start", "yaw", 0.0)};
+  if (const YAML::Node v = root["vehicle"]; v.IsDefined()) {
+    r.only_keys(v, "vehicle", {"length", "width", "height", "min_turning_radius", "can_reverse"});
+    VehicleParams d;
+    s.vehicle.length = r.number(v, "vehicle", "length", d.length);
+    s.vehicle.width = r.number(v, "vehicle", "width", d.width);
+    s.vehicle.height = r.number(v, "vehicle", "height", d.height);
+    s.vehicle.min_turning_radius = r.number(v, "vehicle", "min_turning_radius", d.min_turning_radius);
+    s.vehicle.can_reverse = r.boolean(v, "vehicle", "can_reverse", d.can_reverse);
+  }
+  if (const YAML::Node v = root["sensor"]; v.IsDefined()) {
+    r.only_keys(v, "sensor", {"height", "max_range", "min_elevation", "max_elevation"});
+    SensorParams d;
+    s.sensor.height = r.number(v, "sensor", "height", d.height);
+    s.sensor.max_range = r.number(v, "sensor", "max_range", d.max_range);
+    if (v["min_elevation"].IsDefined())
+      s.sensor.min_elevation = r.number(v, "sensor", "min_elevation", std::nullopt);
+    if (v["max_elevation"].IsDefined())
+      s.sensor.max_elevation = r.number(v, "sensor", "max_elevation", std::nullopt);
+  }
+  if (const YAML::Node v = root["map"]; v.IsDefined()) {
+    r.only_keys(v, "map", {"resolution", "max_ground_slope", "max_step"});
+    MapParams d;
+    s.map.resolution = r.number(v, "map", "resolution", d.resolution);
+    s.map.max_ground_slope = r.number(v, "map", "max_ground_slope", d.max_ground_slope);
+    s.map.max_step = r.number(v, "map", "max_step", d.max_step);
+  }
+  const YAML::Node pois = root["pois"];
+  if (!pois.IsDefined()) r.fail(root, "pois", "is required (a list of {id, x, y, z})");
+  if (!pois.IsSequence()) r.fail(pois, "pois", "must be a list");
+  for (std::size_t i = 0; i < pois.size(); ++i) {
+    const std::string key = "pois[" + std::to_string(i) + "]";
+    const YAML::Node p = pois[i];
+    r.only_keys(p, key, {"id", "x", "y", "z"});
+    s.pois.push_back({r.text(p, key + ".id", "id"),
+                      Vec3d(r.number(p, key, "x", std::nullopt), r.number(p, key, "y", std::nullopt),
+                            r.number(p, key, "z", std::nullopt))});
+  }
+  if (const Status st = s.validate(); !st.ok()) throw ParseError{r.name() + ": " + st.message()};
+  return s;
+}
+
+}  // namespace
+
+Result<Scenario> parse_scenario(const std::string& text, const std::string& name) {
+  Reader r(name);
+  try {
+    const YAML::Node root = YAML::Load(text);
+    return parse(root, r);
+  } catch (const ParseError& e) {
+    return Status::Invalid(e.message);
+  } catch (const YAML::Exception& e) {
+    return Status::Invalid(name + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML (" +
+                           e.msg + ")");
+  }
+}
+
+Result<Scenario> read_scenario(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::Io(path + ": cannot open the scenario file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_scenario(ss.str(), path);
+}
+
+std::string format_scenario(const Scenario& s, const std::string& comment) {
+  std::ostringstream o;
+  const auto d = [](double v) { return format_double(v); };
+  if (!comment.empty()) o << "# " << comment << "\n";
+  o << "format: scantour-scenario/1\n";
+  if (!s.name.empty()) o << "name: " << s.name << "\n";
+  if (s.epsg) o << "epsg: " << *s.epsg << "\n";
+  o << "start: {x: " << d(s.start.x) << ", y: " << d(s.start.y) << ", yaw: " << d(s.start.yaw)
+    << "}\n";
+  o << "vehicle: {length: " << d(s.vehicle.length) << ", width: " << d(s.vehicle.width)
+    << ", height: " << d(s.vehicle.height)
+    << ", min_turning_radius: " << d(s.vehicle.min_turning_radius)
+    << ", can_reverse: " << (s.vehicle.can_reverse ? "true" : "false") << "}\n";
+  o << "sensor: {height: " << d(s.sensor.height) << ", max_range: " << d(s.sensor.max_range);
+  if (s.sensor.min_elevation) o << ", min_elevation: " << d(*s.sensor.min_elevation);
+  if (s.sensor.max_elevation) o << ", max_elevation: " << d(*s.sensor.max_elevation);
+  o << "}\n";
+  o << "map: {resolution: " << d(s.map.resolution) << ", max_ground_slope: "
+    << d(s.map.max_ground_slope) << ", max_step: " << d(s.map.max_step) << "}\n";
+  o << "pois:\n";
+  for (const Poi& p : s.pois)
+    o << "  - {id: " << p.id << ", x: " << d(p.position.x()) << ", y: " << d(p.position.y())
+      << ", z: " << d(p.position.z()) << "}\n";
+  return o.str();
+}
+
+}  // namespace scantour::io

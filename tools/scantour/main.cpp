@@ -1,0 +1,38 @@
+// scantour: tour planning for mobile laser scanning. See docs/cli.md.
+
+#include <map>
+
+#include "cli.hpp"
+#include "scantour/core/version.hpp"
+
+int main(int argc, char** argv) {
+  using namespace scantour::cli;
+  CLI::App app{"scantour: plan a survey vehicle's drive to re-scan points of interest", "scantour"};
+  app.set_version_flag("--version", std::string("scantour ") + scantour::kVersion);
+  GlobalOptions g;
+  app.add_flag("-q,--quiet", g.quiet, "Print nothing but errors and requested output");
+  app.add_flag("--json", g.json, "Print results as JSON on stdout");
+  app.require_subcommand(1);
+  app.fallthrough();
+
+  std::map<CLI::App*, Runner> runners;
+  auto add = [&](const char* name, const char* help, Runner (*fn)(CLI::App&, const GlobalOptions&)) {
+    CLI::App* sub = app.add_subcommand(name, help);
+    runners[sub] = fn(*sub, g);
+  };
+  add("info", "Describe point-cloud files: format, points kept and dropped, bounds, origin",
+      &add_info);
+  add("dataset", "Generate a synthetic benchmark scene (point cloud + scenario)", &add_dataset);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {
+    return app.exit(e);  // --help, --version
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitUsage;
+  }
+  for (auto& [sub, run] : runners)
+    if (sub->parsed()) return run();
+  return kExitUsage;
+}
