@@ -1,1 +1,31 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# Where the tests find data: the repo's datasets/ and, when it is there, ../shared beside the
+# repo (real scans; tests that need them skip with a message when it is absent).
+set(SCANTOUR_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "The shared folder with real scans")
+
+function(scantour_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    SCANTOUR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SCANTOUR_SHARED_DIR="${SCANTOUR_SHARED_DIR}"
+    SCANTOUR_CLI="$<TARGET_FILE:scantour_cli>")
+  scantour_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+scantour_test(test_core SOURCES unit/test_core.cpp LIBS scantour::scantour_core)
+scantour_test(test_cloud SOURCES unit/test_cloud.cpp LIBS scantour::scantour_cloud scantour::scantour_io)
+scantour_test(test_scenario SOURCES unit/test_scenario.cpp LIBS scantour::scantour_io)
+scantour_test(test_synthetic SOURCES unit/test_synthetic.cpp
+              LIBS scantour::scantour_synthetic scantour::scantour_cloud scantour::scantour_io)
+scantour_test(test_real_data SOURCES unit/test_real_data.cpp LIBS scantour::scantour_cloud)
+scantour_test(test_cli SOURCES unit/test_cli.cpp LIBS scantour::scantour_core nlohmann_json::nlohmann_json)
+add_dependencies(test_cli scantour_cli)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/malformed/CMakeLists.txt)  # TEMP while written
+  add_subdirectory(malformed)
+endif()

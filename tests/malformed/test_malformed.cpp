@@ -1,0 +1,172 @@
+// The malformed-input suite: every file generate_malformed writes must make `scantour info`
+// exit with code 1 (not a signal, not a timeout, not a usage error) and print
+// "scantour: error: PATH: PROBLEM" on stderr, with no sanitizer report.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cctype>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#ifndef SCANTOUR_MALFORMED_GEN
+#error "SCANTOUR_MALFORMED_GEN must name the generate_malformed executable"
+#endif
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+/// A fresh folder under the system temp folder, removed by the destructor.
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "scantour_malformed_XXXXXX").string();
+    if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed for " + tmpl);
+    path = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+};
+
+struct Run {
+  int status = -1;  ///< raw wait status from std::system
+  std::string err;
+};
+
+Run run_shell(const std::string& cmd, const fs::path& err_file) {
+  Run r;
+  r.status = std::system((cmd + " 2>" + quote(err_file.string())).c_str());
+  r.err = slurp(err_file);
+  return r;
+}
+
+std::string describe(int status) {
+  if (status == -1) return "std::system failed";
+  if (WIFSIGNALED(status)) return "killed by signal " + std::to_string(WTERMSIG(status));
+  if (WIFEXITED(status)) {
+    const int code = WEXITSTATUS(status);
+    if (code == 124) return "exit 124: timed out after 20 s";
+    if (code > 128) return "exit " + std::to_string(code) + ": signal " + std::to_string(code - 128);
+    return "exit " + std::to_string(code);
+  }
+  return "wait status " + std::to_string(status);
+}
+
+std::vector<std::string> read_manifest(const fs::path& dir) {
+  std::ifstream in(dir / "manifest.txt");
+  std::vector<std::string> names;
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) names.push_back(line);
+  return names;
+}
+
+class Malformed : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    const Run r = run_shell(quote(SCANTOUR_MALFORMED_GEN) + " " + quote(dir_->path.string()) +
+                                " >/dev/null",
+                            dir_->path.parent_path() / (dir_->path.filename().string() + ".gen.err"));
+    gen_status_ = r.status;
+    gen_err_ = r.err;
+    fs::remove(dir_->path.parent_path() / (dir_->path.filename().string() + ".gen.err"));
+    names_ = read_manifest(dir_->path);
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+    names_.clear();
+  }
+  void SetUp() override {
+    ASSERT_TRUE(WIFEXITED(gen_status_) && WEXITSTATUS(gen_status_) == 0)
+        << "generate_malformed failed (" << describe(gen_status_) << "): " << gen_err_;
+  }
+
+  static TempDir* dir_;
+  static int gen_status_;
+  static std::string gen_err_;
+  static std::vector<std::string> names_;
+};
+
+TempDir* Malformed::dir_ = nullptr;
+int Malformed::gen_status_ = -1;
+std::string Malformed::gen_err_;
+std::vector<std::string> Malformed::names_;
+
+TEST_F(Malformed, ManifestListsAtLeast50ExistingFiles) {
+  EXPECT_GE(names_.size(), 50u);
+  for (const auto& n : names_) {
+    SCOPED_TRACE(n);
+    EXPECT_TRUE(fs::is_regular_file(dir_->path / n));
+    EXPECT_EQ(n.find('/'), std::string::npos);
+  }
+}
+
+TEST_F(Malformed, EveryFileIsRejectedWithExitCode1AndAMessage) {
+  ASSERT_GE(names_.size(), 50u);
+  const fs::path err_file = dir_->path / "stderr.out";
+  for (const auto& n : names_) {
+    const std::string path = (dir_->path / n).string();
+    SCOPED_TRACE("file " + n);
+    const Run r = run_shell("timeout 20 " + quote(SCANTOUR_CLI) + " info " + quote(path) +
+                                " >/dev/null",
+                            err_file);
+    EXPECT_TRUE(WIFEXITED(r.status) && WEXITSTATUS(r.status) == 1)
+        << n << ": " << describe(r.status) << ", stderr:\n" << r.err;
+    EXPECT_EQ(r.err.find("Sanitizer"), std::string::npos) << n << ": " << r.err;
+    EXPECT_EQ(r.err.find("runtime error"), std::string::npos) << n << ": " << r.err;
+    // "scantour: error: PATH: PROBLEM", the problem being more than a word or two.
+    const std::string prefix = "scantour: error: " + path + ": ";
+    const auto at = r.err.find(prefix);
+    if (at == std::string::npos) {
+      ADD_FAILURE() << n << ": stderr does not hold '" << prefix << "...':\n" << r.err;
+      continue;
+    }
+    const auto eol = r.err.find('\n', at);
+    const std::string problem =
+        r.err.substr(at + prefix.size(), eol == std::string::npos ? std::string::npos
+                                                                   : eol - at - prefix.size());
+    int letters = 0;
+    for (char c : problem) letters += std::isalpha(static_cast<unsigned char>(c)) ? 1 : 0;
+    EXPECT_GE(letters, 10) << n << ": the explanation is too thin: '" << problem << "'";
+  }
+}
+
+TEST_F(Malformed, GeneratorIsDeterministic) {
+  TempDir again;
+  const Run r = run_shell(quote(SCANTOUR_MALFORMED_GEN) + " " + quote(again.path.string()) +
+                              " >/dev/null",
+                          again.path / "gen.err");
+  ASSERT_TRUE(WIFEXITED(r.status) && WEXITSTATUS(r.status) == 0) << describe(r.status) << ": " << r.err;
+  fs::remove(again.path / "gen.err");
+  const auto names2 = read_manifest(again.path);
+  ASSERT_EQ(names2, names_);
+  EXPECT_EQ(slurp(again.path / "manifest.txt"), slurp(dir_->path / "manifest.txt"));
+  for (const auto& n : names_) {
+    SCOPED_TRACE(n);
+    EXPECT_EQ(slurp(again.path / n), slurp(dir_->path / n)) << n << " differs between two runs";
+  }
+}
+
+}  // namespace

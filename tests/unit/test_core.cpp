@@ -1,0 +1,81 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <set>
+
+#include "scantour/core/geometry.hpp"
+#include "scantour/core/random.hpp"
+#include "scantour/core/status.hpp"
+
+namespace scantour {
+namespace {
+
+TEST(Rng, SameSeedSameSequenceAndSeedsDiffer) {
+  Rng a(42), b(42), c(43);
+  bool differs = false;
+  for (int i = 0; i < 1000; ++i) {
+    const auto x = a.next_u64();
+    EXPECT_EQ(x, b.next_u64());
+    differs = differs || x != c.next_u64();
+  }
+  EXPECT_TRUE(differs);
+}
+
+TEST(Rng, UniformAndNormalMoments) {
+  Rng r(7);
+  constexpr int kN = 200000;
+  double sum = 0, sum2 = 0, nsum = 0, nsum2 = 0;
+  for (int i = 0; i < kN; ++i) {
+    const double u = r.uniform();
+    ASSERT_GE(u, 0.0);
+    ASSERT_LT(u, 1.0);
+    sum += u;
+    sum2 += u * u;
+    const double n = r.normal();
+    nsum += n;
+    nsum2 += n * n;
+  }
+  EXPECT_NEAR(sum / kN, 0.5, 0.005);
+  EXPECT_NEAR(sum2 / kN - 0.25, 1.0 / 12.0, 0.003);
+  EXPECT_NEAR(nsum / kN, 0.0, 0.01);
+  EXPECT_NEAR(nsum2 / kN, 1.0, 0.01);
+}
+
+TEST(Rng, BelowCoversRangeWithoutBias) {
+  Rng r(3);
+  std::vector<int> hist(7, 0);
+  for (int i = 0; i < 70000; ++i) ++hist[r.below(7)];
+  for (int h : hist) EXPECT_NEAR(h, 10000, 400);
+}
+
+TEST(Geometry, WrapAngle) {
+  EXPECT_NEAR(wrap_angle(3 * std::numbers::pi), std::numbers::pi, 1e-12);
+  EXPECT_NEAR(wrap_angle(-3 * std::numbers::pi), std::numbers::pi, 1e-12);
+  EXPECT_NEAR(wrap_angle(0.5), 0.5, 1e-15);
+  EXPECT_NEAR(wrap_angle(-0.5 - 4 * std::numbers::pi), -0.5, 1e-12);
+}
+
+TEST(Geometry, BoxExtendContains) {
+  Box3d b;
+  EXPECT_TRUE(b.empty());
+  b.extend(Vec3d(1, 2, 3));
+  b.extend(Vec3d(-1, 5, 0));
+  EXPECT_FALSE(b.empty());
+  EXPECT_TRUE(b.contains(Vec3d(0, 3, 1)));
+  EXPECT_FALSE(b.contains(Vec3d(0, 6, 1)));
+  EXPECT_EQ(b.size(), Vec3d(2, 3, 3));
+}
+
+TEST(Status, ResultCarriesValueOrError) {
+  Result<int> good(5);
+  ASSERT_TRUE(good.ok());
+  EXPECT_EQ(*good, 5);
+  Result<int> bad(Status::Invalid("x.pcd: broken"));
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status().code(), StatusCode::kInvalidInput);
+  EXPECT_EQ(bad.status().with_context("loading").message(), "loading: x.pcd: broken");
+}
+
+}  // namespace
+}  // namespace scantour

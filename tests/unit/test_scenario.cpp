@@ -1,0 +1,110 @@
+#include <gtest/gtest.h>
+
+#include "scantour/io/scenario_io.hpp"
+
+namespace scantour {
+namespace {
+
+const char* kGood = R"(format: scantour-scenario/1
+name: test
+epsg: 25832
+start: {x: 1.5, y: -2, yaw: 0.25}
+vehicle: {length: 2.0, width: 1.0, min_turning_radius: 3.0, can_reverse: false}
+sensor: {height: 1.5, max_range: 20}
+map: {resolution: 0.2}
+pois:
+  - {id: P1, x: 1, y: 2, z: 0.5}
+  - {id: P2, x: 4, y: 5, z: 1.5}
+)";
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto pos = s.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  return s.replace(pos, from.size(), to);
+}
+
+TEST(Scenario, ParsesAllSections) {
+  auto r = io::parse_scenario(kGood, "good.yaml");
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->name, "test");
+  EXPECT_EQ(r->epsg, 25832);
+  EXPECT_DOUBLE_EQ(r->start.y, -2.0);
+  EXPECT_DOUBLE_EQ(r->vehicle.min_turning_radius, 3.0);
+  EXPECT_FALSE(r->vehicle.can_reverse);
+  EXPECT_DOUBLE_EQ(r->vehicle.height, VehicleParams{}.height);  // default kept
+  EXPECT_DOUBLE_EQ(r->map.resolution, 0.2);
+  ASSERT_EQ(r->pois.size(), 2u);
+  EXPECT_EQ(r->pois[1].id, "P2");
+  EXPECT_DOUBLE_EQ(r->pois[1].position.z(), 1.5);
+}
+
+TEST(Scenario, FormatRoundTrips) {
+  auto r = io::parse_scenario(kGood, "good.yaml");
+  ASSERT_TRUE(r.ok());
+  const std::string text = io::format_scenario(*r, "round trip");
+  auto again = io::parse_scenario(text, "again.yaml");
+  ASSERT_TRUE(again.ok()) << again.status().message();
+  EXPECT_EQ(io::format_scenario(*again, "round trip"), text);
+}
+
+struct BadCase {
+  const char* from;
+  const char* to;
+  const char* expect;  // a part of the message
+};
+
+class ScenarioRejects : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(ScenarioRejects, WithAMessageNamingTheKey) {
+  const BadCase& c = GetParam();
+  auto r = io::parse_scenario(replace(kGood, c.from, c.to), "bad.yaml");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("bad.yaml"), std::string::npos) << r.status().message();
+  EXPECT_NE(r.status().message().find(c.expect), std::string::npos) << r.status().message();
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, ScenarioRejects,
+    ::testing::Values(
+        BadCase{"min_turning_radius: 3.0", "min_turning_radius: -1", "vehicle.min_turning_radius"},
+        BadCase{"width: 1.0", "width: 1.0, wheels: 4", "vehicle.wheels"},
+        BadCase{"map: {resolution: 0.2}", "map: {resolution: 0.2}\ncolour: red", "colour"},
+        BadCase{"max_range: 20", "max_range: .nan", "sensor.max_range"},
+        BadCase{"max_range: 20", "max_range: twenty", "sensor.max_range"},
+        BadCase{"resolution: 0.2", "resolution: 0", "map.resolution"},
+        BadCase{"id: P2", "id: P1", "used twice"},
+        BadCase{"z: 1.5", "z: .inf", "pois[1].z"},
+        BadCase{"start: {x: 1.5, y: -2, yaw: 0.25}", "", "start"},
+        BadCase{"can_reverse: false", "can_reverse: maybe", "vehicle.can_reverse"},
+        BadCase{"format: scantour-scenario/1", "format: scantour-scenario/9", "format"},
+        BadCase{"pois:", "pois: 3\nunused:", "unused"},
+        BadCase{"  - {id: P1", "  - {id: P1 ]", "not valid YAML"}));
+
+TEST(Scenario, UnknownKeyMessageHasTheLine) {
+  auto r = io::parse_scenario(replace(kGood, "width: 1.0", "width: 1.0, wheels: 4"), "s.yaml");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("s.yaml:5"), std::string::npos) << r.status().message();
+}
+
+TEST(Scenario, PoiFarOutsideTheScanIsRejected) {
+  auto r = io::parse_scenario(kGood, "good.yaml");
+  ASSERT_TRUE(r.ok());
+  Box3d scan;
+  scan.extend(Vec3d(-5, -5, 0));
+  scan.extend(Vec3d(10, 10, 3));
+  EXPECT_TRUE(r->validate_against(scan, 1.0).ok());
+  r->pois[0].position = Vec3d(500, 2, 0.5);
+  const Status s = r->validate_against(scan, 1.0);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("POI 'P1'"), std::string::npos) << s.message();
+}
+
+TEST(Scenario, ReadMissingFileIsAnIoError) {
+  auto r = io::read_scenario("/nonexistent/scenario.yaml");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kIoError);
+  EXPECT_NE(r.status().message().find("/nonexistent/scenario.yaml"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace scantour
