@@ -35,6 +35,8 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common io)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/scantour/core/version.hpp @ONLY)
 

@@ -42,8 +42,10 @@ target_link_libraries(scantour_synthetic PUBLIC scantour_core)
 
 scantour_library(scantour_io SOURCES
   io/files.cpp
+  io/render.cpp
   io/scenario_io.cpp)
-target_link_libraries(scantour_io PUBLIC scantour_core PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(scantour_io PUBLIC scantour_core
+                      PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::CAIRO)
 
 # The umbrella target a user links: find_package(scantour) gives scantour::scantour.
 add_library(scantour INTERFACE)

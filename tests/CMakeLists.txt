@@ -29,3 +29,9 @@ add_dependencies(test_cli scantour_cli)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/malformed/CMakeLists.txt)  # TEMP while written
   add_subdirectory(malformed)
 endif()
+
+# The installed package, used from a separate project (find_package(scantour)).
+add_test(NAME consumer_package
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${PROJECT_BINARY_DIR}/consumer-test -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(consumer_package PROPERTIES TIMEOUT 600)

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <set>
 #include <sstream>
 
 #include "readers.hpp"
@@ -38,6 +39,7 @@ Result<PcdHeader> parse_header(const std::string& path, const std::string& bytes
   PcdHeader h;
   std::size_t pos = 0;
   int line_no = 0;
+  std::set<std::string> seen;
   auto bad = [&](const std::string& what) {
     return Status::Invalid(path + ": PCD header line " + std::to_string(line_no) + ": " + what);
   };
@@ -51,6 +53,9 @@ Result<PcdHeader> parse_header(const std::string& path, const std::string& bytes
     auto tok = split_ws(line);
     if (tok.empty() || tok[0].front() == '#') continue;
     const std::string key(tok[0]);
+    // PCL keeps only the last of a repeated line, so a repeat would make it read another layout.
+    if (!seen.insert(key == "COLUMNS" ? "FIELDS" : key).second)
+      return bad(key + " appears twice in the header");
     auto nums = [&](std::vector<std::uint64_t>& out) -> Status {
       for (std::size_t i = 1; i < tok.size(); ++i) {
         std::uint64_t v;
@@ -66,8 +71,13 @@ Result<PcdHeader> parse_header(const std::string& path, const std::string& bytes
         return bad(key + " value '" + std::string(tok[1]) + "' is not a non-negative integer");
       return Status::Ok();
     };
-    if (key == "VERSION" || key == "VIEWPOINT") {
+    if (key == "VERSION") {
       continue;
+    } else if (key == "VIEWPOINT") {
+      double v;
+      bool numeric = tok.size() == 8;
+      for (std::size_t i = 1; numeric && i < tok.size(); ++i) numeric = parse_double(tok[i], v);
+      if (!numeric) return bad("VIEWPOINT needs 7 numbers (tx ty tz qw qx qy qz)");
     } else if (key == "FIELDS" || key == "COLUMNS") {
       for (std::size_t i = 1; i < tok.size(); ++i) h.fields.emplace_back(tok[i]);
     } else if (key == "SIZE") {
@@ -152,6 +162,12 @@ Status check_header(const std::string& path, PcdHeader& h, std::uint64_t& point_
 Status check_ascii_body(const std::string& path, const PcdHeader& h, const std::string& bytes) {
   std::uint64_t expected_tokens = 0;
   for (auto c : h.counts) expected_tokens += c;
+  // Each value takes at least one character and a separator: refuse before allocating for them.
+  if (expected_tokens > (bytes.size() - h.data_offset + 1) / 2)
+    return Status::Invalid(path + ": the header declares " + std::to_string(expected_tokens) +
+                           " values per point, more than the " +
+                           std::to_string(bytes.size() - h.data_offset) +
+                           " bytes of ascii data can hold");
   // Per token: its type, so integers can be range-checked.
   std::vector<std::pair<char, std::uint64_t>> token_type;
   token_type.reserve(expected_tokens);
@@ -201,6 +217,45 @@ Status check_ascii_body(const std::string& path, const PcdHeader& h, const std::
   return Status::Ok();
 }
 
+// Walks a binary_compressed LZF stream (liblzf's format, which PCL's lzfDecompress reads) without
+// writing it out, so that a corrupt stream gets a precise message and never reaches PCL.
+Status check_lzf(const std::string& path, const unsigned char* in, std::uint32_t in_len,
+                 std::uint64_t expected) {
+  std::uint64_t out = 0;
+  std::uint32_t i = 0;
+  auto corrupt = [&](const std::string& what) {
+    return Status::Invalid(path + ": the binary_compressed LZF stream is corrupt at byte " +
+                           std::to_string(i) + " of " + std::to_string(in_len) + ": " + what);
+  };
+  while (i < in_len) {
+    const std::uint32_t ctrl = in[i++];
+    if (ctrl < 32) {
+      const std::uint32_t run = ctrl + 1;
+      if (run > in_len - i) return corrupt("a literal run of " + std::to_string(run) +
+                                           " bytes passes the end of the stream");
+      out += run;
+      i += run;
+    } else {
+      std::uint32_t len = ctrl >> 5;
+      if (i >= in_len) return corrupt("a back-reference is cut off");
+      if (len == 7) {
+        len += in[i++];
+        if (i >= in_len) return corrupt("a back-reference is cut off");
+      }
+      const std::uint64_t distance = ((ctrl & 0x1fu) << 8) + 1u + in[i++];
+      if (distance > out) return corrupt("a back-reference points before the start of the data");
+      out += len + 2;
+    }
+    if (out > expected) break;
+  }
+  if (out != expected)
+    return Status::Invalid(path + ": the binary_compressed LZF stream decompresses to " +
+                           std::string(out > expected ? "more than " : "") +
+                           std::to_string(out > expected ? expected : out) +
+                           " bytes, its size word promises " + std::to_string(expected));
+  return Status::Ok();
+}
+
 Status check_binary_body(const std::string& path, const PcdHeader& h, const std::string& bytes,
                          std::uint64_t point_size) {
   const std::uint64_t avail = bytes.size() - h.data_offset;
@@ -226,7 +281,8 @@ Status check_binary_body(const std::string& path, const PcdHeader& h, const std:
     return Status::Invalid(path + ": binary_compressed size word says " +
                            std::to_string(compressed) + " compressed bytes, the file holds " +
                            std::to_string(avail - 8));
-  return Status::Ok();
+  return check_lzf(path, reinterpret_cast<const unsigned char*>(bytes.data() + h.data_offset + 8),
+                   compressed, uncompressed);
 }
 
 }  // namespace

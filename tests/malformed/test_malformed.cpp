@@ -49,13 +49,13 @@ struct TempDir {
   TempDir& operator=(const TempDir&) = delete;
 };
 
-struct Run {
+struct Outcome {
   int status = -1;  ///< raw wait status from std::system
   std::string err;
 };
 
-Run run_shell(const std::string& cmd, const fs::path& err_file) {
-  Run r;
+Outcome run_shell(const std::string& cmd, const fs::path& err_file) {
+  Outcome r;
   r.status = std::system((cmd + " 2>" + quote(err_file.string())).c_str());
   r.err = slurp(err_file);
   return r;
@@ -85,7 +85,7 @@ class Malformed : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir;
-    const Run r = run_shell(quote(SCANTOUR_MALFORMED_GEN) + " " + quote(dir_->path.string()) +
+    const Outcome r = run_shell(quote(SCANTOUR_MALFORMED_GEN) + " " + quote(dir_->path.string()) +
                                 " >/dev/null",
                             dir_->path.parent_path() / (dir_->path.filename().string() + ".gen.err"));
     gen_status_ = r.status;
@@ -129,7 +129,7 @@ TEST_F(Malformed, EveryFileIsRejectedWithExitCode1AndAMessage) {
   for (const auto& n : names_) {
     const std::string path = (dir_->path / n).string();
     SCOPED_TRACE("file " + n);
-    const Run r = run_shell("timeout 20 " + quote(SCANTOUR_CLI) + " info " + quote(path) +
+    const Outcome r = run_shell("timeout 20 " + quote(SCANTOUR_CLI) + " info " + quote(path) +
                                 " >/dev/null",
                             err_file);
     EXPECT_TRUE(WIFEXITED(r.status) && WEXITSTATUS(r.status) == 1)
@@ -155,7 +155,7 @@ TEST_F(Malformed, EveryFileIsRejectedWithExitCode1AndAMessage) {
 
 TEST_F(Malformed, GeneratorIsDeterministic) {
   TempDir again;
-  const Run r = run_shell(quote(SCANTOUR_MALFORMED_GEN) + " " + quote(again.path.string()) +
+  const Outcome r = run_shell(quote(SCANTOUR_MALFORMED_GEN) + " " + quote(again.path.string()) +
                               " >/dev/null",
                           again.path / "gen.err");
   ASSERT_TRUE(WIFEXITED(r.status) && WEXITSTATUS(r.status) == 0) << describe(r.status) << ": " << r.err;

@@ -2,6 +2,7 @@
 
 #include "cli.hpp"
 #include "scantour/io/files.hpp"
+#include "scantour/io/render.hpp"
 #include "scantour/io/scenario_io.hpp"
 #include "scantour/synthetic/scenes.hpp"
 
@@ -33,10 +34,21 @@ int run(const DatasetOptions& o, const GlobalOptions& g) {
     std::string path;
     std::string bytes;
   };
+  // A picture to check the scene by eye.
+  io::TopDownStyle style;
+  style.title = scene->name + ": " + std::to_string(points.size()) + " points, " +
+                std::to_string(scene->scenario.pois.size()) + " POIs";
+  style.pixels_per_metre = scene->interior.size().x() > 30 ? 16.0 : 40.0;
+  auto png = io::render_topdown_png(points, Vec3d::Zero(), scene->scenario, style);
+  if (!png.ok()) {
+    report_error(g, png.status().with_context(base + ".png"));
+    return kExitError;
+  }
   const std::vector<Out> outs = {
       {base + ".ply", io::encode_ply_binary(points, comment)},
       {base + ".pcd", io::encode_pcd_binary(points)},
-      {base + ".scenario.yaml", io::format_scenario(scene->scenario, comment)}};
+      {base + ".scenario.yaml", io::format_scenario(scene->scenario, comment)},
+      {base + ".png", std::move(png).value()}};
   // Check every target first, so that a refusal leaves nothing half written.
   for (const auto& f : outs) {
     if (auto s = io::check_target(f.path, f.bytes, ow); !s.ok()) {

@@ -1,0 +1,33 @@
+# Installs the build tree into a fresh prefix, then configures, builds and runs the consumer
+# project against it. Called by CTest with -DBUILD_DIR, -DSOURCE_DIR, -DWORK_DIR.
+file(REMOVE_RECURSE "${WORK_DIR}")
+execute_process(COMMAND "${CMAKE_COMMAND}" --install "${BUILD_DIR}" --prefix "${WORK_DIR}/prefix"
+                RESULT_VARIABLE rc OUTPUT_QUIET)
+if(rc)
+  message(FATAL_ERROR "install failed: ${rc}")
+endif()
+execute_process(COMMAND "${CMAKE_COMMAND}" -S "${SOURCE_DIR}/tests/consumer" -B "${WORK_DIR}/build"
+                        -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release
+                RESULT_VARIABLE rc)
+if(rc)
+  message(FATAL_ERROR "configuring the consumer against the installed package failed: ${rc}")
+endif()
+execute_process(COMMAND "${CMAKE_COMMAND}" --build "${WORK_DIR}/build" RESULT_VARIABLE rc)
+if(rc)
+  message(FATAL_ERROR "building the consumer failed: ${rc}")
+endif()
+execute_process(COMMAND "${WORK_DIR}/build/consumer" "${SOURCE_DIR}/datasets/cross-room.ply"
+                        "${SOURCE_DIR}/datasets/cross-room.scenario.yaml"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+message(STATUS "consumer: ${out}")
+if(rc)
+  message(FATAL_ERROR "the consumer failed: ${rc}")
+endif()
+# The installed tree must not carry the heavy libraries' headers into public ones.
+file(GLOB_RECURSE headers "${WORK_DIR}/prefix/include/scantour/*.hpp")
+foreach(h IN LISTS headers)
+  file(STRINGS "${h}" bad REGEX "#include *[<\"](pcl|octomap|embree3|ompl)/")
+  if(bad)
+    message(FATAL_ERROR "${h} includes a heavy library: ${bad}")
+  endif()
+endforeach()
