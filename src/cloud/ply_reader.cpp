@@ -110,6 +110,8 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
       if (w.size() != 3) return bad("element needs a name and a count");
       PlyElement e;
       e.name = std::string(w[1]);
+      for (const auto& other : elements)
+        if (other.name == e.name) return bad("element '" + e.name + "' is declared twice");
       if (!parse_u64(w[2], e.count))
         return bad("element '" + e.name + "' count '" + std::string(w[2]) +
                    "' is not a non-negative integer");
@@ -141,6 +143,10 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
       } else {
         return bad("malformed property line");
       }
+      for (const auto& other : elements.back().props)
+        if (other.name == p.name)
+          return bad("element '" + elements.back().name + "' has two properties named '" +
+                     p.name + "'");
       elements.back().props.push_back(p);
     } else if (w[0] == "end_header") {
       ended = true;
@@ -150,6 +156,10 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
   }
   if (!ended) return bad("the header has no end_header line (truncated?)");
   if (format.empty()) return Status::Invalid(path + ": PLY header has no format line");
+  for (const auto& e : elements)
+    if (e.count > 0 && e.props.empty())
+      return Status::Invalid(path + ": PLY element '" + e.name + "' declares " +
+                             std::to_string(e.count) + " records but no properties");
   const PlyElement* vertex = nullptr;
   for (const auto& e : elements)
     if (e.name == "vertex") vertex = &e;
@@ -198,7 +208,10 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
           if (!p.is_list) {
             off += static_cast<std::uint64_t>(p.size);
           } else {
-            if (off + static_cast<std::uint64_t>(p.count_size) > end) break;
+            if (off + static_cast<std::uint64_t>(p.count_size) > end) {
+              off = end + 1;  // the list's length itself is cut off
+              break;
+            }
             const std::uint64_t n = read_uint(bytes.data() + off, p.count_size, big);
             off += static_cast<std::uint64_t>(p.count_size);
             if (n > (end - std::min(off, end)) / static_cast<std::uint64_t>(p.size))

@@ -463,6 +463,29 @@ void pcd_files(Writer& w) {
     p.fields = "x y intensity";
     w.file("pcd_no_z_field.pcd", p.header() + kThreeRows);
   }
+  {  // PCL keeps only the last of repeated lines, so it would read 2 fields with 3 sizes
+    Pcd p;
+    p.fields = "x\nFIELDS y z";
+    w.file("pcd_fields_line_twice.pcd", p.header() + kThreeRows);
+  }
+  {
+    Pcd p;
+    p.size = "4\nSIZE 4 4";
+    p.data = "binary";
+    w.file("pcd_size_line_twice.pcd", p.header() + xyz_floats(3));
+  }
+  {
+    std::string b = Pcd{}.header();
+    const std::string good = "VIEWPOINT 0 0 0 1 0 0 0\n";
+    w.file("pcd_viewpoint_2_values.pcd",
+           b.replace(b.find(good), good.size(), "VIEWPOINT 0 0\n") + kThreeRows);
+  }
+  {
+    std::string b = Pcd{}.header();
+    const std::string good = "VIEWPOINT 0 0 0 1 0 0 0\n";
+    w.file("pcd_viewpoint_words.pcd",
+           b.replace(b.find(good), good.size(), "VIEWPOINT a b c d e f g\n") + kThreeRows);
+  }
   w.file("pcd_truncated_header_mid_line.pcd",
          "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4");
   w.file("pcd_unknown_header_key.pcd",
@@ -611,6 +634,15 @@ void ply_files(Writer& w) {
   w.file("ply_list_count_type_float.ply",
          ply_header("ascii", kVertexXyz + std::string("element face 1\nproperty list float int vertex_indices\n")) +
              kThreeRows + "3 0 1 2\n");
+  w.file("ply_vertex_element_twice.ply",
+         ply_header("binary_little_endian", std::string(kVertexXyz) + kVertexXyz) + xyz_floats(6));
+  w.file("ply_property_x_twice.ply",
+         ply_header("ascii", "element vertex 3\nproperty float x\nproperty float x\nproperty float y\n"
+                             "property float z\n") +
+             "1 2 3 4\n4 5 6 7\n7 8 9 1\n");
+  w.file("ply_element_without_properties.ply",
+         ply_header("binary_little_endian", std::string(kVertexXyz) + "element junk 2147483647\n") +
+             xyz_floats(3));
   w.file("ply_malformed_property_line.ply",
          ply_header("ascii", "element vertex 3\nproperty float\nproperty float y\nproperty float z\n") +
              kThreeRows);
