@@ -20,7 +20,8 @@ scantour_library(scantour_core SOURCES
   core/geometry.cpp
   core/random.cpp
   core/scenario.cpp
-  core/status.cpp)
+  core/status.cpp
+  core/visibility_matrix.cpp)
 target_link_libraries(scantour_core PUBLIC Eigen3::Eigen)
 
 scantour_library(scantour_cloud SOURCES
@@ -36,19 +37,38 @@ target_link_libraries(scantour_cloud PUBLIC scantour_core)
 target_include_directories(scantour_cloud SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(scantour_cloud PRIVATE pcl_common pcl_io pcl_io_ply)
 
+scantour_library(scantour_density SOURCES
+  density/navigability.cpp
+  density/occupancy_map.cpp)
+target_link_libraries(scantour_density PUBLIC scantour_core scantour_cloud)
+target_include_directories(scantour_density SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(scantour_density PRIVATE ${OCTOMAP_LIBRARIES})
+
+scantour_library(scantour_visibility SOURCES
+  visibility/embree_occlusion.cpp
+  visibility/viewpoints.cpp
+  visibility/voxel_march.cpp)
+target_link_libraries(scantour_visibility PUBLIC scantour_core scantour_density PRIVATE embree Threads::Threads)
+
 scantour_library(scantour_synthetic SOURCES
   synthetic/scenes.cpp)
 target_link_libraries(scantour_synthetic PUBLIC scantour_core)
 
 scantour_library(scantour_io SOURCES
   io/files.cpp
+  io/map_io.cpp
   io/render.cpp
   io/scenario_io.cpp)
 target_link_libraries(scantour_io PUBLIC scantour_core
                       PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::CAIRO)
 
+scantour_library(scantour_planner SOURCES
+  planner/map_job.cpp)
+target_link_libraries(scantour_planner PUBLIC scantour_core scantour_cloud scantour_density scantour_visibility scantour_io
+                      PRIVATE nlohmann_json::nlohmann_json)
+
 # The umbrella target a user links: find_package(scantour) gives scantour::scantour.
 add_library(scantour INTERFACE)
 add_library(scantour::scantour ALIAS scantour)
-target_link_libraries(scantour INTERFACE scantour_core scantour_cloud scantour_synthetic scantour_io)
+target_link_libraries(scantour INTERFACE scantour_core scantour_cloud scantour_density scantour_visibility scantour_synthetic scantour_io scantour_planner)
 install(TARGETS scantour EXPORT scantourTargets)

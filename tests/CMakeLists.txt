@@ -35,3 +35,4 @@ add_test(NAME consumer_package
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK_DIR=${PROJECT_BINARY_DIR}/consumer-test -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(consumer_package PROPERTIES TIMEOUT 600)
+scantour_test(test_visibility SOURCES unit/test_visibility.cpp LIBS scantour::scantour)

@@ -69,6 +69,18 @@ Status MapParams::validate() const {
   return Status::Ok();
 }
 
+bool inside_polygon(const std::vector<Vec2d>& poly, const Vec2d& p) {
+  bool in = false;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const Vec2d& a = poly[i];
+    const Vec2d& b = poly[j];
+    if ((a.y() > p.y()) != (b.y() > p.y()) &&
+        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
+      in = !in;
+  }
+  return in;
+}
+
 Status Scenario::validate() const {
   if (auto s = vehicle.validate(); !s.ok()) return s;
   if (auto s = sensor.validate(); !s.ok()) return s;
@@ -88,6 +100,17 @@ Status Scenario::validate() const {
     for (int a = 0; a < 3; ++a) {
       if (auto s = need_finite(key + "." + "xyz"[a], p.position[a]); !s.ok()) return s;
     }
+  }
+  for (std::size_t i = 0; i < zones.size(); ++i) {
+    const Zone& z = zones[i];
+    const std::string key = "zones[" + std::to_string(i) + "]";
+    if (!std::isfinite(z.utility) || z.utility < 0.0 || z.utility > 1.0)
+      return Status::Invalid(key + ".utility must be within [0, 1] (got " + num(z.utility) + ")");
+    if (z.polygon.size() < 3)
+      return Status::Invalid(key + ".polygon needs at least 3 corners (got " +
+                             std::to_string(z.polygon.size()) + ")");
+    for (const Vec2d& c : z.polygon)
+      if (!c.allFinite()) return Status::Invalid(key + ".polygon has a corner that is not finite");
   }
   return Status::Ok();
 }

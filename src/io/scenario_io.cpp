@@ -90,7 +90,7 @@ class Reader {
 Scenario parse(const YAML::Node& root, const Reader& r) {
   Scenario s;
   if (!root.IsDefined() || root.IsNull()) r.fail(root, "(file)", "is empty");
-  r.only_keys(root, "", {"format", "name", "epsg", "start", "vehicle", "sensor", "map", "pois"});
+  r.only_keys(root, "", {"format", "name", "epsg", "start", "vehicle", "sensor", "map", "pois", "zones"});
   if (root["format"].IsDefined()) {
     const std::string f = r.text(root, "format", "format");
     if (f != "scantour-scenario/1")
@@ -127,11 +127,12 @@ Scenario parse(const YAML::Node& root, const Reader& r) {
       s.sensor.max_elevation = r.number(v, "sensor", "max_elevation", std::nullopt);
   }
   if (const YAML::Node v = root["map"]; v.IsDefined()) {
-    r.only_keys(v, "map", {"resolution", "max_ground_slope", "max_step"});
+    r.only_keys(v, "map", {"resolution", "max_ground_slope", "max_step", "fill_radius"});
     MapParams d;
     s.map.resolution = r.number(v, "map", "resolution", d.resolution);
     s.map.max_ground_slope = r.number(v, "map", "max_ground_slope", d.max_ground_slope);
     s.map.max_step = r.number(v, "map", "max_step", d.max_step);
+    s.map.fill_radius = r.number(v, "map", "fill_radius", d.fill_radius);
   }
   const YAML::Node pois = root["pois"];
   if (!pois.IsDefined()) r.fail(root, "pois", "is required (a list of {id, x, y, z})");
@@ -143,6 +144,30 @@ Scenario parse(const YAML::Node& root, const Reader& r) {
     s.pois.push_back({r.text(p, key + ".id", "id"),
                       Vec3d(r.number(p, key, "x", std::nullopt), r.number(p, key, "y", std::nullopt),
                             r.number(p, key, "z", std::nullopt))});
+  }
+  if (const YAML::Node zones = root["zones"]; zones.IsDefined()) {
+    if (!zones.IsSequence()) r.fail(zones, "zones", "must be a list");
+    for (std::size_t i = 0; i < zones.size(); ++i) {
+      const std::string key = "zones[" + std::to_string(i) + "]";
+      const YAML::Node z = zones[i];
+      r.only_keys(z, key, {"name", "utility", "polygon"});
+      Zone zone;
+      if (z["name"].IsDefined()) zone.name = r.text(z, key + ".name", "name");
+      zone.utility = r.number(z, key, "utility", 0.0);
+      const YAML::Node poly = z["polygon"];
+      if (!poly.IsDefined() || !poly.IsSequence())
+        r.fail(z, key + ".polygon", "must be a list of [x, y] corners");
+      for (std::size_t k = 0; k < poly.size(); ++k) {
+        const YAML::Node c = poly[k];
+        const std::string ck = key + ".polygon[" + std::to_string(k) + "]";
+        if (!c.IsSequence() || c.size() != 2) r.fail(c, ck, "must be [x, y]");
+        YAML::Node m;
+        m["x"] = c[0];
+        m["y"] = c[1];
+        zone.polygon.emplace_back(r.number(m, ck, "x", std::nullopt), r.number(m, ck, "y", std::nullopt));
+      }
+      s.zones.push_back(std::move(zone));
+    }
   }
   if (const Status st = s.validate(); !st.ok()) throw ParseError{r.name() + ": " + st.message()};
   return s;
@@ -189,11 +214,23 @@ std::string format_scenario(const Scenario& s, const std::string& comment) {
   if (s.sensor.max_elevation) o << ", max_elevation: " << d(*s.sensor.max_elevation);
   o << "}\n";
   o << "map: {resolution: " << d(s.map.resolution) << ", max_ground_slope: "
-    << d(s.map.max_ground_slope) << ", max_step: " << d(s.map.max_step) << "}\n";
+    << d(s.map.max_ground_slope) << ", max_step: " << d(s.map.max_step);
+  if (s.map.fill_radius != MapParams{}.fill_radius) o << ", fill_radius: " << d(s.map.fill_radius);
+  o << "}\n";
   o << "pois:\n";
   for (const Poi& p : s.pois)
     o << "  - {id: " << p.id << ", x: " << d(p.position.x()) << ", y: " << d(p.position.y())
       << ", z: " << d(p.position.z()) << "}\n";
+  if (!s.zones.empty()) {
+    o << "zones:\n";
+    for (const Zone& z : s.zones) {
+      o << "  - {name: " << (z.name.empty() ? "zone" : z.name) << ", utility: " << d(z.utility)
+        << ", polygon: [";
+      for (std::size_t k = 0; k < z.polygon.size(); ++k)
+        o << (k ? ", " : "") << "[" << d(z.polygon[k].x()) << ", " << d(z.polygon[k].y()) << "]";
+      o << "]}\n";
+    }
+  }
   return o.str();
 }
 

@@ -31,5 +31,6 @@ inline void report_error(const GlobalOptions& g, const Status& s) {
 using Runner = std::function<int()>;
 Runner add_info(CLI::App& app, const GlobalOptions& g);
 Runner add_dataset(CLI::App& app, const GlobalOptions& g);
+Runner add_map(CLI::App& app, const GlobalOptions& g);
 
 }  // namespace scantour::cli

@@ -45,9 +45,21 @@ struct MapParams {
   double resolution = 0.1;        ///< m, octree leaf and navigability cell size
   double max_ground_slope = 0.26;  ///< rad (15 degrees): steeper surfaces are not drivable
   double max_step = 0.1;           ///< m, the largest height step the vehicle climbs
+  double fill_radius = 0.25;       ///< m, gaps in the scanned ground filled up to this radius
 
   Status validate() const;
 };
+
+/// A region of the ground with a utility in [0, 1] (the paper's utility density): 0 keeps the
+/// vehicle out, values below 1 make driving there more expensive. Polygon in the scan frame.
+struct Zone {
+  std::string name;
+  double utility = 0.0;
+  std::vector<Vec2d> polygon;
+};
+
+/// True if p lies inside the polygon (even-odd rule).
+bool inside_polygon(const std::vector<Vec2d>& polygon, const Vec2d& p);
 
 struct Scenario {
   std::string name;
@@ -57,6 +69,7 @@ struct Scenario {
   SensorParams sensor;
   MapParams map;
   std::vector<Poi> pois;
+  std::vector<Zone> zones;
 
   /// Checks the scenario on its own: every number finite and in range, POI ids unique.
   Status validate() const;

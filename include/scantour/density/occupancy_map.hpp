@@ -1,0 +1,78 @@
+#pragma once
+// OccupancyMap: the scan as an OctoMap occupancy octree (the paper's occupancy density). OctoMap
+// stays behind this header; what the other layers see is a sorted set of occupied voxels.
+//
+// Voxel (i, j, k) is the cube [i r, (i+1) r) x [j r, (j+1) r) x [k r, (k+1) r) of the local
+// frame (r = resolution), which is exactly OctoMap's key grid at full depth. OctoMap's 16-bit
+// keys span +-32768 voxels (+-3276.8 m at 0.1 m) around the local origin.
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "scantour/core/geometry.hpp"
+#include "scantour/core/status.hpp"
+
+namespace scantour::density {
+
+struct VoxelIndex {
+  std::int32_t x = 0, y = 0, z = 0;
+  friend bool operator==(const VoxelIndex&, const VoxelIndex&) = default;
+};
+
+/// Packs a voxel index into 64 bits (21 bits per axis, offset), so that sorted keys group
+/// voxels by column (x, then y) and, inside a column, from the bottom up.
+std::uint64_t pack(const VoxelIndex& v);
+VoxelIndex unpack(std::uint64_t key);
+
+class OccupancyMap {
+ public:
+  enum class Cell : std::uint8_t { kUnknown, kFree, kOccupied };
+
+  /// Marks the voxel of every point occupied (no free space is known). Fast: for merged maps.
+  static Result<OccupancyMap> from_points(std::span<const Vec3f> points, double resolution);
+  /// Full ray insertion from one sensor origin (OctoMap's insertPointCloud, discretised):
+  /// voxels along each ray become free, end points occupied. Slow; for single scans.
+  /// max_range < 0: unlimited.
+  static Result<OccupancyMap> from_rays(std::span<const Vec3f> points, const Vec3f& sensor_origin,
+                                        double resolution, double max_range = -1.0);
+  /// Reads an OctoMap binary file (.bt) after checking its header and walking its node stream
+  /// (OctoMap's own reader trusts its input: no depth limit, late stream checks).
+  static Result<OccupancyMap> read_bt(const std::string& path);
+
+  OccupancyMap(OccupancyMap&&) noexcept;
+  OccupancyMap& operator=(OccupancyMap&&) noexcept;
+  ~OccupancyMap();
+
+  /// The octree as an OctoMap .bt file.
+  std::string to_bt() const;
+
+  double resolution() const;
+  /// Occupied voxels at full resolution (pruned nodes expanded), as packed keys, sorted.
+  const std::vector<std::uint64_t>& occupied() const;
+  bool is_occupied(const VoxelIndex& v) const;
+  /// State of the voxel holding a local point (unknown outside the octree's range).
+  Cell query(const Vec3d& local) const;
+  /// True when the map knows free space (rays or a .bt file), not only occupied cells.
+  bool knows_free_space() const;
+  /// Bounds of the occupied voxels (local frame, voxel faces).
+  Box3d occupied_bounds() const;
+  VoxelIndex voxel_of(const Vec3d& local) const;
+  Vec3d center_of(const VoxelIndex& v) const;
+  /// Bytes the octree holds (OctoMap's memoryUsage()).
+  std::size_t octree_bytes() const;
+  std::size_t num_octree_nodes() const;
+
+ private:
+  struct Impl;
+  explicit OccupancyMap(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Checks an OctoMap .bt file without OctoMap: header lines, then a walk over the node stream
+/// (depth at most 16, every byte present, node count as the header says). Exposed for tests.
+Status check_bt_bytes(const std::string& bytes, const std::string& name);
+
+}  // namespace scantour::density

@@ -1,0 +1,60 @@
+#pragma once
+// OcclusionQuery: "is there anything between these two points?", asked of the occupied voxels
+// of an OccupancyMap. The interface keeps Embree out of every other layer; a voxel ray-marcher
+// implements the same contract and serves as the reference in tests.
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "scantour/core/geometry.hpp"
+#include "scantour/core/status.hpp"
+#include "scantour/density/occupancy_map.hpp"
+
+namespace scantour::visibility {
+
+/// A straight segment in the map's local frame.
+struct Segment {
+  Vec3f from = Vec3f::Zero();
+  Vec3f to = Vec3f::Zero();
+};
+
+/// Contract, for every implementation:
+/// - out[i] = 1 when some occupied voxel (a closed axis-aligned cube of the map's resolution)
+///   meets segment i between `from` and `to` (the voxel holding `from` counts); else 0.
+///   Segments that touch a voxel only at a face, edge or corner may go either way: two exact
+///   implementations can differ on such grazing segments.
+/// - A segment with a non-finite end is never traced; it is reported occluded (1), so that a
+///   bad input can never make something look visible. A zero-length segment is occluded only
+///   when its point lies in an occupied voxel.
+/// - What it does not do: no range limit, no field of view, no shortening of the segment: the
+///   caller decides where a segment ends (stop short of a target on a surface).
+/// - out.size() must equal segments.size().
+/// - Thread safety: occluded() may be called from several threads at once.
+class OcclusionQuery {
+ public:
+  virtual ~OcclusionQuery() = default;
+  virtual void occluded(std::span<const Segment> segments, std::span<std::uint8_t> out) const = 0;
+  virtual std::string name() const = 0;
+};
+
+/// The reference: 3-D DDA voxel traversal (Amanatides and Woo) over a hash set of the occupied
+/// voxels. Exact up to grazing segments; several times slower than Embree.
+std::unique_ptr<OcclusionQuery> make_voxel_march(const density::OccupancyMap& map);
+
+enum class EmbreeGeometry {
+  kExposedQuads,  ///< one quad for every voxel face that has no occupied neighbour
+  kUserBoxes,     ///< one user-geometry box per occupied voxel (least memory)
+};
+
+struct EmbreeOptions {
+  EmbreeGeometry geometry = EmbreeGeometry::kExposedQuads;
+  int build_threads = 2;
+};
+
+/// Embree 3 over the occupied voxels. Fails with the message of Embree's error callback.
+Result<std::unique_ptr<OcclusionQuery>> make_embree_occlusion(const density::OccupancyMap& map,
+                                                               const EmbreeOptions& options = {});
+
+}  // namespace scantour::visibility

@@ -1,0 +1,303 @@
+// The only translation unit of scantour that includes OctoMap.
+
+#include "scantour/density/occupancy_map.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+namespace scantour::density {
+namespace {
+
+constexpr std::int64_t kOffset = std::int64_t{1} << 20;
+constexpr std::uint64_t kMask = (std::uint64_t{1} << 21) - 1;
+constexpr int kTreeDepth = 16;
+constexpr std::int32_t kKeyOffset = 32768;  // OctoMap's key of coordinate 0
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+/// OctoMap reports progress on std::cerr; scantour reports for itself.
+class QuietCerr {
+ public:
+  QuietCerr() : old_(std::cerr.rdbuf(&sink_)) {}
+  ~QuietCerr() { std::cerr.rdbuf(old_); }
+  QuietCerr(const QuietCerr&) = delete;
+  QuietCerr& operator=(const QuietCerr&) = delete;
+
+ private:
+  struct Sink : std::streambuf {
+    int overflow(int c) override { return c; }
+  } sink_;
+  std::streambuf* old_;
+};
+
+}  // namespace
+
+std::uint64_t pack(const VoxelIndex& v) {
+  return (static_cast<std::uint64_t>(v.x + kOffset) << 42) |
+         (static_cast<std::uint64_t>(v.y + kOffset) << 21) | static_cast<std::uint64_t>(v.z + kOffset);
+}
+
+VoxelIndex unpack(std::uint64_t k) {
+  return {static_cast<std::int32_t>(static_cast<std::int64_t>((k >> 42) & kMask) - kOffset),
+          static_cast<std::int32_t>(static_cast<std::int64_t>((k >> 21) & kMask) - kOffset),
+          static_cast<std::int32_t>(static_cast<std::int64_t>(k & kMask) - kOffset)};
+}
+
+struct OccupancyMap::Impl {
+  explicit Impl(double res) : tree(res) {}
+  octomap::OcTree tree;
+  bool free_known = false;
+  std::vector<std::uint64_t> occupied;
+
+  void collect() {
+    occupied.clear();
+    for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+      if (!tree.isNodeOccupied(*it)) continue;
+      const octomap::OcTreeKey k = it.getKey();
+      const int span = 1 << (kTreeDepth - static_cast<int>(it.getDepth()));
+      // A pruned leaf covers span^3 voxels; its key is that of its centre, so the block starts
+      // span/2 below it.
+      const int base[3] = {k[0] - span / 2 * (span > 1), k[1] - span / 2 * (span > 1),
+                           k[2] - span / 2 * (span > 1)};
+      for (int dx = 0; dx < span; ++dx)
+        for (int dy = 0; dy < span; ++dy)
+          for (int dz = 0; dz < span; ++dz)
+            occupied.push_back(pack({base[0] + dx - kKeyOffset, base[1] + dy - kKeyOffset,
+                                     base[2] + dz - kKeyOffset}));
+    }
+    std::sort(occupied.begin(), occupied.end());
+  }
+};
+
+OccupancyMap::OccupancyMap(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+OccupancyMap::OccupancyMap(OccupancyMap&&) noexcept = default;
+OccupancyMap& OccupancyMap::operator=(OccupancyMap&&) noexcept = default;
+OccupancyMap::~OccupancyMap() = default;
+
+namespace {
+Status check_resolution(double res) {
+  if (!std::isfinite(res) || res < 0.001 || res > 100.0)
+    return Status::Invalid("octree resolution must be within [0.001, 100] m (got " + fmt(res) + ")");
+  return Status::Ok();
+}
+}  // namespace
+
+Result<OccupancyMap> OccupancyMap::from_points(std::span<const Vec3f> points, double resolution) {
+  if (auto s = check_resolution(resolution); !s.ok()) return s;
+  auto impl = std::make_unique<Impl>(resolution);
+  std::vector<std::uint64_t> keys;
+  keys.reserve(points.size());
+  std::size_t outside = 0;
+  for (const Vec3f& p : points) {
+    octomap::OcTreeKey k;
+    if (!p.allFinite() || !impl->tree.coordToKeyChecked(p.x(), p.y(), p.z(), k)) {
+      ++outside;
+      continue;
+    }
+    keys.push_back((static_cast<std::uint64_t>(k[0]) << 32) | (static_cast<std::uint64_t>(k[1]) << 16) | k[2]);
+  }
+  if (outside > 0)
+    return Status::Invalid(std::to_string(outside) + " points lie outside the octree's reach (+-" +
+                           fmt(resolution * kKeyOffset) +
+                           " m around the local origin at this resolution): crop or tile the scan");
+  if (keys.empty()) return Status::Invalid("no points to build an occupancy map from");
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  for (std::uint64_t k : keys) {
+    const octomap::OcTreeKey key(static_cast<octomap::key_type>(k >> 32),
+                                 static_cast<octomap::key_type>((k >> 16) & 0xffff),
+                                 static_cast<octomap::key_type>(k & 0xffff));
+    impl->tree.updateNode(key, true, /*lazy_eval=*/true);
+  }
+  impl->tree.updateInnerOccupancy();
+  impl->collect();
+  return OccupancyMap(std::move(impl));
+}
+
+Result<OccupancyMap> OccupancyMap::from_rays(std::span<const Vec3f> points, const Vec3f& origin,
+                                             double resolution, double max_range) {
+  if (auto s = check_resolution(resolution); !s.ok()) return s;
+  if (!origin.allFinite()) return Status::Invalid("the sensor origin is not finite");
+  auto impl = std::make_unique<Impl>(resolution);
+  octomap::Pointcloud cloud;
+  cloud.reserve(points.size());
+  for (const Vec3f& p : points)
+    if (p.allFinite()) cloud.push_back(p.x(), p.y(), p.z());
+  if (cloud.size() == 0) return Status::Invalid("no points to build an occupancy map from");
+  impl->tree.insertPointCloud(cloud, octomap::point3d(origin.x(), origin.y(), origin.z()), max_range,
+                              /*lazy_eval=*/false, /*discretize=*/true);
+  impl->free_known = true;
+  impl->collect();
+  if (impl->occupied.empty()) return Status::Invalid("ray insertion left no occupied voxel");
+  return OccupancyMap(std::move(impl));
+}
+
+Result<OccupancyMap> OccupancyMap::read_bt(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::Io(path + ": cannot open");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  const std::string bytes = ss.str();
+  if (auto s = check_bt_bytes(bytes, path); !s.ok()) return s;
+  // The header was checked; read the resolution to construct the tree, then let OctoMap parse.
+  double res = 0.0;
+  {
+    std::istringstream hs(bytes.substr(0, std::min<std::size_t>(bytes.size(), 4096)));
+    std::string line;
+    while (std::getline(hs, line)) {
+      if (line.rfind("res ", 0) == 0) res = std::stod(line.substr(4));
+      if (line == "data" || line == "data\r") break;
+    }
+  }
+  auto impl = std::make_unique<Impl>(res);
+  std::istringstream data(bytes);
+  QuietCerr quiet;
+  if (!impl->tree.readBinary(data)) return Status::Invalid(path + ": OctoMap could not read the tree");
+  impl->free_known = true;
+  impl->collect();
+  if (impl->occupied.empty()) return Status::Invalid(path + ": the octree holds no occupied voxel");
+  return OccupancyMap(std::move(impl));
+}
+
+std::string OccupancyMap::to_bt() const {
+  std::ostringstream out;
+  impl_->tree.writeBinaryConst(out);
+  return out.str();
+}
+
+double OccupancyMap::resolution() const { return impl_->tree.getResolution(); }
+const std::vector<std::uint64_t>& OccupancyMap::occupied() const { return impl_->occupied; }
+bool OccupancyMap::is_occupied(const VoxelIndex& v) const {
+  return std::binary_search(impl_->occupied.begin(), impl_->occupied.end(), pack(v));
+}
+bool OccupancyMap::knows_free_space() const { return impl_->free_known; }
+
+OccupancyMap::Cell OccupancyMap::query(const Vec3d& p) const {
+  if (!p.allFinite()) return Cell::kUnknown;
+  octomap::OcTreeKey k;
+  if (!impl_->tree.coordToKeyChecked(p.x(), p.y(), p.z(), k)) return Cell::kUnknown;
+  const octomap::OcTreeNode* n = impl_->tree.search(k);
+  if (!n) return Cell::kUnknown;
+  return impl_->tree.isNodeOccupied(n) ? Cell::kOccupied : Cell::kFree;
+}
+
+Box3d OccupancyMap::occupied_bounds() const {
+  Box3d b;
+  const double r = resolution();
+  for (std::uint64_t k : impl_->occupied) {
+    const VoxelIndex v = unpack(k);
+    b.extend(Vec3d(v.x, v.y, v.z) * r);
+    b.extend(Vec3d(v.x + 1, v.y + 1, v.z + 1) * r);
+  }
+  return b;
+}
+
+VoxelIndex OccupancyMap::voxel_of(const Vec3d& p) const {
+  const double r = resolution();
+  return {static_cast<std::int32_t>(std::floor(p.x() / r)), static_cast<std::int32_t>(std::floor(p.y() / r)),
+          static_cast<std::int32_t>(std::floor(p.z() / r))};
+}
+
+Vec3d OccupancyMap::center_of(const VoxelIndex& v) const {
+  return (Vec3d(v.x, v.y, v.z) + Vec3d::Constant(0.5)) * resolution();
+}
+
+std::size_t OccupancyMap::octree_bytes() const { return impl_->tree.memoryUsage(); }
+std::size_t OccupancyMap::num_octree_nodes() const { return impl_->tree.size(); }
+
+Status check_bt_bytes(const std::string& b, const std::string& name) {
+  auto bad = [&](const std::string& what) { return Status::Invalid(name + ": OctoMap .bt " + what); };
+  std::size_t pos = 0;
+  auto next_line = [&](std::string& line) {
+    if (pos >= b.size()) return false;
+    const std::size_t eol = b.find('\n', pos);
+    if (eol == std::string::npos || eol - pos > 4096) return false;
+    line = b.substr(pos, eol - pos);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    pos = eol + 1;
+    return true;
+  };
+  std::string line;
+  if (!next_line(line) || line.rfind("# Octomap OcTree binary file", 0) != 0)
+    return bad("signature '# Octomap OcTree binary file' is missing");
+  std::string id;
+  double res = 0.0;
+  std::uint64_t size = 0;
+  bool have_res = false, have_size = false, have_data = false;
+  for (int i = 0; i < 100 && !have_data; ++i) {
+    if (!next_line(line)) return bad("header is truncated (no 'data' line)");
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::string key;
+    ls >> key;
+    if (key == "id") {
+      ls >> id;
+    } else if (key == "size") {
+      ls >> size;
+      have_size = !ls.fail();
+    } else if (key == "res") {
+      ls >> res;
+      have_res = !ls.fail();
+    } else if (key == "data") {
+      have_data = true;
+    } else {
+      return bad("header has an unknown line '" + line.substr(0, 40) + "'");
+    }
+  }
+  if (!have_data) return bad("header has no 'data' line");
+  if (id != "OcTree") return bad("holds a '" + id + "' tree; scantour reads OcTree (.bt) files");
+  if (!have_res || !std::isfinite(res) || res < 0.001 || res > 100.0)
+    return bad("resolution '" + fmt(res) + "' is missing or outside [0.001, 100] m");
+  if (!have_size) return bad("header has no valid 'size' line");
+  const std::uint64_t data = b.size() - pos;
+  // Each inner node is written as 2 bytes and has at most 8 children.
+  if (size == 0) return bad("size is 0: the tree is empty");
+  if (size > 4 * data + 1)
+    return bad("size " + std::to_string(size) + " is impossible for " + std::to_string(data) +
+               " bytes of tree data");
+  // Walk the stream exactly as OctoMap reads it: depth first, 2 bytes per inner node.
+  std::vector<int> pending{1};
+  std::uint64_t nodes = 1;
+  while (!pending.empty()) {
+    if (pending.back() == 0) {
+      pending.pop_back();
+      continue;
+    }
+    --pending.back();
+    const int depth = static_cast<int>(pending.size()) - 1;
+    if (pos + 2 > b.size())
+      return bad("tree data is truncated: " + std::to_string(nodes) + " of " + std::to_string(size) +
+                 " nodes read when the file ended");
+    const auto lo = static_cast<unsigned char>(b[pos]), hi = static_cast<unsigned char>(b[pos + 1]);
+    pos += 2;
+    int inner = 0;
+    for (int c = 0; c < 8; ++c) {
+      const unsigned bits = ((c < 4 ? lo : hi) >> (2 * (c % 4))) & 3u;
+      if (bits != 0) ++nodes;
+      if (bits == 3) ++inner;
+    }
+    if (nodes > size)
+      return bad("holds more nodes than its header's size " + std::to_string(size));
+    if (inner > 0) {
+      if (depth + 1 >= kTreeDepth) return bad("tree is deeper than OctoMap's 16 levels");
+      pending.push_back(inner);
+    }
+  }
+  if (nodes != size)
+    return bad("header says " + std::to_string(size) + " nodes, the tree data holds " +
+               std::to_string(nodes));
+  if (pos != b.size())
+    return bad(std::to_string(b.size() - pos) + " bytes follow the end of the tree");
+  return Status::Ok();
+}
+
+}  // namespace scantour::density

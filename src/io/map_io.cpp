@@ -1,0 +1,162 @@
+#include "scantour/io/map_io.hpp"
+
+#include <cairo.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <sstream>
+
+#include "scantour/io/files.hpp"
+
+namespace scantour::io {
+namespace {
+
+cairo_status_t append_bytes(void* closure, const unsigned char* data, unsigned int length) {
+  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+  return CAIRO_STATUS_SUCCESS;
+}
+
+}  // namespace
+
+std::string encode_pgm(const GridGeometry& geo, const std::vector<CellClass>& cells) {
+  std::string s = "P5\n# scantour navigability: free 254, obstacle 0, unknown 205\n" +
+                  std::to_string(geo.width) + " " + std::to_string(geo.height) + "\n255\n";
+  const std::size_t head = s.size();
+  s.resize(head + geo.size());
+  for (int row = 0; row < geo.height; ++row) {
+    const int j = geo.height - 1 - row;  // top row first
+    for (int i = 0; i < geo.width; ++i) {
+      const CellClass c = cells[geo.index(i, j)];
+      const unsigned char v = c == CellClass::kUnknown ? 205 : c == CellClass::kObstacle ? 0 : 254;
+      s[head + static_cast<std::size_t>(row) * geo.width + i] = static_cast<char>(v);
+    }
+  }
+  return s;
+}
+
+std::string encode_map_yaml(const std::string& image, const GridGeometry& geo, const Vec3d& origin) {
+  std::ostringstream o;
+  o << "image: " << image << "\n"
+    << "resolution: " << format_double(geo.resolution) << "\n"
+    << "origin: [" << format_double(origin.x() + geo.x0) << ", " << format_double(origin.y() + geo.y0)
+    << ", 0.0]\n"
+    << "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  return o.str();
+}
+
+Result<std::string> render_map_png(const MapDrawing& d) {
+  const GridGeometry& g = d.geo;
+  if (g.width <= 0 || g.height <= 0 || d.cells.size() != g.size())
+    return Status::Invalid("map picture: the grid is empty or does not match its cells");
+  const double ppm = d.pixels_per_metre;
+  const double scale = ppm * g.resolution;  // pixels per cell
+  const double title_px = d.title.empty() ? 0.0 : 28.0;
+  const int w = static_cast<int>(std::ceil(g.width * scale));
+  const int h = static_cast<int>(std::ceil(g.height * scale + title_px));
+  if (static_cast<double>(w) * h > 64e6)
+    return Status::Invalid("map picture would be " + std::to_string(w) + " x " + std::to_string(h) +
+                           " pixels: lower pixels_per_metre");
+  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> surface(
+      cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h), &cairo_surface_destroy);
+  if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS)
+    return Status::Internal("cairo could not create the image");
+  cairo_surface_flush(surface.get());
+  unsigned char* data = cairo_image_surface_get_data(surface.get());
+  const int stride = cairo_image_surface_get_stride(surface.get());
+  for (int y = 0; y < h; ++y) {
+    auto* row = reinterpret_cast<std::uint32_t*>(data + static_cast<std::ptrdiff_t>(y) * stride);
+    for (int x = 0; x < w; ++x) {
+      std::uint32_t grey = 255;
+      const double fy = (y - title_px) / scale;
+      if (fy >= 0) {
+        const int i = std::min(g.width - 1, static_cast<int>(x / scale));
+        const int j = g.height - 1 - std::min(g.height - 1, static_cast<int>(fy));
+        switch (d.cells[g.index(i, j)]) {
+          case CellClass::kUnknown: grey = 190; break;
+          case CellClass::kObstacle: grey = 70; break;
+          case CellClass::kFree: grey = 228; break;
+          case CellClass::kStandable: grey = 255; break;
+        }
+      }
+      row[x] = (grey << 16) | (grey << 8) | grey;
+    }
+  }
+  cairo_surface_mark_dirty(surface.get());
+  std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surface.get()), &cairo_destroy);
+  cairo_t* c = cr.get();
+  auto px = [&](const Vec2d& p) { return (p.x() - g.x0) * ppm; };
+  auto py = [&](const Vec2d& p) { return title_px + (g.y0 + g.height * g.resolution - p.y()) * ppm; };
+  cairo_select_font_face(c, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
+  // Sight lines first, under the markers.
+  cairo_set_line_width(c, 1.2);
+  for (const auto& v : d.views) {
+    if (v.direct) {
+      cairo_set_source_rgba(c, 0.15, 0.35, 0.9, 0.55);
+    } else {
+      cairo_set_source_rgba(c, 0.95, 0.5, 0.05, 0.75);
+    }
+    for (int p : v.sees) {
+      if (p < 0 || static_cast<std::size_t>(p) >= d.pois.size()) continue;
+      cairo_move_to(c, px(v.position), py(v.position));
+      cairo_line_to(c, px(d.pois[p].position), py(d.pois[p].position));
+      cairo_stroke(c);
+    }
+  }
+  for (const auto& v : d.views) {
+    if (v.direct) {
+      cairo_set_source_rgb(c, 0.15, 0.35, 0.9);
+      cairo_rectangle(c, px(v.position) - 5, py(v.position) - 5, 10, 10);
+    } else {
+      cairo_set_source_rgb(c, 0.95, 0.5, 0.05);
+      cairo_move_to(c, px(v.position), py(v.position) - 7);
+      cairo_line_to(c, px(v.position) + 7, py(v.position) + 5);
+      cairo_line_to(c, px(v.position) - 7, py(v.position) + 5);
+      cairo_close_path(c);
+    }
+    cairo_fill(c);
+  }
+  cairo_set_font_size(c, 13);
+  for (const auto& p : d.pois) {
+    if (p.observed) {
+      cairo_set_source_rgb(c, 0.1, 0.65, 0.2);
+    } else {
+      cairo_set_source_rgb(c, 0.85, 0.1, 0.1);
+    }
+    cairo_arc(c, px(p.position), py(p.position), 6, 0, 2 * M_PI);
+    cairo_fill(c);
+    cairo_move_to(c, px(p.position) + 8, py(p.position) - 6);
+    cairo_show_text(c, p.id.c_str());
+  }
+  if (d.start) {
+    const Vec2d s(d.start->x, d.start->y);
+    cairo_set_source_rgb(c, 0.1, 0.2, 0.7);
+    cairo_arc(c, px(s), py(s), 6, 0, 2 * M_PI);
+    cairo_fill(c);
+    cairo_set_line_width(c, 3);
+    cairo_move_to(c, px(s), py(s));
+    cairo_line_to(c, px(s) + 18 * std::cos(d.start->yaw), py(s) - 18 * std::sin(d.start->yaw));
+    cairo_stroke(c);
+  }
+  cairo_set_source_rgb(c, 0.1, 0.1, 0.1);
+  if (!d.title.empty()) {
+    cairo_set_font_size(c, 15);
+    cairo_move_to(c, 8, 19);
+    cairo_show_text(c, d.title.c_str());
+  }
+  cairo_set_line_width(c, 3);
+  cairo_set_source_rgb(c, 0.8, 0.1, 0.1);
+  cairo_move_to(c, 10, h - 10);
+  cairo_line_to(c, 10 + 5 * ppm, h - 10);
+  cairo_stroke(c);
+  cairo_set_font_size(c, 12);
+  cairo_move_to(c, 12, h - 15);
+  cairo_show_text(c, "5 m");
+  cairo_surface_flush(surface.get());
+  std::string png;
+  if (cairo_surface_write_to_png_stream(surface.get(), &append_bytes, &png) != CAIRO_STATUS_SUCCESS)
+    return Status::Internal("cairo could not encode the PNG");
+  return png;
+}
+
+}  // namespace scantour::io

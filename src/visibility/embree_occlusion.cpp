@@ -1,0 +1,278 @@
+// The only translation unit of scantour that includes Embree.
+
+#include <embree3/rtcore.h>
+#include <pmmintrin.h>
+#include <xmmintrin.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <mutex>
+
+#include "scantour/visibility/occlusion.hpp"
+
+namespace scantour::visibility {
+namespace {
+
+struct ErrorLog {
+  std::mutex mutex;
+  std::string last;
+};
+
+void on_embree_error(void* user, RTCError code, const char* str) {
+  auto* log = static_cast<ErrorLog*>(user);
+  std::lock_guard<std::mutex> lock(log->mutex);
+  log->last = "Embree error " + std::to_string(static_cast<int>(code)) + ": " + (str ? str : "");
+}
+
+/// Box primitives for the user geometry: min corners, all of edge `res`.
+struct Boxes {
+  std::vector<float> min;  // x y z per box
+  float res = 0.1f;
+};
+
+inline bool slab(const float* lo, float res, const float o[3], const float d[3], float t0, float t1) {
+  for (int k = 0; k < 3; ++k) {
+    const float inv = 1.0f / d[k];  // +-inf for d = 0: the comparisons below still hold
+    float ta = (lo[k] - o[k]) * inv, tb = (lo[k] + res - o[k]) * inv;
+    if (std::isnan(ta) || std::isnan(tb)) {  // o on a slab plane with d = 0
+      if (o[k] < lo[k] || o[k] > lo[k] + res) return false;
+      continue;
+    }
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+void box_bounds(const RTCBoundsFunctionArguments* args) {
+  const auto* b = static_cast<const Boxes*>(args->geometryUserPtr);
+  const float* lo = &b->min[3 * static_cast<std::size_t>(args->primID)];
+  RTCBounds* out = args->bounds_o;
+  out->lower_x = lo[0];
+  out->lower_y = lo[1];
+  out->lower_z = lo[2];
+  out->upper_x = lo[0] + b->res;
+  out->upper_y = lo[1] + b->res;
+  out->upper_z = lo[2] + b->res;
+}
+
+void box_occluded(const RTCOccludedFunctionNArguments* args) {
+  const auto* b = static_cast<const Boxes*>(args->geometryUserPtr);
+  const float* lo = &b->min[3 * static_cast<std::size_t>(args->primID)];
+  RTCRayN* rays = args->ray;
+  const unsigned n = args->N;
+  for (unsigned i = 0; i < n; ++i) {
+    if (args->valid[i] != -1) continue;
+    const float o[3] = {RTCRayN_org_x(rays, n, i), RTCRayN_org_y(rays, n, i), RTCRayN_org_z(rays, n, i)};
+    const float d[3] = {RTCRayN_dir_x(rays, n, i), RTCRayN_dir_y(rays, n, i), RTCRayN_dir_z(rays, n, i)};
+    if (slab(lo, b->res, o, d, RTCRayN_tnear(rays, n, i), RTCRayN_tfar(rays, n, i)))
+      RTCRayN_tfar(rays, n, i) = -std::numeric_limits<float>::infinity();
+  }
+}
+
+void box_intersect(const RTCIntersectFunctionNArguments* args) {
+  // Only occlusion rays are cast; a hit query answers with the entry distance.
+  const auto* b = static_cast<const Boxes*>(args->geometryUserPtr);
+  const float* lo = &b->min[3 * static_cast<std::size_t>(args->primID)];
+  RTCRayHitN* rh = args->rayhit;
+  const unsigned n = args->N;
+  RTCRayN* rays = RTCRayHitN_RayN(rh, n);
+  RTCHitN* hits = RTCRayHitN_HitN(rh, n);
+  for (unsigned i = 0; i < n; ++i) {
+    if (args->valid[i] != -1) continue;
+    const float o[3] = {RTCRayN_org_x(rays, n, i), RTCRayN_org_y(rays, n, i), RTCRayN_org_z(rays, n, i)};
+    const float d[3] = {RTCRayN_dir_x(rays, n, i), RTCRayN_dir_y(rays, n, i), RTCRayN_dir_z(rays, n, i)};
+    if (!slab(lo, b->res, o, d, RTCRayN_tnear(rays, n, i), RTCRayN_tfar(rays, n, i))) continue;
+    float tin = RTCRayN_tnear(rays, n, i);
+    for (int k = 0; k < 3; ++k) {
+      if (d[k] == 0.0f) continue;
+      const float ta = (lo[k] - o[k]) / d[k], tb = (lo[k] + b->res - o[k]) / d[k];
+      tin = std::max(tin, std::min(ta, tb));
+    }
+    RTCRayN_tfar(rays, n, i) = tin;
+    RTCHitN_primID(hits, n, i) = args->primID;
+    RTCHitN_geomID(hits, n, i) = args->geomID;
+    RTCHitN_instID(hits, n, i, 0) = args->context->instID[0];
+  }
+}
+
+class EmbreeOcclusion final : public OcclusionQuery {
+ public:
+  ~EmbreeOcclusion() override {
+    if (scene_) rtcReleaseScene(scene_);
+    if (device_) rtcReleaseDevice(device_);
+  }
+
+  std::string name() const override {
+    return geometry_ == EmbreeGeometry::kExposedQuads ? "embree-quads" : "embree-boxes";
+  }
+
+  void occluded(std::span<const Segment> segs, std::span<std::uint8_t> out) const override {
+    // Embree wants flush-to-zero and denormals-are-zero in every thread that traces.
+    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    for (std::size_t i = 0; i < segs.size(); ++i) {
+      const Segment& s = segs[i];
+      if (!s.from.allFinite() || !s.to.allFinite()) {
+        out[i] = 1;
+        continue;
+      }
+      const Vec3f d = s.to - s.from;
+      if (d.squaredNorm() == 0.0f) {
+        out[i] = point_in_box(s.from);
+        continue;
+      }
+      RTCRay ray;
+      ray.org_x = s.from.x();
+      ray.org_y = s.from.y();
+      ray.org_z = s.from.z();
+      ray.dir_x = d.x();
+      ray.dir_y = d.y();
+      ray.dir_z = d.z();
+      ray.tnear = 0.0f;
+      ray.tfar = 1.0f;
+      ray.time = 0.0f;
+      ray.mask = 0xFFFFFFFFu;
+      ray.id = 0;
+      ray.flags = 0;
+      rtcOccluded1(scene_, &ctx, &ray);
+      std::uint8_t hit = ray.tfar < 0.0f;
+      // Quads are only the faces: a segment that starts inside a voxel and ends inside it or
+      // in a neighbour meets no face; the voxel holding `from` counts by contract.
+      if (!hit && geometry_ == EmbreeGeometry::kExposedQuads) hit = point_in_box(s.from);
+      out[i] = hit;
+    }
+  }
+
+  static Result<std::unique_ptr<OcclusionQuery>> create(const density::OccupancyMap& map,
+                                                        const EmbreeOptions& opt) {
+    auto self = std::unique_ptr<EmbreeOcclusion>(new EmbreeOcclusion());
+    self->geometry_ = opt.geometry;
+    self->res_ = static_cast<float>(map.resolution());
+    const std::string config = "threads=" + std::to_string(std::max(1, opt.build_threads));
+    self->device_ = rtcNewDevice(config.c_str());
+    if (!self->device_)
+      return Status::Internal("Embree could not create a device (error " +
+                              std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
+    rtcSetDeviceErrorFunction(self->device_, &on_embree_error, &self->log_);
+    self->scene_ = rtcNewScene(self->device_);
+    rtcSetSceneBuildQuality(self->scene_, RTC_BUILD_QUALITY_MEDIUM);
+    const auto& occ = map.occupied();
+    self->occupied_ = occ;
+    const float r = self->res_;
+    RTCGeometry geom = nullptr;
+    if (opt.geometry == EmbreeGeometry::kExposedQuads) {
+      auto has = [&](density::VoxelIndex v) {
+        return std::binary_search(occ.begin(), occ.end(), density::pack(v));
+      };
+      // Count faces first so the buffers are allocated once.
+      std::vector<std::uint8_t> faces(occ.size(), 0);
+      std::size_t nfaces = 0;
+      static constexpr int kDir[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
+      for (std::size_t q = 0; q < occ.size(); ++q) {
+        const density::VoxelIndex v = density::unpack(occ[q]);
+        for (int f = 0; f < 6; ++f) {
+          const bool neighbour = f == 4   ? (q > 0 && occ[q - 1] + 1 == occ[q])
+                                 : f == 5 ? (q + 1 < occ.size() && occ[q] + 1 == occ[q + 1])
+                                          : has({v.x + kDir[f][0], v.y + kDir[f][1], v.z + kDir[f][2]});
+          if (!neighbour) {
+            faces[q] |= static_cast<std::uint8_t>(1u << f);
+            ++nfaces;
+          }
+        }
+      }
+      if (nfaces == 0) return Status::Invalid("the occupancy map has no exposed voxel face");
+      geom = rtcNewGeometry(self->device_, RTC_GEOMETRY_TYPE_QUAD);
+      auto* vtx = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                              3 * sizeof(float), 4 * nfaces));
+      auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT4,
+                                                                 4 * sizeof(unsigned), nfaces));
+      if (!vtx || !idx) return Status::Internal("Embree could not allocate buffers: " + self->log_.last);
+      std::size_t nv = 0, ni = 0;
+      for (std::size_t q = 0; q < occ.size(); ++q) {
+        if (!faces[q]) continue;
+        const density::VoxelIndex v = density::unpack(occ[q]);
+        const float lo[3] = {static_cast<float>(v.x) * r, static_cast<float>(v.y) * r, static_cast<float>(v.z) * r};
+        for (int f = 0; f < 6; ++f) {
+          if (!(faces[q] & (1u << f))) continue;
+          const int axis = f / 2;
+          const float plane = lo[axis] + ((f & 1) ? r : 0.0f);
+          const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+          const float cu[4] = {0, r, r, 0}, cw[4] = {0, 0, r, r};
+          const auto first = static_cast<unsigned>(nv);
+          for (int c = 0; c < 4; ++c) {
+            float p[3];
+            p[axis] = plane;
+            p[u] = lo[u] + cu[c];
+            p[w] = lo[w] + cw[c];
+            std::copy(p, p + 3, vtx + 3 * nv);
+            ++nv;
+          }
+          for (unsigned c = 0; c < 4; ++c) idx[ni++] = first + c;
+        }
+      }
+      self->num_primitives_ = nfaces;
+    } else {
+      self->boxes_.res = r;
+      self->boxes_.min.resize(occ.size() * 3);
+      for (std::size_t q = 0; q < occ.size(); ++q) {
+        const density::VoxelIndex v = density::unpack(occ[q]);
+        self->boxes_.min[3 * q] = static_cast<float>(v.x) * r;
+        self->boxes_.min[3 * q + 1] = static_cast<float>(v.y) * r;
+        self->boxes_.min[3 * q + 2] = static_cast<float>(v.z) * r;
+      }
+      geom = rtcNewGeometry(self->device_, RTC_GEOMETRY_TYPE_USER);
+      rtcSetGeometryUserPrimitiveCount(geom, static_cast<unsigned>(occ.size()));
+      rtcSetGeometryUserData(geom, &self->boxes_);
+      rtcSetGeometryBoundsFunction(geom, &box_bounds, nullptr);
+      rtcSetGeometryIntersectFunction(geom, &box_intersect);
+      rtcSetGeometryOccludedFunction(geom, &box_occluded);
+      self->num_primitives_ = occ.size();
+    }
+    rtcCommitGeometry(geom);
+    rtcAttachGeometry(self->scene_, geom);
+    rtcReleaseGeometry(geom);
+    rtcCommitScene(self->scene_);
+    {
+      std::lock_guard<std::mutex> lock(self->log_.mutex);
+      if (!self->log_.last.empty()) return Status::Internal("building the Embree scene failed: " + self->log_.last);
+    }
+    return std::unique_ptr<OcclusionQuery>(std::move(self));
+  }
+
+ private:
+  EmbreeOcclusion() = default;
+
+  std::uint8_t point_in_box(const Vec3f& p) const {
+    const density::VoxelIndex v{static_cast<std::int32_t>(std::floor(p.x() / res_)),
+                                static_cast<std::int32_t>(std::floor(p.y() / res_)),
+                                static_cast<std::int32_t>(std::floor(p.z() / res_))};
+    return std::binary_search(occupied_.begin(), occupied_.end(), density::pack(v));
+  }
+
+  RTCDevice device_ = nullptr;
+  RTCScene scene_ = nullptr;
+  EmbreeGeometry geometry_ = EmbreeGeometry::kExposedQuads;
+  float res_ = 0.1f;
+  Boxes boxes_;
+  ErrorLog log_;
+  std::vector<std::uint64_t> occupied_;  // a copy: the query may outlive the map
+  std::size_t num_primitives_ = 0;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<OcclusionQuery>> make_embree_occlusion(const density::OccupancyMap& map,
+                                                               const EmbreeOptions& options) {
+  if (map.occupied().empty()) return Status::Invalid("the occupancy map holds no occupied voxel");
+  if (map.occupied().size() > 0xFFFFFFFFull / 6)
+    return Status::Invalid("too many occupied voxels for one Embree scene");
+  return EmbreeOcclusion::create(map, options);
+}
+
+}  // namespace scantour::visibility

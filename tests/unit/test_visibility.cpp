@@ -1,0 +1,296 @@
+// Density and visibility on the synthetic scenes (against their analytic solids) and on real
+// scans (Embree against the voxel ray-marcher).
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include "scantour/core/random.hpp"
+#include "scantour/density/navigability.hpp"
+#include "scantour/io/scenario_io.hpp"
+#include "scantour/planner/map_job.hpp"
+#include "scantour/synthetic/scenes.hpp"
+#include "test_helpers.hpp"
+
+namespace scantour {
+namespace {
+
+using visibility::ViewpointKind;
+
+std::string dataset(const std::string& name) { return std::string(SCANTOUR_SOURCE_DIR) + "/datasets/" + name; }
+std::string real(const std::string& rel) { return std::string(SCANTOUR_SHARED_DIR) + "/data/real/" + rel; }
+bool have_real() { return std::filesystem::exists(real("SOURCES.md")); }
+
+planner::MapJob run_scene(const synthetic::Scene& scene) {
+  auto sc = io::read_scenario(dataset(scene.name + ".scenario.yaml"));
+  EXPECT_TRUE(sc.ok()) << sc.status().message();
+  auto job = planner::run_map_job(dataset(scene.name + ".ply"), *sc, {});
+  EXPECT_TRUE(job.ok()) << job.status().message();
+  return std::move(job).value();
+}
+
+/// Every entry of the computed visibility matrix against the analytic walls.
+void expect_matrix_matches_analytic(const synthetic::Scene& scene, const planner::MapJob& job) {
+  const auto& vs = *job.viewpoints;
+  const Scenario& sc = job.scenario;
+  for (std::size_t v = 0; v < vs.viewpoints.size(); ++v) {
+    const Vec3d eye = vs.viewpoints[v].sensor + job.origin;
+    for (std::size_t p = 0; p < sc.pois.size(); ++p) {
+      const Vec3d& q = sc.pois[p].position;
+      const bool analytic = (q - eye).norm() <= sc.sensor.max_range && !synthetic::segment_blocked(scene, eye, q);
+      EXPECT_EQ(vs.matrix.sees(ViewpointId(v), PoiId(p)), analytic)
+          << scene.name << ": viewpoint " << v << " at (" << eye.x() << ", " << eye.y() << ") and POI "
+          << sc.pois[p].id;
+    }
+  }
+}
+
+TEST(Visibility, CrossRoomMatchesTheAnalyticWalls) {
+  const auto scene = synthetic::cross_room();
+  const auto job = run_scene(scene);
+  const auto& vs = *job.viewpoints;
+  EXPECT_TRUE(vs.unobserved.empty());
+  ASSERT_EQ(vs.viewpoints.size(), 4u);  // no position sees two POIs: direct viewpoints only
+  for (const auto& v : vs.viewpoints) {
+    EXPECT_EQ(v.kind, ViewpointKind::kDirect);
+    EXPECT_EQ(v.sees.size(), 1u);
+  }
+  expect_matrix_matches_analytic(scene, job);
+}
+
+TEST(Visibility, NineRoomsMatchesTheAnalyticWallsAndThePaper) {
+  const auto scene = synthetic::nine_rooms();
+  const auto job = run_scene(scene);
+  const auto& vs = *job.viewpoints;
+  EXPECT_TRUE(vs.unobserved.empty());
+  expect_matrix_matches_analytic(scene, job);
+  // About 15 nodes (the paper): 8 direct + one indirect per gap that sees two POIs.
+  EXPECT_GE(vs.viewpoints.size(), 13u);
+  EXPECT_LE(vs.viewpoints.size(), 16u);
+  std::set<std::set<std::string>> pairs;
+  for (const auto& v : vs.viewpoints) {
+    if (v.kind != ViewpointKind::kIndirect) continue;
+    ASSERT_EQ(v.sees.size(), 2u);
+    std::set<std::string> ids;
+    for (PoiId p : v.sees) ids.insert(job.scenario.pois[p.index()].id);
+    pairs.insert(ids);
+    EXPECT_LT(v.sensor.y() + job.origin.y(), 40.0) << "an indirect viewpoint along the northern wall";
+  }
+  const std::set<std::set<std::string>> expected = {{"SW", "S"}, {"S", "SE"}, {"SE", "E"},
+                                                    {"E", "NE"}, {"NW", "W"}, {"W", "SW"}};
+  EXPECT_EQ(pairs, expected);
+  // The weights are the row sums, and Algorithm 2 takes them to zero.
+  CoverageState st(vs.matrix, CoverageState::Update::kExact);
+  EXPECT_EQ(st.total_weight(), 8 + 12);
+}
+
+TEST(Visibility, ViewpointsAreDeterministicWithOneOrTwoThreads) {
+  auto sc = io::read_scenario(dataset("nine-rooms.scenario.yaml"));
+  ASSERT_TRUE(sc.ok());
+  planner::MapJobOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  auto a = planner::run_map_job(dataset("nine-rooms.ply"), *sc, one);
+  auto b = planner::run_map_job(dataset("nine-rooms.ply"), *sc, two);
+  ASSERT_TRUE(a.ok() && b.ok());
+  auto strip = [](std::string s) { return s.substr(0, s.find("\"stats\"")); };
+  EXPECT_EQ(strip(planner::viewpoints_json(*a)), strip(planner::viewpoints_json(*b)));
+}
+
+/// Random segments inside a map's bounds.
+std::vector<visibility::Segment> random_segments(const density::OccupancyMap& map, std::size_t n,
+                                                 std::uint64_t seed) {
+  const Box3d b = map.occupied_bounds();
+  Rng rng(seed);
+  std::vector<visibility::Segment> segs(n);
+  for (auto& s : segs) {
+    for (int k = 0; k < 3; ++k) {
+      s.from[k] = static_cast<float>(rng.uniform(b.min[k], b.max[k]));
+      s.to[k] = static_cast<float>(rng.uniform(b.min[k], b.max[k]));
+    }
+  }
+  return segs;
+}
+
+TEST(Occlusion, EmbreeAgreesWithTheVoxelMarchOnARealScan) {
+  if (!have_real()) GTEST_SKIP() << "no ../shared/data/real";
+  auto map = density::OccupancyMap::read_bt(real("fr079-corridor/geb079.bt"));
+  ASSERT_TRUE(map.ok()) << map.status().message();
+  const auto segs = random_segments(*map, 1000000, 5);
+  auto march = visibility::make_voxel_march(*map);
+  std::vector<std::uint8_t> ref(segs.size());
+  march->occluded(segs, ref);
+  for (auto geometry : {visibility::EmbreeGeometry::kExposedQuads, visibility::EmbreeGeometry::kUserBoxes}) {
+    visibility::EmbreeOptions eo;
+    eo.geometry = geometry;
+    auto embree = visibility::make_embree_occlusion(*map, eo);
+    ASSERT_TRUE(embree.ok()) << embree.status().message();
+    std::vector<std::uint8_t> got(segs.size());
+    (*embree)->occluded(segs, got);
+    std::size_t agree = 0, blocked = 0;
+    for (std::size_t i = 0; i < segs.size(); ++i) {
+      agree += got[i] == ref[i];
+      blocked += ref[i];
+    }
+    const double rate = static_cast<double>(agree) / static_cast<double>(segs.size());
+    RecordProperty((*embree)->name() + "_agreement", std::to_string(rate));
+    EXPECT_GE(rate, 0.999) << (*embree)->name();
+    EXPECT_GT(blocked, segs.size() / 4) << "the rays must meet walls to test anything";
+  }
+}
+
+TEST(Occlusion, ContractEdgeCases) {
+  auto sc = io::read_scenario(dataset("cross-room.scenario.yaml"));
+  ASSERT_TRUE(sc.ok());
+  auto job = planner::run_map_job(dataset("cross-room.ply"), *sc, {});
+  ASSERT_TRUE(job.ok());
+  auto embree = visibility::make_embree_occlusion(*job->map);
+  ASSERT_TRUE(embree.ok());
+  auto march = visibility::make_voxel_march(*job->map);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<visibility::Segment> segs = {
+      {Vec3f(nan, 0, 1), Vec3f(1, 1, 1)},            // non-finite: occluded
+      {Vec3f(2, 2, 1), Vec3f(2, 2, 1)},              // zero length in free space
+      {Vec3f(2, 2, 1), Vec3f(2, -2, 1)},             // through the west-east arm
+      {Vec3f(2, 2, 1), Vec3f(4, 4, 1)},              // free
+  };
+  // Inside one occupied voxel: the voxel holding `from` counts.
+  const density::VoxelIndex v = density::unpack(job->map->occupied()[job->map->occupied().size() / 2]);
+  const Vec3f c = job->map->center_of(v).cast<float>();
+  segs.push_back({c, c + Vec3f(0.01f, 0.0f, 0.0f)});
+  for (const auto* q : {embree->get(), march.get()}) {
+    std::vector<std::uint8_t> out(segs.size());
+    q->occluded(segs, out);
+    EXPECT_EQ(out, (std::vector<std::uint8_t>{1, 0, 1, 0, 1})) << q->name();
+  }
+}
+
+TEST(BadInput, BtFilesThatAreTruncatedOrLie) {
+  if (!have_real()) GTEST_SKIP() << "no ../shared/data/real";
+  const std::string good = test::read_bytes(real("fr079-corridor/geb079.bt"));
+  ASSERT_TRUE(density::check_bt_bytes(good, "good.bt").ok());
+  const auto data = good.find("data\n") + 5;
+  struct Case {
+    std::string name, bytes, expect;
+  };
+  std::string wild = good;
+  wild.replace(wild.find("size "), std::string("size 532566").size(), "size 99999999999");
+  std::string small = good;
+  small.replace(small.find("size "), std::string("size 532566").size(), "size 532565");
+  std::string deep = good.substr(0, data) + std::string(64, '\xff');
+  std::string badres = good;
+  badres.replace(badres.find("res "), 8, "res -0.1");
+  const std::vector<Case> cases = {
+      {"truncated", good.substr(0, good.size() / 2), "truncated"},
+      {"header only", good.substr(0, data), "impossible"},
+      {"wild count", wild, "impossible"},
+      {"off by one", small, "more nodes"},
+      {"too deep", deep, ""},
+      {"bad resolution", badres, "resolution"},
+      {"trailing bytes", good + "xx", "follow"},
+      {"no signature", "hello", "signature"},
+  };
+  test::TempDir tmp;
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    const Status s = density::check_bt_bytes(c.bytes, c.name);
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.message().find(c.expect), std::string::npos) << s.message();
+    test::write_bytes(tmp.file("x.bt"), c.bytes);
+    auto m = density::OccupancyMap::read_bt(tmp.file("x.bt"));
+    EXPECT_FALSE(m.ok());
+  }
+}
+
+TEST(BadInput, SceneWithoutGroundPoiInsideAWallStartInAnObstacle) {
+  test::TempDir tmp;
+  // A vertical wall and nothing else: no ground.
+  std::string xyz;
+  for (int i = 0; i < 50; ++i)
+    for (int k = 0; k < 20; ++k) xyz += std::to_string(i * 0.1) + " 0 " + std::to_string(k * 0.1) + "\n";
+  test::write_bytes(tmp.file("wall.xyz"), xyz);
+  auto no_ground = planner::run_map_job(tmp.file("wall.xyz"), std::nullopt, {});
+  ASSERT_FALSE(no_ground.ok());
+  EXPECT_NE(no_ground.status().message().find("no drivable ground"), std::string::npos) << no_ground.status().message();
+
+  auto sc = io::read_scenario(dataset("cross-room.scenario.yaml"));
+  ASSERT_TRUE(sc.ok());
+  Scenario inside = *sc;
+  // Half a metre under the floor: every sight line crosses the floor. (A POI within one voxel
+  // of a surface counts as on it, and is seen: see ViewpointOptions::end_margin.)
+  inside.pois.push_back({"under-floor", Vec3d(3.0, 3.0, -0.5)});
+  // Outside the room's corner and above it: more than 3.5 m from every standable position.
+  inside.pois.push_back({"sky", Vec3d(9.7, 9.7, 3.7)});
+  auto job = planner::run_map_job(dataset("cross-room.ply"), inside, {});
+  ASSERT_TRUE(job.ok()) << job.status().message();
+  std::map<std::string, visibility::Unobservable> reasons;
+  for (const auto& u : job->viewpoints->unobserved) reasons[inside.pois[u.poi.index()].id] = u.reason;
+  ASSERT_EQ(reasons.size(), 2u);
+  EXPECT_EQ(reasons["under-floor"], visibility::Unobservable::kOccluded);
+  EXPECT_EQ(reasons["sky"], visibility::Unobservable::kOutOfRange);
+  EXPECT_EQ(job->viewpoints->viewpoints.size(), 4u);  // the other four are planned as before
+
+  Scenario blocked = *sc;
+  blocked.start = {0.0, -7.0, 0.0};  // inside the screen
+  auto bad = planner::run_map_job(dataset("cross-room.ply"), blocked, {});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("not on navigable ground"), std::string::npos) << bad.status().message();
+}
+
+TEST(Navigability, DistanceTransformMatchesBruteForce) {
+  Rng rng(9);
+  const int w = 37, h = 23;
+  std::vector<char> site(static_cast<std::size_t>(w) * h);
+  for (auto& s : site) s = rng.uniform() < 0.05;
+  const auto d = density::distance_transform(site, w, h);
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) {
+      double best = INFINITY;
+      for (int jj = 0; jj < h; ++jj)
+        for (int ii = 0; ii < w; ++ii)
+          if (site[static_cast<std::size_t>(jj) * w + ii]) best = std::min(best, std::hypot(ii - i, jj - j));
+      ASSERT_NEAR(d[static_cast<std::size_t>(j) * w + i], best, 1e-4) << i << "," << j;
+    }
+}
+
+TEST(Navigability, SyntheticFloorIsPassableAndWallsAreNot) {
+  const auto scene = synthetic::cross_room();
+  const auto job = run_scene(scene);
+  const auto& g = *job.grid;
+  const GridGeometry& geo = g.geometry();
+  std::size_t checked = 0, wrong = 0;
+  for (int j = 0; j < geo.height; ++j)
+    for (int i = 0; i < geo.width; ++i) {
+      const Vec2d c = geo.center(i, j) + job.origin.head<2>();
+      double clear = INFINITY;  // analytic clearance to solids and the room's walls
+      clear = std::min({clear, c.x() - scene.interior.min.x(), scene.interior.max.x() - c.x(),
+                        c.y() - scene.interior.min.y(), scene.interior.max.y() - c.y()});
+      for (const auto& s : scene.solids) {
+        const double dx = std::max({s.box.min.x() - c.x(), 0.0, c.x() - s.box.max.x()});
+        const double dy = std::max({s.box.min.y() - c.y(), 0.0, c.y() - s.box.max.y()});
+        clear = std::min(clear, std::hypot(dx, dy));
+      }
+      // Passable means a 0.8 m wide vehicle fits: clearance 0.4 m. Voxel edges and noise blur
+      // the walls by a cell either way.
+      if (clear > 0.25 && clear < 0.6) continue;
+      ++checked;
+      const bool passable = g.passable(i, j);
+      if (passable != (clear >= 0.6) && wrong < 10)
+        ADD_FAILURE() << "cell " << i << "," << j << " at " << c.transpose() << " clear " << clear << " state "
+                      << static_cast<int>(g.state(i, j)) << " ground " << g.ground(i, j);
+      wrong += passable != (clear >= 0.6);
+    }
+  EXPECT_GT(checked, 20000u);
+  EXPECT_LT(static_cast<double>(wrong) / static_cast<double>(checked), 0.001) << wrong << " of " << checked;
+  // The start's component holds the whole room: every POI's surroundings are reachable.
+  const auto sc = geo.cell_of(0.0, -8.5);
+  ASSERT_TRUE(sc);
+  const int comp = g.component(sc->first, sc->second);
+  ASSERT_GE(comp, 0);
+  for (const auto& v : job.viewpoints->viewpoints) EXPECT_EQ(g.component(v.cell_i, v.cell_j), comp);
+}
+
+}  // namespace
+}  // namespace scantour
