@@ -162,17 +162,9 @@ Status check_header(const std::string& path, PcdHeader& h, std::uint64_t& point_
 Status check_ascii_body(const std::string& path, const PcdHeader& h, const std::string& bytes) {
   std::uint64_t expected_tokens = 0;
   for (auto c : h.counts) expected_tokens += c;
-  // Each value takes at least one character and a separator: refuse before allocating for them.
-  if (expected_tokens > (bytes.size() - h.data_offset + 1) / 2)
-    return Status::Invalid(path + ": the header declares " + std::to_string(expected_tokens) +
-                           " values per point, more than the " +
-                           std::to_string(bytes.size() - h.data_offset) +
-                           " bytes of ascii data can hold");
-  // Per token: its type, so integers can be range-checked.
+  // Per token: its type, so integers can be range-checked. Filled once a row has shown that
+  // the data really holds that many values (the header alone may declare 10^8 per point).
   std::vector<std::pair<char, std::uint64_t>> token_type;
-  token_type.reserve(expected_tokens);
-  for (std::size_t i = 0; i < h.fields.size(); ++i)
-    for (std::uint64_t c = 0; c < h.counts[i]; ++c) token_type.emplace_back(h.types[i], h.sizes[i]);
   std::size_t pos = h.data_offset;
   std::uint64_t rows = 0;
   // Header lines before the data, for line numbers in messages.
@@ -194,6 +186,12 @@ Status check_ascii_body(const std::string& path, const PcdHeader& h, const std::
     if (tok.size() != expected_tokens)
       return bad("has " + std::to_string(tok.size()) + " values, the header declares " +
                  std::to_string(expected_tokens));
+    if (token_type.empty()) {
+      token_type.reserve(expected_tokens);
+      for (std::size_t i = 0; i < h.fields.size(); ++i)
+        for (std::uint64_t c = 0; c < h.counts[i]; ++c)
+          token_type.emplace_back(h.types[i], h.sizes[i]);
+    }
     for (std::size_t k = 0; k < tok.size(); ++k) {
       double v;
       if (!parse_double(tok[k], v))
@@ -231,8 +229,9 @@ Status check_lzf(const std::string& path, const unsigned char* in, std::uint32_t
     const std::uint32_t ctrl = in[i++];
     if (ctrl < 32) {
       const std::uint32_t run = ctrl + 1;
-      if (run > in_len - i) return corrupt("a literal run of " + std::to_string(run) +
-                                           " bytes passes the end of the stream");
+      if (run > in_len - i)
+        return corrupt("a literal run of " + std::to_string(run) +
+                       " bytes passes the end of the stream");
       out += run;
       i += run;
     } else {

@@ -145,8 +145,8 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
       }
       for (const auto& other : elements.back().props)
         if (other.name == p.name)
-          return bad("element '" + elements.back().name + "' has two properties named '" +
-                     p.name + "'");
+          return bad("element '" + elements.back().name + "' has two properties named '" + p.name +
+                     "'");
       elements.back().props.push_back(p);
     } else if (w[0] == "end_header") {
       ended = true;

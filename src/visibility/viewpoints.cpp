@@ -98,10 +98,13 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
       const int i1 = std::min(geo.width - 1, static_cast<int>(std::floor((q.x() + R - geo.x0) / geo.resolution)));
       const int j0 = std::max(0, static_cast<int>(std::floor((q.y() - R - geo.y0) / geo.resolution)));
       const int j1 = std::min(geo.height - 1, static_cast<int>(std::floor((q.y() + R - geo.y0) / geo.resolution)));
-      for (int j = j0; j <= j1; ++j) {
-        if (j % opt.stride) continue;
-        for (int i = i0; i <= i1; ++i) {
-          if (i % opt.stride || !grid.standable(i, j)) continue;
+      const int st = opt.stride;
+      const double r2 = (R + geo.resolution) * (R + geo.resolution);
+      for (int j = (j0 + st - 1) / st * st; j <= j1; j += st) {
+        const double dy = geo.y0 + (j + 0.5) * geo.resolution - q.y();
+        if (dy * dy > r2) continue;
+        for (int i = (i0 + st - 1) / st * st; i <= i1; i += st) {
+          if (!grid.standable(i, j)) continue;
           const Vec2d c = geo.center(i, j);
           const Vec3d eye(c.x(), c.y(), grid.ground(i, j) + opt.sensor_height);
           const Vec3d d = q - eye;
