@@ -2,7 +2,11 @@
 
 #include "scantour/density/occupancy_map.hpp"
 
+#include <fcntl.h>
 #include <octomap/OcTree.h>
+#include <unistd.h>
+
+#include <cstdio>
 
 #include <algorithm>
 #include <cmath>
@@ -24,11 +28,27 @@ std::string fmt(double v) {
   return s.str();
 }
 
-/// OctoMap reports progress on std::cerr; scantour reports for itself.
+/// Debian's OctoMap prints progress on stderr, through std::cerr and through fprintf, while it
+/// reads and writes trees. scantour reports for itself, so for the length of such a call
+/// standard error goes to /dev/null. (This touches the process's file descriptor 2: a library
+/// user's own stderr output from another thread during that call is lost too.)
 class QuietCerr {
  public:
-  QuietCerr() : old_(std::cerr.rdbuf(&sink_)) {}
-  ~QuietCerr() { std::cerr.rdbuf(old_); }
+  QuietCerr() : old_(std::cerr.rdbuf(&sink_)) {
+    std::fflush(stderr);
+    saved_fd_ = ::dup(2);
+    const int null_fd = ::open("/dev/null", O_WRONLY);
+    if (saved_fd_ >= 0 && null_fd >= 0) ::dup2(null_fd, 2);
+    if (null_fd >= 0) ::close(null_fd);
+  }
+  ~QuietCerr() {
+    std::fflush(stderr);
+    if (saved_fd_ >= 0) {
+      ::dup2(saved_fd_, 2);
+      ::close(saved_fd_);
+    }
+    std::cerr.rdbuf(old_);
+  }
   QuietCerr(const QuietCerr&) = delete;
   QuietCerr& operator=(const QuietCerr&) = delete;
 
@@ -37,6 +57,7 @@ class QuietCerr {
     int overflow(int c) override { return c; }
   } sink_;
   std::streambuf* old_;
+  int saved_fd_ = -1;
 };
 
 }  // namespace
@@ -170,6 +191,7 @@ Result<OccupancyMap> OccupancyMap::read_bt(const std::string& path) {
 
 std::string OccupancyMap::to_bt() const {
   std::ostringstream out;
+  QuietCerr quiet;
   impl_->tree.writeBinaryConst(out);
   return out.str();
 }

@@ -104,9 +104,12 @@ Result<std::string> render_map_png(const MapDrawing& d) {
     }
   }
   for (const auto& v : d.views) {
-    if (v.direct) {
+    if (v.direct) {  // a hollow square: a direct viewpoint often sits right under its POI
       cairo_set_source_rgb(c, 0.15, 0.35, 0.9);
-      cairo_rectangle(c, px(v.position) - 5, py(v.position) - 5, 10, 10);
+      cairo_set_line_width(c, 2.5);
+      cairo_rectangle(c, px(v.position) - 8, py(v.position) - 8, 16, 16);
+      cairo_stroke(c);
+      continue;
     } else {
       cairo_set_source_rgb(c, 0.95, 0.5, 0.05);
       cairo_move_to(c, px(v.position), py(v.position) - 7);
