@@ -387,11 +387,13 @@ void pcd_files(Writer& w) {
   }
   {
     Pcd p;
-    w.file("pcd_ascii_row_with_4_values.pcd", p.header() + "1.0 2.0 3.0\n4.0 5.0 6.0 6.5\n7.0 8.0 9.0\n");
+    w.file("pcd_ascii_row_with_4_values.pcd",
+           p.header() + "1.0 2.0 3.0\n4.0 5.0 6.0 6.5\n7.0 8.0 9.0\n");
   }
   {
     Pcd p;
-    w.file("pcd_ascii_words_not_numbers.pcd", p.header() + "1.0 2.0 3.0\none two three\n7.0 8.0 9.0\n");
+    w.file("pcd_ascii_words_not_numbers.pcd",
+           p.header() + "1.0 2.0 3.0\none two three\n7.0 8.0 9.0\n");
   }
   {
     Pcd p;
@@ -490,7 +492,8 @@ void pcd_files(Writer& w) {
          "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4");
   w.file("pcd_unknown_header_key.pcd",
          "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOLOUR red\n"
-         "WIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n" + std::string(kThreeRows));
+         "WIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n" +
+             std::string(kThreeRows));
   {
     std::string b = "# .PCD v0.7\n";
     for (int i = 0; i < 1000; ++i) b += "# comment " + std::to_string(i) + "\n";
@@ -512,7 +515,8 @@ void ply_files(Writer& w) {
   w.file("ply_no_end_header.ply",
          "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
          "property float z\n1 2 3\n4 5 6\n7 8 9\n");
-  w.file("ply_truncated_header.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 3\nprope");
+  w.file("ply_truncated_header.ply",
+         "ply\nformat binary_little_endian 1.0\nelement vertex 3\nprope");
   w.file("ply_unknown_format.ply", ply_header("binary_middle_endian", kVertexXyz) + xyz_floats(3));
   w.file("ply_version_2.ply",
          "ply\nformat ascii 2.0\n" + std::string(kVertexXyz) + "end_header\n" + kThreeRows);
@@ -522,21 +526,25 @@ void ply_files(Writer& w) {
   w.file("ply_unknown_keyword.ply",
          ply_header("ascii", std::string(kVertexXyz) + "texture wood.png\n") + kThreeRows);
   w.file("ply_vertex_count_0xffffffff.ply",
-         ply_header("binary_little_endian",
-                    "element vertex 4294967295\nproperty float x\nproperty float y\nproperty float z\n") +
+         ply_header(
+             "binary_little_endian",
+             "element vertex 4294967295\nproperty float x\nproperty float y\nproperty float z\n") +
              xyz_floats(3));
   w.file("ply_vertex_count_2pow31_minus_1.ply",
-         ply_header("binary_little_endian",
-                    "element vertex 2147483647\nproperty float x\nproperty float y\nproperty float z\n") +
+         ply_header(
+             "binary_little_endian",
+             "element vertex 2147483647\nproperty float x\nproperty float y\nproperty float z\n") +
              xyz_floats(3));
   w.file("ply_vertex_count_negative.ply",
-         ply_header("ascii", "element vertex -3\nproperty float x\nproperty float y\nproperty float z\n") +
+         ply_header("ascii",
+                    "element vertex -3\nproperty float x\nproperty float y\nproperty float z\n") +
              kThreeRows);
   w.file("ply_vertex_count_0.ply",
          ply_header("binary_little_endian",
                     "element vertex 0\nproperty float x\nproperty float y\nproperty float z\n"));
   w.file("ply_ascii_5_vertices_3_rows.ply",
-         ply_header("ascii", "element vertex 5\nproperty float x\nproperty float y\nproperty float z\n") +
+         ply_header("ascii",
+                    "element vertex 5\nproperty float x\nproperty float y\nproperty float z\n") +
              kThreeRows);
   w.file("ply_binary_10_vertices_data_for_3.ply",
          ply_header("binary_little_endian",
@@ -545,7 +553,8 @@ void ply_files(Writer& w) {
   {
     std::string body = xyz_floats(3);
     body.pop_back();
-    w.file("ply_binary_truncated_by_1_byte.ply", ply_header("binary_little_endian", kVertexXyz) + body);
+    w.file("ply_binary_truncated_by_1_byte.ply",
+           ply_header("binary_little_endian", kVertexXyz) + body);
   }
   w.file("ply_binary_header_only.ply", ply_header("binary_little_endian", kVertexXyz));
   {
@@ -561,7 +570,8 @@ void ply_files(Writer& w) {
     b.push_back(static_cast<char>(200));
     put<std::int32_t>(b, 0);
     put<std::int32_t>(b, 1);
-    w.file("ply_list_count_past_eof.ply", ply_header("binary_little_endian", kVertexXyz + face) + b);
+    w.file("ply_list_count_past_eof.ply",
+           ply_header("binary_little_endian", kVertexXyz + face) + b);
   }
   {  // a uint list count of 2^32-1
     std::string b = xyz_floats(3);
@@ -571,7 +581,8 @@ void ply_files(Writer& w) {
     put<std::int32_t>(b, 2);
     w.file("ply_list_count_0xffffffff.ply",
            ply_header("binary_little_endian",
-                      std::string(kVertexXyz) + "element face 1\nproperty list uint int vertex_indices\n") +
+                      std::string(kVertexXyz) +
+                          "element face 1\nproperty list uint int vertex_indices\n") +
                b);
   }
   {  // face 0 is complete and ends the file; face 1 has not even its count byte
@@ -592,11 +603,13 @@ void ply_files(Writer& w) {
     b.push_back(0);
     w.file("ply_big_endian_list_count_cut.ply",
            ply_header("binary_big_endian",
-                      std::string(kVertexXyz) + "element face 2\nproperty list ushort int vertex_indices\n") +
+                      std::string(kVertexXyz) +
+                          "element face 2\nproperty list ushort int vertex_indices\n") +
                b);
   }
   w.file("ply_ascii_too_few_values.ply", ply_header("ascii", kVertexXyz) + "1 2 3\n4 5\n7 8 9\n");
-  w.file("ply_ascii_too_many_values.ply", ply_header("ascii", kVertexXyz) + "1 2 3\n4 5 6 7\n7 8 9\n");
+  w.file("ply_ascii_too_many_values.ply",
+         ply_header("ascii", kVertexXyz) + "1 2 3\n4 5 6 7\n7 8 9\n");
   w.file("ply_ascii_not_numbers.ply", ply_header("ascii", kVertexXyz) + "1 2 3\n4 five 6\n7 8 9\n");
   w.file("ply_ascii_uchar_300.ply",
          ply_header("ascii", std::string(kVertexXyz) + "property uchar red\n") +
@@ -608,7 +621,8 @@ void ply_files(Writer& w) {
          ply_header("ascii", kVertexXyz + face) + kThreeRows + "3 0 1 2\nthree 0 1 2\n");
   w.file("ply_ascii_list_too_short.ply",
          ply_header("ascii", kVertexXyz + face) + kThreeRows + "3 0 1 2\n4 0 1\n");
-  w.file("ply_ascii_all_nan.ply", ply_header("ascii", kVertexXyz) + "nan nan nan\nnan nan nan\nnan nan nan\n");
+  w.file("ply_ascii_all_nan.ply",
+         ply_header("ascii", kVertexXyz) + "nan nan nan\nnan nan nan\nnan nan nan\n");
   {
     std::string b;
     for (int i = 0; i < 9; ++i) put(b, kInf);
@@ -617,34 +631,45 @@ void ply_files(Writer& w) {
   w.file("ply_binary_all_zero.ply",
          ply_header("binary_little_endian", kVertexXyz) + std::string(36, '\0'));
   w.file("ply_no_vertex_element.ply",
-         ply_header("ascii", "element point 3\nproperty float x\nproperty float y\nproperty float z\n") +
+         ply_header("ascii",
+                    "element point 3\nproperty float x\nproperty float y\nproperty float z\n") +
              kThreeRows);
   w.file("ply_vertex_without_z.ply",
-         ply_header("ascii", "element vertex 3\nproperty float x\nproperty float y\nproperty float w\n") +
+         ply_header("ascii",
+                    "element vertex 3\nproperty float x\nproperty float y\nproperty float w\n") +
              kThreeRows);
-  w.file("ply_vertex_x_is_list.ply",
-         ply_header("ascii", "element vertex 3\nproperty list uchar float x\nproperty float y\nproperty float z\n") +
-             "1 1 2 3\n1 4 5 6\n1 7 8 9\n");
+  w.file(
+      "ply_vertex_x_is_list.ply",
+      ply_header(
+          "ascii",
+          "element vertex 3\nproperty list uchar float x\nproperty float y\nproperty float z\n") +
+          "1 1 2 3\n1 4 5 6\n1 7 8 9\n");
   w.file("ply_property_before_element.ply",
-         ply_header("ascii", "property float x\nelement vertex 3\nproperty float y\nproperty float z\n") +
+         ply_header("ascii",
+                    "property float x\nelement vertex 3\nproperty float y\nproperty float z\n") +
              kThreeRows);
   w.file("ply_unknown_property_type.ply",
-         ply_header("ascii", "element vertex 3\nproperty float128 x\nproperty float y\nproperty float z\n") +
+         ply_header("ascii",
+                    "element vertex 3\nproperty float128 x\nproperty float y\nproperty float z\n") +
              kThreeRows);
   w.file("ply_list_count_type_float.ply",
-         ply_header("ascii", kVertexXyz + std::string("element face 1\nproperty list float int vertex_indices\n")) +
+         ply_header(
+             "ascii",
+             kVertexXyz + std::string("element face 1\nproperty list float int vertex_indices\n")) +
              kThreeRows + "3 0 1 2\n");
   w.file("ply_vertex_element_twice.ply",
          ply_header("binary_little_endian", std::string(kVertexXyz) + kVertexXyz) + xyz_floats(6));
   w.file("ply_property_x_twice.ply",
-         ply_header("ascii", "element vertex 3\nproperty float x\nproperty float x\nproperty float y\n"
-                             "property float z\n") +
+         ply_header("ascii",
+                    "element vertex 3\nproperty float x\nproperty float x\nproperty float y\n"
+                    "property float z\n") +
              "1 2 3 4\n4 5 6 7\n7 8 9 1\n");
   w.file("ply_element_without_properties.ply",
          ply_header("binary_little_endian", std::string(kVertexXyz) + "element junk 2147483647\n") +
              xyz_floats(3));
   w.file("ply_malformed_property_line.ply",
-         ply_header("ascii", "element vertex 3\nproperty float\nproperty float y\nproperty float z\n") +
+         ply_header("ascii",
+                    "element vertex 3\nproperty float\nproperty float y\nproperty float z\n") +
              kThreeRows);
 }
 
@@ -872,7 +897,8 @@ void other_files(Writer& w) {
   w.file("e57_extension_only.e57", random_bytes(23, 512));
   w.file("e57_signature_with_xyz_extension.xyz", "ASTM-E57\n1 2 3\n4 5 6\n");
 
-  const char* kExts[] = {"pcd", "ply", "xyz", "csv", "txt", "pts", "asc", "bin", "las", "laz", "e57"};
+  const char* kExts[] = {"pcd", "ply", "xyz", "csv", "txt", "pts",
+                         "asc", "bin", "las", "laz", "e57"};
   for (const char* ext : kExts) w.file(std::string("empty.") + ext, "");
   w.file("whitespace_only.xyz", "  \n\t\n\r\n");
   w.file("whitespace_only.pcd", "\n\n   \n");
@@ -886,7 +912,8 @@ void other_files(Writer& w) {
     for (int s = 0; s < 3; ++s, ++seed) {
       SplitMix64 rng{seed * 7919};
       std::size_t n = 64 + static_cast<std::size_t>(rng.next() % 4000);
-      if (std::string(ext) == "bin" && n % 16 == 0) n += 1 + static_cast<std::size_t>(rng.next() % 15);
+      if (std::string(ext) == "bin" && n % 16 == 0)
+        n += 1 + static_cast<std::size_t>(rng.next() % 15);
       w.file("random_seed" + std::to_string(seed) + "." + ext, random_bytes(seed, n));
     }
   }

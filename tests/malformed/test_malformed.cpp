@@ -61,13 +61,24 @@ Outcome run_shell(const std::string& cmd, const fs::path& err_file) {
   return r;
 }
 
+/// Runs generate_malformed into `dir`; its stderr goes to a file beside `dir`, then away.
+Outcome run_generator(const fs::path& dir) {
+  const fs::path err = dir.string() + ".gen-stderr";
+  Outcome r =
+      run_shell(quote(SCANTOUR_MALFORMED_GEN) + " " + quote(dir.string()) + " >/dev/null", err);
+  std::error_code ec;
+  fs::remove(err, ec);
+  return r;
+}
+
 std::string describe(int status) {
   if (status == -1) return "std::system failed";
   if (WIFSIGNALED(status)) return "killed by signal " + std::to_string(WTERMSIG(status));
   if (WIFEXITED(status)) {
     const int code = WEXITSTATUS(status);
     if (code == 124) return "exit 124: timed out after 20 s";
-    if (code > 128) return "exit " + std::to_string(code) + ": signal " + std::to_string(code - 128);
+    if (code > 128)
+      return "exit " + std::to_string(code) + ": signal " + std::to_string(code - 128);
     return "exit " + std::to_string(code);
   }
   return "wait status " + std::to_string(status);
@@ -85,12 +96,9 @@ class Malformed : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir;
-    const Outcome r = run_shell(quote(SCANTOUR_MALFORMED_GEN) + " " + quote(dir_->path.string()) +
-                                " >/dev/null",
-                            dir_->path.parent_path() / (dir_->path.filename().string() + ".gen.err"));
+    const Outcome r = run_generator(dir_->path);
     gen_status_ = r.status;
     gen_err_ = r.err;
-    fs::remove(dir_->path.parent_path() / (dir_->path.filename().string() + ".gen.err"));
     names_ = read_manifest(dir_->path);
   }
   static void TearDownTestSuite() {
@@ -129,11 +137,11 @@ TEST_F(Malformed, EveryFileIsRejectedWithExitCode1AndAMessage) {
   for (const auto& n : names_) {
     const std::string path = (dir_->path / n).string();
     SCOPED_TRACE("file " + n);
-    const Outcome r = run_shell("timeout 20 " + quote(SCANTOUR_CLI) + " info " + quote(path) +
-                                " >/dev/null",
-                            err_file);
+    const Outcome r = run_shell(
+        "timeout 20 " + quote(SCANTOUR_CLI) + " info " + quote(path) + " >/dev/null", err_file);
     EXPECT_TRUE(WIFEXITED(r.status) && WEXITSTATUS(r.status) == 1)
-        << n << ": " << describe(r.status) << ", stderr:\n" << r.err;
+        << n << ": " << describe(r.status) << ", stderr:\n"
+        << r.err;
     EXPECT_EQ(r.err.find("Sanitizer"), std::string::npos) << n << ": " << r.err;
     EXPECT_EQ(r.err.find("runtime error"), std::string::npos) << n << ": " << r.err;
     // "scantour: error: PATH: PROBLEM", the problem being more than a word or two.
@@ -145,8 +153,8 @@ TEST_F(Malformed, EveryFileIsRejectedWithExitCode1AndAMessage) {
     }
     const auto eol = r.err.find('\n', at);
     const std::string problem =
-        r.err.substr(at + prefix.size(), eol == std::string::npos ? std::string::npos
-                                                                   : eol - at - prefix.size());
+        r.err.substr(at + prefix.size(),
+                     eol == std::string::npos ? std::string::npos : eol - at - prefix.size());
     int letters = 0;
     for (char c : problem) letters += std::isalpha(static_cast<unsigned char>(c)) ? 1 : 0;
     EXPECT_GE(letters, 10) << n << ": the explanation is too thin: '" << problem << "'";
@@ -155,11 +163,9 @@ TEST_F(Malformed, EveryFileIsRejectedWithExitCode1AndAMessage) {
 
 TEST_F(Malformed, GeneratorIsDeterministic) {
   TempDir again;
-  const Outcome r = run_shell(quote(SCANTOUR_MALFORMED_GEN) + " " + quote(again.path.string()) +
-                              " >/dev/null",
-                          again.path / "gen.err");
-  ASSERT_TRUE(WIFEXITED(r.status) && WEXITSTATUS(r.status) == 0) << describe(r.status) << ": " << r.err;
-  fs::remove(again.path / "gen.err");
+  const Outcome r = run_generator(again.path);
+  ASSERT_TRUE(WIFEXITED(r.status) && WEXITSTATUS(r.status) == 0)
+      << describe(r.status) << ": " << r.err;
   const auto names2 = read_manifest(again.path);
   ASSERT_EQ(names2, names_);
   EXPECT_EQ(slurp(again.path / "manifest.txt"), slurp(dir_->path / "manifest.txt"));
