@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <iostream>
 #include <map>
 #include <set>
 
 #include "scantour/core/random.hpp"
 #include "scantour/density/navigability.hpp"
+#include "scantour/io/map_io.hpp"
 #include "scantour/io/scenario_io.hpp"
 #include "scantour/planner/map_job.hpp"
 #include "scantour/synthetic/scenes.hpp"
@@ -105,11 +107,16 @@ std::vector<visibility::Segment> random_segments(const density::OccupancyMap& ma
   const Box3d b = map.occupied_bounds();
   Rng rng(seed);
   std::vector<visibility::Segment> segs(n);
+  // Short segments (0.1 to 3 m) in random directions: about half meet a voxel, and many pass
+  // close to one, which is where two exact implementations can differ.
   for (auto& s : segs) {
-    for (int k = 0; k < 3; ++k) {
-      s.from[k] = static_cast<float>(rng.uniform(b.min[k], b.max[k]));
-      s.to[k] = static_cast<float>(rng.uniform(b.min[k], b.max[k]));
-    }
+    Vec3d a, dir;
+    for (int k = 0; k < 3; ++k) a[k] = rng.uniform(b.min[k], b.max[k]);
+    do {
+      dir = Vec3d(rng.normal(), rng.normal(), rng.normal());
+    } while (dir.norm() < 1e-6);
+    s.from = a.cast<float>();
+    s.to = (a + dir.normalized() * rng.uniform(0.1, 3.0)).cast<float>();
   }
   return segs;
 }
@@ -136,8 +143,11 @@ TEST(Occlusion, EmbreeAgreesWithTheVoxelMarchOnARealScan) {
     }
     const double rate = static_cast<double>(agree) / static_cast<double>(segs.size());
     RecordProperty((*embree)->name() + "_agreement", std::to_string(rate));
+    std::cout << (*embree)->name() << " agrees with the voxel march on " << agree << " of " << segs.size()
+              << " segments (" << rate * 100 << "%); " << blocked << " blocked\n";
     EXPECT_GE(rate, 0.999) << (*embree)->name();
-    EXPECT_GT(blocked, segs.size() / 4) << "the rays must meet walls to test anything";
+    EXPECT_GT(blocked, segs.size() / 10) << "the rays must meet walls to test anything";
+    EXPECT_LT(blocked, segs.size() * 9 / 10) << "and miss them too";
   }
 }
 
@@ -290,6 +300,66 @@ TEST(Navigability, SyntheticFloorIsPassableAndWallsAreNot) {
   const int comp = g.component(sc->first, sc->second);
   ASSERT_GE(comp, 0);
   for (const auto& v : job.viewpoints->viewpoints) EXPECT_EQ(g.component(v.cell_i, v.cell_j), comp);
+}
+
+TEST(Navigability, KeepOutZoneBlocksCellsAndSplitsTheRoom) {
+  auto sc = io::read_scenario(dataset("cross-room.scenario.yaml"));
+  ASSERT_TRUE(sc.ok());
+  Scenario s = *sc;
+  // A band across the whole room north of the start screen: the start is cut off from the POIs.
+  s.zones.push_back({"band", 0.0, {Vec2d(-9, -6.0), Vec2d(9, -6.0), Vec2d(9, -5.5), Vec2d(-9, -5.5)}});
+  auto job = planner::run_map_job(dataset("cross-room.ply"), s, {});
+  ASSERT_TRUE(job.ok()) << job.status().message();
+  const auto cell = job->grid->geometry().cell_of(3.0, -5.75);
+  ASSERT_TRUE(cell);
+  EXPECT_EQ(job->grid->state(cell->first, cell->second), density::Traversability::kObstacle);
+  EXPECT_EQ(job->grid->utility(cell->first, cell->second), 0.0f);
+  ASSERT_EQ(job->viewpoints->unobserved.size(), 4u);
+  for (const auto& u : job->viewpoints->unobserved)
+    EXPECT_EQ(u.reason, visibility::Unobservable::kNotReachable) << visibility::to_string(u.reason);
+}
+
+TEST(Navigability, MapServerPgmOrientation) {
+  GridGeometry geo;
+  geo.width = 3;
+  geo.height = 2;
+  geo.resolution = 0.5;
+  geo.x0 = 1.0;
+  geo.y0 = 2.0;
+  // Row 0 (south): free, obstacle, unknown; row 1 (north): all free.
+  using C = io::CellClass;
+  const std::vector<C> cells = {C::kFree, C::kObstacle, C::kUnknown, C::kStandable, C::kFree, C::kFree};
+  const std::string pgm = io::encode_pgm(geo, cells);
+  const std::string body = pgm.substr(pgm.size() - 6);
+  // The image's first row is the northern one.
+  EXPECT_EQ(body, std::string("\xfe\xfe\xfe\xfe\x00\xcd", 6));
+  const std::string yaml = io::encode_map_yaml("m.pgm", geo, Vec3d(100, 200, 0));
+  EXPECT_NE(yaml.find("origin: [101.0, 202.0, 0.0]"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("resolution: 0.5"), std::string::npos);
+}
+
+TEST(Occupancy, RayInsertionRecordsFreeSpace) {
+  // A wall at x = 5 seen from the origin: the space between is free, behind it unknown.
+  std::vector<Vec3f> pts;
+  for (int j = -10; j <= 10; ++j)
+    for (int k = 0; k <= 10; ++k) pts.emplace_back(5.05f, 0.1f * static_cast<float>(j), 0.1f * static_cast<float>(k));
+  auto m = density::OccupancyMap::from_rays(pts, Vec3f(0, 0, 0.5f), 0.1);
+  ASSERT_TRUE(m.ok()) << m.status().message();
+  EXPECT_TRUE(m->knows_free_space());
+  EXPECT_EQ(m->query(Vec3d(2.5, 0.0, 0.5)), density::OccupancyMap::Cell::kFree);
+  EXPECT_EQ(m->query(Vec3d(5.05, 0.0, 0.5)), density::OccupancyMap::Cell::kOccupied);
+  EXPECT_EQ(m->query(Vec3d(7.0, 0.0, 0.5)), density::OccupancyMap::Cell::kUnknown);
+  auto o = density::OccupancyMap::from_points(pts, 0.1);
+  ASSERT_TRUE(o.ok());
+  EXPECT_FALSE(o->knows_free_space());
+  EXPECT_EQ(o->query(Vec3d(2.5, 0.0, 0.5)), density::OccupancyMap::Cell::kUnknown);
+  // The same occupied voxels either way, and a .bt round trip keeps them.
+  EXPECT_EQ(m->occupied(), o->occupied());
+  test::TempDir tmp;
+  test::write_bytes(tmp.file("o.bt"), o->to_bt());
+  auto back = density::OccupancyMap::read_bt(tmp.file("o.bt"));
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(back->occupied(), o->occupied());
 }
 
 }  // namespace
