@@ -17,6 +17,7 @@ function(scantour_library name)
 endfunction()
 
 scantour_library(scantour_core SOURCES
+  core/arc_planner.cpp
   core/geometry.cpp
   core/random.cpp
   core/scenario.cpp
@@ -50,6 +51,14 @@ scantour_library(scantour_visibility SOURCES
   visibility/voxel_march.cpp)
 target_link_libraries(scantour_visibility PUBLIC scantour_core scantour_density PRIVATE embree Threads::Threads)
 
+scantour_library(scantour_motion SOURCES
+  motion/curves.cpp
+  motion/hybrid_astar.cpp
+  motion/vehicle.cpp)
+target_link_libraries(scantour_motion PUBLIC scantour_core scantour_density)
+target_include_directories(scantour_motion SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+target_link_libraries(scantour_motion PRIVATE ${OMPL_LIBRARIES})
+
 scantour_library(scantour_synthetic SOURCES
   synthetic/scenes.cpp)
 target_link_libraries(scantour_synthetic PUBLIC scantour_core)
@@ -70,5 +79,5 @@ target_link_libraries(scantour_planner PUBLIC scantour_core scantour_cloud scant
 # The umbrella target a user links: find_package(scantour) gives scantour::scantour.
 add_library(scantour INTERFACE)
 add_library(scantour::scantour ALIAS scantour)
-target_link_libraries(scantour INTERFACE scantour_core scantour_cloud scantour_density scantour_visibility scantour_synthetic scantour_io scantour_planner)
+target_link_libraries(scantour INTERFACE scantour_core scantour_cloud scantour_density scantour_visibility scantour_motion scantour_synthetic scantour_io scantour_planner)
 install(TARGETS scantour EXPORT scantourTargets)

@@ -1,0 +1,108 @@
+#pragma once
+// ArcPlanner: the drive from a pose to a position, as the tour layer needs it. Arcs are asked for
+// lazily and depend on the heading the vehicle arrives with. Implementations: the hybrid A*
+// (motion/), Reeds-Shepp curves without obstacles (motion/), straight lines (here), and cost
+// matrices (tour/). The cheaper ones are lower bounds of the dearer ones.
+
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "scantour/core/geometry.hpp"
+#include "scantour/core/ids.hpp"
+#include "scantour/core/stop_condition.hpp"
+
+namespace scantour {
+
+/// A pose on a path; `reverse` is the gear of the segment that ends at this pose.
+struct PathPose {
+  double x = 0.0, y = 0.0, yaw = 0.0;
+  bool reverse = false;
+};
+
+enum class ArcStatus {
+  kFound,
+  kStartInCollision,  ///< no path: the start pose is not collision-free
+  kGoalInCollision,   ///< no path: no collision-free pose at the goal
+  kExhausted,         ///< no path: the whole reachable search space was searched
+  kBudgetSpent,       ///< the stop condition ended the search before a path was found
+};
+const char* to_string(ArcStatus s);
+
+struct ArcResult {
+  ArcStatus status = ArcStatus::kExhausted;
+  std::string message;
+  std::vector<PathPose> path;  ///< from the start to the arrival pose, sampled (empty if none)
+  double length = 0.0;         ///< m driven, forward and reverse
+  double cost = 0.0;           ///< penalised cost (reverse, turning, gear changes, utility)
+  Pose2 arrival;               ///< the pose the vehicle arrives with
+  std::size_t expansions = 0;
+  double seconds = 0.0;
+  int gear_changes = 0;
+  bool found() const { return status == ArcStatus::kFound; }
+};
+
+struct ArcQuery {
+  Pose2 from;
+  Vec2d to = Vec2d::Zero();
+  std::optional<double> to_yaw;  ///< unset: any arrival heading
+};
+
+/// Contract: plan() never runs past `stop`; it returns kBudgetSpent when stopped before a
+/// result, and never the same status for a spent budget as for a proved absence of a path.
+/// It must be safe to call plan() from several threads at once on one object.
+class ArcPlanner {
+ public:
+  virtual ~ArcPlanner() = default;
+  virtual ArcResult plan(const ArcQuery& query, const StopCondition& stop) const = 0;
+  virtual std::string name() const = 0;
+};
+
+/// Straight lines: length = Euclidean distance, arrival heading = the line's bearing (or the
+/// requested one). A lower bound of every other planner's length and cost.
+class EuclideanArcPlanner final : public ArcPlanner {
+ public:
+  ArcResult plan(const ArcQuery& query, const StopCondition& stop) const override;
+  std::string name() const override { return "euclidean"; }
+};
+
+/// Arcs between the nodes of a tour problem, planned once and kept. The key is (start node,
+/// start heading rounded to one of `heading_bins` bins, goal node); a query is planned from the
+/// bin's centre heading, so that every query of one key gets the same arc. Thread-safe: two
+/// threads that ask for a new key at once may both plan it, and both get the first result
+/// stored.
+class ArcCache {
+ public:
+  ArcCache(std::shared_ptr<const ArcPlanner> planner, std::vector<Vec2d> nodes, int heading_bins = 72);
+
+  /// The arc from node `from` (with heading `yaw`) to node `to`. The stop condition applies to
+  /// a plan made now; a cached result is returned as it was (a spent budget is not cached).
+  std::shared_ptr<const ArcResult> arc(NodeIndex from, double yaw, NodeIndex to, const StopCondition& stop);
+  /// The same from an arbitrary start pose (the tour's start): keyed by a node index of -1 - k
+  /// for start pose k given here.
+  std::shared_ptr<const ArcResult> arc_from_pose(const Pose2& from, int start_id, NodeIndex to,
+                                                 const StopCondition& stop);
+
+  double bin_heading(double yaw) const;
+  std::size_t planned() const;
+  std::size_t hits() const;
+  const std::vector<Vec2d>& nodes() const { return nodes_; }
+  const ArcPlanner& planner() const { return *planner_; }
+
+ private:
+  std::shared_ptr<const ArcResult> lookup_or_plan(std::uint64_t key, const ArcQuery& q, const StopCondition& stop);
+  int bin_of(double yaw) const;
+
+  std::shared_ptr<const ArcPlanner> planner_;
+  std::vector<Vec2d> nodes_;
+  int bins_;
+  mutable std::mutex mutex_;
+  std::unordered_map<std::uint64_t, std::shared_ptr<const ArcResult>> cache_;
+  std::size_t planned_ = 0, hits_ = 0;
+};
+
+}  // namespace scantour

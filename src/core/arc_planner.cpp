@@ -1,0 +1,88 @@
+#include "scantour/core/arc_planner.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+namespace scantour {
+
+const char* to_string(ArcStatus s) {
+  switch (s) {
+    case ArcStatus::kFound: return "found";
+    case ArcStatus::kStartInCollision: return "start_in_collision";
+    case ArcStatus::kGoalInCollision: return "goal_in_collision";
+    case ArcStatus::kExhausted: return "no_path";
+    case ArcStatus::kBudgetSpent: return "budget_spent";
+  }
+  return "?";
+}
+
+ArcResult EuclideanArcPlanner::plan(const ArcQuery& q, const StopCondition&) const {
+  ArcResult r;
+  const Vec2d a(q.from.x, q.from.y);
+  const Vec2d d = q.to - a;
+  r.status = ArcStatus::kFound;
+  r.length = r.cost = d.norm();
+  const double bearing = r.length > 0 ? std::atan2(d.y(), d.x()) : q.from.yaw;
+  r.arrival = {q.to.x(), q.to.y(), q.to_yaw.value_or(bearing)};
+  r.path = {{q.from.x, q.from.y, bearing, false}, {q.to.x(), q.to.y(), r.arrival.yaw, false}};
+  return r;
+}
+
+ArcCache::ArcCache(std::shared_ptr<const ArcPlanner> planner, std::vector<Vec2d> nodes, int heading_bins)
+    : planner_(std::move(planner)), nodes_(std::move(nodes)), bins_(std::max(1, heading_bins)) {}
+
+int ArcCache::bin_of(double yaw) const {
+  const double t = wrap_angle(yaw) + std::numbers::pi;  // (0, 2 pi]
+  int b = static_cast<int>(std::floor(t / (2 * std::numbers::pi) * bins_ + 0.5));
+  return ((b % bins_) + bins_) % bins_;
+}
+
+double ArcCache::bin_heading(double yaw) const {
+  return wrap_angle(bin_of(yaw) * 2 * std::numbers::pi / bins_ - std::numbers::pi);
+}
+
+std::shared_ptr<const ArcResult> ArcCache::arc(NodeIndex from, double yaw, NodeIndex to, const StopCondition& stop) {
+  const std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(from.value)) << 40) |
+                            (static_cast<std::uint64_t>(bin_of(yaw)) << 24) | static_cast<std::uint32_t>(to.value);
+  const Vec2d& a = nodes_[from.index()];
+  return lookup_or_plan(key, ArcQuery{{a.x(), a.y(), bin_heading(yaw)}, nodes_[to.index()], std::nullopt}, stop);
+}
+
+std::shared_ptr<const ArcResult> ArcCache::arc_from_pose(const Pose2& from, int start_id, NodeIndex to,
+                                                         const StopCondition& stop) {
+  const std::uint64_t key = (std::uint64_t{1} << 63) | (static_cast<std::uint64_t>(static_cast<std::uint32_t>(start_id)) << 24) |
+                            static_cast<std::uint32_t>(to.value);
+  return lookup_or_plan(key, ArcQuery{from, nodes_[to.index()], std::nullopt}, stop);
+}
+
+std::shared_ptr<const ArcResult> ArcCache::lookup_or_plan(std::uint64_t key, const ArcQuery& q,
+                                                          const StopCondition& stop) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (auto it = cache_.find(key); it != cache_.end()) {
+      ++hits_;
+      return it->second;
+    }
+  }
+  // Plan outside the lock; if two threads race on one key, the first result stored wins, so
+  // every caller sees the same arc.
+  auto result = std::make_shared<const ArcResult>(planner_->plan(q, stop));
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++planned_;
+  if (result->status == ArcStatus::kBudgetSpent) return result;
+  auto [it, fresh] = cache_.emplace(key, result);
+  return it->second;
+}
+
+std::size_t ArcCache::planned() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return planned_;
+}
+
+std::size_t ArcCache::hits() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return hits_;
+}
+
+}  // namespace scantour

@@ -1,0 +1,123 @@
+// The only translation unit of scantour that includes OMPL's state spaces for curves.
+
+#include "scantour/motion/curves.hpp"
+
+#include <ompl/base/spaces/DubinsStateSpace.h>
+#include <ompl/base/spaces/ReedsSheppStateSpace.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace scantour::motion {
+namespace ob = ompl::base;
+
+namespace {
+
+/// OMPL's state objects are not free to allocate in a hot loop; keep two per thread.
+struct States {
+  explicit States(const ob::StateSpace& space) : space_(space), a(space.allocState()), b(space.allocState()) {}
+  ~States() {
+    space_.freeState(a);
+    space_.freeState(b);
+  }
+  States(const States&) = delete;
+  States& operator=(const States&) = delete;
+  const ob::StateSpace& space_;
+  ob::State* a;
+  ob::State* b;
+};
+
+void set(ob::State* s, const Pose2& p) {
+  auto* se2 = s->as<ob::SE2StateSpace::StateType>();
+  se2->setXY(p.x, p.y);
+  se2->setYaw(p.yaw);
+}
+
+char letter(int t) { return t == 1 ? 'L' : t == 2 ? 'S' : t == 3 ? 'R' : 0; }
+
+}  // namespace
+
+Pose2 advance(const Pose2& p, double kappa, double s) {
+  if (std::abs(kappa) < 1e-12) return {p.x + s * std::cos(p.yaw), p.y + s * std::sin(p.yaw), p.yaw};
+  const double yaw = p.yaw + kappa * s;
+  return {p.x + (std::sin(yaw) - std::sin(p.yaw)) / kappa, p.y - (std::cos(yaw) - std::cos(p.yaw)) / kappa,
+          wrap_angle(yaw)};
+}
+
+Curve shortest_curve(const Pose2& a, const Pose2& b, double radius, bool reverse) {
+  Curve c;
+  if (reverse) {
+    thread_local const ob::ReedsSheppStateSpace space(1.0);
+    thread_local States st(space);
+    // Solve in units of the radius, as OMPL does inside distance().
+    set(st.a, {a.x / radius, a.y / radius, a.yaw});
+    set(st.b, {b.x / radius, b.y / radius, b.yaw});
+    const auto path = space.reedsShepp(st.a, st.b);
+    for (int k = 0; k < 5; ++k) {
+      if (path.type_[k] == ob::ReedsSheppStateSpace::RS_NOP) continue;
+      c.type[c.segments] = letter(path.type_[k]);
+      c.length[c.segments] = path.length_[k] * radius;
+      ++c.segments;
+    }
+  } else {
+    thread_local const ob::DubinsStateSpace space(1.0);
+    thread_local States st(space);
+    set(st.a, {a.x / radius, a.y / radius, a.yaw});
+    set(st.b, {b.x / radius, b.y / radius, b.yaw});
+    const auto path = space.dubins(st.a, st.b);
+    for (int k = 0; k < 3; ++k) {
+      const auto t = path.type_[k];
+      c.type[c.segments] = t == ob::DubinsStateSpace::DUBINS_LEFT ? 'L' : t == ob::DubinsStateSpace::DUBINS_RIGHT ? 'R' : 'S';
+      c.length[c.segments] = path.length_[k] * radius;
+      ++c.segments;
+    }
+  }
+  for (int k = 0; k < c.segments; ++k) c.total += std::abs(c.length[k]);
+  return c;
+}
+
+void sample_curve(const Pose2& a, const Curve& c, double radius, double step, std::vector<PathPose>& out) {
+  Pose2 p = a;
+  for (int k = 0; k < c.segments; ++k) {
+    const double len = c.length[k];
+    if (std::abs(len) < 1e-9) continue;
+    const double kappa = c.type[k] == 'L' ? 1.0 / radius : c.type[k] == 'R' ? -1.0 / radius : 0.0;
+    const int n = std::max(1, static_cast<int>(std::ceil(std::abs(len) / step)));
+    for (int i = 1; i <= n; ++i) {
+      const Pose2 q = advance(p, kappa, len * i / n);
+      out.push_back({q.x, q.y, q.yaw, len < 0});
+    }
+    p = advance(p, kappa, len);
+  }
+}
+
+CurveArcPlanner::CurveArcPlanner(double radius, bool reverse, int heading_bins)
+    : radius_(radius), reverse_(reverse), bins_(std::max(1, heading_bins)) {}
+
+ArcResult CurveArcPlanner::plan(const ArcQuery& q, const StopCondition&) const {
+  ArcResult r;
+  r.status = ArcStatus::kFound;
+  Curve best;
+  best.total = INFINITY;
+  Pose2 goal{q.to.x(), q.to.y(), q.to_yaw.value_or(0.0)};
+  if (q.to_yaw) {
+    best = shortest_curve(q.from, goal, radius_, reverse_);
+  } else {
+    for (int b = 0; b < bins_; ++b) {
+      const Pose2 g{q.to.x(), q.to.y(), wrap_angle(b * 2 * std::numbers::pi / bins_ - std::numbers::pi)};
+      const Curve c = shortest_curve(q.from, g, radius_, reverse_);
+      if (c.total < best.total) {
+        best = c;
+        goal = g;
+      }
+    }
+  }
+  r.length = r.cost = best.total;
+  r.arrival = goal;
+  r.path.push_back({q.from.x, q.from.y, q.from.yaw, false});
+  sample_curve(q.from, best, radius_, 0.1, r.path);
+  for (std::size_t i = 1; i < r.path.size(); ++i) r.gear_changes += r.path[i].reverse != r.path[i - 1].reverse && i > 1;
+  return r;
+}
+
+}  // namespace scantour::motion

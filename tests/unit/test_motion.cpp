@@ -1,0 +1,224 @@
+// Hybrid A*, curves and the arc cache on small built maps and on the synthetic scenes.
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+#include <thread>
+
+#include "scantour/core/random.hpp"
+#include "scantour/io/scenario_io.hpp"
+#include "scantour/motion/curves.hpp"
+#include "scantour/motion/hybrid_astar.hpp"
+#include "scantour/planner/map_job.hpp"
+
+namespace scantour {
+namespace {
+
+using motion::HybridAStar;
+
+/// A floor with walls around it, as a point cloud: floor [x0,x1] x [y0,y1], walls 2 m high.
+std::vector<Vec3f> box_room(double x0, double y0, double x1, double y1, const std::vector<Box3d>& inner = {}) {
+  std::vector<Vec3f> pts;
+  const double s = 0.05;
+  auto in_inner = [&](double x, double y) {
+    for (const auto& b : inner)
+      if (x >= b.min.x() && x <= b.max.x() && y >= b.min.y() && y <= b.max.y()) return true;
+    return false;
+  };
+  for (double y = y0 + s / 2; y < y1; y += s)
+    for (double x = x0 + s / 2; x < x1; x += s)
+      if (!in_inner(x, y)) pts.emplace_back(static_cast<float>(x), static_cast<float>(y), 0.0f);
+  auto wall = [&](double ax, double ay, double bx, double by) {
+    const double len = std::hypot(bx - ax, by - ay);
+    for (double t = 0; t <= len; t += s)
+      for (double z = 0; z <= 2.0; z += s)
+        pts.emplace_back(static_cast<float>(ax + (bx - ax) * t / len), static_cast<float>(ay + (by - ay) * t / len),
+                         static_cast<float>(z));
+  };
+  wall(x0 - 0.05, y0 - 0.05, x1 + 0.05, y0 - 0.05);
+  wall(x0 - 0.05, y1 + 0.05, x1 + 0.05, y1 + 0.05);
+  wall(x0 - 0.05, y0 - 0.05, x0 - 0.05, y1 + 0.05);
+  wall(x1 + 0.05, y0 - 0.05, x1 + 0.05, y1 + 0.05);
+  for (const auto& b : inner) {
+    wall(b.min.x(), b.min.y(), b.max.x(), b.min.y());
+    wall(b.min.x(), b.max.y(), b.max.x(), b.max.y());
+    wall(b.min.x(), b.min.y(), b.min.x(), b.max.y());
+    wall(b.max.x(), b.min.y(), b.max.x(), b.max.y());
+  }
+  return pts;
+}
+
+struct World {
+  std::optional<density::OccupancyMap> map;
+  std::optional<density::NavigabilityGrid> grid;
+};
+
+World make_world(const std::vector<Vec3f>& pts, const VehicleParams& v) {
+  World w;
+  auto m = density::OccupancyMap::from_points(pts, 0.1);
+  EXPECT_TRUE(m.ok()) << m.status().message();
+  w.map.emplace(std::move(m).value());
+  Scenario sc;
+  sc.vehicle = v;
+  auto g = density::NavigabilityGrid::build(*w.map, pts, density::NavigabilityOptions::from_scenario(sc, Vec3d::Zero()));
+  EXPECT_TRUE(g.ok()) << g.status().message();
+  w.grid.emplace(std::move(g).value());
+  return w;
+}
+
+/// Independent check: every cell under the footprint (sampled densely) is free.
+bool footprint_on_free_cells(const density::NavigabilityGrid& g, const VehicleParams& v, const PathPose& p) {
+  const double c = std::cos(p.yaw), s = std::sin(p.yaw);
+  for (double a = -v.length / 2; a <= v.length / 2 + 1e-9; a += 0.025)
+    for (double b = -v.width / 2; b <= v.width / 2 + 1e-9; b += 0.025) {
+      const auto cell = g.geometry().cell_of(p.x + a * c - b * s, p.y + a * s + b * c);
+      if (!cell || g.state(cell->first, cell->second) != density::Traversability::kFree) return false;
+    }
+  return true;
+}
+
+void expect_path_on_free_ground(const density::NavigabilityGrid& g, const VehicleParams& v, const ArcResult& r) {
+  for (std::size_t i = 0; i < r.path.size(); ++i) {
+    ASSERT_TRUE(footprint_on_free_cells(g, v, r.path[i])) << "pose " << i << " at " << r.path[i].x << ", " << r.path[i].y;
+    if (i > 0) {
+      ASSERT_LT(std::hypot(r.path[i].x - r.path[i - 1].x, r.path[i].y - r.path[i - 1].y), 0.11);
+    }
+  }
+}
+
+TEST(Curves, StraightAndQuarterTurnHaveClosedFormLengths) {
+  const auto straight = motion::shortest_curve({1, 2, 0}, {6, 2, 0}, 1.5, true);
+  EXPECT_NEAR(straight.total, 5.0, 1e-9);
+  const auto quarter = motion::shortest_curve({0, 0, 0}, {1.5, 1.5, std::numbers::pi / 2}, 1.5, true);
+  EXPECT_NEAR(quarter.total, 1.5 * std::numbers::pi / 2, 1e-9);
+  const auto back = motion::shortest_curve({0, 0, 0}, {-3, 0, 0}, 1.5, true);
+  EXPECT_NEAR(back.total, 3.0, 1e-9);  // straight back in reverse
+  const auto dubins_back = motion::shortest_curve({0, 0, 0}, {-3, 0, 0}, 1.5, false);
+  EXPECT_GT(dubins_back.total, 3.0 + 1.5 * std::numbers::pi);  // must turn round forwards
+  // Sampled curves end where they should.
+  std::vector<PathPose> pts;
+  motion::sample_curve({0, 0, 0}, quarter, 1.5, 0.05, pts);
+  EXPECT_NEAR(pts.back().x, 1.5, 1e-9);
+  EXPECT_NEAR(pts.back().y, 1.5, 1e-9);
+}
+
+TEST(HybridAStar, StraightLineAndSingleTurnInTheOpen) {
+  VehicleParams v;
+  World w = make_world(box_room(0, 0, 20, 20), v);
+  HybridAStar planner(*w.grid, v);
+  auto r = planner.plan({{3, 10, 0}, {13, 10}, 0.0}, StopCondition::after_seconds(5));
+  ASSERT_TRUE(r.found()) << r.message;
+  EXPECT_NEAR(r.length, 10.0, 0.02);
+  EXPECT_NEAR(r.cost, 10.0, 0.02);
+  EXPECT_EQ(r.gear_changes, 0);
+  expect_path_on_free_ground(*w.grid, v, r);
+  auto t = planner.plan({{5, 5, 0}, {5 + v.min_turning_radius, 5 + v.min_turning_radius}, std::numbers::pi / 2},
+                        StopCondition::after_seconds(5));
+  ASSERT_TRUE(t.found()) << t.message;
+  EXPECT_NEAR(t.length, v.min_turning_radius * std::numbers::pi / 2, 0.02);
+  EXPECT_NEAR(t.arrival.yaw, std::numbers::pi / 2, 1e-6);
+}
+
+TEST(HybridAStar, UTurnInANarrowCorridorNeedsReversing) {
+  // A closed corridor 2.4 m wide: narrower than the turning circle (3 m).
+  VehicleParams v;
+  const auto pts = box_room(0, 0, 14, 2.4);
+  World w = make_world(pts, v);
+  HybridAStar planner(*w.grid, v);
+  auto r = planner.plan({{4, 1.2, 0}, {6, 1.2}, std::numbers::pi}, StopCondition::after_seconds(10));
+  ASSERT_TRUE(r.found()) << r.message;
+  EXPECT_GE(r.gear_changes, 1);
+  EXPECT_NEAR(std::abs(wrap_angle(r.arrival.yaw - std::numbers::pi)), 0.0, 1e-6);
+  expect_path_on_free_ground(*w.grid, v, r);
+  bool reversed = false;
+  for (const auto& p : r.path) reversed = reversed || p.reverse;
+  EXPECT_TRUE(reversed);
+
+  // A budget that cannot suffice says so, and is not mistaken for "no path".
+  auto budget = planner.plan({{4, 1.2, 0}, {6, 1.2}, std::numbers::pi}, StopCondition::after_iterations(3));
+  EXPECT_EQ(budget.status, ArcStatus::kBudgetSpent);
+  EXPECT_LE(budget.expansions, 3u);
+
+  VehicleParams forward_only = v;
+  forward_only.can_reverse = false;
+  HybridAStar fwd(*w.grid, forward_only);
+  auto n = fwd.plan({{4, 1.2, 0}, {6, 1.2}, std::numbers::pi}, StopCondition::after_seconds(30));
+  EXPECT_EQ(n.status, ArcStatus::kExhausted) << to_string(n.status) << " " << n.message;
+  EXPECT_LT(n.seconds, 10.0);
+}
+
+TEST(HybridAStar, StatusesForImpossibleQueries) {
+  VehicleParams v;
+  // Two rooms with no door between them.
+  auto pts = box_room(0, 0, 10, 10);
+  auto other = box_room(12, 0, 22, 10);
+  pts.insert(pts.end(), other.begin(), other.end());
+  World w = make_world(pts, v);
+  HybridAStar planner(*w.grid, v);
+  auto far = planner.plan({{5, 5, 0}, {17, 5}, std::nullopt}, StopCondition::after_seconds(10));
+  EXPECT_EQ(far.status, ArcStatus::kExhausted) << far.message;
+  EXPECT_LT(far.seconds, 1.0);  // known at once from the 2-D distances
+  auto wall_goal = planner.plan({{5, 5, 0}, {10.0, 5}, std::nullopt}, StopCondition::after_seconds(10));
+  EXPECT_EQ(wall_goal.status, ArcStatus::kGoalInCollision) << wall_goal.message;
+  auto wall_start = planner.plan({{0.1, 5, 0}, {5, 5}, std::nullopt}, StopCondition::after_seconds(10));
+  EXPECT_EQ(wall_start.status, ArcStatus::kStartInCollision);
+  auto nan = planner.plan({{NAN, 5, 0}, {5, 5}, std::nullopt}, StopCondition::after_seconds(10));
+  EXPECT_NE(nan.status, ArcStatus::kFound);
+}
+
+TEST(HybridAStar, LowerBoundsHoldOnRandomQueries) {
+  auto sc = io::read_scenario(std::string(SCANTOUR_SOURCE_DIR) + "/datasets/cross-room.scenario.yaml");
+  ASSERT_TRUE(sc.ok());
+  auto job = planner::run_map_job(std::string(SCANTOUR_SOURCE_DIR) + "/datasets/cross-room.ply", *sc, {});
+  ASSERT_TRUE(job.ok());
+  const auto& g = *job->grid;
+  HybridAStar hybrid(g, sc->vehicle);
+  motion::CurveArcPlanner rs(sc->vehicle.min_turning_radius, true);
+  EuclideanArcPlanner euclid;
+  Rng rng(17);
+  int found = 0;
+  for (int k = 0; k < 40; ++k) {
+    auto pick = [&]() {
+      while (true) {
+        const int i = static_cast<int>(rng.below(static_cast<std::uint64_t>(g.geometry().width)));
+        const int j = static_cast<int>(rng.below(static_cast<std::uint64_t>(g.geometry().height)));
+        if (g.standable(i, j)) return g.geometry().center(i, j);
+      }
+    };
+    const Vec2d a = pick(), b = pick();
+    const ArcQuery q{{a.x(), a.y(), rng.uniform(-3.14, 3.14)}, b, std::nullopt};
+    const auto h = hybrid.plan(q, StopCondition::after_seconds(5));
+    if (!h.found()) continue;
+    ++found;
+    const auto r = rs.plan(q, StopCondition::after_seconds(1));
+    const auto e = euclid.plan(q, StopCondition::after_seconds(1));
+    EXPECT_LE(e.cost, r.cost + 1e-9);
+    EXPECT_LE(r.cost, h.length + 1e-6) << "query " << k;
+    EXPECT_LE(h.length, h.cost + 1e-9);
+    EXPECT_NEAR(h.arrival.x, b.x(), 1e-6);
+    EXPECT_NEAR(h.arrival.y, b.y(), 1e-6);
+    expect_path_on_free_ground(g, sc->vehicle, h);
+  }
+  EXPECT_GE(found, 30);
+}
+
+TEST(ArcCache, SameKeySameArcAndThreadSafe) {
+  auto planner = std::make_shared<motion::CurveArcPlanner>(1.5, true);
+  ArcCache cache(planner, {Vec2d(0, 0), Vec2d(5, 0), Vec2d(5, 5)});
+  const auto a = cache.arc(NodeIndex(0), 0.01, NodeIndex(1), StopCondition::after_seconds(1));
+  const auto b = cache.arc(NodeIndex(0), -0.01, NodeIndex(1), StopCondition::after_seconds(1));  // same 5-degree bin
+  EXPECT_EQ(a.get(), b.get());
+  const auto c = cache.arc(NodeIndex(0), 1.0, NodeIndex(1), StopCondition::after_seconds(1));
+  EXPECT_NE(a.get(), c.get());
+  EXPECT_EQ(cache.planned(), 2u);
+  EXPECT_EQ(cache.hits(), 1u);
+  std::vector<std::thread> pool;
+  std::vector<const ArcResult*> got(8);
+  for (int t = 0; t < 8; ++t)
+    pool.emplace_back([&, t] { got[static_cast<std::size_t>(t)] = cache.arc(NodeIndex(1), 0.5, NodeIndex(2), StopCondition::after_seconds(1)).get(); });
+  for (auto& th : pool) th.join();
+  for (const auto* p : got) EXPECT_EQ(p, got[0]);
+}
+
+}  // namespace
+}  // namespace scantour
