@@ -7,3 +7,8 @@ scantour_warnings(bench_intake)
 add_executable(bench_visibility bench_visibility.cpp)
 target_link_libraries(bench_visibility PRIVATE scantour::scantour nlohmann_json::nlohmann_json Threads::Threads)
 scantour_warnings(bench_visibility)
+
+add_executable(bench_path bench_path.cpp)
+target_link_libraries(bench_path PRIVATE scantour::scantour nlohmann_json::nlohmann_json)
+target_compile_definitions(bench_path PRIVATE SCANTOUR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+scantour_warnings(bench_path)

@@ -54,6 +54,7 @@ target_link_libraries(scantour_visibility PUBLIC scantour_core scantour_density 
 scantour_library(scantour_motion SOURCES
   motion/curves.cpp
   motion/hybrid_astar.cpp
+  motion/ompl_baseline.cpp
   motion/vehicle.cpp)
 target_link_libraries(scantour_motion PUBLIC scantour_core scantour_density)
 target_include_directories(scantour_motion SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})

@@ -26,9 +26,7 @@ scantour_test(test_real_data SOURCES unit/test_real_data.cpp LIBS scantour::scan
 scantour_test(test_cli SOURCES unit/test_cli.cpp LIBS scantour::scantour_core nlohmann_json::nlohmann_json)
 add_dependencies(test_cli scantour_cli)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/malformed/CMakeLists.txt)  # TEMP while written
-  add_subdirectory(malformed)
-endif()
+add_subdirectory(malformed)
 
 # The installed package, used from a separate project (find_package(scantour)).
 add_test(NAME consumer_package

@@ -103,6 +103,24 @@ Result<std::string> render_map_png(const MapDrawing& d) {
       cairo_stroke(c);
     }
   }
+  // The drive, segment by segment in its gear.
+  cairo_set_line_width(c, 2.5);
+  for (std::size_t k = 1; k < d.drive.size(); ++k) {
+    const auto& a = d.drive[k - 1];
+    const auto& b = d.drive[k];
+    if (b.reverse) {
+      const double dash[] = {5.0, 4.0};
+      cairo_set_dash(c, dash, 2, 0);
+      cairo_set_source_rgb(c, 0.85, 0.1, 0.1);
+    } else {
+      cairo_set_dash(c, nullptr, 0, 0);
+      cairo_set_source_rgb(c, 0.45, 0.1, 0.65);
+    }
+    cairo_move_to(c, px({a.x, a.y}), py({a.x, a.y}));
+    cairo_line_to(c, px({b.x, b.y}), py({b.x, b.y}));
+    cairo_stroke(c);
+  }
+  cairo_set_dash(c, nullptr, 0, 0);
   for (const auto& v : d.views) {
     if (v.direct) {  // a hollow square: a direct viewpoint often sits right under its POI
       cairo_set_source_rgb(c, 0.15, 0.35, 0.9);

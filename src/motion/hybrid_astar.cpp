@@ -29,6 +29,8 @@ Status HybridAStarOptions::validate() const {
     return Status::Invalid("hybrid A*: penalty factors must be >= 1 and the gear change cost >= 0");
   if (!(step >= 0.0) || !(sample_step >= 0.0)) return Status::Invalid("hybrid A*: steps must be >= 0");
   if (analytic_every < 1) return Status::Invalid("hybrid A*: analytic_every must be >= 1");
+  if (!(heuristic_weight >= 1.0 && heuristic_weight <= 10.0))
+    return Status::Invalid("hybrid A*: heuristic_weight must be within [1, 10]");
   return Status::Ok();
 }
 
@@ -39,10 +41,10 @@ struct HybridAStar::Heuristic2D {
 
 HybridAStar::HybridAStar(const density::NavigabilityGrid& grid, const VehicleParams& vehicle,
                          const HybridAStarOptions& options)
-    : grid_(&grid), vehicle_(vehicle), opt_(options), checker_(grid, vehicle) {
+    : grid_(&grid), vehicle_(vehicle), opt_(options), checker_(grid, vehicle, options.heading_bins) {
   const double r = grid.geometry().resolution;
   if (opt_.step <= 0.0) opt_.step = std::max(0.2, 1.5 * std::sqrt(2.0) * r);
-  if (opt_.sample_step <= 0.0) opt_.sample_step = 0.5 * r;
+  if (opt_.sample_step <= 0.0) opt_.sample_step = r;
 }
 
 HybridAStar::~HybridAStar() = default;
@@ -184,7 +186,7 @@ ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const 
   std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
   nodes.push_back({q.from, 0.0, -1, 0, false});
   best_g[state_of(q.from)] = 0.0;
-  open.emplace(h(q.from), 0);
+  open.emplace(opt_.heuristic_weight * h(q.from), 0);
   const double step = opt_.step;
   const double kappa = 1.0 / radius;
   std::size_t expansions = 0;
@@ -194,8 +196,9 @@ ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const 
   while (!open.empty()) {
     auto [f, id] = open.top();
     open.pop();
-    // Once the goal is connected, search on only while a clearly better connection can exist.
-    if (f * (1.0 + opt_.optimality_slack) >= best_total) break;
+    // Once the goal is connected, search on only while a better connection can exist (by the
+    // weighted estimate).
+    if (f >= best_total) break;
     const Node n = nodes[static_cast<std::size_t>(id)];
     const std::int64_t sid = state_of(n.pose);
     if (auto it = best_g.find(sid); it != best_g.end() && n.g > it->second + 1e-9) continue;
@@ -206,9 +209,9 @@ ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const 
                                                  " expansions without reaching the goal");
     }
     ++expansions;
-    const double hn = f - n.g;
+    const double hn = (f - n.g) / opt_.heuristic_weight;
     // Analytic expansion to the goal. With a free arrival heading, a few candidate headings
-    // (bins nearest to the bearing to the goal and to the current heading, each both ways);
+    // (the bins nearest to the bearing to the goal and to the current heading);
     // with a fixed one, that heading.
     if (hn < opt_.analytic_near || expansions % static_cast<std::size_t>(opt_.analytic_every) == 1) {
       std::vector<double> cands;
@@ -216,7 +219,7 @@ ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const 
         cands = free_yaws;
       } else {
         const double bearing = std::atan2(q.to.y() - n.pose.y, q.to.x() - n.pose.x);
-        for (double a : {bearing, n.pose.yaw, bearing + std::numbers::pi, n.pose.yaw + std::numbers::pi}) {
+        for (double a : {bearing, n.pose.yaw}) {
           int b = static_cast<int>(std::lround((wrap_angle(a) + std::numbers::pi) / kTwoPi * bins)) % bins;
           if (free_bin[static_cast<std::size_t>(b)] &&
               std::find(cands.begin(), cands.end(), goal_yaws[static_cast<std::size_t>(b)]) == cands.end())
@@ -259,7 +262,7 @@ ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const 
           it->second = g2;
         }
         nodes.push_back({p, g2, id, static_cast<std::int8_t>(steer), reverse});
-        open.emplace(g2 + h(p), static_cast<std::int32_t>(nodes.size() - 1));
+        open.emplace(g2 + opt_.heuristic_weight * h(p), static_cast<std::int32_t>(nodes.size() - 1));
       }
     }
   }

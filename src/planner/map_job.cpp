@@ -76,7 +76,7 @@ Result<MapJob> run_map_job(const std::string& scan, const std::optional<Scenario
   if (job.grid->count(density::Traversability::kFree) == 0)
     return Status::Invalid(scan + ": no drivable ground found (no horizontal surface with " +
                            std::to_string(job.scenario.vehicle.height) + " m of free space above it)");
-  if (!job.has_scenario) return job;
+  if (!job.has_scenario || !opt.viewpoints) return job;
 
   auto t3 = std::chrono::steady_clock::now();
   visibility::EmbreeOptions eo;
@@ -138,17 +138,11 @@ std::string viewpoints_json(const MapJob& job) {
   return j.dump(2) + "\n";
 }
 
-Status write_map_outputs(const MapJob& job, const std::string& dir, io::Overwrite ow) {
-  if (auto s = io::ensure_directory(dir); !s.ok()) return s;
-  const auto& grid = *job.grid;
-  const auto cells = classes(grid);
-  std::vector<std::pair<std::string, std::string>> files;
-  files.emplace_back(dir + "/occupancy.bt", job.map->to_bt());
-  files.emplace_back(dir + "/navigability.pgm", io::encode_pgm(grid.geometry(), cells));
-  files.emplace_back(dir + "/navigability.yaml", io::encode_map_yaml("navigability.pgm", grid.geometry(), job.origin));
+Result<std::string> map_picture(const MapJob& job, const std::vector<PathPose>& drive) {
+  const auto cells = classes(*job.grid);
   io::MapDrawing d;
   d.title = job.source.substr(job.source.find_last_of('/') + 1);
-  d.geo = grid.geometry();
+  d.geo = job.grid->geometry();
   d.cells = cells;
   const double extent = std::max(d.geo.width, d.geo.height) * d.geo.resolution;
   d.pixels_per_metre = std::clamp(1400.0 / std::max(extent, 1.0), 2.0, 60.0);
@@ -164,12 +158,24 @@ Status write_map_outputs(const MapJob& job, const std::string& dir, io::Overwrit
       for (PoiId p : v.sees) view.sees.push_back(p.value);
       d.views.push_back(std::move(view));
     }
-    files.emplace_back(dir + "/viewpoints.json", viewpoints_json(job));
     d.title += ": " + std::to_string(job.viewpoints->viewpoints.size()) + " viewpoints, " +
                std::to_string(job.scenario.pois.size() - job.viewpoints->unobserved.size()) + " of " +
                std::to_string(job.scenario.pois.size()) + " POIs observable";
   }
-  auto png = io::render_map_png(d);
+  d.drive = drive;
+  return io::render_map_png(d);
+}
+
+Status write_map_outputs(const MapJob& job, const std::string& dir, io::Overwrite ow) {
+  if (auto s = io::ensure_directory(dir); !s.ok()) return s;
+  const auto& grid = *job.grid;
+  const auto cells = classes(grid);
+  std::vector<std::pair<std::string, std::string>> files;
+  files.emplace_back(dir + "/occupancy.bt", job.map->to_bt());
+  files.emplace_back(dir + "/navigability.pgm", io::encode_pgm(grid.geometry(), cells));
+  files.emplace_back(dir + "/navigability.yaml", io::encode_map_yaml("navigability.pgm", grid.geometry(), job.origin));
+  if (job.viewpoints) files.emplace_back(dir + "/viewpoints.json", viewpoints_json(job));
+  auto png = map_picture(job);
   if (!png.ok()) return png.status().with_context(dir + "/map.png");
   files.emplace_back(dir + "/map.png", std::move(png).value());
   for (const auto& [path, bytes] : files)

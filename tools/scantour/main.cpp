@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   add("info", "Describe point-cloud files: format, points kept and dropped, bounds, origin",
       &add_info);
   add("map", "Build the occupancy and navigability maps and the viewpoints of a scan", &add_map);
+  add("path", "Plan one drive of the car-like vehicle (hybrid A*)", &add_path);
   add("dataset", "Generate a synthetic benchmark scene (point cloud + scenario)", &add_dataset);
 
   try {

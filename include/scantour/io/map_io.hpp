@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "scantour/core/arc_planner.hpp"
 #include "scantour/core/geometry.hpp"
 #include "scantour/core/grid2d.hpp"
 #include "scantour/core/status.hpp"
@@ -45,6 +46,8 @@ struct MapDrawing {
   std::vector<Poi> pois;
   std::vector<View> views;
   std::optional<Pose2> start;
+  /// A drive to draw: forward segments solid purple, reverse ones dashed red.
+  std::vector<PathPose> drive;
   double pixels_per_metre = 20.0;
 };
 

@@ -30,10 +30,11 @@ struct HybridAStarOptions {
   double sample_step = 0.0;        ///< m between collision checks on curves; 0: half a cell
   /// Try the analytic expansion every n-th expansion far from the goal, every one when the
   /// heuristic is below `analytic_near` metres.
-  int analytic_every = 8;
-  double analytic_near = 6.0;
-  /// After the first connection to the goal, expand on while f * (1 + slack) < best cost.
-  double optimality_slack = 0.1;
+  int analytic_every = 10;
+  double analytic_near = 2.0;
+  /// Weight on the heuristic (weighted A*): 1 keeps it admissible up to the discretisation;
+  /// larger values expand fewer nodes for a cost at most this factor above the search's best.
+  double heuristic_weight = 1.5;
   std::size_t max_nodes = 4'000'000;  ///< memory bound, on top of the caller's stop condition
 
   Status validate() const;

@@ -8,11 +8,14 @@
 
 namespace scantour::motion {
 
-/// Collision checks of the oriented footprint against the grid. Cheap where the clearance
-/// decides (a disc cover of the box), exact (every cell under the box) near obstacles.
+//// Collision checks of the oriented footprint against the grid. Cheap where the clearance
+/// decides (a disc cover of the box); near obstacles, every cell the box can touch must be free
+/// (a template per heading bin, grown by the position and heading slack of a cell and a bin:
+/// conservative by at most half a cell diagonal plus half a bin's swing).
 class FootprintChecker {
  public:
-  FootprintChecker(const density::NavigabilityGrid& grid, const VehicleParams& vehicle);
+  /// `heading_bins`: the near-obstacle test uses one precomputed cell template per bin.
+  FootprintChecker(const density::NavigabilityGrid& grid, const VehicleParams& vehicle, int heading_bins = 72);
 
   /// True if the footprint at the pose lies on free cells only.
   bool free(double x, double y, double yaw) const;
@@ -26,7 +29,12 @@ class FootprintChecker {
  private:
   bool exact(double x, double y, double yaw) const;
   const density::NavigabilityGrid* grid_;
+  static constexpr int kSub = 4;
+  /// Per heading bin and sub-cell position (kSub x kSub per cell), the cell offsets (di, dj)
+  /// that a footprint centred anywhere in that sub-cell, heading anywhere in the bin, can touch.
+  std::vector<std::vector<std::pair<int, int>>> templates_;
   VehicleParams vehicle_;
+  int bins_;
   double inner_, outer_;  ///< inscribed and circumscribed radii
   int discs_;
   double disc_radius_, disc_spacing_;

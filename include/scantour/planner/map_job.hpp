@@ -6,6 +6,7 @@
 #include <string>
 
 #include "scantour/cloud/cloud.hpp"
+#include "scantour/core/arc_planner.hpp"
 #include "scantour/core/scenario.hpp"
 #include "scantour/density/navigability.hpp"
 #include "scantour/density/occupancy_map.hpp"
@@ -26,6 +27,8 @@ struct MapJobOptions {
   visibility::EmbreeGeometry geometry = visibility::EmbreeGeometry::kExposedQuads;
   int threads = 2;
   int stride = 1;
+  /// With a scenario: also compute the viewpoints (needs the scenario's start on passable ground).
+  bool viewpoints = true;
 };
 
 struct StageTimes {
@@ -51,6 +54,9 @@ Result<MapJob> run_map_job(const std::string& scan, const std::optional<Scenario
 /// Writes occupancy.bt, navigability.pgm + .yaml, viewpoints.json (with a scenario) and map.png
 /// into `dir`; checks every target before it writes any.
 Status write_map_outputs(const MapJob& job, const std::string& dir, io::Overwrite overwrite);
+
+/// The map picture (PNG bytes) of the job, with an optional drive drawn on it (local frame).
+Result<std::string> map_picture(const MapJob& job, const std::vector<PathPose>& drive = {});
 
 /// The viewpoints, POIs and visibility as JSON text (scan frame coordinates).
 std::string viewpoints_json(const MapJob& job);

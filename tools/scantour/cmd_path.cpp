@@ -1,0 +1,105 @@
+// scantour path SCAN --scenario S --from x,y,yaw --to x,y[,yaw] -o DIR: one drive.
+
+#include <iomanip>
+
+#include "cli.hpp"
+#include "scantour/io/files.hpp"
+#include "scantour/io/scenario_io.hpp"
+#include "scantour/motion/hybrid_astar.hpp"
+#include "scantour/planner/map_job.hpp"
+
+namespace scantour::cli {
+namespace {
+
+struct PathOptions {
+  std::string scan, scenario, out_dir;
+  std::vector<double> from, to;
+  double time_limit = 10.0;
+  double resolution = 0.0;
+  bool overwrite = false;
+};
+
+int run(const PathOptions& o, const GlobalOptions& g) {
+  auto sc = io::read_scenario(o.scenario);
+  if (!sc.ok()) {
+    report_error(g, sc.status());
+    return kExitError;
+  }
+  if (o.to.size() != 2 && o.to.size() != 3) {
+    report_error(g, Status::Invalid("--to takes x,y or x,y,yaw"));
+    return kExitUsage;
+  }
+  planner::MapJobOptions mo;
+  mo.viewpoints = false;
+  if (o.resolution > 0) mo.resolution = o.resolution;
+  auto job = planner::run_map_job(o.scan, *sc, mo);
+  if (!job.ok()) {
+    report_error(g, job.status());
+    return kExitError;
+  }
+  const Vec3d& origin = job->origin;
+  ArcQuery q;
+  q.from = {o.from[0] - origin.x(), o.from[1] - origin.y(), o.from[2]};
+  q.to = Vec2d(o.to[0] - origin.x(), o.to[1] - origin.y());
+  if (o.to.size() == 3) q.to_yaw = o.to[2];
+  const motion::HybridAStar planner(*job->grid, sc->vehicle);
+  const ArcResult r = planner.plan(q, StopCondition::after_seconds(o.time_limit));
+
+  nlohmann::json poses = nlohmann::json::array();
+  for (const auto& p : r.path)
+    poses.push_back({{"x", p.x + origin.x()}, {"y", p.y + origin.y()}, {"yaw", p.yaw}, {"reverse", p.reverse}});
+  const nlohmann::json j = {{"status", to_string(r.status)}, {"message", r.message}, {"length", r.length},
+                            {"cost", r.cost}, {"gear_changes", r.gear_changes}, {"expansions", r.expansions},
+                            {"seconds", r.seconds},
+                            {"arrival", {{"x", r.arrival.x + origin.x()}, {"y", r.arrival.y + origin.y()}, {"yaw", r.arrival.yaw}}},
+                            {"local_origin", {origin.x(), origin.y(), origin.z()}},
+                            {"planner", planner.name()}, {"poses", poses}};
+  auto png = planner::map_picture(*job, r.path);
+  if (!png.ok()) {
+    report_error(g, png.status());
+    return kExitError;
+  }
+  const auto ow = o.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo;
+  const std::string json_path = o.out_dir + "/path.json", png_path = o.out_dir + "/path.png";
+  Status st = io::ensure_directory(o.out_dir);
+  if (st.ok()) st = io::check_target(json_path, j.dump(2) + "\n", ow);
+  if (st.ok()) st = io::check_target(png_path, *png, ow);
+  if (st.ok()) st = io::write_file_atomic(json_path, j.dump(2) + "\n", ow);
+  if (st.ok()) st = io::write_file_atomic(png_path, *png, ow);
+  if (!st.ok()) {
+    report_error(g, st);
+    return kExitError;
+  }
+  if (g.json) {
+    nlohmann::json brief = j;
+    brief.erase("poses");
+    std::cout << brief.dump(2) << "\n";
+  } else if (!g.quiet) {
+    std::cout << std::fixed << std::setprecision(2) << to_string(r.status) << ": " << r.length << " m, cost "
+              << r.cost << ", " << r.gear_changes << " gear changes, " << r.expansions << " expansions in "
+              << std::setprecision(1) << r.seconds * 1e3 << " ms\nwrote " << json_path << ", " << png_path << "\n";
+  }
+  if (!r.found()) {
+    std::cerr << "scantour: error: no drive from (" << o.from[0] << ", " << o.from[1] << ") to (" << o.to[0]
+              << ", " << o.to[1] << "): " << to_string(r.status) << ": " << r.message << "\n";
+    return kExitError;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Runner add_path(CLI::App& app, const GlobalOptions& g) {
+  auto o = std::make_shared<PathOptions>();
+  app.add_option("scan", o->scan, "Point cloud or OctoMap .bt file")->required();
+  app.add_option("--scenario", o->scenario, "Scenario (vehicle and map parameters)")->required();
+  app.add_option("--from", o->from, "Start pose x,y,yaw (scan frame, radians)")->delimiter(',')->expected(3)->required();
+  app.add_option("--to", o->to, "Goal x,y or x,y,yaw")->delimiter(',')->expected(2, 3)->required();
+  app.add_option("-o,--output", o->out_dir, "Output folder (path.json, path.png)")->required();
+  app.add_option("--time-limit", o->time_limit, "Seconds the search may take")->check(CLI::Range(0.001, 3600.0));
+  app.add_option("--resolution", o->resolution, "Grid resolution in m (default: the scenario's)");
+  app.add_flag("--overwrite", o->overwrite, "Replace files of the same name in the folder");
+  return [o, &g] { return run(*o, g); };
+}
+
+}  // namespace scantour::cli
