@@ -60,6 +60,13 @@ target_link_libraries(scantour_motion PUBLIC scantour_core scantour_density)
 target_include_directories(scantour_motion SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(scantour_motion PRIVATE ${OMPL_LIBRARIES})
 
+scantour_library(scantour_tour SOURCES
+  tour/exact.cpp
+  tour/local_search.cpp
+  tour/paper.cpp
+  tour/problem.cpp)
+target_link_libraries(scantour_tour PUBLIC scantour_core)
+
 scantour_library(scantour_synthetic SOURCES
   synthetic/scenes.cpp)
 target_link_libraries(scantour_synthetic PUBLIC scantour_core)
@@ -80,5 +87,5 @@ target_link_libraries(scantour_planner PUBLIC scantour_core scantour_cloud scant
 # The umbrella target a user links: find_package(scantour) gives scantour::scantour.
 add_library(scantour INTERFACE)
 add_library(scantour::scantour ALIAS scantour)
-target_link_libraries(scantour INTERFACE scantour_core scantour_cloud scantour_density scantour_visibility scantour_motion scantour_synthetic scantour_io scantour_planner)
+target_link_libraries(scantour INTERFACE scantour_core scantour_cloud scantour_density scantour_visibility scantour_motion scantour_tour scantour_synthetic scantour_io scantour_planner)
 install(TARGETS scantour EXPORT scantourTargets)

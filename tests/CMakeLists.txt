@@ -35,3 +35,4 @@ add_test(NAME consumer_package
 set_tests_properties(consumer_package PROPERTIES TIMEOUT 600)
 scantour_test(test_visibility SOURCES unit/test_visibility.cpp LIBS scantour::scantour)
 scantour_test(test_motion SOURCES unit/test_motion.cpp LIBS scantour::scantour)
+scantour_test(test_tour SOURCES unit/test_tour.cpp LIBS scantour::scantour_tour)

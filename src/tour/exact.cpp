@@ -1,0 +1,178 @@
+// Ground truth: exhaustive search over valid tours (with branch and bound), and an exact
+// dynamic programme over subsets for matrix instances.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "scantour/tour/solvers.hpp"
+
+namespace scantour::tour {
+namespace {
+
+using Bits = std::vector<std::uint64_t>;
+
+Bits row_bits(const CoverageProblem& p, int node, std::size_t words) {
+  Bits b(words, 0);
+  for (PoiId q : p.visibility.row(ViewpointId(node - 1))) b[q.index() / 64] |= std::uint64_t{1} << (q.index() % 64);
+  return b;
+}
+
+void set_final(Tour& t, CoverageProblem& p, std::chrono::steady_clock::time_point t0) {
+  t.arcs_planned = p.arcs->planned();
+  t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (PoiId q : p.uncoverable()) t.unobserved.push_back(q);
+  if (t.feasible() && !t.unobserved.empty() && t.status == TourStatus::kOptimal)
+    t.message = "optimal over the coverable POIs; " + std::to_string(t.unobserved.size()) + " POIs no node sees";
+}
+
+}  // namespace
+
+Tour exhaustive(CoverageProblem& p, const ExhaustiveOptions& opt, const StopCondition& stop) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int n = static_cast<int>(p.num_nodes());
+  const std::size_t words = (p.visibility.num_pois() + 63) / 64;
+  Bits target(words, 0);
+  for (std::size_t q = 0; q < p.visibility.num_pois(); ++q)
+    if (!p.visibility.column(PoiId(q)).empty()) target[q / 64] |= std::uint64_t{1} << (q % 64);
+  std::vector<Bits> rows(static_cast<std::size_t>(n) + 1);
+  for (int v = 1; v <= n; ++v) rows[static_cast<std::size_t>(v)] = row_bits(p, v, words);
+
+  Tour best;
+  best.status = TourStatus::kInfeasible;
+  std::vector<int> seq;
+  std::vector<char> used(static_cast<std::size_t>(n) + 1, 0);
+  std::size_t steps = 0, tours = 0;
+  bool stopped = false;
+  std::vector<double> leg_cost;
+  // Depth first over sequences; each node must observe something new.
+  std::function<void(int, double, double, const Bits&)> dfs = [&](int at, double yaw, double g, const Bits& cov) {
+    if (stopped) return;
+    if (stop.should_stop(++steps)) {
+      stopped = true;
+      return;
+    }
+    if (cov == target) {
+      const Arc back = p.arcs->arc(at, yaw, 0);
+      if (!back.exists()) return;
+      const double total = g + back.cost;
+      ++tours;
+      if (opt.on_tour) opt.on_tour(total, seq);
+      if (total < best.cost - 1e-12) {
+        best.cost = total;
+        best.nodes = seq;
+      }
+      return;
+    }
+    for (int c = 1; c <= n; ++c) {
+      if (used[static_cast<std::size_t>(c)]) continue;
+      bool adds = false;
+      for (std::size_t w = 0; w < words && !adds; ++w) adds = (rows[static_cast<std::size_t>(c)][w] & ~cov[w] & target[w]) != 0;
+      if (!adds) continue;
+      if (opt.branch_and_bound && g + p.arcs->lower_bound(at, c) + p.arcs->lower_bound(c, 0) >= best.cost) continue;
+      const Arc a = p.arcs->arc(at, yaw, c);
+      if (!a.exists()) continue;
+      if (opt.branch_and_bound && g + a.cost + p.arcs->lower_bound(c, 0) >= best.cost) continue;
+      Bits next = cov;
+      for (std::size_t w = 0; w < words; ++w) next[w] |= rows[static_cast<std::size_t>(c)][w];
+      used[static_cast<std::size_t>(c)] = 1;
+      seq.push_back(c);
+      dfs(c, a.arrival_yaw, g + a.cost, next);
+      seq.pop_back();
+      used[static_cast<std::size_t>(c)] = 0;
+    }
+  };
+  dfs(0, p.arcs->start_yaw(), 0.0, Bits(words, 0));
+  Tour t = best.feasible() ? evaluate(p, best.nodes) : best;
+  t.status = !t.feasible() ? TourStatus::kInfeasible : stopped ? TourStatus::kImproved : TourStatus::kOptimal;
+  if (stopped) t.message = "stopped before the search space was exhausted";
+  t.tours_checked = tours;
+  set_final(t, p, t0);
+  return t;
+}
+
+Tour exact_dp(CoverageProblem& p) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int n = static_cast<int>(p.num_nodes());
+  Tour t;
+  if (n > 20) {
+    t.message = "exact DP handles at most 20 nodes (got " + std::to_string(n) + ")";
+    return t;
+  }
+  if (!dynamic_cast<MatrixOracle*>(p.arcs)) {
+    t.message = "exact DP needs heading-independent arcs (a matrix instance)";
+    return t;
+  }
+  const std::size_t words = (p.visibility.num_pois() + 63) / 64;
+  Bits target(words, 0);
+  for (std::size_t q = 0; q < p.visibility.num_pois(); ++q)
+    if (!p.visibility.column(PoiId(q)).empty()) target[q / 64] |= std::uint64_t{1} << (q % 64);
+  std::vector<std::vector<double>> c(static_cast<std::size_t>(n) + 1, std::vector<double>(static_cast<std::size_t>(n) + 1));
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j) c[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = i == j ? 0.0 : p.arcs->arc(i, 0.0, j).cost;
+  const std::size_t full = std::size_t{1} << n;
+  std::vector<double> dp(full * static_cast<std::size_t>(n), kNoArc);
+  std::vector<std::int8_t> parent(full * static_cast<std::size_t>(n), -1);
+  std::vector<Bits> cov(full, Bits(words, 0));
+  std::vector<Bits> rows(static_cast<std::size_t>(n));
+  for (int v = 0; v < n; ++v) rows[static_cast<std::size_t>(v)] = row_bits(p, v + 1, words);
+  for (std::size_t m = 1; m < full; ++m) {
+    const int low = __builtin_ctzll(m);
+    const std::size_t rest = m & (m - 1);
+    for (std::size_t w = 0; w < words; ++w) cov[m][w] = cov[rest][w] | rows[static_cast<std::size_t>(low)][w];
+  }
+  for (int j = 0; j < n; ++j) dp[(std::size_t{1} << j) * static_cast<std::size_t>(n) + static_cast<std::size_t>(j)] = c[0][static_cast<std::size_t>(j) + 1];
+  double best = kNoArc;
+  std::size_t best_m = 0;
+  int best_j = -1;
+  auto covering = [&](std::size_t m) {
+    for (std::size_t w = 0; w < words; ++w)
+      if ((cov[m][w] & target[w]) != target[w]) return false;
+    return true;
+  };
+  for (std::size_t m = 1; m < full; ++m) {
+    const bool done = covering(m);
+    for (int j = 0; j < n; ++j) {
+      if (!(m >> j & 1)) continue;
+      const double d = dp[m * static_cast<std::size_t>(n) + static_cast<std::size_t>(j)];
+      if (d >= kNoArc) continue;
+      if (done) {
+        const double total = d + c[static_cast<std::size_t>(j) + 1][0];
+        if (total < best) {
+          best = total;
+          best_m = m;
+          best_j = j;
+        }
+        continue;  // extending a covering set only adds cost (costs are non-negative)
+      }
+      for (int k = 0; k < n; ++k) {
+        if (m >> k & 1) continue;
+        const double e = d + c[static_cast<std::size_t>(j) + 1][static_cast<std::size_t>(k) + 1];
+        const std::size_t mk = (m | (std::size_t{1} << k)) * static_cast<std::size_t>(n) + static_cast<std::size_t>(k);
+        if (e < dp[mk]) {
+          dp[mk] = e;
+          parent[mk] = static_cast<std::int8_t>(j);
+        }
+      }
+    }
+  }
+  if (best_j < 0) {
+    t.message = "no tour covers the coverable POIs";
+    set_final(t, p, t0);
+    return t;
+  }
+  std::vector<int> order;
+  for (std::size_t m = best_m; best_j >= 0;) {
+    order.push_back(best_j + 1);
+    const int pj = parent[m * static_cast<std::size_t>(n) + static_cast<std::size_t>(best_j)];
+    m &= ~(std::size_t{1} << best_j);
+    best_j = pj;
+  }
+  std::reverse(order.begin(), order.end());
+  t = evaluate(p, order);
+  t.status = TourStatus::kOptimal;
+  set_final(t, p, t0);
+  return t;
+}
+
+}  // namespace scantour::tour

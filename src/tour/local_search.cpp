@@ -1,0 +1,224 @@
+// 2-opt, Or-opt and our local search over subset and order. Every move is judged by the real
+// cost of the whole tour (arcs depend on the heading the vehicle arrives with).
+
+#include <algorithm>
+#include <chrono>
+
+#include "scantour/core/random.hpp"
+#include "scantour/tour/solvers.hpp"
+
+namespace scantour::tour {
+namespace {
+
+constexpr double kEps = 1e-9;
+
+struct Search {
+  CoverageProblem& p;
+  const StopCondition& stop;
+  std::size_t evals = 0;
+  bool stopped = false;
+
+  Tour eval(const std::vector<int>& nodes) {
+    ++evals;
+    if (stop.should_stop(evals)) stopped = true;
+    return evaluate(p, nodes);
+  }
+  bool better(const Tour& a, const Tour& b) const { return a.cost < b.cost - kEps; }
+};
+
+bool two_opt_pass(Search& s, Tour& best) {
+  const std::size_t k = best.nodes.size();
+  for (std::size_t i = 0; i + 1 < k; ++i)
+    for (std::size_t j = i + 1; j < k; ++j) {
+      if (s.stopped) return false;
+      std::vector<int> cand = best.nodes;
+      std::reverse(cand.begin() + static_cast<std::ptrdiff_t>(i), cand.begin() + static_cast<std::ptrdiff_t>(j) + 1);
+      Tour t = s.eval(cand);
+      if (s.better(t, best)) {
+        best = std::move(t);
+        return true;
+      }
+    }
+  return false;
+}
+
+bool or_opt_pass(Search& s, Tour& best) {
+  const std::size_t k = best.nodes.size();
+  for (std::size_t len = 1; len <= 3 && len < k; ++len)
+    for (std::size_t i = 0; i + len <= k; ++i) {
+      std::vector<int> seg(best.nodes.begin() + static_cast<std::ptrdiff_t>(i),
+                           best.nodes.begin() + static_cast<std::ptrdiff_t>(i + len));
+      std::vector<int> rest = best.nodes;
+      rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(i), rest.begin() + static_cast<std::ptrdiff_t>(i + len));
+      for (int dir = 0; dir < 2; ++dir) {
+        if (dir) std::reverse(seg.begin(), seg.end());
+        for (std::size_t j = 0; j <= rest.size(); ++j) {
+          if (j == i && dir == 0) continue;
+          if (s.stopped) return false;
+          std::vector<int> cand = rest;
+          cand.insert(cand.begin() + static_cast<std::ptrdiff_t>(j), seg.begin(), seg.end());
+          Tour t = s.eval(cand);
+          if (s.better(t, best)) {
+            best = std::move(t);
+            return true;
+          }
+        }
+      }
+    }
+  return false;
+}
+
+/// Drop a node the others make redundant.
+bool drop_pass(Search& s, Tour& best) {
+  for (std::size_t i = 0; i < best.nodes.size(); ++i) {
+    std::vector<int> cand = best.nodes;
+    cand.erase(cand.begin() + static_cast<std::ptrdiff_t>(i));
+    if (!covers(s.p, cand)) continue;
+    Tour t = s.eval(cand);
+    if (s.better(t, best)) {
+      best = std::move(t);
+      return true;
+    }
+  }
+  return false;
+}
+
+/// Replace a node by one outside the tour that keeps the cover, at every insertion place.
+bool swap_pass(Search& s, Tour& best) {
+  const int n = static_cast<int>(s.p.num_nodes());
+  for (std::size_t i = 0; i < best.nodes.size(); ++i) {
+    std::vector<int> rest = best.nodes;
+    rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(i));
+    for (int v = 1; v <= n; ++v) {
+      if (std::find(best.nodes.begin(), best.nodes.end(), v) != best.nodes.end()) continue;
+      std::vector<int> probe = rest;
+      probe.push_back(v);
+      if (!covers(s.p, probe)) continue;
+      for (std::size_t j = 0; j <= rest.size(); ++j) {
+        if (s.stopped) return false;
+        std::vector<int> cand = rest;
+        cand.insert(cand.begin() + static_cast<std::ptrdiff_t>(j), v);
+        Tour t = s.eval(cand);
+        if (s.better(t, best)) {
+          best = std::move(t);
+          return true;
+        }
+      }
+    }
+  }
+  return false;
+}
+
+void descend(Search& s, Tour& t, bool subset_moves) {
+  while (!s.stopped) {
+    if (subset_moves && (drop_pass(s, t) || swap_pass(s, t))) continue;
+    if (two_opt_pass(s, t)) continue;
+    if (or_opt_pass(s, t)) continue;
+    break;
+  }
+}
+
+Tour finish(Tour t, const Tour& from, CoverageProblem& p, std::chrono::steady_clock::time_point t0) {
+  t.unobserved.clear();
+  for (std::size_t q = 0; q < p.visibility.num_pois(); ++q) {
+    bool seen = false;
+    for (int v : t.nodes) seen = seen || p.visibility.sees(ViewpointId(v - 1), PoiId(q));
+    if (!seen) t.unobserved.push_back(PoiId(q));
+  }
+  t.status = !t.feasible() ? TourStatus::kInfeasible : t.unobserved.empty() ? TourStatus::kImproved : TourStatus::kPartial;
+  t.message = t.unobserved.empty() ? "" : from.message;
+  t.arcs_planned = p.arcs->planned();
+  t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return t;
+}
+
+}  // namespace
+
+Tour two_opt(CoverageProblem& p, const Tour& start, const StopCondition& stop) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Search s{p, stop};
+  Tour best = evaluate(p, start.nodes);
+  while (!s.stopped && two_opt_pass(s, best)) {
+  }
+  return finish(std::move(best), start, p, t0);
+}
+
+Tour or_opt(CoverageProblem& p, const Tour& start, const StopCondition& stop) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Search s{p, stop};
+  Tour best = evaluate(p, start.nodes);
+  while (!s.stopped && or_opt_pass(s, best)) {
+  }
+  return finish(std::move(best), start, p, t0);
+}
+
+namespace {
+
+/// Inserts nodes (most missing POIs first, at the cheapest place) until the tour covers every
+/// coverable POI: the paper's tour can miss some when its weights fall to zero early.
+Tour repair(Search& s, Tour t) {
+  const int n = static_cast<int>(s.p.num_nodes());
+  while (!covers(s.p, t.nodes) && !s.stopped) {
+    std::vector<char> seen(s.p.visibility.num_pois(), 0);
+    for (int v : t.nodes)
+      for (PoiId q : s.p.visibility.row(ViewpointId(v - 1))) seen[q.index()] = 1;
+    int best_v = -1, best_gain = 0;
+    for (int v = 1; v <= n; ++v) {
+      int gain = 0;
+      for (PoiId q : s.p.visibility.row(ViewpointId(v - 1))) gain += !seen[q.index()];
+      if (gain > best_gain) {
+        best_gain = gain;
+        best_v = v;
+      }
+    }
+    if (best_v < 0) break;
+    Tour best_t;
+    for (std::size_t j = 0; j <= t.nodes.size(); ++j) {
+      std::vector<int> cand = t.nodes;
+      cand.insert(cand.begin() + static_cast<std::ptrdiff_t>(j), best_v);
+      Tour c = s.eval(cand);
+      if (c.cost < best_t.cost) best_t = std::move(c);
+    }
+    if (!best_t.feasible()) break;
+    t = std::move(best_t);
+  }
+  return t;
+}
+
+}  // namespace
+
+Tour improve(CoverageProblem& p, const Tour& start, const LocalSearchOptions& opt, const StopCondition& stop) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Search s{p, stop};
+  Tour best = repair(s, evaluate(p, start.nodes));
+  if (!best.feasible()) return finish(std::move(best), start, p, t0);
+  descend(s, best, true);
+  Rng rng(opt.seed);
+  const int n = static_cast<int>(p.num_nodes());
+  for (int r = 0; r < opt.restarts && !s.stopped; ++r) {
+    // Perturb: reverse a random stretch, then replace a random node by a random one if the
+    // cover allows it.
+    std::vector<int> cand = best.nodes;
+    if (cand.size() >= 2) {
+      const auto i = rng.below(cand.size()), j = rng.below(cand.size());
+      std::reverse(cand.begin() + static_cast<std::ptrdiff_t>(std::min(i, j)),
+                   cand.begin() + static_cast<std::ptrdiff_t>(std::max(i, j)) + 1);
+    }
+    if (!cand.empty() && n > 0) {
+      const auto i = rng.below(cand.size());
+      const int v = 1 + static_cast<int>(rng.below(static_cast<std::uint64_t>(n)));
+      if (std::find(cand.begin(), cand.end(), v) == cand.end()) {
+        std::vector<int> probe = cand;
+        probe[i] = v;
+        if (covers(p, probe)) cand = probe;
+      }
+    }
+    Tour t = s.eval(cand);
+    if (!t.feasible()) continue;
+    descend(s, t, true);
+    if (s.better(t, best)) best = std::move(t);
+  }
+  return finish(std::move(best), start, p, t0);
+}
+
+}  // namespace scantour::tour

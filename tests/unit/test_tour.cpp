@@ -1,0 +1,160 @@
+// The tour layer against ground truth: exhaustive search and the exact DP agree on many random
+// instances; the paper's method, 2-opt, Or-opt and our local search keep their promises.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <iostream>
+
+#include "scantour/core/random.hpp"
+#include "scantour/tour/solvers.hpp"
+
+namespace scantour::tour {
+namespace {
+
+struct Instance {
+  std::vector<Vec2d> pos;  // pos[0] = start
+  std::vector<std::vector<double>> cost;
+  VisibilityMatrix vis;
+};
+
+/// n candidate nodes and m POIs. Each POI is seen by 1 to 3 nodes (indirect nodes see several
+/// POIs when `indirect`). Costs: Euclidean, or asymmetric but metric (a climbing penalty
+/// max(0, h_j - h_i) added).
+Instance random_instance(Rng& rng, int n, int m, bool asymmetric, bool indirect) {
+  Instance in;
+  std::vector<double> h;
+  for (int i = 0; i <= n; ++i) {
+    in.pos.emplace_back(rng.uniform(0, 100), rng.uniform(0, 100));
+    h.push_back(rng.uniform(0, 30));
+  }
+  in.cost.assign(static_cast<std::size_t>(n) + 1, std::vector<double>(static_cast<std::size_t>(n) + 1, 0.0));
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j) {
+      double c = (in.pos[static_cast<std::size_t>(i)] - in.pos[static_cast<std::size_t>(j)]).norm();
+      if (asymmetric) c += std::max(0.0, h[static_cast<std::size_t>(j)] - h[static_cast<std::size_t>(i)]);
+      in.cost[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = i == j ? 0.0 : c;
+    }
+  std::vector<std::vector<PoiId>> rows(static_cast<std::size_t>(n));
+  for (int q = 0; q < m; ++q) {
+    const int seers = indirect ? 1 + static_cast<int>(rng.below(3)) : 1;
+    for (int s = 0; s < seers; ++s) rows[rng.below(static_cast<std::uint64_t>(n))].push_back(PoiId(q));
+  }
+  in.vis = VisibilityMatrix(static_cast<std::size_t>(m), std::move(rows));
+  return in;
+}
+
+TEST(Tour, Figure2WorkedExample) {
+  // Seven nodes A..G (1..7) and five POIs, start at the origin. E is nearest among those with
+  // the highest score (3 POIs at 2 m: 1.5), then G completes the cover (2 POIs at 4 m: 0.5).
+  enum { A = 1, B, C, D, E, F, G };
+  const std::vector<Vec2d> pos = {{0, 0}, {1, 1}, {1, -1}, {3, 1}, {5, 1}, {2, 0}, {5, -1}, {6, 0}};
+  std::vector<std::vector<PoiId>> rows = {
+      {PoiId(0)}, {PoiId(1)}, {PoiId(0), PoiId(1)}, {PoiId(4)}, {PoiId(0), PoiId(1), PoiId(2)}, {PoiId(3)}, {PoiId(3), PoiId(4)}};
+  std::vector<std::vector<double>> cost(8, std::vector<double>(8));
+  for (std::size_t i = 0; i < 8; ++i)
+    for (std::size_t j = 0; j < 8; ++j) cost[i][j] = (pos[i] - pos[j]).norm();
+  MatrixOracle oracle(cost, pos);
+  CoverageProblem p{VisibilityMatrix(5, rows), &oracle};
+  EXPECT_EQ(p.visibility.weights(), (std::vector<int>{1, 1, 2, 1, 3, 1, 2}));
+  const Tour t = solve_paper(p);
+  ASSERT_EQ(t.nodes, (std::vector<int>{E, G}));
+  EXPECT_EQ(t.status, TourStatus::kImproved);
+  EXPECT_TRUE(t.unobserved.empty());
+  EXPECT_NEAR(t.cost, 2.0 + 4.0 + 6.0, 1e-12);
+  EXPECT_EQ(t.arcs_planned, 3u);  // S->E, E->G, G->S: nothing else was planned
+  // The weights after each choice, as the paper's Figure 2 shows them.
+  CoverageState w(p.visibility, CoverageState::Update::kPaper);
+  w.choose(ViewpointId(E - 1));
+  EXPECT_EQ(w.weights(), (std::vector<int>{0, 0, 0, 1, 0, 1, 2}));
+  w.choose(ViewpointId(G - 1));
+  EXPECT_EQ(w.weights(), (std::vector<int>{0, 0, 0, 0, 0, 0, 0}));
+}
+
+TEST(Tour, ExhaustiveAndExactAgreeAndHeuristicsKeepTheirPromises) {
+  Rng rng(2024);
+  int instances = 0, paper_optimal = 0;
+  double paper_gap = 0, ours_gap = 0;
+  for (int k = 0; k < 240; ++k) {
+    const int n = 4 + static_cast<int>(rng.below(9));  // 4..12 nodes
+    const int m = 2 + static_cast<int>(rng.below(7));
+    const bool asym = k % 2 == 1, indirect = k % 4 >= 2;
+    Instance in = random_instance(rng, n, m, asym, indirect);
+    MatrixOracle oracle(in.cost, in.pos);
+    CoverageProblem p{in.vis, &oracle};
+    SCOPED_TRACE("instance " + std::to_string(k) + " n=" + std::to_string(n) + " m=" + std::to_string(m));
+    const Tour ex = exhaustive(p, {}, StopCondition::after_seconds(30));
+    const Tour dp = exact_dp(p);
+    ASSERT_EQ(ex.status, TourStatus::kOptimal);
+    ASSERT_EQ(dp.status, TourStatus::kOptimal);
+    ASSERT_NEAR(ex.cost, dp.cost, 1e-9);
+    if (n <= 8) {  // full enumeration, no pruning: the same optimum
+      ExhaustiveOptions all;
+      all.branch_and_bound = false;
+      std::size_t count = 0;
+      all.on_tour = [&](double, const std::vector<int>&) { ++count; };
+      const Tour full = exhaustive(p, all, StopCondition::after_seconds(30));
+      ASSERT_NEAR(full.cost, ex.cost, 1e-9);
+      EXPECT_EQ(count, full.tours_checked);
+      EXPECT_GE(full.tours_checked, ex.tours_checked);
+    }
+    const Tour paper = solve_paper(p);
+    ASSERT_TRUE(paper.feasible());
+    const Tour opt2 = two_opt(p, paper, StopCondition::after_seconds(10));
+    const Tour oropt = or_opt(p, paper, StopCondition::after_seconds(10));
+    const Tour ours = improve(p, paper, {static_cast<std::uint64_t>(k), 8}, StopCondition::after_seconds(10));
+    EXPECT_LE(opt2.cost, paper.cost + 1e-9);
+    EXPECT_LE(oropt.cost, paper.cost + 1e-9);
+    EXPECT_GE(ours.cost, ex.cost - 1e-9);
+    EXPECT_TRUE(covers(p, ours.nodes));
+    EXPECT_TRUE(covers(p, ex.nodes));
+    EXPECT_TRUE(covers(p, dp.nodes));
+    if (paper.unobserved.empty()) {
+      EXPECT_LE(ours.cost, paper.cost + 1e-9);
+    }
+    // A tour is a list of distinct candidate nodes.
+    std::vector<int> sorted = ours.nodes;
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end());
+    ++instances;
+    if (paper.unobserved.empty()) {
+      paper_optimal += paper.cost <= ex.cost + 1e-9;
+      paper_gap += paper.cost / ex.cost - 1;
+    }
+    ours_gap += ours.cost / ex.cost - 1;
+  }
+  EXPECT_GE(instances, 200);
+  std::cout << instances << " instances: mean gap paper " << 100 * paper_gap / instances << "%, ours "
+            << 100 * ours_gap / instances << "%; paper optimal on " << paper_optimal << "\n";
+  EXPECT_LT(ours_gap / instances, 0.01);
+}
+
+TEST(Tour, UnreachableNodesAndUncoverablePoisAreReported) {
+  // Node 2 cannot be reached; POI 2 is seen by nobody.
+  std::vector<std::vector<double>> c = {{0, 1, kNoArc, 2}, {1, 0, kNoArc, 1}, {kNoArc, kNoArc, 0, kNoArc}, {2, 1, kNoArc, 0}};
+  MatrixOracle oracle(c, {{0, 0}, {1, 0}, {5, 5}, {2, 0}});
+  CoverageProblem p{VisibilityMatrix(3, {{PoiId(0)}, {PoiId(1)}, {}}), &oracle};
+  const Tour t = solve_paper(p);
+  EXPECT_EQ(t.status, TourStatus::kPartial);
+  // POI 1: only node 2 sees it, and node 2 cannot be reached; POI 2: nobody sees it.
+  EXPECT_EQ(t.unobserved, (std::vector<PoiId>{PoiId(1), PoiId(2)}));
+  EXPECT_FALSE(t.message.empty());
+  const Tour ex = exhaustive(p, {}, StopCondition::after_seconds(5));
+  EXPECT_EQ(ex.status, TourStatus::kInfeasible);  // the coverable POI 1 cannot be covered
+  EXPECT_EQ(p.uncoverable(), (std::vector<PoiId>{PoiId(2)}));
+}
+
+TEST(Tour, ExhaustiveRespectsItsBudget) {
+  Rng rng(5);
+  Instance in = random_instance(rng, 12, 12, false, false);
+  MatrixOracle oracle(in.cost, in.pos);
+  CoverageProblem p{in.vis, &oracle};
+  ExhaustiveOptions all;
+  all.branch_and_bound = false;
+  const Tour t = exhaustive(p, all, StopCondition::after_iterations(1000));
+  EXPECT_EQ(t.status, TourStatus::kImproved);
+  EXPECT_NE(t.message.find("stopped"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace scantour::tour
