@@ -73,6 +73,7 @@ target_link_libraries(scantour_synthetic PUBLIC scantour_core)
 
 scantour_library(scantour_io SOURCES
   io/files.cpp
+  io/instance_io.cpp
   io/map_io.cpp
   io/render.cpp
   io/scenario_io.cpp)

@@ -3,7 +3,8 @@ add_executable(scantour_cli
   scantour/cmd_dataset.cpp
   scantour/cmd_info.cpp
   scantour/cmd_map.cpp
-  scantour/cmd_path.cpp)
+  scantour/cmd_path.cpp
+  scantour/cmd_solve.cpp)
 set_target_properties(scantour_cli PROPERTIES OUTPUT_NAME scantour)
 target_include_directories(scantour_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/scantour)
 target_link_libraries(scantour_cli PRIVATE scantour::scantour CLI11::CLI11 nlohmann_json::nlohmann_json)

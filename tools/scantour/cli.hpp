@@ -33,5 +33,6 @@ Runner add_info(CLI::App& app, const GlobalOptions& g);
 Runner add_dataset(CLI::App& app, const GlobalOptions& g);
 Runner add_map(CLI::App& app, const GlobalOptions& g);
 Runner add_path(CLI::App& app, const GlobalOptions& g);
+Runner add_solve(CLI::App& app, const GlobalOptions& g);
 
 }  // namespace scantour::cli

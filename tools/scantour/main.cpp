@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
       &add_info);
   add("map", "Build the occupancy and navigability maps and the viewpoints of a scan", &add_map);
   add("path", "Plan one drive of the car-like vehicle (hybrid A*)", &add_path);
+  add("solve", "Solve a tour instance (coverage JSON, TSPLIB, GTSP-LIB)", &add_solve);
   add("dataset", "Generate a synthetic benchmark scene (point cloud + scenario)", &add_dataset);
 
   try {
