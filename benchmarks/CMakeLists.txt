@@ -12,3 +12,7 @@ add_executable(bench_path bench_path.cpp)
 target_link_libraries(bench_path PRIVATE scantour::scantour nlohmann_json::nlohmann_json)
 target_compile_definitions(bench_path PRIVATE SCANTOUR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 scantour_warnings(bench_path)
+
+add_executable(bench_tour bench_tour.cpp)
+target_link_libraries(bench_tour PRIVATE scantour::scantour_tour nlohmann_json::nlohmann_json)
+scantour_warnings(bench_tour)

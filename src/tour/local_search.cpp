@@ -156,22 +156,27 @@ namespace {
 
 /// Inserts nodes (most missing POIs first, at the cheapest place) until the tour covers every
 /// coverable POI: the paper's tour can miss some when its weights fall to zero early.
-Tour repair(Search& s, Tour t) {
+Tour repair(Search& s, Tour t, Rng* rng = nullptr) {
   const int n = static_cast<int>(s.p.num_nodes());
   while (!covers(s.p, t.nodes) && !s.stopped) {
     std::vector<char> seen(s.p.visibility.num_pois(), 0);
     for (int v : t.nodes)
       for (PoiId q : s.p.visibility.row(ViewpointId(v - 1))) seen[q.index()] = 1;
     int best_v = -1, best_gain = 0;
+    std::vector<int> useful;
     for (int v = 1; v <= n; ++v) {
+      if (std::find(t.nodes.begin(), t.nodes.end(), v) != t.nodes.end()) continue;
       int gain = 0;
       for (PoiId q : s.p.visibility.row(ViewpointId(v - 1))) gain += !seen[q.index()];
+      if (gain > 0) useful.push_back(v);
       if (gain > best_gain) {
         best_gain = gain;
         best_v = v;
       }
     }
     if (best_v < 0) break;
+    // Randomised repair (in perturbations): half the time any node that adds something.
+    if (rng && rng->uniform() < 0.5) best_v = useful[rng->below(useful.size())];
     Tour best_t;
     for (std::size_t j = 0; j <= t.nodes.size(); ++j) {
       std::vector<int> cand = t.nodes;
@@ -194,27 +199,19 @@ Tour improve(CoverageProblem& p, const Tour& start, const LocalSearchOptions& op
   if (!best.feasible()) return finish(std::move(best), start, p, t0);
   descend(s, best, true);
   Rng rng(opt.seed);
-  const int n = static_cast<int>(p.num_nodes());
+  // Ruin and recreate: drop one to three random nodes, reverse a random stretch, repair the
+  // cover (randomised), descend; keep the result if it beats the best.
   for (int r = 0; r < opt.restarts && !s.stopped; ++r) {
-    // Perturb: reverse a random stretch, then replace a random node by a random one if the
-    // cover allows it.
-    std::vector<int> cand = best.nodes;
-    if (cand.size() >= 2) {
-      const auto i = rng.below(cand.size()), j = rng.below(cand.size());
-      std::reverse(cand.begin() + static_cast<std::ptrdiff_t>(std::min(i, j)),
-                   cand.begin() + static_cast<std::ptrdiff_t>(std::max(i, j)) + 1);
+    Tour cand = best;
+    const std::size_t drop = std::min<std::size_t>(cand.nodes.size(), 1 + rng.below(3));
+    for (std::size_t d = 0; d < drop; ++d) cand.nodes.erase(cand.nodes.begin() + static_cast<std::ptrdiff_t>(rng.below(cand.nodes.size())));
+    if (cand.nodes.size() >= 2) {
+      const auto i = rng.below(cand.nodes.size()), j = rng.below(cand.nodes.size());
+      std::reverse(cand.nodes.begin() + static_cast<std::ptrdiff_t>(std::min(i, j)),
+                   cand.nodes.begin() + static_cast<std::ptrdiff_t>(std::max(i, j)) + 1);
     }
-    if (!cand.empty() && n > 0) {
-      const auto i = rng.below(cand.size());
-      const int v = 1 + static_cast<int>(rng.below(static_cast<std::uint64_t>(n)));
-      if (std::find(cand.begin(), cand.end(), v) == cand.end()) {
-        std::vector<int> probe = cand;
-        probe[i] = v;
-        if (covers(p, probe)) cand = probe;
-      }
-    }
-    Tour t = s.eval(cand);
-    if (!t.feasible()) continue;
+    Tour t = repair(s, s.eval(cand.nodes), &rng);
+    if (!t.feasible() || !covers(p, t.nodes)) continue;
     descend(s, t, true);
     if (s.better(t, best)) best = std::move(t);
   }

@@ -31,7 +31,7 @@ int run(const SolveOptions& o, const GlobalOptions& g) {
   if (o.method == "paper") {
     t = tour::solve_paper(p);
   } else if (o.method == "ours") {
-    t = tour::improve(p, tour::solve_paper(p), {o.seed, 8}, stop);
+    t = tour::improve(p, tour::solve_paper(p), {o.seed, 64}, stop);
   } else if (p.num_nodes() <= 18) {
     t = tour::exact_dp(p);
   } else {

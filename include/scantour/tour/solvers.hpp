@@ -30,14 +30,15 @@ Tour or_opt(CoverageProblem& p, const Tour& t, const StopCondition& stop);
 
 struct LocalSearchOptions {
   std::uint64_t seed = 1;
-  int restarts = 8;  ///< perturbations of the best tour after the first descent
+  int restarts = 64;  ///< ruin-and-recreate rounds after the first descent (the stop condition may end them sooner)
 };
 
 /// Ours: descent over subset and order, keeping every coverable POI covered: drop a redundant
 /// node; replace a node by another that covers what it alone covered, inserted at its cheapest
-/// place; insert unvisited nodes where they pay; 2-opt and Or-opt; then perturbations (random
-/// segment reversals and replacements) under the seed. Starts from `start` and never returns a
-/// costlier tour.
+/// place; 2-opt and Or-opt; then ruin and recreate (drop one to three random nodes, reverse a
+/// stretch, repair the cover, descend again) under the seed. Starts from `start` (first repairing
+/// its cover, should the paper's weights have stopped it early) and never returns a costlier
+/// tour than the repaired start.
 Tour improve(CoverageProblem& p, const Tour& start, const LocalSearchOptions& options, const StopCondition& stop);
 
 struct ExhaustiveOptions {
