@@ -37,7 +37,9 @@ inline nlohmann::json machine() {
     }
   char host[256] = {};
   gethostname(host, sizeof host - 1);
-  return {{"cpu", model}, {"hardware_threads", std::thread::hardware_concurrency()}, {"host", host},
+  return {{"cpu", model},
+          {"hardware_threads", std::thread::hardware_concurrency()},
+          {"host", host},
           {"scantour_version", kVersion}};
 }
 

@@ -59,7 +59,8 @@ struct Files {
   }
   ~Files() { std::filesystem::remove_all(dir); }
   void write(const std::string& name, const std::string& bytes) const {
-    std::ofstream(dir / name, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    std::ofstream(dir / name, std::ios::binary)
+        .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   }
   static std::string las(const std::vector<Vec3f>& pts) {
     std::string h(227, '\0');

@@ -7,8 +7,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <optional>
 #include <iostream>
+#include <optional>
 
 #include "bench_common.hpp"
 #include "scantour/io/scenario_io.hpp"
@@ -38,9 +38,12 @@ int main(int argc, char** argv) {
   int ompl_pairs = 30;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--out" && i + 1 < argc) out_path = argv[++i];
-    else if (a == "--ompl-time" && i + 1 < argc) ompl_time = std::stod(argv[++i]);
-    else if (a == "--ompl-pairs" && i + 1 < argc) ompl_pairs = std::stoi(argv[++i]);
+    if (a == "--out" && i + 1 < argc)
+      out_path = argv[++i];
+    else if (a == "--ompl-time" && i + 1 < argc)
+      ompl_time = std::stod(argv[++i]);
+    else if (a == "--ompl-pairs" && i + 1 < argc)
+      ompl_pairs = std::stoi(argv[++i]);
     else {
       std::cerr << "usage: bench_path [--out FILE] [--ompl-time S] [--ompl-pairs N]\n";
       return 2;
@@ -51,16 +54,26 @@ int main(int argc, char** argv) {
     std::string name, scan, scenario;
     std::optional<double> resolution;
   };
-  std::vector<Case> cases = {{"cross-room", src + "/datasets/cross-room.ply", src + "/datasets/cross-room.scenario.yaml", {}},
-                             {"nine-rooms", src + "/datasets/nine-rooms.ply", src + "/datasets/nine-rooms.scenario.yaml", {}}};
+  std::vector<Case> cases = {{"cross-room",
+                              src + "/datasets/cross-room.ply",
+                              src + "/datasets/cross-room.scenario.yaml",
+                              {}},
+                             {"nine-rooms",
+                              src + "/datasets/nine-rooms.ply",
+                              src + "/datasets/nine-rooms.scenario.yaml",
+                              {}}};
   const std::string fr = src + "/datasets/fr079-corridor/geb079.bt";
-  if (std::filesystem::exists(fr)) cases.push_back({"fr079 (.bt)", fr, src + "/datasets/fr079.scenario.yaml", {}});
+  if (std::filesystem::exists(fr))
+    cases.push_back({"fr079 (.bt)", fr, src + "/datasets/fr079.scenario.yaml", {}});
   // The same floor from the PCD of its voxel centres in ../shared, at 0.1 m cells.
   const std::string frp = src + "/../shared/data/real/fr079-corridor/geb079_occupied_voxels.pcd";
-  if (std::filesystem::exists(frp)) cases.push_back({"fr079 (pcd)", frp, src + "/datasets/fr079.scenario.yaml", 0.1});
-  nlohmann::json result = {{"benchmark", "path"}, {"machine", bench::machine()}, {"ompl_time_limit_s", ompl_time}};
-  std::printf("%-16s %6s %5s %9s %9s %9s %10s %9s %9s | %9s %9s %9s\n", "scene", "cell m", "arcs", "found",
-              "median ms", "p95 ms", "expansions", "len/RS", "p95 len/RS", "ompl ok", "ompl ms", "ompl/ours");
+  if (std::filesystem::exists(frp))
+    cases.push_back({"fr079 (pcd)", frp, src + "/datasets/fr079.scenario.yaml", 0.1});
+  nlohmann::json result = {
+      {"benchmark", "path"}, {"machine", bench::machine()}, {"ompl_time_limit_s", ompl_time}};
+  std::printf("%-16s %6s %5s %9s %9s %9s %10s %9s %9s | %9s %9s %9s\n", "scene", "cell m", "arcs",
+              "found", "median ms", "p95 ms", "expansions", "len/RS", "p95 len/RS", "ompl ok",
+              "ompl ms", "ompl/ours");
   for (const Case& c : cases) {
     auto sc = io::read_scenario(c.scenario);
     if (!sc.ok()) {
@@ -75,8 +88,10 @@ int main(int argc, char** argv) {
       return 1;
     }
     const auto& grid = *job->grid;
-    std::vector<Pose2> poses = {{sc->start.x - job->origin.x(), sc->start.y - job->origin.y(), sc->start.yaw}};
-    for (const auto& v : job->viewpoints->viewpoints) poses.push_back({v.sensor.x(), v.sensor.y(), 0.0});
+    std::vector<Pose2> poses = {
+        {sc->start.x - job->origin.x(), sc->start.y - job->origin.y(), sc->start.yaw}};
+    for (const auto& v : job->viewpoints->viewpoints)
+      poses.push_back({v.sensor.x(), v.sensor.y(), 0.0});
     motion::HybridAStar hybrid(grid, sc->vehicle);
     motion::CurveArcPlanner rs(sc->vehicle.min_turning_radius, sc->vehicle.can_reverse);
     std::vector<double> ms, ratio, exps;
@@ -103,7 +118,8 @@ int main(int argc, char** argv) {
     // OMPL baseline on a subset of the same arcs.
     std::vector<double> oms, oratio;
     std::size_t ook = 0, otried = 0;
-    for (std::size_t k = 0; k < done_pairs.size() && static_cast<int>(otried) < ompl_pairs; k += std::max<std::size_t>(1, done_pairs.size() / static_cast<std::size_t>(ompl_pairs))) {
+    for (std::size_t k = 0; k < done_pairs.size() && static_cast<int>(otried) < ompl_pairs;
+         k += std::max<std::size_t>(1, done_pairs.size() / static_cast<std::size_t>(ompl_pairs))) {
       const auto [a, b] = done_pairs[k];
       Pose2 from = poses[a];
       if (a > 0) from.yaw = (b % 2) ? 0.0 : 3.14159265;
@@ -117,17 +133,27 @@ int main(int argc, char** argv) {
       oratio.push_back(o.length / ours.length);
     }
     const double med = percentile(ms, 0.5), p95 = percentile(ms, 0.95);
-    std::printf("%-16s %6.2f %5zu %9zu %9.2f %9.2f %10.0f %9.3f %9.3f | %4zu/%-4zu %9.1f %9.3f\n", c.name.c_str(),
-                grid.geometry().resolution, arcs, found, med, p95, percentile(exps, 0.5), percentile(ratio, 0.5),
-                percentile(ratio, 0.95), ook, otried, percentile(oms, 0.5), percentile(oratio, 0.5));
-    result["scenes"].push_back({{"scene", c.name}, {"cell_m", grid.geometry().resolution}, {"arcs", arcs},
-                                {"found", found}, {"median_ms", med}, {"p95_ms", p95}, {"max_ms", percentile(ms, 1.0)},
-                                {"median_expansions", percentile(exps, 0.5)}, {"p95_expansions", percentile(exps, 0.95)},
+    std::printf("%-16s %6.2f %5zu %9zu %9.2f %9.2f %10.0f %9.3f %9.3f | %4zu/%-4zu %9.1f %9.3f\n",
+                c.name.c_str(), grid.geometry().resolution, arcs, found, med, p95,
+                percentile(exps, 0.5), percentile(ratio, 0.5), percentile(ratio, 0.95), ook, otried,
+                percentile(oms, 0.5), percentile(oratio, 0.5));
+    result["scenes"].push_back({{"scene", c.name},
+                                {"cell_m", grid.geometry().resolution},
+                                {"arcs", arcs},
+                                {"found", found},
+                                {"median_ms", med},
+                                {"p95_ms", p95},
+                                {"max_ms", percentile(ms, 1.0)},
+                                {"median_expansions", percentile(exps, 0.5)},
+                                {"p95_expansions", percentile(exps, 0.95)},
                                 {"median_length_over_rs", percentile(ratio, 0.5)},
                                 {"p95_length_over_rs", percentile(ratio, 0.95)},
-                                {"ompl", {{"planner", "RRT* + simplify"}, {"tried", otried}, {"found", ook},
-                                          {"median_ms", percentile(oms, 0.5)},
-                                          {"median_length_over_ours", percentile(oratio, 0.5)}}}});
+                                {"ompl",
+                                 {{"planner", "RRT* + simplify"},
+                                  {"tried", otried},
+                                  {"found", ook},
+                                  {"median_ms", percentile(oms, 0.5)},
+                                  {"median_length_over_ours", percentile(oratio, 0.5)}}}});
   }
   if (!out_path.empty()) {
     std::ofstream(out_path) << result.dump(2) << "\n";

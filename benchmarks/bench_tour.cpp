@@ -33,18 +33,21 @@ Inst random_coverage(Rng& rng, int n, bool asym) {
     in.pos.emplace_back(rng.uniform(0, 100), rng.uniform(0, 100));
     h.push_back(rng.uniform(0, 20));
   }
-  in.cost.assign(static_cast<std::size_t>(n) + 1, std::vector<double>(static_cast<std::size_t>(n) + 1, 0));
+  in.cost.assign(static_cast<std::size_t>(n) + 1,
+                 std::vector<double>(static_cast<std::size_t>(n) + 1, 0));
   for (int i = 0; i <= n; ++i)
     for (int j = 0; j <= n; ++j)
       if (i != j)
         in.cost[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] =
             (in.pos[static_cast<std::size_t>(i)] - in.pos[static_cast<std::size_t>(j)]).norm() +
-            (asym ? std::max(0.0, h[static_cast<std::size_t>(j)] - h[static_cast<std::size_t>(i)]) : 0.0);
+            (asym ? std::max(0.0, h[static_cast<std::size_t>(j)] - h[static_cast<std::size_t>(i)])
+                  : 0.0);
   const int m = std::max(2, n * 2 / 3);
   std::vector<std::vector<PoiId>> rows(static_cast<std::size_t>(n));
   for (int q = 0; q < m; ++q) {
     const int seers = 1 + static_cast<int>(rng.below(3));
-    for (int s = 0; s < seers; ++s) rows[rng.below(static_cast<std::uint64_t>(n))].push_back(PoiId(q));
+    for (int s = 0; s < seers; ++s)
+      rows[rng.below(static_cast<std::uint64_t>(n))].push_back(PoiId(q));
   }
   in.vis = VisibilityMatrix(static_cast<std::size_t>(m), std::move(rows));
   return in;
@@ -69,7 +72,8 @@ Inst circle_gtsp(Rng& rng, int k, int extra) {
       members.emplace_back(r * std::cos(a + da), r * std::sin(a + da));
     }
     // Shuffle so the on-circle node is not always first.
-    for (std::size_t i = members.size(); i > 1; --i) std::swap(members[i - 1], members[rng.below(i)]);
+    for (std::size_t i = members.size(); i > 1; --i)
+      std::swap(members[i - 1], members[rng.below(i)]);
     for (const auto& m : members) {
       in.pos.push_back(m);
       rows.push_back({PoiId(c)});
@@ -81,7 +85,8 @@ Inst circle_gtsp(Rng& rng, int k, int extra) {
     for (std::size_t j = 0; j < n; ++j) in.cost[i][j] = (in.pos[i] - in.pos[j]).norm();
   in.vis = VisibilityMatrix(static_cast<std::size_t>(k), std::move(rows));
   in.known = 0;
-  for (std::size_t i = 0; i < ring.size(); ++i) in.known += (ring[i] - ring[(i + 1) % ring.size()]).norm();
+  for (std::size_t i = 0; i < ring.size(); ++i)
+    in.known += (ring[i] - ring[(i + 1) % ring.size()]).norm();
   return in;
 }
 
@@ -96,16 +101,20 @@ int main(int argc, char** argv) {
   int per_size = 100;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--out" && i + 1 < argc) out_path = argv[++i];
-    else if (a == "--per-size" && i + 1 < argc) per_size = std::stoi(argv[++i]);
+    if (a == "--out" && i + 1 < argc)
+      out_path = argv[++i];
+    else if (a == "--per-size" && i + 1 < argc)
+      per_size = std::stoi(argv[++i]);
     else {
       std::cerr << "usage: bench_tour [--out FILE] [--per-size N]\n";
       return 2;
     }
   }
-  nlohmann::json result = {{"benchmark", "tour"}, {"machine", bench::machine()}, {"per_size", per_size}, {"seed", 99}};
-  std::printf("%-22s %5s | %9s %9s %9s | %9s %9s | %8s %8s %8s %8s\n", "instances", "count", "paper %", "+2opt %",
-              "ours %", "ours max%", "worse", "paper ms", "ours ms", "exact ms", "max ms");
+  nlohmann::json result = {
+      {"benchmark", "tour"}, {"machine", bench::machine()}, {"per_size", per_size}, {"seed", 99}};
+  std::printf("%-22s %5s | %9s %9s %9s | %9s %9s | %8s %8s %8s %8s\n", "instances", "count",
+              "paper %", "+2opt %", "ours %", "ours max%", "worse", "paper ms", "ours ms",
+              "exact ms", "max ms");
   Rng rng(99);
   auto row = [&](const std::string& label, std::vector<Inst>& insts, bool use_dp) {
     double gp = 0, g2 = 0, go = 0, gmax = 0, tp = 0, to = 0, te = 0, tmax = 0;
@@ -136,14 +145,21 @@ int main(int argc, char** argv) {
       worse += ours.cost > paper.cost + 1e-9;
       ++count;
     }
-    std::printf("%-22s %5d | %9.3f %9.3f %9.3f | %9.3f %9d | %8.3f %8.3f %8.3f %8.1f\n", label.c_str(), count,
-                100 * gp / count, 100 * g2 / count, 100 * go / count, 100 * gmax, worse, 1e3 * tp / count,
-                1e3 * to / count, 1e3 * te / count, 1e3 * tmax);
-    result["rows"].push_back({{"instances", label}, {"count", count}, {"gap_paper_pct", 100 * gp / count},
-                              {"gap_paper_2opt_pct", 100 * g2 / count}, {"gap_ours_pct", 100 * go / count},
-                              {"gap_ours_max_pct", 100 * gmax}, {"ours_worse_than_paper", worse},
-                              {"ms_paper", 1e3 * tp / count}, {"ms_ours", 1e3 * to / count},
-                              {"ms_exact", 1e3 * te / count}, {"ms_ours_max", 1e3 * tmax}});
+    std::printf("%-22s %5d | %9.3f %9.3f %9.3f | %9.3f %9d | %8.3f %8.3f %8.3f %8.1f\n",
+                label.c_str(), count, 100 * gp / count, 100 * g2 / count, 100 * go / count,
+                100 * gmax, worse, 1e3 * tp / count, 1e3 * to / count, 1e3 * te / count,
+                1e3 * tmax);
+    result["rows"].push_back({{"instances", label},
+                              {"count", count},
+                              {"gap_paper_pct", 100 * gp / count},
+                              {"gap_paper_2opt_pct", 100 * g2 / count},
+                              {"gap_ours_pct", 100 * go / count},
+                              {"gap_ours_max_pct", 100 * gmax},
+                              {"ours_worse_than_paper", worse},
+                              {"ms_paper", 1e3 * tp / count},
+                              {"ms_ours", 1e3 * to / count},
+                              {"ms_exact", 1e3 * te / count},
+                              {"ms_ours_max", 1e3 * tmax}});
   };
   for (int n : {10, 12, 14, 16, 18}) {
     std::vector<Inst> insts;
@@ -152,7 +168,8 @@ int main(int argc, char** argv) {
   }
   for (auto [k, extra] : {std::pair{20, 2}, {50, 3}, {66, 2}}) {
     std::vector<Inst> insts;
-    for (int r = 0; r < std::max(5, per_size / 10); ++r) insts.push_back(circle_gtsp(rng, k, extra));
+    for (int r = 0; r < std::max(5, per_size / 10); ++r)
+      insts.push_back(circle_gtsp(rng, k, extra));
     row("circle GTSP " + std::to_string(k * (extra + 1) + 1) + " nodes", insts, false);
   }
   if (!out_path.empty()) {

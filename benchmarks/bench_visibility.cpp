@@ -49,17 +49,22 @@ District make_district(double extent, double res, std::uint64_t seed) {
   };
   for (double y = s / 2; y < extent; y += s)
     for (double x = s / 2; x < extent; x += s)
-      if (!inside_any(x, y)) d.points.emplace_back(static_cast<float>(x), static_cast<float>(y),
-                                                   static_cast<float>(rng.normal(0.0, 0.01)));
+      if (!inside_any(x, y))
+        d.points.emplace_back(static_cast<float>(x), static_cast<float>(y),
+                              static_cast<float>(rng.normal(0.0, 0.01)));
   for (const auto& b : d.buildings) {
     for (double z = s / 2; z < b.max.z(); z += s) {
       for (double x = b.min.x(); x < b.max.x(); x += s) {
-        d.points.emplace_back(static_cast<float>(x), static_cast<float>(b.min.y()), static_cast<float>(z));
-        d.points.emplace_back(static_cast<float>(x), static_cast<float>(b.max.y()), static_cast<float>(z));
+        d.points.emplace_back(static_cast<float>(x), static_cast<float>(b.min.y()),
+                              static_cast<float>(z));
+        d.points.emplace_back(static_cast<float>(x), static_cast<float>(b.max.y()),
+                              static_cast<float>(z));
       }
       for (double y = b.min.y(); y < b.max.y(); y += s) {
-        d.points.emplace_back(static_cast<float>(b.min.x()), static_cast<float>(y), static_cast<float>(z));
-        d.points.emplace_back(static_cast<float>(b.max.x()), static_cast<float>(y), static_cast<float>(z));
+        d.points.emplace_back(static_cast<float>(b.min.x()), static_cast<float>(y),
+                              static_cast<float>(z));
+        d.points.emplace_back(static_cast<float>(b.max.x()), static_cast<float>(y),
+                              static_cast<float>(z));
       }
     }
   }
@@ -75,17 +80,22 @@ int main(int argc, char** argv) {
   int threads = 2;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--out" && i + 1 < argc) out_path = argv[++i];
-    else if (a == "--seed" && i + 1 < argc) seed = std::stoull(argv[++i]);
-    else if (a == "--extent" && i + 1 < argc) extent = std::stod(argv[++i]);
-    else if (a == "--threads" && i + 1 < argc) threads = std::stoi(argv[++i]);
+    if (a == "--out" && i + 1 < argc)
+      out_path = argv[++i];
+    else if (a == "--seed" && i + 1 < argc)
+      seed = std::stoull(argv[++i]);
+    else if (a == "--extent" && i + 1 < argc)
+      extent = std::stod(argv[++i]);
+    else if (a == "--threads" && i + 1 < argc)
+      threads = std::stoi(argv[++i]);
     else {
       std::cerr << "usage: bench_visibility [--out FILE] [--seed N] [--extent M] [--threads N]\n";
       return 2;
     }
   }
-  nlohmann::json result = {{"benchmark", "visibility"}, {"machine", bench::machine()}, {"seed", seed},
-                           {"extent_m", extent}, {"resolution_m", res}, {"max_range_m", range}};
+  nlohmann::json result = {
+      {"benchmark", "visibility"}, {"machine", bench::machine()}, {"seed", seed},
+      {"extent_m", extent},        {"resolution_m", res},         {"max_range_m", range}};
   double t = bench::now();
   const District d = make_district(extent, res, seed);
   const double t_gen = bench::now() - t;
@@ -109,7 +119,8 @@ int main(int argc, char** argv) {
   }
 
   t = bench::now();
-  auto embree = visibility::make_embree_occlusion(*map, {visibility::EmbreeGeometry::kExposedQuads, threads});
+  auto embree =
+      visibility::make_embree_occlusion(*map, {visibility::EmbreeGeometry::kExposedQuads, threads});
   const double t_emb = bench::now() - t;
   if (!embree.ok()) {
     std::cerr << embree.status().message() << "\n";
@@ -125,10 +136,14 @@ int main(int argc, char** argv) {
     const int side = static_cast<int>(rng.below(4));
     const double u = rng.uniform(), z = rng.uniform(1.0, 4.0);
     Vec3d p;
-    if (side == 0) p = Vec3d(b.min.x() + u * (b.max.x() - b.min.x()), b.min.y() - 0.3, z);
-    else if (side == 1) p = Vec3d(b.min.x() + u * (b.max.x() - b.min.x()), b.max.y() + 0.3, z);
-    else if (side == 2) p = Vec3d(b.min.x() - 0.3, b.min.y() + u * (b.max.y() - b.min.y()), z);
-    else p = Vec3d(b.max.x() + 0.3, b.min.y() + u * (b.max.y() - b.min.y()), z);
+    if (side == 0)
+      p = Vec3d(b.min.x() + u * (b.max.x() - b.min.x()), b.min.y() - 0.3, z);
+    else if (side == 1)
+      p = Vec3d(b.min.x() + u * (b.max.x() - b.min.x()), b.max.y() + 0.3, z);
+    else if (side == 2)
+      p = Vec3d(b.min.x() - 0.3, b.min.y() + u * (b.max.y() - b.min.y()), z);
+    else
+      p = Vec3d(b.max.x() + 0.3, b.min.y() + u * (b.max.y() - b.min.y()), z);
     if (p.x() > 1 && p.y() > 1 && p.x() < extent - 1 && p.y() < extent - 1) pois.push_back(p);
   }
   // Candidate positions: every stride-th standable cell, stride chosen for about 20,000.
@@ -136,7 +151,8 @@ int main(int argc, char** argv) {
   std::size_t standable = 0;
   for (int j = 0; j < geo.height; ++j)
     for (int i = 0; i < geo.width; ++i) standable += grid->standable(i, j);
-  const int stride = std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(standable) / 20000.0))));
+  const int stride = std::max(
+      1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(standable) / 20000.0))));
   std::size_t candidates = 0;
   for (int j = 0; j < geo.height; j += stride)
     for (int i = 0; i < geo.width; i += stride) candidates += grid->standable(i, j);
@@ -147,7 +163,9 @@ int main(int argc, char** argv) {
   vo.threads = threads;
   const Vec2d start = geo.center(geo.width / 2, 2);  // a street cell near the southern edge
   Vec2d s = start;
-  for (int i = 0; i < geo.width && !grid->passable(geo.cell_of(s.x(), s.y())->first, geo.cell_of(s.x(), s.y())->second); ++i)
+  for (int i = 0; i < geo.width && !grid->passable(geo.cell_of(s.x(), s.y())->first,
+                                                   geo.cell_of(s.x(), s.y())->second);
+       ++i)
     s = geo.center(i, 2);
   t = bench::now();
   auto vs = visibility::compute_viewpoints(*grid, *map, **embree, pois, s, vo);
@@ -162,9 +180,11 @@ int main(int argc, char** argv) {
   std::vector<visibility::Segment> segs;
   for (const Vec3d& q : pois) {
     const int i0 = std::max(0, static_cast<int>((q.x() - range - geo.x0) / geo.resolution));
-    const int i1 = std::min(geo.width - 1, static_cast<int>((q.x() + range - geo.x0) / geo.resolution));
+    const int i1 =
+        std::min(geo.width - 1, static_cast<int>((q.x() + range - geo.x0) / geo.resolution));
     const int j0 = std::max(0, static_cast<int>((q.y() - range - geo.y0) / geo.resolution));
-    const int j1 = std::min(geo.height - 1, static_cast<int>((q.y() + range - geo.y0) / geo.resolution));
+    const int j1 =
+        std::min(geo.height - 1, static_cast<int>((q.y() + range - geo.y0) / geo.resolution));
     for (int j = j0; j <= j1; ++j) {
       if (j % stride) continue;
       for (int i = i0; i <= i1; ++i) {
@@ -200,22 +220,33 @@ int main(int argc, char** argv) {
 
   std::size_t indirect = 0;
   for (const auto& v : vs->viewpoints) indirect += v.kind == visibility::ViewpointKind::kIndirect;
-  result["scene"] = {{"points", d.points.size()}, {"buildings", d.buildings.size()},
-                     {"occupied_voxels", map->occupied().size()}, {"octree_nodes", map->num_octree_nodes()},
+  result["scene"] = {{"points", d.points.size()},
+                     {"buildings", d.buildings.size()},
+                     {"occupied_voxels", map->occupied().size()},
+                     {"octree_nodes", map->num_octree_nodes()},
                      {"octree_mib", static_cast<double>(map->octree_bytes()) / (1 << 20)},
-                     {"grid_cells", geo.size()}, {"standable_cells", standable},
-                     {"candidate_positions", candidates}, {"stride", stride}, {"pois", pois.size()}};
-  result["seconds"] = {{"generate", t_gen}, {"octree", t_oct}, {"navigability", t_nav}, {"embree_build", t_emb},
-                       {"viewpoints_total", t_vp}, {"viewpoint_rays", vs->ray_seconds}, {"raw_rays", t_raw}};
+                     {"grid_cells", geo.size()},
+                     {"standable_cells", standable},
+                     {"candidate_positions", candidates},
+                     {"stride", stride},
+                     {"pois", pois.size()}};
+  result["seconds"] = {{"generate", t_gen},        {"octree", t_oct},
+                       {"navigability", t_nav},    {"embree_build", t_emb},
+                       {"viewpoints_total", t_vp}, {"viewpoint_rays", vs->ray_seconds},
+                       {"raw_rays", t_raw}};
   result["rates"] = {{"octree_points_per_s", static_cast<double>(d.points.size()) / t_oct},
                      {"raw_embree_rays_per_s", raw_rate},
                      {"matrix_rays_per_s", matrix_rate},
                      {"matrix_rays_per_s_whole_call", matrix_total_rate},
                      {"matrix_over_raw", matrix_rate / raw_rate},
                      {"matrix_whole_call_over_raw", matrix_total_rate / raw_rate}};
-  result["viewpoints"] = {{"total", vs->viewpoints.size()}, {"indirect", indirect},
-                          {"unobserved_pois", vs->unobserved.size()}, {"rays", vs->rays_cast}, {"raw_rays", segs.size()}};
-  result["peak_rss_mib"] = {{"after_octree", mem_oct}, {"after_embree", mem_emb}, {"end", bench::peak_rss_mib()}};
+  result["viewpoints"] = {{"total", vs->viewpoints.size()},
+                          {"indirect", indirect},
+                          {"unobserved_pois", vs->unobserved.size()},
+                          {"rays", vs->rays_cast},
+                          {"raw_rays", segs.size()}};
+  result["peak_rss_mib"] = {
+      {"after_octree", mem_oct}, {"after_embree", mem_emb}, {"end", bench::peak_rss_mib()}};
 
   std::printf("%-40s %14s\n", "quantity", "value");
   std::printf("%-40s %14zu\n", "points", d.points.size());
@@ -223,7 +254,8 @@ int main(int argc, char** argv) {
   std::printf("%-40s %14zu\n", "candidate positions", candidates);
   std::printf("%-40s %14zu\n", "POIs", pois.size());
   std::printf("%-40s %14.3f\n", "octree build (s)", t_oct);
-  std::printf("%-40s %14.3g\n", "octree build (points/s)", static_cast<double>(d.points.size()) / t_oct);
+  std::printf("%-40s %14.3g\n", "octree build (points/s)",
+              static_cast<double>(d.points.size()) / t_oct);
   std::printf("%-40s %14.3f\n", "navigability (s)", t_nav);
   std::printf("%-40s %14.3f\n", "Embree build (s)", t_emb);
   std::printf("%-40s %14zu\n", "matrix rays", vs->rays_cast);

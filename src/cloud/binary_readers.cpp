@@ -20,16 +20,17 @@ T get(const std::string& b, std::size_t off) {
 
 Result<RawCloud> read_kitti(const std::string& path, const std::string& bytes) {
   if (bytes.size() % 16 != 0)
-    return Status::Invalid(path + ": a KITTI .bin file holds 16-byte records (x y z reflectance "
-                           "as float32); its size " + std::to_string(bytes.size()) +
-                           " is not a multiple of 16");
+    return Status::Invalid(path +
+                           ": a KITTI .bin file holds 16-byte records (x y z reflectance "
+                           "as float32); its size " +
+                           std::to_string(bytes.size()) + " is not a multiple of 16");
   RawCloud raw;
   raw.path = path;
   raw.format = Format::kKittiBin;
   raw.encoding = "binary";
   raw.float32_coordinates = true;
-  raw.fields = {{"x", "float32", 1}, {"y", "float32", 1}, {"z", "float32", 1},
-                {"reflectance", "float32", 1}};
+  raw.fields = {
+      {"x", "float32", 1}, {"y", "float32", 1}, {"z", "float32", 1}, {"reflectance", "float32", 1}};
   const std::size_t n = bytes.size() / 16;
   raw.xyz.resize(n * 3);
   for (std::size_t i = 0; i < n; ++i)
@@ -39,8 +40,9 @@ Result<RawCloud> read_kitti(const std::string& path, const std::string& bytes) {
 
 Result<RawCloud> read_las(const std::string& path, const std::string& b) {
   auto bad = [&](const std::string& what) { return Status::Invalid(path + ": LAS " + what); };
-  if (b.size() < 227) return bad("header is truncated: the file has only " +
-                                 std::to_string(b.size()) + " bytes (a header needs 227)");
+  if (b.size() < 227)
+    return bad("header is truncated: the file has only " + std::to_string(b.size()) +
+               " bytes (a header needs 227)");
   if (b.compare(0, 4, "LASF") != 0) return bad("signature 'LASF' is missing");
   const int major = static_cast<unsigned char>(b[24]);
   const int minor = static_cast<unsigned char>(b[25]);
@@ -52,11 +54,10 @@ Result<RawCloud> read_las(const std::string& path, const std::string& b) {
   const auto record_length = get<std::uint16_t>(b, 105);
   const auto legacy_count = get<std::uint32_t>(b, 107);
   if (format_byte & 0xC0)
-    return Status::Unsupported(
-        path + ": the LAS points are LAZ-compressed (point format byte " +
-        std::to_string(format_byte) +
-        "); convert the file first, e.g. `laszip -i in.laz -o out.las` or "
-        "`pdal translate in.laz out.las`");
+    return Status::Unsupported(path + ": the LAS points are LAZ-compressed (point format byte " +
+                               std::to_string(format_byte) +
+                               "); convert the file first, e.g. `laszip -i in.laz -o out.las` or "
+                               "`pdal translate in.laz out.las`");
   const int fmt = format_byte;
   static constexpr int kMinLength[] = {20, 28, 26, 34, 57, 63, 30, 36, 38, 59, 67};
   if (fmt > 10) return bad("point data format " + std::to_string(fmt) + " is not 0 to 10");
@@ -90,9 +91,9 @@ Result<RawCloud> read_las(const std::string& path, const std::string& b) {
   raw.path = path;
   raw.format = Format::kLas;
   raw.encoding = "LAS " + version + ", point format " + std::to_string(fmt);
-  raw.fields = {{"x", "int32 (scaled)", 1}, {"y", "int32 (scaled)", 1}, {"z", "int32 (scaled)", 1},
-                {"intensity", "uint16", 1}, {"return_number", "bits", 1},
-                {"classification", "uint8", 1}};
+  raw.fields = {{"x", "int32 (scaled)", 1},   {"y", "int32 (scaled)", 1},
+                {"z", "int32 (scaled)", 1},   {"intensity", "uint16", 1},
+                {"return_number", "bits", 1}, {"classification", "uint8", 1}};
   if (fmt == 1 || fmt >= 3) raw.fields.push_back({"gps_time", "float64", 1});
   if (fmt == 2 || fmt == 3 || fmt == 5 || fmt == 7 || fmt == 8 || fmt == 10)
     raw.fields.push_back({"rgb", "uint16", 3});

@@ -47,8 +47,8 @@ bool parse_u64(std::string_view tok, std::uint64_t& out) {
 
 Status extract_xyz(const std::string& path, const PclTable& t, RawCloud& raw) {
   const PclField* axes[3] = {nullptr, nullptr, nullptr};
-  static constexpr const char* kTypeNames[] = {"?",      "int8",    "uint8",   "int16", "uint16",
-                                               "int32",  "uint32",  "float32", "float64"};
+  static constexpr const char* kTypeNames[] = {"?",     "int8",   "uint8",   "int16",  "uint16",
+                                               "int32", "uint32", "float32", "float64"};
   static constexpr std::uint32_t kTypeSizes[] = {0, 1, 1, 2, 2, 4, 4, 4, 8};
   for (const PclField& f : t.fields) {
     if (f.datatype < 1 || f.datatype > 8)
@@ -77,15 +77,54 @@ Status extract_xyz(const std::string& path, const PclTable& t, RawCloud& raw) {
       const std::uint8_t* p = rec + axes[a]->offset;
       double v = 0.0;
       switch (axes[a]->datatype) {
-        case 1: { std::int8_t x; std::memcpy(&x, p, 1); v = x; break; }
-        case 2: { std::uint8_t x; std::memcpy(&x, p, 1); v = x; break; }
-        case 3: { std::int16_t x; std::memcpy(&x, p, 2); v = x; break; }
-        case 4: { std::uint16_t x; std::memcpy(&x, p, 2); v = x; break; }
-        case 5: { std::int32_t x; std::memcpy(&x, p, 4); v = x; break; }
-        case 6: { std::uint32_t x; std::memcpy(&x, p, 4); v = x; break; }
-        case 7: { float x; std::memcpy(&x, p, 4); v = x; break; }
-        case 8: { std::memcpy(&v, p, 8); break; }
-        default: break;
+        case 1: {
+          std::int8_t x;
+          std::memcpy(&x, p, 1);
+          v = x;
+          break;
+        }
+        case 2: {
+          std::uint8_t x;
+          std::memcpy(&x, p, 1);
+          v = x;
+          break;
+        }
+        case 3: {
+          std::int16_t x;
+          std::memcpy(&x, p, 2);
+          v = x;
+          break;
+        }
+        case 4: {
+          std::uint16_t x;
+          std::memcpy(&x, p, 2);
+          v = x;
+          break;
+        }
+        case 5: {
+          std::int32_t x;
+          std::memcpy(&x, p, 4);
+          v = x;
+          break;
+        }
+        case 6: {
+          std::uint32_t x;
+          std::memcpy(&x, p, 4);
+          v = x;
+          break;
+        }
+        case 7: {
+          float x;
+          std::memcpy(&x, p, 4);
+          v = x;
+          break;
+        }
+        case 8: {
+          std::memcpy(&v, p, 8);
+          break;
+        }
+        default:
+          break;
       }
       raw.xyz[i * 3 + static_cast<std::uint64_t>(a)] = v;
     }

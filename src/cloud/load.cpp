@@ -1,6 +1,6 @@
 #include <algorithm>
-#include <fstream>
 #include <cmath>
+#include <fstream>
 #include <sstream>
 
 #include "readers.hpp"
@@ -18,7 +18,9 @@ std::string extension(const std::string& path) {
   return e;
 }
 
-bool starts_with(const std::string& b, std::string_view s) { return b.rfind(s, 0) == 0; }
+bool starts_with(const std::string& b, std::string_view s) {
+  return b.rfind(s, 0) == 0;
+}
 
 std::string fmt(double v, int precision = 3) {
   std::ostringstream s;
@@ -32,11 +34,16 @@ std::string fmt(double v, int precision = 3) {
 
 const char* to_string(Format f) {
   switch (f) {
-    case Format::kPcd: return "PCD";
-    case Format::kPly: return "PLY";
-    case Format::kText: return "text";
-    case Format::kKittiBin: return "KITTI bin";
-    case Format::kLas: return "LAS";
+    case Format::kPcd:
+      return "PCD";
+    case Format::kPly:
+      return "PLY";
+    case Format::kText:
+      return "text";
+    case Format::kKittiBin:
+      return "KITTI bin";
+    case Format::kLas:
+      return "LAS";
   }
   return "?";
 }
@@ -44,7 +51,8 @@ const char* to_string(Format f) {
 Result<RawCloud> read_raw(const std::string& path) {
   const std::string ext = extension(path);
   if (ext == "laz")
-    return Status::Unsupported(path + ": LAZ (compressed LAS) is not read by scantour; convert "
+    return Status::Unsupported(path +
+                               ": LAZ (compressed LAS) is not read by scantour; convert "
                                "it first, e.g. `laszip -i in.laz -o out.las` or "
                                "`pdal translate in.laz out.las`");
   auto bytes = detail::read_file(path);
@@ -52,7 +60,8 @@ Result<RawCloud> read_raw(const std::string& path) {
   const std::string& b = *bytes;
   if (b.empty()) return Status::Invalid(path + ": the file is empty (0 bytes)");
   if (starts_with(b, "ASTM-E57") || ext == "e57")
-    return Status::Unsupported(path + ": E57 is not read by scantour; convert it first, e.g. "
+    return Status::Unsupported(path +
+                               ": E57 is not read by scantour; convert it first, e.g. "
                                "`pdal translate in.e57 out.las` or with CloudCompare to PLY");
   if (starts_with(b, "# Octomap OcTree"))
     return Status::Unsupported(path + ": an OctoMap octree, not a point cloud");
@@ -160,8 +169,8 @@ Result<PointCloud> clean(RawCloud raw, const CleanOptions& opt) {
     constexpr std::int64_t kAxisLimit = std::int64_t{1} << 21;
     std::int64_t dims[3];
     for (int a = 0; a < 3; ++a) {
-      dims[a] = static_cast<std::int64_t>(
-                    std::floor((out.bounds.max[a] - out.bounds.min[a]) / leaf)) + 1;
+      dims[a] =
+          static_cast<std::int64_t>(std::floor((out.bounds.max[a] - out.bounds.min[a]) / leaf)) + 1;
       if (dims[a] > kAxisLimit)
         return Status::Invalid(raw.path + ": a voxel size of " + fmt(leaf, 4) + " m gives " +
                                std::to_string(dims[a]) + " voxels along " + "xyz"[a] +
@@ -199,7 +208,8 @@ Result<PointCloud> clean(RawCloud raw, const CleanOptions& opt) {
   } else {
     out.points.resize(kept);
     for (std::size_t i = 0; i < kept; ++i)
-      out.points[i] = (Vec3d(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]) - out.origin).cast<float>();
+      out.points[i] =
+          (Vec3d(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]) - out.origin).cast<float>();
   }
   st.kept = out.points.size();
   return out;

@@ -116,16 +116,18 @@ Result<PcdHeader> parse_header(const std::string& path, const std::string& bytes
 }
 
 Status check_header(const std::string& path, PcdHeader& h, std::uint64_t& point_size) {
-  auto bad = [&](const std::string& what) { return Status::Invalid(path + ": PCD header: " + what); };
+  auto bad = [&](const std::string& what) {
+    return Status::Invalid(path + ": PCD header: " + what);
+  };
   const std::size_t n = h.fields.size();
   if (n == 0) return bad("FIELDS is missing or empty");
   if (n > 4096) return bad("more than 4096 fields");
   if (h.sizes.size() != n)
-    return bad("SIZE lists " + std::to_string(h.sizes.size()) + " values for " +
-               std::to_string(n) + " fields");
+    return bad("SIZE lists " + std::to_string(h.sizes.size()) + " values for " + std::to_string(n) +
+               " fields");
   if (h.types.size() != n)
-    return bad("TYPE lists " + std::to_string(h.types.size()) + " values for " +
-               std::to_string(n) + " fields");
+    return bad("TYPE lists " + std::to_string(h.types.size()) + " values for " + std::to_string(n) +
+               " fields");
   if (h.counts.empty()) h.counts.assign(n, 1);
   if (h.counts.size() != n)
     return bad("COUNT lists " + std::to_string(h.counts.size()) + " values for " +
@@ -149,8 +151,8 @@ Status check_header(const std::string& path, PcdHeader& h, std::uint64_t& point_
   const std::uint64_t wh = h.width * h.height;
   if (!h.has_points) h.points = wh;
   if (h.points != wh)
-    return bad("POINTS " + std::to_string(h.points) + " differs from WIDTH x HEIGHT = " +
-               std::to_string(wh));
+    return bad("POINTS " + std::to_string(h.points) +
+               " differs from WIDTH x HEIGHT = " + std::to_string(wh));
   for (int a = 0; a < 3; ++a) {
     bool found = false;
     for (const auto& f : h.fields) found = found || f == std::string(1, "xyz"[a]);
@@ -194,8 +196,7 @@ Status check_ascii_body(const std::string& path, const PcdHeader& h, const std::
     }
     for (std::size_t k = 0; k < tok.size(); ++k) {
       double v;
-      if (!parse_double(tok[k], v))
-        return bad("'" + std::string(tok[k]) + "' is not a number");
+      if (!parse_double(tok[k], v)) return bad("'" + std::string(tok[k]) + "' is not a number");
       const auto [type, size] = token_type[k];
       if (type != 'F') {
         const double lim = std::ldexp(1.0, static_cast<int>(8 * size));
@@ -266,8 +267,7 @@ Status check_binary_body(const std::string& path, const PcdHeader& h, const std:
     return Status::Ok();
   }
   // binary_compressed: two uint32 size words, then the LZF stream.
-  if (avail < 8)
-    return Status::Invalid(path + ": binary_compressed data lacks its two size words");
+  if (avail < 8) return Status::Invalid(path + ": binary_compressed data lacks its two size words");
   std::uint32_t compressed = 0, uncompressed = 0;
   std::memcpy(&compressed, bytes.data() + h.data_offset, 4);
   std::memcpy(&uncompressed, bytes.data() + h.data_offset + 4, 4);

@@ -12,7 +12,7 @@ namespace {
 
 struct PlyProperty {
   std::string name;
-  int size = 0;        ///< bytes of the value (or of each list item)
+  int size = 0;  ///< bytes of the value (or of each list item)
   bool is_float = false;
   bool is_signed = false;
   bool is_list = false;
@@ -34,11 +34,14 @@ bool ply_type(std::string_view t, int& size, bool& is_float, bool& is_signed, st
     bool f, s;
     const char* canonical;
   };
-  static constexpr T kTypes[] = {
-      {"char", "int8", 1, false, true, "int8"},       {"uchar", "uint8", 1, false, false, "uint8"},
-      {"short", "int16", 2, false, true, "int16"},    {"ushort", "uint16", 2, false, false, "uint16"},
-      {"int", "int32", 4, false, true, "int32"},      {"uint", "uint32", 4, false, false, "uint32"},
-      {"float", "float32", 4, true, true, "float32"}, {"double", "float64", 8, true, true, "float64"}};
+  static constexpr T kTypes[] = {{"char", "int8", 1, false, true, "int8"},
+                                 {"uchar", "uint8", 1, false, false, "uint8"},
+                                 {"short", "int16", 2, false, true, "int16"},
+                                 {"ushort", "uint16", 2, false, false, "uint16"},
+                                 {"int", "int32", 4, false, true, "int32"},
+                                 {"uint", "uint32", 4, false, false, "uint32"},
+                                 {"float", "float32", 4, true, true, "float32"},
+                                 {"double", "float64", 8, true, true, "float64"}};
   for (const T& k : kTypes) {
     if (t == k.a || t == k.b) {
       size = k.size;
@@ -116,8 +119,7 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
         return bad("element '" + e.name + "' count '" + std::string(w[2]) +
                    "' is not a non-negative integer");
       if (e.count > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max()))
-        return bad("element '" + e.name + "' count " + std::to_string(e.count) +
-                   " exceeds 2^31-1");
+        return bad("element '" + e.name + "' count " + std::to_string(e.count) + " exceeds 2^31-1");
       elements.push_back(std::move(e));
     } else if (w[0] == "property") {
       if (elements.empty()) return bad("property before any element");
@@ -173,7 +175,8 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
     bool found = false;
     for (const auto& p : vertex->props) {
       if (p.name == axis) {
-        if (p.is_list) return Status::Invalid(path + ": PLY vertex property '" + axis + "' is a list");
+        if (p.is_list)
+          return Status::Invalid(path + ": PLY vertex property '" + axis + "' is a list");
         found = true;
       }
     }
@@ -193,7 +196,8 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
       std::uint64_t rec = 0;
       for (const auto& p : e.props) {
         if (p.is_list) fixed = false;
-        rec += p.is_list ? static_cast<std::uint64_t>(p.count_size) : static_cast<std::uint64_t>(p.size);
+        rec += p.is_list ? static_cast<std::uint64_t>(p.count_size)
+                         : static_cast<std::uint64_t>(p.size);
       }
       if (rec > 0 && e.count > (end - off) / rec)
         return Status::Invalid(path + ": PLY element '" + e.name + "' promises " +
@@ -259,18 +263,17 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
           }
           for (std::uint64_t i = 0; i < items; ++i, ++k) {
             double v;
-            if (k >= w.size())
-              return bad_line("too few values for element '" + e.name + "'");
+            if (k >= w.size()) return bad_line("too few values for element '" + e.name + "'");
             if (!parse_double(w[k], v))
               return bad_line("'" + std::string(w[k]) + "' is not a number");
             if (!prop.is_float) {
               const double lim = std::ldexp(1.0, 8 * prop.size);
-              const bool fits = std::isfinite(v) && v == std::floor(v) &&
-                                (prop.is_signed ? (v >= -lim / 2 && v < lim / 2)
-                                                : (v >= 0 && v < lim));
+              const bool fits =
+                  std::isfinite(v) && v == std::floor(v) &&
+                  (prop.is_signed ? (v >= -lim / 2 && v < lim / 2) : (v >= 0 && v < lim));
               if (!fits)
-                return bad_line("'" + std::string(w[k]) + "' does not fit property '" +
-                                prop.name + "' (" + prop.type_name + ")");
+                return bad_line("'" + std::string(w[k]) + "' does not fit property '" + prop.name +
+                                "' (" + prop.type_name + ")");
             }
           }
         }

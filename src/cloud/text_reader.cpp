@@ -37,8 +37,7 @@ std::vector<std::string_view> split(std::string_view line, char delim) {
 
 bool is_comment(std::string_view l) {
   while (!l.empty() && (l.front() == ' ' || l.front() == '\t')) l.remove_prefix(1);
-  return l.empty() || l.front() == '#' || l.front() == '%' || l.rfind("//", 0) == 0 ||
-         l == "\r";
+  return l.empty() || l.front() == '#' || l.front() == '%' || l.rfind("//", 0) == 0 || l == "\r";
 }
 
 std::string lower(std::string_view s) {

@@ -8,11 +8,16 @@ namespace scantour {
 
 const char* to_string(ArcStatus s) {
   switch (s) {
-    case ArcStatus::kFound: return "found";
-    case ArcStatus::kStartInCollision: return "start_in_collision";
-    case ArcStatus::kGoalInCollision: return "goal_in_collision";
-    case ArcStatus::kExhausted: return "no_path";
-    case ArcStatus::kBudgetSpent: return "budget_spent";
+    case ArcStatus::kFound:
+      return "found";
+    case ArcStatus::kStartInCollision:
+      return "start_in_collision";
+    case ArcStatus::kGoalInCollision:
+      return "goal_in_collision";
+    case ArcStatus::kExhausted:
+      return "no_path";
+    case ArcStatus::kBudgetSpent:
+      return "budget_spent";
   }
   return "?";
 }
@@ -29,7 +34,8 @@ ArcResult EuclideanArcPlanner::plan(const ArcQuery& q, const StopCondition&) con
   return r;
 }
 
-ArcCache::ArcCache(std::shared_ptr<const ArcPlanner> planner, std::vector<Vec2d> nodes, int heading_bins)
+ArcCache::ArcCache(std::shared_ptr<const ArcPlanner> planner, std::vector<Vec2d> nodes,
+                   int heading_bins)
     : planner_(std::move(planner)), nodes_(std::move(nodes)), bins_(std::max(1, heading_bins)) {}
 
 int ArcCache::bin_of(double yaw) const {
@@ -42,17 +48,22 @@ double ArcCache::bin_heading(double yaw) const {
   return wrap_angle(bin_of(yaw) * 2 * std::numbers::pi / bins_ - std::numbers::pi);
 }
 
-std::shared_ptr<const ArcResult> ArcCache::arc(NodeIndex from, double yaw, NodeIndex to, const StopCondition& stop) {
-  const std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(from.value)) << 40) |
-                            (static_cast<std::uint64_t>(bin_of(yaw)) << 24) | static_cast<std::uint32_t>(to.value);
+std::shared_ptr<const ArcResult> ArcCache::arc(NodeIndex from, double yaw, NodeIndex to,
+                                               const StopCondition& stop) {
+  const std::uint64_t key =
+      (static_cast<std::uint64_t>(static_cast<std::uint32_t>(from.value)) << 40) |
+      (static_cast<std::uint64_t>(bin_of(yaw)) << 24) | static_cast<std::uint32_t>(to.value);
   const Vec2d& a = nodes_[from.index()];
-  return lookup_or_plan(key, ArcQuery{{a.x(), a.y(), bin_heading(yaw)}, nodes_[to.index()], std::nullopt}, stop);
+  return lookup_or_plan(
+      key, ArcQuery{{a.x(), a.y(), bin_heading(yaw)}, nodes_[to.index()], std::nullopt}, stop);
 }
 
-std::shared_ptr<const ArcResult> ArcCache::arc_from_pose(const Pose2& from, int start_id, NodeIndex to,
-                                                         const StopCondition& stop) {
-  const std::uint64_t key = (std::uint64_t{1} << 63) | (static_cast<std::uint64_t>(static_cast<std::uint32_t>(start_id)) << 24) |
-                            static_cast<std::uint32_t>(to.value);
+std::shared_ptr<const ArcResult> ArcCache::arc_from_pose(const Pose2& from, int start_id,
+                                                         NodeIndex to, const StopCondition& stop) {
+  const std::uint64_t key =
+      (std::uint64_t{1} << 63) |
+      (static_cast<std::uint64_t>(static_cast<std::uint32_t>(start_id)) << 24) |
+      static_cast<std::uint32_t>(to.value);
   return lookup_or_plan(key, ArcQuery{from, nodes_[to.index()], std::nullopt}, stop);
 }
 

@@ -28,7 +28,8 @@ Status need_finite(const std::string& key, double v) {
 }  // namespace
 
 Status VehicleParams::validate() const {
-  for (auto [k, v] : {std::pair{"vehicle.length", length}, {"vehicle.width", width},
+  for (auto [k, v] : {std::pair{"vehicle.length", length},
+                      {"vehicle.width", width},
                       {"vehicle.height", height},
                       {"vehicle.min_turning_radius", min_turning_radius}}) {
     if (auto s = need_positive(k, v); !s.ok()) return s;
@@ -130,8 +131,8 @@ Status Scenario::validate_against(const Box3d& b, double margin) const {
   for (const Poi& p : pois) {
     if (!grown.contains(p.position))
       return Status::Invalid("POI '" + p.id + "' at " + where(p.position) + " lies more than " +
-                             num(margin) + " m outside the scan's bounds " + where(b.min) +
-                             " .. " + where(b.max));
+                             num(margin) + " m outside the scan's bounds " + where(b.min) + " .. " +
+                             where(b.max));
   }
   return Status::Ok();
 }

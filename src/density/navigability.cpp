@@ -56,7 +56,8 @@ std::vector<float> distance_transform(const std::vector<char>& site, int w, int 
   std::vector<float> g(site.size());
   for (std::size_t i = 0; i < site.size(); ++i) g[i] = site[i] ? 0.0f : kInf;
   const int n = std::max(w, h);
-  std::vector<float> f(static_cast<std::size_t>(n)), d(static_cast<std::size_t>(n)), zz(static_cast<std::size_t>(n) + 1);
+  std::vector<float> f(static_cast<std::size_t>(n)), d(static_cast<std::size_t>(n)),
+      zz(static_cast<std::size_t>(n) + 1);
   std::vector<int> v(static_cast<std::size_t>(n));
   for (int i = 0; i < w; ++i) {  // columns
     for (int j = 0; j < h; ++j) f[j] = g[static_cast<std::size_t>(j) * w + i];
@@ -90,11 +91,14 @@ NavigabilityOptions NavigabilityOptions::from_scenario(const Scenario& s, const 
 Status NavigabilityOptions::validate() const {
   if (!(vehicle_height > 0.0) || !std::isfinite(vehicle_height))
     return Status::Invalid("navigability: vehicle height must be > 0");
-  if (!(max_slope > 0.0 && max_slope < 1.5)) return Status::Invalid("navigability: max slope must be in (0, 1.5) rad");
-  if (!(max_step >= 0.0 && max_step < 2.0)) return Status::Invalid("navigability: max step must be in [0, 2) m");
+  if (!(max_slope > 0.0 && max_slope < 1.5))
+    return Status::Invalid("navigability: max slope must be in (0, 1.5) rad");
+  if (!(max_step >= 0.0 && max_step < 2.0))
+    return Status::Invalid("navigability: max step must be in [0, 2) m");
   if (!(pass_radius > 0.0) || !(stand_radius >= pass_radius) || !std::isfinite(stand_radius))
     return Status::Invalid("navigability: need 0 < pass radius <= stand radius");
-  if (!(fill_radius >= 0.0 && fill_radius <= 10.0)) return Status::Invalid("navigability: fill radius must be in [0, 10] m");
+  if (!(fill_radius >= 0.0 && fill_radius <= 10.0))
+    return Status::Invalid("navigability: fill radius must be in [0, 10] m");
   return Status::Ok();
 }
 
@@ -102,7 +106,8 @@ std::size_t NavigabilityGrid::count(Traversability t) const {
   return static_cast<std::size_t>(std::count(state_.data().begin(), state_.data().end(), t));
 }
 
-Result<NavigabilityGrid> NavigabilityGrid::build(const OccupancyMap& map, std::span<const Vec3f> points,
+Result<NavigabilityGrid> NavigabilityGrid::build(const OccupancyMap& map,
+                                                 std::span<const Vec3f> points,
                                                  const NavigabilityOptions& opt) {
   if (auto s = opt.validate(); !s.ok()) return s;
   const auto& occ = map.occupied();
@@ -188,7 +193,10 @@ Result<NavigabilityGrid> NavigabilityGrid::build(const OccupancyMap& map, std::s
             sum += z;
             lo = std::min(lo, z);
             hi = std::max(hi, z);
-            quadrants |= (di >= 0 && dj > 0) ? 1 : (di > 0 && dj <= 0) ? 2 : (di <= 0 && dj < 0) ? 4 : 8;
+            quadrants |= (di >= 0 && dj > 0)   ? 1
+                         : (di > 0 && dj <= 0) ? 2
+                         : (di <= 0 && dj < 0) ? 4
+                                               : 8;
           }
         if (quadrants == 15 && hi - lo <= opt.max_step + (points.empty() ? r : 0.0))
           fills.emplace_back(geo.index(i, j), sum / static_cast<float>(n));
@@ -212,7 +220,8 @@ Result<NavigabilityGrid> NavigabilityGrid::build(const OccupancyMap& map, std::s
         int n = 0;
         for (int dj = -1; dj <= 1; ++dj)
           for (int di = -1; di <= 1; ++di)
-            if ((di || dj) && geo.contains(i + di, j + dj) && g.state_(i + di, j + dj) == Traversability::kFree &&
+            if ((di || dj) && geo.contains(i + di, j + dj) &&
+                g.state_(i + di, j + dj) == Traversability::kFree &&
                 std::abs(g.ground_(i + di, j + dj) - g.ground_(i, j)) <= support_tol)
               ++n;
         if (n < opt.min_ground_neighbours) drop.push_back(geo.index(i, j));
@@ -236,12 +245,14 @@ Result<NavigabilityGrid> NavigabilityGrid::build(const OccupancyMap& map, std::s
       bool bad = false;
       for (int dj = -1; dj <= 1 && !bad; ++dj)
         for (int di = -1; di <= 1 && !bad; ++di)
-          if ((di || dj) && geo.contains(i + di, j + dj) && g.state_(i + di, j + dj) == Traversability::kFree)
+          if ((di || dj) && geo.contains(i + di, j + dj) &&
+              g.state_(i + di, j + dj) == Traversability::kFree)
             bad = std::abs(g.ground_(i + di, j + dj) - z) > step_tol;
       auto grad = [&](int di, int dj) -> double {
         const int ia = i - di * base, ja = j - dj * base, ib = i + di * base, jb = j + dj * base;
         if (!geo.contains(ia, ja) || !geo.contains(ib, jb)) return 0.0;
-        if (g.state_(ia, ja) != Traversability::kFree || g.state_(ib, jb) != Traversability::kFree) return 0.0;
+        if (g.state_(ia, ja) != Traversability::kFree || g.state_(ib, jb) != Traversability::kFree)
+          return 0.0;
         return (g.ground_(ib, jb) - g.ground_(ia, ja)) / (2.0 * base * r);
       };
       if (!bad && std::hypot(grad(1, 0), grad(0, 1)) > max_grad) bad = true;
@@ -257,10 +268,12 @@ Result<NavigabilityGrid> NavigabilityGrid::build(const OccupancyMap& map, std::s
     for (int j = 0; j < geo.height; ++j)
       for (int i = 0; i < geo.width; ++i) {
         const Vec2d c = geo.center(i, j);
-        if (c.x() < zb.min.x() || c.x() > zb.max.x() || c.y() < zb.min.y() || c.y() > zb.max.y()) continue;
+        if (c.x() < zb.min.x() || c.x() > zb.max.x() || c.y() < zb.min.y() || c.y() > zb.max.y())
+          continue;
         if (!inside_polygon(z.polygon, c)) continue;
         g.utility_(i, j) *= static_cast<float>(z.utility);
-        if (z.utility <= 0.0 && g.state_(i, j) == Traversability::kFree) g.state_(i, j) = Traversability::kObstacle;
+        if (z.utility <= 0.0 && g.state_(i, j) == Traversability::kFree)
+          g.state_(i, j) = Traversability::kObstacle;
       }
   }
 
@@ -271,7 +284,8 @@ Result<NavigabilityGrid> NavigabilityGrid::build(const OccupancyMap& map, std::s
   g.clearance_ = Grid2D<float>(geo, 0.0f);
   for (int j = 0; j < geo.height; ++j)
     for (int i = 0; i < geo.width; ++i) {
-      const float edge = static_cast<float>(std::min({i + 1, j + 1, geo.width - i, geo.height - j}));
+      const float edge =
+          static_cast<float>(std::min({i + 1, j + 1, geo.width - i, geo.height - j}));
       const float d = std::min(dist[geo.index(i, j)], edge);
       // From centre to centre less half a cell: the distance to the blocked cell's face.
       g.clearance_(i, j) = site[geo.index(i, j)] ? 0.0f : static_cast<float>((d - 0.5f) * r);
@@ -295,7 +309,8 @@ Result<NavigabilityGrid> NavigabilityGrid::build(const OccupancyMap& map, std::s
           for (int di = -1; di <= 1; ++di) {
             const int ni = ci + di, nj = cj + dj;
             if (!geo.contains(ni, nj) || g.component_(ni, nj) >= 0) continue;
-            if (g.state_(ni, nj) != Traversability::kFree || g.clearance_(ni, nj) < opt.pass_radius) continue;
+            if (g.state_(ni, nj) != Traversability::kFree || g.clearance_(ni, nj) < opt.pass_radius)
+              continue;
             g.component_(ni, nj) = next;
             stack.emplace_back(ni, nj);
           }

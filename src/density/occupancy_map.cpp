@@ -6,10 +6,9 @@
 #include <octomap/OcTree.h>
 #include <unistd.h>
 
-#include <cstdio>
-
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -64,7 +63,8 @@ class QuietCerr {
 
 std::uint64_t pack(const VoxelIndex& v) {
   return (static_cast<std::uint64_t>(v.x + kOffset) << 42) |
-         (static_cast<std::uint64_t>(v.y + kOffset) << 21) | static_cast<std::uint64_t>(v.z + kOffset);
+         (static_cast<std::uint64_t>(v.y + kOffset) << 21) |
+         static_cast<std::uint64_t>(v.z + kOffset);
 }
 
 VoxelIndex unpack(std::uint64_t k) {
@@ -92,8 +92,8 @@ struct OccupancyMap::Impl {
       for (int dx = 0; dx < span; ++dx)
         for (int dy = 0; dy < span; ++dy)
           for (int dz = 0; dz < span; ++dz)
-            occupied.push_back(pack({base[0] + dx - kKeyOffset, base[1] + dy - kKeyOffset,
-                                     base[2] + dz - kKeyOffset}));
+            occupied.push_back(pack(
+                {base[0] + dx - kKeyOffset, base[1] + dy - kKeyOffset, base[2] + dz - kKeyOffset}));
     }
     std::sort(occupied.begin(), occupied.end());
   }
@@ -107,7 +107,8 @@ OccupancyMap::~OccupancyMap() = default;
 namespace {
 Status check_resolution(double res) {
   if (!std::isfinite(res) || res < 0.001 || res > 100.0)
-    return Status::Invalid("octree resolution must be within [0.001, 100] m (got " + fmt(res) + ")");
+    return Status::Invalid("octree resolution must be within [0.001, 100] m (got " + fmt(res) +
+                           ")");
   return Status::Ok();
 }
 }  // namespace
@@ -124,7 +125,8 @@ Result<OccupancyMap> OccupancyMap::from_points(std::span<const Vec3f> points, do
       ++outside;
       continue;
     }
-    keys.push_back((static_cast<std::uint64_t>(k[0]) << 32) | (static_cast<std::uint64_t>(k[1]) << 16) | k[2]);
+    keys.push_back((static_cast<std::uint64_t>(k[0]) << 32) |
+                   (static_cast<std::uint64_t>(k[1]) << 16) | k[2]);
   }
   if (outside > 0)
     return Status::Invalid(std::to_string(outside) + " points lie outside the octree's reach (+-" +
@@ -154,7 +156,8 @@ Result<OccupancyMap> OccupancyMap::from_rays(std::span<const Vec3f> points, cons
   for (const Vec3f& p : points)
     if (p.allFinite()) cloud.push_back(p.x(), p.y(), p.z());
   if (cloud.size() == 0) return Status::Invalid("no points to build an occupancy map from");
-  impl->tree.insertPointCloud(cloud, octomap::point3d(origin.x(), origin.y(), origin.z()), max_range,
+  impl->tree.insertPointCloud(cloud, octomap::point3d(origin.x(), origin.y(), origin.z()),
+                              max_range,
                               /*lazy_eval=*/false, /*discretize=*/true);
   impl->free_known = true;
   impl->collect();
@@ -182,7 +185,8 @@ Result<OccupancyMap> OccupancyMap::read_bt(const std::string& path) {
   auto impl = std::make_unique<Impl>(res);
   std::istringstream data(bytes);
   QuietCerr quiet;
-  if (!impl->tree.readBinary(data)) return Status::Invalid(path + ": OctoMap could not read the tree");
+  if (!impl->tree.readBinary(data))
+    return Status::Invalid(path + ": OctoMap could not read the tree");
   impl->free_known = true;
   impl->collect();
   if (impl->occupied.empty()) return Status::Invalid(path + ": the octree holds no occupied voxel");
@@ -196,12 +200,18 @@ std::string OccupancyMap::to_bt() const {
   return out.str();
 }
 
-double OccupancyMap::resolution() const { return impl_->tree.getResolution(); }
-const std::vector<std::uint64_t>& OccupancyMap::occupied() const { return impl_->occupied; }
+double OccupancyMap::resolution() const {
+  return impl_->tree.getResolution();
+}
+const std::vector<std::uint64_t>& OccupancyMap::occupied() const {
+  return impl_->occupied;
+}
 bool OccupancyMap::is_occupied(const VoxelIndex& v) const {
   return std::binary_search(impl_->occupied.begin(), impl_->occupied.end(), pack(v));
 }
-bool OccupancyMap::knows_free_space() const { return impl_->free_known; }
+bool OccupancyMap::knows_free_space() const {
+  return impl_->free_known;
+}
 
 OccupancyMap::Cell OccupancyMap::query(const Vec3d& p) const {
   if (!p.allFinite()) return Cell::kUnknown;
@@ -225,7 +235,8 @@ Box3d OccupancyMap::occupied_bounds() const {
 
 VoxelIndex OccupancyMap::voxel_of(const Vec3d& p) const {
   const double r = resolution();
-  return {static_cast<std::int32_t>(std::floor(p.x() / r)), static_cast<std::int32_t>(std::floor(p.y() / r)),
+  return {static_cast<std::int32_t>(std::floor(p.x() / r)),
+          static_cast<std::int32_t>(std::floor(p.y() / r)),
           static_cast<std::int32_t>(std::floor(p.z() / r))};
 }
 
@@ -233,11 +244,17 @@ Vec3d OccupancyMap::center_of(const VoxelIndex& v) const {
   return (Vec3d(v.x, v.y, v.z) + Vec3d::Constant(0.5)) * resolution();
 }
 
-std::size_t OccupancyMap::octree_bytes() const { return impl_->tree.memoryUsage(); }
-std::size_t OccupancyMap::num_octree_nodes() const { return impl_->tree.size(); }
+std::size_t OccupancyMap::octree_bytes() const {
+  return impl_->tree.memoryUsage();
+}
+std::size_t OccupancyMap::num_octree_nodes() const {
+  return impl_->tree.size();
+}
 
 Status check_bt_bytes(const std::string& b, const std::string& name) {
-  auto bad = [&](const std::string& what) { return Status::Invalid(name + ": OctoMap .bt " + what); };
+  auto bad = [&](const std::string& what) {
+    return Status::Invalid(name + ": OctoMap .bt " + what);
+  };
   std::size_t pos = 0;
   auto next_line = [&](std::string& line) {
     if (pos >= b.size()) return false;
@@ -297,8 +314,8 @@ Status check_bt_bytes(const std::string& b, const std::string& name) {
     --pending.back();
     const int depth = static_cast<int>(pending.size()) - 1;
     if (pos + 2 > b.size())
-      return bad("tree data is truncated: " + std::to_string(nodes) + " of " + std::to_string(size) +
-                 " nodes read when the file ended");
+      return bad("tree data is truncated: " + std::to_string(nodes) + " of " +
+                 std::to_string(size) + " nodes read when the file ended");
     const auto lo = static_cast<unsigned char>(b[pos]), hi = static_cast<unsigned char>(b[pos + 1]);
     pos += 2;
     int inner = 0;
@@ -307,8 +324,7 @@ Status check_bt_bytes(const std::string& b, const std::string& name) {
       if (bits != 0) ++nodes;
       if (bits == 3) ++inner;
     }
-    if (nodes > size)
-      return bad("holds more nodes than its header's size " + std::to_string(size));
+    if (nodes > size) return bad("holds more nodes than its header's size " + std::to_string(size));
     if (inner > 0) {
       if (depth + 1 >= kTreeDepth) return bad("tree is deeper than OctoMap's 16 levels");
       pending.push_back(inner);

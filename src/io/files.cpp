@@ -32,12 +32,14 @@ Status ensure_directory(const std::string& path) {
 Status check_target(const std::string& path, const std::string& bytes, Overwrite overwrite) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) return Status::Ok();
-  if (std::filesystem::is_directory(path, ec)) return Status::Io(path + ": is a folder, not a file");
+  if (std::filesystem::is_directory(path, ec))
+    return Status::Io(path + ": is a folder, not a file");
   if (overwrite == Overwrite::kYes) return Status::Ok();
   std::ifstream in(path, std::ios::binary);
   const std::string old((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (old == bytes) return Status::Ok();
-  return Status::Io(path + ": exists already; scantour does not overwrite it (use --overwrite, "
+  return Status::Io(path +
+                    ": exists already; scantour does not overwrite it (use --overwrite, "
                     "or another output folder)");
 }
 
@@ -70,18 +72,21 @@ std::string encode_ply_binary(std::span<const Vec3f> points, const std::string& 
        "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
   const std::size_t head = s.size();
   s.resize(head + points.size() * 12);
-  for (std::size_t i = 0; i < points.size(); ++i) std::memcpy(&s[head + 12 * i], points[i].data(), 12);
+  for (std::size_t i = 0; i < points.size(); ++i)
+    std::memcpy(&s[head + 12 * i], points[i].data(), 12);
   return s;
 }
 
 std::string encode_pcd_binary(std::span<const Vec3f> points) {
   const std::string n = std::to_string(points.size());
-  std::string s = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\n"
-                  "SIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " + n +
-                  "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + n + "\nDATA binary\n";
+  std::string s =
+      "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\n"
+      "SIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " +
+      n + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + n + "\nDATA binary\n";
   const std::size_t head = s.size();
   s.resize(head + points.size() * 12);
-  for (std::size_t i = 0; i < points.size(); ++i) std::memcpy(&s[head + 12 * i], points[i].data(), 12);
+  for (std::size_t i = 0; i < points.size(); ++i)
+    std::memcpy(&s[head + 12 * i], points[i].data(), 12);
   return s;
 }
 

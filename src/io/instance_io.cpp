@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <optional>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 namespace scantour::io {
@@ -22,7 +22,9 @@ std::string trim(std::string s) {
   return a == std::string::npos ? "" : s.substr(a, b - a + 1);
 }
 
-double nint(double x) { return std::floor(x + 0.5); }
+double nint(double x) {
+  return std::floor(x + 0.5);
+}
 
 double geo_rad(double x) {
   const double pi = 3.141592;
@@ -50,26 +52,32 @@ Result<MatrixInstance> parse_tsplib(const std::string& text, const std::string& 
     if (t == "EOF") break;
     const auto colon = t.find(':');
     std::string head = trim(colon == std::string::npos ? t : t.substr(0, colon));
-    if (head == "NODE_COORD_SECTION" || head == "EDGE_WEIGHT_SECTION" || head == "GTSP_SET_SECTION" ||
-        head == "DISPLAY_DATA_SECTION" || head == "DEPOT_SECTION" || head == "FIXED_EDGES_SECTION") {
+    if (head == "NODE_COORD_SECTION" || head == "EDGE_WEIGHT_SECTION" ||
+        head == "GTSP_SET_SECTION" || head == "DISPLAY_DATA_SECTION" || head == "DEPOT_SECTION" ||
+        head == "FIXED_EDGES_SECTION") {
       section = head;
       continue;
     }
-    bool is_key = colon != std::string::npos && !head.empty() && std::isalpha(static_cast<unsigned char>(head[0]));
+    bool is_key = colon != std::string::npos && !head.empty() &&
+                  std::isalpha(static_cast<unsigned char>(head[0]));
     if (is_key) {
       spec[head] = {trim(t.substr(colon + 1)), line_no};
       section.clear();
       continue;
     }
-    if (section.empty()) return bad(line_no, "'" + t.substr(0, 40) + "' is neither a KEY: value line nor section data");
+    if (section.empty())
+      return bad(line_no,
+                 "'" + t.substr(0, 40) + "' is neither a KEY: value line nor section data");
     std::istringstream ls(t);
     std::string tok;
     while (ls >> tok) {
-      auto& dst = section == "NODE_COORD_SECTION" ? coord_tokens
+      auto& dst = section == "NODE_COORD_SECTION"    ? coord_tokens
                   : section == "EDGE_WEIGHT_SECTION" ? weight_tokens
                   : section == "GTSP_SET_SECTION"    ? set_tokens
                                                      : weight_tokens;
-      if (section == "DISPLAY_DATA_SECTION" || section == "DEPOT_SECTION" || section == "FIXED_EDGES_SECTION") continue;
+      if (section == "DISPLAY_DATA_SECTION" || section == "DEPOT_SECTION" ||
+          section == "FIXED_EDGES_SECTION")
+        continue;
       dst.push_back({tok, line_no});
     }
   }
@@ -81,10 +89,14 @@ Result<MatrixInstance> parse_tsplib(const std::string& text, const std::string& 
   const auto type = get("TYPE");
   const std::string kind_raw = type ? type->first : "TSP";
   std::string kind;
-  if (kind_raw == "TSP") kind = "tsp";
-  else if (kind_raw == "ATSP") kind = "atsp";
-  else if (kind_raw == "GTSP" || kind_raw == "AGTSP") kind = "gtsp";
-  else return bad(type->second, "TYPE '" + kind_raw + "' is not TSP, ATSP, GTSP or AGTSP");
+  if (kind_raw == "TSP")
+    kind = "tsp";
+  else if (kind_raw == "ATSP")
+    kind = "atsp";
+  else if (kind_raw == "GTSP" || kind_raw == "AGTSP")
+    kind = "gtsp";
+  else
+    return bad(type->second, "TYPE '" + kind_raw + "' is not TSP, ATSP, GTSP or AGTSP");
   const auto dim = get("DIMENSION");
   if (!dim) return Status::Invalid(name + ": the file has no DIMENSION line");
   long n = 0;
@@ -95,7 +107,8 @@ Result<MatrixInstance> parse_tsplib(const std::string& text, const std::string& 
   } catch (...) {
     return bad(dim->second, "DIMENSION '" + dim->first + "' is not an integer");
   }
-  if (n < 2 || n > 100000) return bad(dim->second, "DIMENSION " + std::to_string(n) + " is outside [2, 100000]");
+  if (n < 2 || n > 100000)
+    return bad(dim->second, "DIMENSION " + std::to_string(n) + " is outside [2, 100000]");
   const auto ewt = get("EDGE_WEIGHT_TYPE");
   if (!ewt) return Status::Invalid(name + ": the file has no EDGE_WEIGHT_TYPE line");
   const std::string wt = ewt->first;
@@ -112,9 +125,12 @@ Result<MatrixInstance> parse_tsplib(const std::string& text, const std::string& 
   };
   if (wt == "EUC_2D" || wt == "ATT" || wt == "GEO" || wt == "CEIL_2D") {
     if (coord_tokens.size() != 3 * N)
-      return Status::Invalid(name + ": NODE_COORD_SECTION holds " + std::to_string(coord_tokens.size()) +
-                             " numbers; DIMENSION " + std::to_string(n) + " needs " + std::to_string(3 * N) +
-                             (coord_tokens.empty() ? "" : " (last at line " + std::to_string(coord_tokens.back().line) + ")"));
+      return Status::Invalid(
+          name + ": NODE_COORD_SECTION holds " + std::to_string(coord_tokens.size()) +
+          " numbers; DIMENSION " + std::to_string(n) + " needs " + std::to_string(3 * N) +
+          (coord_tokens.empty()
+               ? ""
+               : " (last at line " + std::to_string(coord_tokens.back().line) + ")"));
     pos.resize(N);
     std::vector<char> seen(N, 0);
     for (std::size_t k = 0; k < N; ++k) {
@@ -122,9 +138,13 @@ Result<MatrixInstance> parse_tsplib(const std::string& text, const std::string& 
       if (auto s = number(coord_tokens[3 * k], id); !s.ok()) return s;
       if (auto s = number(coord_tokens[3 * k + 1], x); !s.ok()) return s;
       if (auto s = number(coord_tokens[3 * k + 2], y); !s.ok()) return s;
-      if (id != std::floor(id) || id < 1 || id > static_cast<double>(n)) return bad(coord_tokens[3 * k].line, "node number " + coord_tokens[3 * k].text + " is outside 1.." + std::to_string(n));
+      if (id != std::floor(id) || id < 1 || id > static_cast<double>(n))
+        return bad(coord_tokens[3 * k].line, "node number " + coord_tokens[3 * k].text +
+                                                 " is outside 1.." + std::to_string(n));
       const auto i = static_cast<std::size_t>(id) - 1;
-      if (seen[i]) return bad(coord_tokens[3 * k].line, "node " + coord_tokens[3 * k].text + " is listed twice");
+      if (seen[i])
+        return bad(coord_tokens[3 * k].line,
+                   "node " + coord_tokens[3 * k].text + " is listed twice");
       seen[i] = 1;
       pos[i] = Vec2d(x, y);
     }
@@ -143,14 +163,17 @@ Result<MatrixInstance> parse_tsplib(const std::string& text, const std::string& 
         } else {
           const double lat_i = geo_rad(pos[i].x()), lon_i = geo_rad(pos[i].y());
           const double lat_j = geo_rad(pos[j].x()), lon_j = geo_rad(pos[j].y());
-          const double q1 = std::cos(lon_i - lon_j), q2 = std::cos(lat_i - lat_j), q3 = std::cos(lat_i + lat_j);
-          c[i][j] = std::floor(6378.388 * std::acos(0.5 * ((1.0 + q1) * q2 - (1.0 - q1) * q3)) + 1.0);
+          const double q1 = std::cos(lon_i - lon_j), q2 = std::cos(lat_i - lat_j),
+                       q3 = std::cos(lat_i + lat_j);
+          c[i][j] =
+              std::floor(6378.388 * std::acos(0.5 * ((1.0 + q1) * q2 - (1.0 - q1) * q3)) + 1.0);
         }
       }
     if (wt == "GEO") pos.clear();  // latitudes and longitudes: no plane positions
   } else if (wt == "EXPLICIT") {
     const auto fmt = get("EDGE_WEIGHT_FORMAT");
-    if (!fmt) return Status::Invalid(name + ": EDGE_WEIGHT_TYPE EXPLICIT needs an EDGE_WEIGHT_FORMAT line");
+    if (!fmt)
+      return Status::Invalid(name + ": EDGE_WEIGHT_TYPE EXPLICIT needs an EDGE_WEIGHT_FORMAT line");
     const std::string f = fmt->first;
     std::vector<std::pair<std::size_t, std::size_t>> cells;
     for (std::size_t i = 0; i < N; ++i)
@@ -159,23 +182,30 @@ Result<MatrixInstance> parse_tsplib(const std::string& text, const std::string& 
             (f == "UPPER_DIAG_ROW" && j >= i) || (f == "LOWER_DIAG_ROW" && j <= i))
           cells.emplace_back(i, j);
       }
-    if (f != "FULL_MATRIX" && f != "UPPER_ROW" && f != "LOWER_ROW" && f != "UPPER_DIAG_ROW" && f != "LOWER_DIAG_ROW")
+    if (f != "FULL_MATRIX" && f != "UPPER_ROW" && f != "LOWER_ROW" && f != "UPPER_DIAG_ROW" &&
+        f != "LOWER_DIAG_ROW")
       return bad(fmt->second, "EDGE_WEIGHT_FORMAT '" + f + "' is not one scantour reads");
     if (weight_tokens.size() != cells.size())
-      return Status::Invalid(name + ": EDGE_WEIGHT_SECTION holds " + std::to_string(weight_tokens.size()) + " numbers; " +
-                             f + " of DIMENSION " + std::to_string(n) + " needs " + std::to_string(cells.size()) +
-                             (weight_tokens.empty() ? "" : " (last at line " + std::to_string(weight_tokens.back().line) + ")"));
+      return Status::Invalid(
+          name + ": EDGE_WEIGHT_SECTION holds " + std::to_string(weight_tokens.size()) +
+          " numbers; " + f + " of DIMENSION " + std::to_string(n) + " needs " +
+          std::to_string(cells.size()) +
+          (weight_tokens.empty()
+               ? ""
+               : " (last at line " + std::to_string(weight_tokens.back().line) + ")"));
     for (std::size_t k = 0; k < cells.size(); ++k) {
       double v;
       if (auto s = number(weight_tokens[k], v); !s.ok()) return s;
-      if (v < 0) return bad(weight_tokens[k].line, "cost " + weight_tokens[k].text + " is negative");
+      if (v < 0)
+        return bad(weight_tokens[k].line, "cost " + weight_tokens[k].text + " is negative");
       const auto [i, j] = cells[k];
       c[i][j] = v;
       if (f != "FULL_MATRIX") c[j][i] = v;
     }
     for (std::size_t i = 0; i < N; ++i) c[i][i] = 0.0;
   } else {
-    return bad(ewt->second, "EDGE_WEIGHT_TYPE '" + wt + "' is not EUC_2D, CEIL_2D, ATT, GEO or EXPLICIT");
+    return bad(ewt->second,
+               "EDGE_WEIGHT_TYPE '" + wt + "' is not EUC_2D, CEIL_2D, ATT, GEO or EXPLICIT");
   }
 
   MatrixInstance inst;
@@ -192,16 +222,20 @@ Result<MatrixInstance> parse_tsplib(const std::string& text, const std::string& 
     } catch (...) {
       return bad(sets->second, "GTSP_SETS '" + sets->first + "' is not an integer");
     }
-    if (m < 1 || m > n) return bad(sets->second, "GTSP_SETS " + std::to_string(m) + " is outside 1..DIMENSION");
+    if (m < 1 || m > n)
+      return bad(sets->second, "GTSP_SETS " + std::to_string(m) + " is outside 1..DIMENSION");
     num_pois = static_cast<std::size_t>(m);
     std::size_t k = 0;
     std::vector<char> set_seen(num_pois, 0), node_seen(N, 0);
     while (k < set_tokens.size()) {
       double sid;
       if (auto s = number(set_tokens[k], sid); !s.ok()) return s;
-      if (sid != std::floor(sid) || sid < 1 || sid > static_cast<double>(m)) return bad(set_tokens[k].line, "cluster number " + set_tokens[k].text + " is outside 1.." + std::to_string(m));
+      if (sid != std::floor(sid) || sid < 1 || sid > static_cast<double>(m))
+        return bad(set_tokens[k].line,
+                   "cluster number " + set_tokens[k].text + " is outside 1.." + std::to_string(m));
       const auto cl = static_cast<std::size_t>(sid) - 1;
-      if (set_seen[cl]) return bad(set_tokens[k].line, "cluster " + set_tokens[k].text + " is listed twice");
+      if (set_seen[cl])
+        return bad(set_tokens[k].line, "cluster " + set_tokens[k].text + " is listed twice");
       set_seen[cl] = 1;
       ++k;
       bool ended = false;
@@ -214,16 +248,23 @@ Result<MatrixInstance> parse_tsplib(const std::string& text, const std::string& 
           break;
         }
         if (v != std::floor(v) || v < 1 || v > static_cast<double>(n))
-          return bad(set_tokens[k - 1].line, "cluster " + std::to_string(cl + 1) + " names node " + set_tokens[k - 1].text + ", which does not exist (1.." + std::to_string(n) + ")");
+          return bad(set_tokens[k - 1].line,
+                     "cluster " + std::to_string(cl + 1) + " names node " + set_tokens[k - 1].text +
+                         ", which does not exist (1.." + std::to_string(n) + ")");
         const auto node = static_cast<std::size_t>(v) - 1;
-        if (node_seen[node]) return bad(set_tokens[k - 1].line, "node " + set_tokens[k - 1].text + " is in two clusters");
+        if (node_seen[node])
+          return bad(set_tokens[k - 1].line,
+                     "node " + set_tokens[k - 1].text + " is in two clusters");
         node_seen[node] = 1;
         rows[node].push_back(PoiId(cl));
       }
-      if (!ended) return bad(set_tokens.empty() ? line_no : set_tokens.back().line, "cluster " + std::to_string(cl + 1) + " is not closed by -1");
+      if (!ended)
+        return bad(set_tokens.empty() ? line_no : set_tokens.back().line,
+                   "cluster " + std::to_string(cl + 1) + " is not closed by -1");
     }
     for (std::size_t cl = 0; cl < num_pois; ++cl)
-      if (!set_seen[cl]) return Status::Invalid(name + ": GTSP_SET_SECTION lacks cluster " + std::to_string(cl + 1));
+      if (!set_seen[cl])
+        return Status::Invalid(name + ": GTSP_SET_SECTION lacks cluster " + std::to_string(cl + 1));
     // The start: the first node of the smallest cluster.
     std::vector<std::vector<int>> members(num_pois);
     for (std::size_t v = 0; v < N; ++v)
@@ -253,7 +294,12 @@ Result<MatrixInstance> parse_tsplib(const std::string& text, const std::string& 
   // In GTSP the start node's own cluster is covered by starting there.
   if (kind == "gtsp") {
     for (auto& r : cand_rows)
-      r.erase(std::remove_if(r.begin(), r.end(), [&](PoiId q) { return std::find(rows[s0].begin(), rows[s0].end(), q) != rows[s0].end(); }), r.end());
+      r.erase(std::remove_if(r.begin(), r.end(),
+                             [&](PoiId q) {
+                               return std::find(rows[s0].begin(), rows[s0].end(), q) !=
+                                      rows[s0].end();
+                             }),
+              r.end());
   }
   inst.visibility = VisibilityMatrix(num_pois, std::move(cand_rows));
   for (std::size_t a = 0; a < N; ++a) inst.file_ids.push_back(static_cast<int>(order[a]) + 1);
@@ -273,43 +319,54 @@ Result<MatrixInstance> parse_coverage_json(const std::string& text, const std::s
     if (j.value("format", "") != "scantour-coverage/1")
       return Status::Invalid(name + ": format must be \"scantour-coverage/1\"");
     const auto& nodes = j.at("nodes");
-    if (!nodes.is_array() || nodes.size() < 2) return Status::Invalid(name + ": nodes must list the start and at least one candidate");
+    if (!nodes.is_array() || nodes.size() < 2)
+      return Status::Invalid(name + ": nodes must list the start and at least one candidate");
     MatrixInstance in;
     in.kind = "coverage";
     in.name = j.value("name", name);
     const std::size_t n = nodes.size();
     for (std::size_t k = 0; k < n; ++k) {
       const double x = nodes[k].at("x").get<double>(), y = nodes[k].at("y").get<double>();
-      if (!std::isfinite(x) || !std::isfinite(y)) return Status::Invalid(name + ": nodes[" + std::to_string(k) + "] is not finite");
+      if (!std::isfinite(x) || !std::isfinite(y))
+        return Status::Invalid(name + ": nodes[" + std::to_string(k) + "] is not finite");
       in.positions.emplace_back(x, y);
       in.file_ids.push_back(static_cast<int>(k));
     }
     in.cost.assign(n, std::vector<double>(n, 0.0));
     if (j.contains("costs")) {
       const auto& m = j.at("costs");
-      if (!m.is_array() || m.size() != n) return Status::Invalid(name + ": costs must be an " + std::to_string(n) + " x " + std::to_string(n) + " matrix");
+      if (!m.is_array() || m.size() != n)
+        return Status::Invalid(name + ": costs must be an " + std::to_string(n) + " x " +
+                               std::to_string(n) + " matrix");
       for (std::size_t a = 0; a < n; ++a) {
-        if (!m[a].is_array() || m[a].size() != n) return Status::Invalid(name + ": costs[" + std::to_string(a) + "] must hold " + std::to_string(n) + " numbers");
+        if (!m[a].is_array() || m[a].size() != n)
+          return Status::Invalid(name + ": costs[" + std::to_string(a) + "] must hold " +
+                                 std::to_string(n) + " numbers");
         for (std::size_t b = 0; b < n; ++b) {
           const double v = m[a][b].is_null() ? INFINITY : m[a][b].get<double>();
-          if (std::isnan(v) || v < 0) return Status::Invalid(name + ": costs[" + std::to_string(a) + "][" + std::to_string(b) + "] must be >= 0 (null = no arc)");
+          if (std::isnan(v) || v < 0)
+            return Status::Invalid(name + ": costs[" + std::to_string(a) + "][" +
+                                   std::to_string(b) + "] must be >= 0 (null = no arc)");
           in.cost[a][b] = a == b ? 0.0 : v;
         }
       }
     } else {
       for (std::size_t a = 0; a < n; ++a)
-        for (std::size_t b = 0; b < n; ++b) in.cost[a][b] = (in.positions[a] - in.positions[b]).norm();
+        for (std::size_t b = 0; b < n; ++b)
+          in.cost[a][b] = (in.positions[a] - in.positions[b]).norm();
     }
     const std::size_t pois = j.at("pois").get<std::size_t>();
     const auto& vis = j.at("visibility");
     if (!vis.is_array() || vis.size() != n - 1)
-      return Status::Invalid(name + ": visibility must list, for each of the " + std::to_string(n - 1) + " candidates, the POIs it sees");
+      return Status::Invalid(name + ": visibility must list, for each of the " +
+                             std::to_string(n - 1) + " candidates, the POIs it sees");
     std::vector<std::vector<PoiId>> rows(n - 1);
     for (std::size_t v = 0; v + 1 < n; ++v)
       for (const auto& q : vis[v]) {
         const long id = q.get<long>();
         if (id < 0 || static_cast<std::size_t>(id) >= pois)
-          return Status::Invalid(name + ": visibility[" + std::to_string(v) + "] names POI " + std::to_string(id) + " (there are " + std::to_string(pois) + ")");
+          return Status::Invalid(name + ": visibility[" + std::to_string(v) + "] names POI " +
+                                 std::to_string(id) + " (there are " + std::to_string(pois) + ")");
         rows[v].push_back(PoiId(static_cast<std::int32_t>(id)));
       }
     in.visibility = VisibilityMatrix(pois, std::move(rows));

@@ -35,12 +35,13 @@ std::string encode_pgm(const GridGeometry& geo, const std::vector<CellClass>& ce
   return s;
 }
 
-std::string encode_map_yaml(const std::string& image, const GridGeometry& geo, const Vec3d& origin) {
+std::string encode_map_yaml(const std::string& image, const GridGeometry& geo,
+                            const Vec3d& origin) {
   std::ostringstream o;
   o << "image: " << image << "\n"
     << "resolution: " << format_double(geo.resolution) << "\n"
-    << "origin: [" << format_double(origin.x() + geo.x0) << ", " << format_double(origin.y() + geo.y0)
-    << ", 0.0]\n"
+    << "origin: [" << format_double(origin.x() + geo.x0) << ", "
+    << format_double(origin.y() + geo.y0) << ", 0.0]\n"
     << "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
   return o.str();
 }
@@ -73,20 +74,31 @@ Result<std::string> render_map_png(const MapDrawing& d) {
         const int i = std::min(g.width - 1, static_cast<int>(x / scale));
         const int j = g.height - 1 - std::min(g.height - 1, static_cast<int>(fy));
         switch (d.cells[g.index(i, j)]) {
-          case CellClass::kUnknown: grey = 190; break;
-          case CellClass::kObstacle: grey = 70; break;
-          case CellClass::kFree: grey = 228; break;
-          case CellClass::kStandable: grey = 255; break;
+          case CellClass::kUnknown:
+            grey = 190;
+            break;
+          case CellClass::kObstacle:
+            grey = 70;
+            break;
+          case CellClass::kFree:
+            grey = 228;
+            break;
+          case CellClass::kStandable:
+            grey = 255;
+            break;
         }
       }
       row[x] = (grey << 16) | (grey << 8) | grey;
     }
   }
   cairo_surface_mark_dirty(surface.get());
-  std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surface.get()), &cairo_destroy);
+  std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surface.get()),
+                                                        &cairo_destroy);
   cairo_t* c = cr.get();
   auto px = [&](const Vec2d& p) { return (p.x() - g.x0) * ppm; };
-  auto py = [&](const Vec2d& p) { return title_px + (g.y0 + g.height * g.resolution - p.y()) * ppm; };
+  auto py = [&](const Vec2d& p) {
+    return title_px + (g.y0 + g.height * g.resolution - p.y()) * ppm;
+  };
   cairo_select_font_face(c, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
   // Sight lines first, under the markers.
   cairo_set_line_width(c, 1.2);

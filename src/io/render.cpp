@@ -25,8 +25,8 @@ Result<std::string> render_topdown_png(std::span<const Vec3f> points, const Vec3
   const int w = static_cast<int>(std::ceil((b.size().x() + 2 * m) * ppm));
   const int h = static_cast<int>(std::ceil((b.size().y() + 2 * m) * ppm + title_px));
   if (w <= 0 || h <= 0 || static_cast<double>(w) * h > 64e6)
-    return Status::Invalid("the picture would be " + std::to_string(w) + " x " +
-                           std::to_string(h) + " pixels; lower pixels_per_metre");
+    return Status::Invalid("the picture would be " + std::to_string(w) + " x " + std::to_string(h) +
+                           " pixels; lower pixels_per_metre");
   // Two layers: ground points (light grey, dilated so sparse floors read as a surface) and
   // points from 0.3 to 2.5 m above the ground (dark: walls and obstacles a vehicle meets).
   auto px = [&](double x) { return (x - b.min.x() + m) * ppm; };
@@ -43,7 +43,8 @@ Result<std::string> render_topdown_png(std::span<const Vec3f> points, const Vec3
     const int i = static_cast<int>(px(q.x())), j = static_cast<int>(py(q.y()));
     if (i < 0 || i >= w || j < 0 || j >= h) continue;
     const double dz = p.z() - ground;
-    const std::size_t k = static_cast<std::size_t>(j) * static_cast<std::size_t>(w) + static_cast<std::size_t>(i);
+    const std::size_t k =
+        static_cast<std::size_t>(j) * static_cast<std::size_t>(w) + static_cast<std::size_t>(i);
     if (dz > 0.3 && dz < 2.5) {
       wall[k] = 1;
     } else if (dz <= 0.3) {
@@ -58,7 +59,8 @@ Result<std::string> render_topdown_png(std::span<const Vec3f> points, const Vec3
       for (int dj = -r; dj <= r; ++dj)
         for (int di = -r; di <= r; ++di) {
           const int ii = i + di, jj = j + dj;
-          if (ii >= 0 && ii < w && jj >= 0 && jj < h) floor_d[static_cast<std::size_t>(jj) * w + ii] = 1;
+          if (ii >= 0 && ii < w && jj >= 0 && jj < h)
+            floor_d[static_cast<std::size_t>(jj) * w + ii] = 1;
         }
     }
 
@@ -73,13 +75,15 @@ Result<std::string> render_topdown_png(std::span<const Vec3f> points, const Vec3
   for (int j = 0; j < h; ++j) {
     auto* row = reinterpret_cast<std::uint32_t*>(data + static_cast<std::ptrdiff_t>(j) * stride);
     for (int i = 0; i < w; ++i) {
-      const std::size_t k = static_cast<std::size_t>(j) * static_cast<std::size_t>(w) + static_cast<std::size_t>(i);
+      const std::size_t k =
+          static_cast<std::size_t>(j) * static_cast<std::size_t>(w) + static_cast<std::size_t>(i);
       const std::uint32_t g = wall[k] ? 40u : (floor_d[k] ? 225u : 255u);
       row[i] = (g << 16) | (g << 8) | g;
     }
   }
   cairo_surface_mark_dirty(surface.get());
-  std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surface.get()), &cairo_destroy);
+  std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surface.get()),
+                                                        &cairo_destroy);
   cairo_t* c = cr.get();
   cairo_select_font_face(c, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
   if (!style.title.empty()) {

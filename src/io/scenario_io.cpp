@@ -1,14 +1,15 @@
-#include <yaml-cpp/yaml.h>
-#include <algorithm>
-#include <optional>
+#include "scantour/io/scenario_io.hpp"
 
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
 #include "scantour/io/files.hpp"
-#include "scantour/io/scenario_io.hpp"
 
 namespace scantour::io {
 namespace {
@@ -22,13 +23,15 @@ class Reader {
  public:
   explicit Reader(std::string name) : name_(std::move(name)) {}
 
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& what) const {
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& key,
+                         const std::string& what) const {
     std::string where = name_;
     if (n.IsDefined() && n.Mark().line >= 0) where += ":" + std::to_string(n.Mark().line + 1);
     throw ParseError{where + ": " + key + ": " + what};
   }
 
-  void only_keys(const YAML::Node& map, const std::string& key, std::set<std::string> allowed) const {
+  void only_keys(const YAML::Node& map, const std::string& key,
+                 std::set<std::string> allowed) const {
     if (!map.IsMap()) fail(map, key, "must be a mapping of keys to values");
     for (const auto& kv : map) {
       const auto k = kv.first.as<std::string>();
@@ -90,7 +93,8 @@ class Reader {
 Scenario parse(const YAML::Node& root, const Reader& r) {
   Scenario s;
   if (!root.IsDefined() || root.IsNull()) r.fail(root, "(file)", "is empty");
-  r.only_keys(root, "", {"format", "name", "epsg", "start", "vehicle", "sensor", "map", "pois", "zones"});
+  r.only_keys(root, "",
+              {"format", "name", "epsg", "start", "vehicle", "sensor", "map", "pois", "zones"});
   if (root["format"].IsDefined()) {
     const std::string f = r.text(root, "format", "format");
     if (f != "scantour-scenario/1")
@@ -105,15 +109,16 @@ Scenario parse(const YAML::Node& root, const Reader& r) {
   const YAML::Node start = root["start"];
   if (!start.IsDefined()) r.fail(root, "start", "is required (x, y, yaw)");
   r.only_keys(start, "start", {"x", "y", "yaw"});
-  s.start = {r.number(start, "start", "x", std::nullopt), r.number(start, "start", "y", std::nullopt),
-             r.number(start, "start", "yaw", 0.0)};
+  s.start = {r.number(start, "start", "x", std::nullopt),
+             r.number(start, "start", "y", std::nullopt), r.number(start, "start", "yaw", 0.0)};
   if (const YAML::Node v = root["vehicle"]; v.IsDefined()) {
     r.only_keys(v, "vehicle", {"length", "width", "height", "min_turning_radius", "can_reverse"});
     VehicleParams d;
     s.vehicle.length = r.number(v, "vehicle", "length", d.length);
     s.vehicle.width = r.number(v, "vehicle", "width", d.width);
     s.vehicle.height = r.number(v, "vehicle", "height", d.height);
-    s.vehicle.min_turning_radius = r.number(v, "vehicle", "min_turning_radius", d.min_turning_radius);
+    s.vehicle.min_turning_radius =
+        r.number(v, "vehicle", "min_turning_radius", d.min_turning_radius);
     s.vehicle.can_reverse = r.boolean(v, "vehicle", "can_reverse", d.can_reverse);
   }
   if (const YAML::Node v = root["sensor"]; v.IsDefined()) {
@@ -141,9 +146,9 @@ Scenario parse(const YAML::Node& root, const Reader& r) {
     const std::string key = "pois[" + std::to_string(i) + "]";
     const YAML::Node p = pois[i];
     r.only_keys(p, key, {"id", "x", "y", "z"});
-    s.pois.push_back({r.text(p, key + ".id", "id"),
-                      Vec3d(r.number(p, key, "x", std::nullopt), r.number(p, key, "y", std::nullopt),
-                            r.number(p, key, "z", std::nullopt))});
+    s.pois.push_back({r.text(p, key + ".id", "id"), Vec3d(r.number(p, key, "x", std::nullopt),
+                                                          r.number(p, key, "y", std::nullopt),
+                                                          r.number(p, key, "z", std::nullopt))});
   }
   if (const YAML::Node zones = root["zones"]; zones.IsDefined()) {
     if (!zones.IsSequence()) r.fail(zones, "zones", "must be a list");
@@ -164,7 +169,8 @@ Scenario parse(const YAML::Node& root, const Reader& r) {
         YAML::Node m;
         m["x"] = c[0];
         m["y"] = c[1];
-        zone.polygon.emplace_back(r.number(m, ck, "x", std::nullopt), r.number(m, ck, "y", std::nullopt));
+        zone.polygon.emplace_back(r.number(m, ck, "x", std::nullopt),
+                                  r.number(m, ck, "y", std::nullopt));
       }
       s.zones.push_back(std::move(zone));
     }
@@ -213,8 +219,8 @@ std::string format_scenario(const Scenario& s, const std::string& comment) {
   if (s.sensor.min_elevation) o << ", min_elevation: " << d(*s.sensor.min_elevation);
   if (s.sensor.max_elevation) o << ", max_elevation: " << d(*s.sensor.max_elevation);
   o << "}\n";
-  o << "map: {resolution: " << d(s.map.resolution) << ", max_ground_slope: "
-    << d(s.map.max_ground_slope) << ", max_step: " << d(s.map.max_step);
+  o << "map: {resolution: " << d(s.map.resolution)
+    << ", max_ground_slope: " << d(s.map.max_ground_slope) << ", max_step: " << d(s.map.max_step);
   if (s.map.fill_radius != MapParams{}.fill_radius) o << ", fill_radius: " << d(s.map.fill_radius);
   o << "}\n";
   o << "pois:\n";

@@ -15,7 +15,8 @@ namespace {
 
 /// OMPL's state objects are not free to allocate in a hot loop; keep two per thread.
 struct States {
-  explicit States(const ob::StateSpace& space) : space_(space), a(space.allocState()), b(space.allocState()) {}
+  explicit States(const ob::StateSpace& space)
+      : space_(space), a(space.allocState()), b(space.allocState()) {}
   ~States() {
     space_.freeState(a);
     space_.freeState(b);
@@ -33,15 +34,17 @@ void set(ob::State* s, const Pose2& p) {
   se2->setYaw(p.yaw);
 }
 
-char letter(int t) { return t == 1 ? 'L' : t == 2 ? 'S' : t == 3 ? 'R' : 0; }
+char letter(int t) {
+  return t == 1 ? 'L' : t == 2 ? 'S' : t == 3 ? 'R' : 0;
+}
 
 }  // namespace
 
 Pose2 advance(const Pose2& p, double kappa, double s) {
   if (std::abs(kappa) < 1e-12) return {p.x + s * std::cos(p.yaw), p.y + s * std::sin(p.yaw), p.yaw};
   const double yaw = p.yaw + kappa * s;
-  return {p.x + (std::sin(yaw) - std::sin(p.yaw)) / kappa, p.y - (std::cos(yaw) - std::cos(p.yaw)) / kappa,
-          wrap_angle(yaw)};
+  return {p.x + (std::sin(yaw) - std::sin(p.yaw)) / kappa,
+          p.y - (std::cos(yaw) - std::cos(p.yaw)) / kappa, wrap_angle(yaw)};
 }
 
 Curve shortest_curve(const Pose2& a, const Pose2& b, double radius, bool reverse) {
@@ -67,7 +70,9 @@ Curve shortest_curve(const Pose2& a, const Pose2& b, double radius, bool reverse
     const auto path = space.dubins(st.a, st.b);
     for (int k = 0; k < 3; ++k) {
       const auto t = path.type_[k];
-      c.type[c.segments] = t == ob::DubinsStateSpace::DUBINS_LEFT ? 'L' : t == ob::DubinsStateSpace::DUBINS_RIGHT ? 'R' : 'S';
+      c.type[c.segments] = t == ob::DubinsStateSpace::DUBINS_LEFT    ? 'L'
+                           : t == ob::DubinsStateSpace::DUBINS_RIGHT ? 'R'
+                                                                     : 'S';
       c.length[c.segments] = path.length_[k] * radius;
       ++c.segments;
     }
@@ -76,7 +81,8 @@ Curve shortest_curve(const Pose2& a, const Pose2& b, double radius, bool reverse
   return c;
 }
 
-void sample_curve(const Pose2& a, const Curve& c, double radius, double step, std::vector<PathPose>& out) {
+void sample_curve(const Pose2& a, const Curve& c, double radius, double step,
+                  std::vector<PathPose>& out) {
   Pose2 p = a;
   for (int k = 0; k < c.segments; ++k) {
     const double len = c.length[k];
@@ -104,7 +110,8 @@ ArcResult CurveArcPlanner::plan(const ArcQuery& q, const StopCondition&) const {
     best = shortest_curve(q.from, goal, radius_, reverse_);
   } else {
     for (int b = 0; b < bins_; ++b) {
-      const Pose2 g{q.to.x(), q.to.y(), wrap_angle(b * 2 * std::numbers::pi / bins_ - std::numbers::pi)};
+      const Pose2 g{q.to.x(), q.to.y(),
+                    wrap_angle(b * 2 * std::numbers::pi / bins_ - std::numbers::pi)};
       const Curve c = shortest_curve(q.from, g, radius_, reverse_);
       if (c.total < best.total) {
         best = c;
@@ -116,7 +123,8 @@ ArcResult CurveArcPlanner::plan(const ArcQuery& q, const StopCondition&) const {
   r.arrival = goal;
   r.path.push_back({q.from.x, q.from.y, q.from.yaw, false});
   sample_curve(q.from, best, radius_, 0.1, r.path);
-  for (std::size_t i = 1; i < r.path.size(); ++i) r.gear_changes += r.path[i].reverse != r.path[i - 1].reverse && i > 1;
+  for (std::size_t i = 1; i < r.path.size(); ++i)
+    r.gear_changes += r.path[i].reverse != r.path[i - 1].reverse && i > 1;
   return r;
 }
 

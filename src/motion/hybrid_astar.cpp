@@ -17,17 +17,19 @@ struct Node {
   Pose2 pose;
   double g = 0.0;
   std::int32_t parent = -1;
-  std::int8_t steer = 0;   ///< -1 right, 0 straight, +1 left
+  std::int8_t steer = 0;  ///< -1 right, 0 straight, +1 left
   bool reverse = false;
 };
 
 }  // namespace
 
 Status HybridAStarOptions::validate() const {
-  if (heading_bins < 8 || heading_bins > 720) return Status::Invalid("hybrid A*: heading_bins must be 8 to 720");
+  if (heading_bins < 8 || heading_bins > 720)
+    return Status::Invalid("hybrid A*: heading_bins must be 8 to 720");
   if (!(reverse_factor >= 1.0) || !(steer_factor >= 1.0) || !(gear_change_cost >= 0.0))
     return Status::Invalid("hybrid A*: penalty factors must be >= 1 and the gear change cost >= 0");
-  if (!(step >= 0.0) || !(sample_step >= 0.0)) return Status::Invalid("hybrid A*: steps must be >= 0");
+  if (!(step >= 0.0) || !(sample_step >= 0.0))
+    return Status::Invalid("hybrid A*: steps must be >= 0");
   if (analytic_every < 1) return Status::Invalid("hybrid A*: analytic_every must be >= 1");
   if (!(heuristic_weight >= 1.0 && heuristic_weight <= 10.0))
     return Status::Invalid("hybrid A*: heuristic_weight must be within [1, 10]");
@@ -41,7 +43,10 @@ struct HybridAStar::Heuristic2D {
 
 HybridAStar::HybridAStar(const density::NavigabilityGrid& grid, const VehicleParams& vehicle,
                          const HybridAStarOptions& options)
-    : grid_(&grid), vehicle_(vehicle), opt_(options), checker_(grid, vehicle, options.heading_bins) {
+    : grid_(&grid),
+      vehicle_(vehicle),
+      opt_(options),
+      checker_(grid, vehicle, options.heading_bins) {
   const double r = grid.geometry().resolution;
   if (opt_.step <= 0.0) opt_.step = std::max(0.2, 1.5 * std::sqrt(2.0) * r);
   if (opt_.sample_step <= 0.0) opt_.sample_step = r;
@@ -49,7 +54,8 @@ HybridAStar::HybridAStar(const density::NavigabilityGrid& grid, const VehiclePar
 
 HybridAStar::~HybridAStar() = default;
 
-std::shared_ptr<const HybridAStar::Heuristic2D> HybridAStar::heuristic_for(const Vec2d& goal) const {
+std::shared_ptr<const HybridAStar::Heuristic2D> HybridAStar::heuristic_for(
+    const Vec2d& goal) const {
   const GridGeometry& g = grid_->geometry();
   const auto cell = g.cell_of(goal.x(), goal.y());
   if (!cell) return nullptr;
@@ -70,7 +76,8 @@ std::shared_ptr<const HybridAStar::Heuristic2D> HybridAStar::heuristic_for(const
     auto [d, k] = pq.top();
     pq.pop();
     if (d > h->dist[k]) continue;
-    const int i = static_cast<int>(k % static_cast<std::uint32_t>(g.width)), j = static_cast<int>(k / static_cast<std::uint32_t>(g.width));
+    const int i = static_cast<int>(k % static_cast<std::uint32_t>(g.width)),
+              j = static_cast<int>(k / static_cast<std::uint32_t>(g.width));
     for (int dj = -1; dj <= 1; ++dj)
       for (int di = -1; di <= 1; ++di) {
         if (!di && !dj) continue;
@@ -97,8 +104,8 @@ ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const 
     res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return res;
   };
-  if (!std::isfinite(q.from.x) || !std::isfinite(q.from.y) || !std::isfinite(q.from.yaw) || !q.to.allFinite() ||
-      (q.to_yaw && !std::isfinite(*q.to_yaw)))
+  if (!std::isfinite(q.from.x) || !std::isfinite(q.from.y) || !std::isfinite(q.from.yaw) ||
+      !q.to.allFinite() || (q.to_yaw && !std::isfinite(*q.to_yaw)))
     return finish(ArcStatus::kStartInCollision, "the query holds a non-finite number");
   const GridGeometry& g = grid_->geometry();
   const double radius = vehicle_.min_turning_radius;
@@ -110,7 +117,8 @@ ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const 
   if (q.to_yaw) {
     goal_yaws.push_back(*q.to_yaw);
   } else {
-    for (int b = 0; b < opt_.heading_bins; ++b) goal_yaws.push_back(wrap_angle(b * kTwoPi / opt_.heading_bins - std::numbers::pi));
+    for (int b = 0; b < opt_.heading_bins; ++b)
+      goal_yaws.push_back(wrap_angle(b * kTwoPi / opt_.heading_bins - std::numbers::pi));
   }
   std::vector<double> free_yaws;
   std::vector<char> free_bin(goal_yaws.size(), 0);
@@ -119,12 +127,15 @@ ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const 
       free_yaws.push_back(goal_yaws[b]);
       free_bin[b] = 1;
     }
-  if (free_yaws.empty()) return finish(ArcStatus::kGoalInCollision, "the vehicle fits at the goal in no heading");
+  if (free_yaws.empty())
+    return finish(ArcStatus::kGoalInCollision, "the vehicle fits at the goal in no heading");
   const auto h2d = heuristic_for(q.to);
   const auto start_cell = g.cell_of(q.from.x, q.from.y);
-  if (!h2d || !start_cell) return finish(ArcStatus::kGoalInCollision, "the goal lies outside the map");
+  if (!h2d || !start_cell)
+    return finish(ArcStatus::kGoalInCollision, "the goal lies outside the map");
   if (!std::isfinite(h2d->dist[g.index(start_cell->first, start_cell->second)]))
-    return finish(ArcStatus::kExhausted, "the goal is not connected to the start on passable ground");
+    return finish(ArcStatus::kExhausted,
+                  "the goal is not connected to the start on passable ground");
 
   const int bins = opt_.heading_bins;
   auto state_of = [&](const Pose2& p) -> std::int64_t {
@@ -137,19 +148,22 @@ ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const 
   auto h = [&](const Pose2& p) {
     const double euclid = std::hypot(q.to.x() - p.x, q.to.y() - p.y);
     double best = euclid;
-    if (q.to_yaw) best = std::max(best, shortest_curve(p, {q.to.x(), q.to.y(), *q.to_yaw}, radius, can_reverse).total);
+    if (q.to_yaw)
+      best = std::max(
+          best, shortest_curve(p, {q.to.x(), q.to.y(), *q.to_yaw}, radius, can_reverse).total);
     const auto c = g.cell_of(p.x, p.y);
     if (c) best = std::max(best, static_cast<double>(h2d->dist[g.index(c->first, c->second)]));
     return best;
   };
   auto step_cost = [&](const Pose2& at, double len, bool reverse, bool steer) {
     const double u = std::clamp(checker_.utility_at(at.x, at.y), 0.0, 1.0);
-    return len * (reverse ? opt_.reverse_factor : 1.0) * (steer ? opt_.steer_factor : 1.0) * (2.0 - u);
+    return len * (reverse ? opt_.reverse_factor : 1.0) * (steer ? opt_.steer_factor : 1.0) *
+           (2.0 - u);
   };
   // Cost of following a curve from a node, or infinity if it collides.
   std::vector<PathPose> samples;
-  auto curve_cost = [&](const Pose2& from, bool from_reverse, bool has_gear, const Curve& c, double& length,
-                        int& switches) -> double {
+  auto curve_cost = [&](const Pose2& from, bool from_reverse, bool has_gear, const Curve& c,
+                        double& length, int& switches) -> double {
     samples.clear();
     sample_curve(from, c, radius, opt_.sample_step, samples);
     double cost = 0.0;
@@ -205,7 +219,8 @@ ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const 
     if (stop.should_stop(expansions) || nodes.size() >= opt_.max_nodes) {
       if (best_node >= 0) break;
       res.expansions = expansions;
-      return finish(ArcStatus::kBudgetSpent, "the search was stopped after " + std::to_string(expansions) +
+      return finish(ArcStatus::kBudgetSpent, "the search was stopped after " +
+                                                 std::to_string(expansions) +
                                                  " expansions without reaching the goal");
     }
     ++expansions;
@@ -213,16 +228,20 @@ ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const 
     // Analytic expansion to the goal. With a free arrival heading, a few candidate headings
     // (the bins nearest to the bearing to the goal and to the current heading);
     // with a fixed one, that heading.
-    if (hn < opt_.analytic_near || expansions % static_cast<std::size_t>(opt_.analytic_every) == 1) {
+    if (hn < opt_.analytic_near ||
+        expansions % static_cast<std::size_t>(opt_.analytic_every) == 1) {
       std::vector<double> cands;
       if (q.to_yaw) {
         cands = free_yaws;
       } else {
         const double bearing = std::atan2(q.to.y() - n.pose.y, q.to.x() - n.pose.x);
         for (double a : {bearing, n.pose.yaw}) {
-          int b = static_cast<int>(std::lround((wrap_angle(a) + std::numbers::pi) / kTwoPi * bins)) % bins;
+          int b =
+              static_cast<int>(std::lround((wrap_angle(a) + std::numbers::pi) / kTwoPi * bins)) %
+              bins;
           if (free_bin[static_cast<std::size_t>(b)] &&
-              std::find(cands.begin(), cands.end(), goal_yaws[static_cast<std::size_t>(b)]) == cands.end())
+              std::find(cands.begin(), cands.end(), goal_yaws[static_cast<std::size_t>(b)]) ==
+                  cands.end())
             cands.push_back(goal_yaws[static_cast<std::size_t>(b)]);
         }
       }
@@ -262,15 +281,19 @@ ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const 
           it->second = g2;
         }
         nodes.push_back({p, g2, id, static_cast<std::int8_t>(steer), reverse});
-        open.emplace(g2 + opt_.heuristic_weight * h(p), static_cast<std::int32_t>(nodes.size() - 1));
+        open.emplace(g2 + opt_.heuristic_weight * h(p),
+                     static_cast<std::int32_t>(nodes.size() - 1));
       }
     }
   }
   res.expansions = expansions;
-  if (best_node < 0) return finish(ArcStatus::kExhausted, "no path: the reachable search space holds no way to the goal");
+  if (best_node < 0)
+    return finish(ArcStatus::kExhausted,
+                  "no path: the reachable search space holds no way to the goal");
   // Rebuild: primitives from the start to best_node, then the analytic curve.
   std::vector<std::int32_t> chain;
-  for (std::int32_t k = best_node; k >= 0; k = nodes[static_cast<std::size_t>(k)].parent) chain.push_back(k);
+  for (std::int32_t k = best_node; k >= 0; k = nodes[static_cast<std::size_t>(k)].parent)
+    chain.push_back(k);
   std::reverse(chain.begin(), chain.end());
   res.path.push_back({q.from.x, q.from.y, q.from.yaw, false});
   for (std::size_t k = 1; k < chain.size(); ++k) {
@@ -282,7 +305,8 @@ ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const 
       res.path.push_back({p.x, p.y, p.yaw, b.reverse});
     }
   }
-  sample_curve(nodes[static_cast<std::size_t>(best_node)].pose, best_curve, radius, opt_.sample_step, res.path);
+  sample_curve(nodes[static_cast<std::size_t>(best_node)].pose, best_curve, radius,
+               opt_.sample_step, res.path);
   res.cost = best_total;
   // Arc lengths, not the chords between samples.
   res.length = static_cast<double>(chain.size() - 1) * step + best_curve.total;

@@ -51,8 +51,8 @@ class PositionGoal : public ob::GoalSampleableRegion {
 
 }  // namespace
 
-ArcResult plan_with_ompl(const density::NavigabilityGrid& grid, const VehicleParams& vehicle, const ArcQuery& q,
-                         double time_limit, std::uint64_t seed) {
+ArcResult plan_with_ompl(const density::NavigabilityGrid& grid, const VehicleParams& vehicle,
+                         const ArcQuery& q, double time_limit, std::uint64_t seed) {
   static std::once_flag once;
   std::call_once(once, [&] {
     ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed));
@@ -76,7 +76,8 @@ ArcResult plan_with_ompl(const density::NavigabilityGrid& grid, const VehiclePar
   });
   // OMPL's resolution is a fraction of the space's extent, too coarse for Reeds-Shepp curves:
   // set half a cell in metres.
-  ss.getSpaceInformation()->setStateValidityCheckingResolution(0.5 * g.resolution / space->getMaximumExtent());
+  ss.getSpaceInformation()->setStateValidityCheckingResolution(0.5 * g.resolution /
+                                                               space->getMaximumExtent());
   ob::ScopedState<> start(space);
   start->as<ob::SE2StateSpace::StateType>()->setXY(q.from.x, q.from.y);
   start->as<ob::SE2StateSpace::StateType>()->setYaw(q.from.yaw);

@@ -5,7 +5,8 @@
 
 namespace scantour::motion {
 
-FootprintChecker::FootprintChecker(const density::NavigabilityGrid& grid, const VehicleParams& v, int heading_bins)
+FootprintChecker::FootprintChecker(const density::NavigabilityGrid& grid, const VehicleParams& v,
+                                   int heading_bins)
     : grid_(&grid), vehicle_(v), bins_(std::max(1, heading_bins)) {
   inner_ = 0.5 * v.width;
   outer_ = 0.5 * std::hypot(v.length, v.width);
@@ -28,12 +29,14 @@ FootprintChecker::FootprintChecker(const density::NavigabilityGrid& grid, const 
       for (int si = 0; si < kSub; ++si) {
         // The pose's offset from its cell's centre: the centre of sub-cell (si, sj).
         const double ox = (si + 0.5) * sub - 0.5 * r, oy = (sj + 0.5) * sub - 0.5 * r;
-        auto& t = templates_[(static_cast<std::size_t>(b) * kSub + static_cast<std::size_t>(sj)) * kSub +
-                             static_cast<std::size_t>(si)];
+        auto& t =
+            templates_[(static_cast<std::size_t>(b) * kSub + static_cast<std::size_t>(sj)) * kSub +
+                       static_cast<std::size_t>(si)];
         for (int dj = -reach; dj <= reach; ++dj)
           for (int di = -reach; di <= reach; ++di) {
             const double dx = di * r - ox, dy = dj * r - oy;
-            if (std::abs(dx * cy + dy * sy) <= hl && std::abs(-dx * sy + dy * cy) <= hw) t.emplace_back(di, dj);
+            if (std::abs(dx * cy + dy * sy) <= hl && std::abs(-dx * sy + dy * cy) <= hw)
+              t.emplace_back(di, dj);
           }
       }
   }
@@ -76,11 +79,14 @@ bool FootprintChecker::exact(double x, double y, double yaw) const {
   int b = static_cast<int>(std::floor((wrap_angle(yaw) + M_PI) / (2.0 * M_PI) * bins_));
   b = std::clamp(b, 0, bins_ - 1);
   const Vec2d centre = g.center(c->first, c->second);
-  const int si = std::clamp(static_cast<int>((x - centre.x() + 0.5 * g.resolution) / g.resolution * kSub), 0, kSub - 1);
-  const int sj = std::clamp(static_cast<int>((y - centre.y() + 0.5 * g.resolution) / g.resolution * kSub), 0, kSub - 1);
+  const int si = std::clamp(
+      static_cast<int>((x - centre.x() + 0.5 * g.resolution) / g.resolution * kSub), 0, kSub - 1);
+  const int sj = std::clamp(
+      static_cast<int>((y - centre.y() + 0.5 * g.resolution) / g.resolution * kSub), 0, kSub - 1);
   bool all_free = true;
-  for (const auto& [di, dj] : templates_[(static_cast<std::size_t>(b) * kSub + static_cast<std::size_t>(sj)) * kSub +
-                                         static_cast<std::size_t>(si)]) {
+  for (const auto& [di, dj] :
+       templates_[(static_cast<std::size_t>(b) * kSub + static_cast<std::size_t>(sj)) * kSub +
+                  static_cast<std::size_t>(si)]) {
     const int i = c->first + di, j = c->second + dj;
     if (!g.contains(i, j) || grid_->state(i, j) != density::Traversability::kFree) {
       all_free = false;
@@ -92,7 +98,8 @@ bool FootprintChecker::exact(double x, double y, double yaw) const {
   const double grow = 0.5 * std::sqrt(2.0) * g.resolution;
   const double hl = 0.5 * vehicle_.length + grow, hw = 0.5 * vehicle_.width + grow;
   const double cy = std::cos(yaw), sy = std::sin(yaw);
-  const double ex = std::abs(hl * cy) + std::abs(hw * sy), ey = std::abs(hl * sy) + std::abs(hw * cy);
+  const double ex = std::abs(hl * cy) + std::abs(hw * sy),
+               ey = std::abs(hl * sy) + std::abs(hw * cy);
   if (x - ex < g.x0 || y - ey < g.y0 || x + ex > g.x0 + g.width * g.resolution ||
       y + ey > g.y0 + g.height * g.resolution)
     return false;  // the box leaves the grid

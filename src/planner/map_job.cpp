@@ -50,9 +50,9 @@ Result<MapJob> run_map_job(const std::string& scan, const std::optional<Scenario
     job.times.load = seconds_since(t0);
     job.origin = c->origin;
     auto t1 = std::chrono::steady_clock::now();
-    auto m = opt.ray_origin
-                 ? density::OccupancyMap::from_rays(c->points, (*opt.ray_origin - c->origin).cast<float>(), res)
-                 : density::OccupancyMap::from_points(c->points, res);
+    auto m = opt.ray_origin ? density::OccupancyMap::from_rays(
+                                  c->points, (*opt.ray_origin - c->origin).cast<float>(), res)
+                            : density::OccupancyMap::from_points(c->points, res);
     if (!m.ok()) return m.status().with_context(scan);
     job.times.octree = seconds_since(t1);
     job.map.emplace(std::move(m).value());
@@ -62,20 +62,23 @@ Result<MapJob> run_map_job(const std::string& scan, const std::optional<Scenario
     Box3d scan_bounds = job.map->occupied_bounds();
     scan_bounds.min += job.origin;
     scan_bounds.max += job.origin;
-    if (auto s = job.scenario.validate_against(scan_bounds, 0.5 * job.scenario.sensor.max_range); !s.ok())
+    if (auto s = job.scenario.validate_against(scan_bounds, 0.5 * job.scenario.sensor.max_range);
+        !s.ok())
       return s;
   }
   auto t2 = std::chrono::steady_clock::now();
   auto nav_opt = density::NavigabilityOptions::from_scenario(job.scenario, job.origin);
   if (opt.fill_radius) nav_opt.fill_radius = *opt.fill_radius;
   static const std::vector<Vec3f> kNoPoints;
-  auto grid = density::NavigabilityGrid::build(*job.map, job.cloud ? job.cloud->points : kNoPoints, nav_opt);
+  auto grid = density::NavigabilityGrid::build(*job.map, job.cloud ? job.cloud->points : kNoPoints,
+                                               nav_opt);
   if (!grid.ok()) return grid.status().with_context(scan);
   job.times.navigability = seconds_since(t2);
   job.grid.emplace(std::move(grid).value());
   if (job.grid->count(density::Traversability::kFree) == 0)
     return Status::Invalid(scan + ": no drivable ground found (no horizontal surface with " +
-                           std::to_string(job.scenario.vehicle.height) + " m of free space above it)");
+                           std::to_string(job.scenario.vehicle.height) +
+                           " m of free space above it)");
   if (!job.has_scenario || !opt.viewpoints) return job;
 
   auto t3 = std::chrono::steady_clock::now();
@@ -91,8 +94,9 @@ Result<MapJob> run_map_job(const std::string& scan, const std::optional<Scenario
   vo.threads = opt.threads;
   vo.stride = opt.stride;
   auto t4 = std::chrono::steady_clock::now();
-  auto vs = visibility::compute_viewpoints(*job.grid, *job.map, **occ, pois,
-                                           Vec2d(job.scenario.start.x, job.scenario.start.y) - job.origin.head<2>(), vo);
+  auto vs = visibility::compute_viewpoints(
+      *job.grid, *job.map, **occ, pois,
+      Vec2d(job.scenario.start.x, job.scenario.start.y) - job.origin.head<2>(), vo);
   if (!vs.ok()) return vs.status().with_context(scan);
   job.times.viewpoints = seconds_since(t4);
   job.viewpoints.emplace(std::move(vs).value());
@@ -113,9 +117,12 @@ std::string viewpoints_json(const MapJob& job) {
     const Vec3d p = vp.sensor + job.origin;
     json sees = json::array();
     for (PoiId q : vp.sees) sees.push_back(job.scenario.pois[q.index()].id);
-    json e = {{"index", v}, {"kind", visibility::to_string(vp.kind)}, {"x", p.x()}, {"y", p.y()},
-              {"sensor_z", p.z()}, {"clearance", vp.clearance}, {"sees", sees}};
-    if (vp.kind == visibility::ViewpointKind::kDirect) e["for_poi"] = job.scenario.pois[vp.for_poi.index()].id;
+    json e = {{"index", v},        {"kind", visibility::to_string(vp.kind)},
+              {"x", p.x()},        {"y", p.y()},
+              {"sensor_z", p.z()}, {"clearance", vp.clearance},
+              {"sees", sees}};
+    if (vp.kind == visibility::ViewpointKind::kDirect)
+      e["for_poi"] = job.scenario.pois[vp.for_poi.index()].id;
     vps.push_back(e);
   }
   j["viewpoints"] = vps;
@@ -124,17 +131,22 @@ std::string viewpoints_json(const MapJob& job) {
     json seen_by = json::array();
     for (ViewpointId v : vs.matrix.column(PoiId(p))) seen_by.push_back(v.value);
     const Poi& poi = job.scenario.pois[p];
-    pois.push_back({{"id", poi.id}, {"x", poi.position.x()}, {"y", poi.position.y()}, {"z", poi.position.z()},
+    pois.push_back({{"id", poi.id},
+                    {"x", poi.position.x()},
+                    {"y", poi.position.y()},
+                    {"z", poi.position.z()},
                     {"seen_by", seen_by}});
   }
   j["pois"] = pois;
   json un = json::array();
   for (const auto& u : vs.unobserved)
-    un.push_back({{"id", job.scenario.pois[u.poi.index()].id}, {"reason", visibility::to_string(u.reason)},
+    un.push_back({{"id", job.scenario.pois[u.poi.index()].id},
+                  {"reason", visibility::to_string(u.reason)},
                   {"message", u.message}});
   j["unobserved"] = un;
   j["weights"] = vs.matrix.weights();
-  j["stats"] = {{"rays", vs.rays_cast}, {"ray_seconds", vs.ray_seconds}, {"clusters", vs.num_clusters}};
+  j["stats"] = {
+      {"rays", vs.rays_cast}, {"ray_seconds", vs.ray_seconds}, {"clusters", vs.num_clusters}};
   return j.dump(2) + "\n";
 }
 
@@ -147,20 +159,23 @@ Result<std::string> map_picture(const MapJob& job, const std::vector<PathPose>& 
   const double extent = std::max(d.geo.width, d.geo.height) * d.geo.resolution;
   d.pixels_per_metre = std::clamp(1400.0 / std::max(extent, 1.0), 2.0, 60.0);
   if (job.has_scenario) {
-    d.start = Pose2{job.scenario.start.x - job.origin.x(), job.scenario.start.y - job.origin.y(), job.scenario.start.yaw};
+    d.start = Pose2{job.scenario.start.x - job.origin.x(), job.scenario.start.y - job.origin.y(),
+                    job.scenario.start.yaw};
     for (const Poi& p : job.scenario.pois)
-      d.pois.push_back({Vec2d(p.position.x() - job.origin.x(), p.position.y() - job.origin.y()), p.id, true});
+      d.pois.push_back(
+          {Vec2d(p.position.x() - job.origin.x(), p.position.y() - job.origin.y()), p.id, true});
   }
   if (job.viewpoints) {
     for (const auto& u : job.viewpoints->unobserved) d.pois[u.poi.index()].observed = false;
     for (const auto& v : job.viewpoints->viewpoints) {
-      io::MapDrawing::View view{v.sensor.head<2>(), v.kind == visibility::ViewpointKind::kDirect, {}};
+      io::MapDrawing::View view{
+          v.sensor.head<2>(), v.kind == visibility::ViewpointKind::kDirect, {}};
       for (PoiId p : v.sees) view.sees.push_back(p.value);
       d.views.push_back(std::move(view));
     }
     d.title += ": " + std::to_string(job.viewpoints->viewpoints.size()) + " viewpoints, " +
-               std::to_string(job.scenario.pois.size() - job.viewpoints->unobserved.size()) + " of " +
-               std::to_string(job.scenario.pois.size()) + " POIs observable";
+               std::to_string(job.scenario.pois.size() - job.viewpoints->unobserved.size()) +
+               " of " + std::to_string(job.scenario.pois.size()) + " POIs observable";
   }
   d.drive = drive;
   return io::render_map_png(d);
@@ -173,7 +188,8 @@ Status write_map_outputs(const MapJob& job, const std::string& dir, io::Overwrit
   std::vector<std::pair<std::string, std::string>> files;
   files.emplace_back(dir + "/occupancy.bt", job.map->to_bt());
   files.emplace_back(dir + "/navigability.pgm", io::encode_pgm(grid.geometry(), cells));
-  files.emplace_back(dir + "/navigability.yaml", io::encode_map_yaml("navigability.pgm", grid.geometry(), job.origin));
+  files.emplace_back(dir + "/navigability.yaml",
+                     io::encode_map_yaml("navigability.pgm", grid.geometry(), job.origin));
   if (job.viewpoints) files.emplace_back(dir + "/viewpoints.json", viewpoints_json(job));
   auto png = map_picture(job);
   if (!png.ok()) return png.status().with_context(dir + "/map.png");

@@ -26,7 +26,9 @@ void add_outer_walls(Scene& s, double t, double h) {
   s.solids.push_back({SolidKind::kOuterWall, "east wall", box(x1, y0, x1 + t, y1, h)});
 }
 
-Poi poi(const std::string& id, double x, double y, double z) { return {id, Vec3d(x, y, z)}; }
+Poi poi(const std::string& id, double x, double y, double z) {
+  return {id, Vec3d(x, y, z)};
+}
 
 bool strictly_inside(const Box3d& b, const Vec3d& p, double eps) {
   return (p.array() > b.min.array() + eps).all() && (p.array() < b.max.array() - eps).all();
@@ -36,9 +38,12 @@ bool strictly_inside(const Box3d& b, const Vec3d& p, double eps) {
 
 const char* to_string(SolidKind k) {
   switch (k) {
-    case SolidKind::kOuterWall: return "outer wall";
-    case SolidKind::kInnerWall: return "inner wall";
-    case SolidKind::kObstacle: return "obstacle";
+    case SolidKind::kOuterWall:
+      return "outer wall";
+    case SolidKind::kInnerWall:
+      return "inner wall";
+    case SolidKind::kObstacle:
+      return "obstacle";
   }
   return "?";
 }
@@ -54,9 +59,12 @@ Scene cross_room() {
   constexpr double kT = 0.2;  // wall thickness
   s.interior = box(-8.0, -10.0, 8.0, 8.0, kWallHeight);
   add_outer_walls(s, kT, kWallHeight);
-  s.solids.push_back({SolidKind::kInnerWall, "cross arm west-east", box(-5.0, -0.1, 5.0, 0.1, kWallHeight)});
-  s.solids.push_back({SolidKind::kInnerWall, "cross arm south-north", box(-0.1, -5.0, 0.1, 5.0, kWallHeight)});
-  s.solids.push_back({SolidKind::kObstacle, "start screen", box(-2.0, -7.1, 2.0, -6.9, kWallHeight)});
+  s.solids.push_back(
+      {SolidKind::kInnerWall, "cross arm west-east", box(-5.0, -0.1, 5.0, 0.1, kWallHeight)});
+  s.solids.push_back(
+      {SolidKind::kInnerWall, "cross arm south-north", box(-0.1, -5.0, 0.1, 5.0, kWallHeight)});
+  s.solids.push_back(
+      {SolidKind::kObstacle, "start screen", box(-2.0, -7.1, 2.0, -6.9, kWallHeight)});
   Scenario& sc = s.scenario;
   sc.name = s.name;
   sc.start = {0.0, -8.5, 0.0};
@@ -86,22 +94,25 @@ Scene nine_rooms() {
   s.solids.push_back({SolidKind::kInnerWall, "wall x=30", box(29.9, 3.0, 30.1, 42.0, kWallHeight)});
   s.solids.push_back({SolidKind::kInnerWall, "wall y=15", box(3.0, 14.9, 42.0, 15.1, kWallHeight)});
   s.solids.push_back({SolidKind::kInnerWall, "wall y=30", box(3.0, 29.9, 42.0, 30.1, kWallHeight)});
-  s.solids.push_back({SolidKind::kObstacle, "north screen", box(17.0, 40.0, 28.0, 40.2, kWallHeight)});
+  s.solids.push_back(
+      {SolidKind::kObstacle, "north screen", box(17.0, 40.0, 28.0, 40.2, kWallHeight)});
   Scenario& sc = s.scenario;
   sc.name = s.name;
   sc.start = {22.5, 3.0, 0.0};
   sc.sensor.height = 1.2;
   sc.sensor.max_range = 12.0;
   sc.map.resolution = 0.2;  // the cloud is sampled for 0.2 m voxels (files stay under 2 MiB)
-  sc.pois = {poi("SW", 7.5, 7.5, 0.8),   poi("S", 22.5, 7.5, 0.8),  poi("SE", 37.5, 7.5, 0.8),
-             poi("E", 37.5, 22.5, 0.8),  poi("NE", 37.5, 37.5, 0.8), poi("N", 22.5, 37.5, 0.8),
-             poi("NW", 7.5, 37.5, 0.8),  poi("W", 7.5, 22.5, 0.8)};
+  sc.pois = {poi("SW", 7.5, 7.5, 0.8),  poi("S", 22.5, 7.5, 0.8),   poi("SE", 37.5, 7.5, 0.8),
+             poi("E", 37.5, 22.5, 0.8), poi("NE", 37.5, 37.5, 0.8), poi("N", 22.5, 37.5, 0.8),
+             poi("NW", 7.5, 37.5, 0.8), poi("W", 7.5, 22.5, 0.8)};
   s.sampling = {0.1, 0.2, 0.005};
   s.seed = 20240202;
   return s;
 }
 
-std::vector<std::string> scene_names() { return {"cross-room", "nine-rooms"}; }
+std::vector<std::string> scene_names() {
+  return {"cross-room", "nine-rooms"};
+}
 
 Result<Scene> scene_by_name(const std::string& name) {
   if (name == "cross-room" || name == "A") return cross_room();
@@ -165,8 +176,8 @@ std::vector<Vec3f> sample_surfaces(const Scene& scene) {
   constexpr double kEps = 1e-9;
   const Box3d& in = scene.interior;
   auto in_room = [&](const Vec3d& p) {
-    return p.x() >= in.min.x() - kEps && p.x() <= in.max.x() + kEps &&
-           p.y() >= in.min.y() - kEps && p.y() <= in.max.y() + kEps;
+    return p.x() >= in.min.x() - kEps && p.x() <= in.max.x() + kEps && p.y() >= in.min.y() - kEps &&
+           p.y() <= in.max.y() + kEps;
   };
   auto covered = [&](const Vec3d& p, std::size_t self) {
     for (std::size_t j = 0; j < scene.solids.size(); ++j)

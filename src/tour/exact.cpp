@@ -14,7 +14,8 @@ using Bits = std::vector<std::uint64_t>;
 
 Bits row_bits(const CoverageProblem& p, int node, std::size_t words) {
   Bits b(words, 0);
-  for (PoiId q : p.visibility.row(ViewpointId(node - 1))) b[q.index() / 64] |= std::uint64_t{1} << (q.index() % 64);
+  for (PoiId q : p.visibility.row(ViewpointId(node - 1)))
+    b[q.index() / 64] |= std::uint64_t{1} << (q.index() % 64);
   return b;
 }
 
@@ -23,7 +24,8 @@ void set_final(Tour& t, CoverageProblem& p, std::chrono::steady_clock::time_poin
   t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (PoiId q : p.uncoverable()) t.unobserved.push_back(q);
   if (t.feasible() && !t.unobserved.empty() && t.status == TourStatus::kOptimal)
-    t.message = "optimal over the coverable POIs; " + std::to_string(t.unobserved.size()) + " POIs no node sees";
+    t.message = "optimal over the coverable POIs; " + std::to_string(t.unobserved.size()) +
+                " POIs no node sees";
 }
 
 }  // namespace
@@ -46,7 +48,8 @@ Tour exhaustive(CoverageProblem& p, const ExhaustiveOptions& opt, const StopCond
   bool stopped = false;
   std::vector<double> leg_cost;
   // Depth first over sequences; each node must observe something new.
-  std::function<void(int, double, double, const Bits&)> dfs = [&](int at, double yaw, double g, const Bits& cov) {
+  std::function<void(int, double, double, const Bits&)> dfs = [&](int at, double yaw, double g,
+                                                                  const Bits& cov) {
     if (stopped) return;
     if (stop.should_stop(++steps)) {
       stopped = true;
@@ -67,9 +70,12 @@ Tour exhaustive(CoverageProblem& p, const ExhaustiveOptions& opt, const StopCond
     for (int c = 1; c <= n; ++c) {
       if (used[static_cast<std::size_t>(c)]) continue;
       bool adds = false;
-      for (std::size_t w = 0; w < words && !adds; ++w) adds = (rows[static_cast<std::size_t>(c)][w] & ~cov[w] & target[w]) != 0;
+      for (std::size_t w = 0; w < words && !adds; ++w)
+        adds = (rows[static_cast<std::size_t>(c)][w] & ~cov[w] & target[w]) != 0;
       if (!adds) continue;
-      if (opt.branch_and_bound && g + p.arcs->lower_bound(at, c) + p.arcs->lower_bound(c, 0) >= best.cost) continue;
+      if (opt.branch_and_bound &&
+          g + p.arcs->lower_bound(at, c) + p.arcs->lower_bound(c, 0) >= best.cost)
+        continue;
       const Arc a = p.arcs->arc(at, yaw, c);
       if (!a.exists()) continue;
       if (opt.branch_and_bound && g + a.cost + p.arcs->lower_bound(c, 0) >= best.cost) continue;
@@ -84,7 +90,9 @@ Tour exhaustive(CoverageProblem& p, const ExhaustiveOptions& opt, const StopCond
   };
   dfs(0, p.arcs->start_yaw(), 0.0, Bits(words, 0));
   Tour t = best.feasible() ? evaluate(p, best.nodes) : best;
-  t.status = !t.feasible() ? TourStatus::kInfeasible : stopped ? TourStatus::kImproved : TourStatus::kOptimal;
+  t.status = !t.feasible() ? TourStatus::kInfeasible
+             : stopped     ? TourStatus::kImproved
+                           : TourStatus::kOptimal;
   if (stopped) t.message = "stopped before the search space was exhausted";
   t.tours_checked = tours;
   set_final(t, p, t0);
@@ -107,9 +115,12 @@ Tour exact_dp(CoverageProblem& p) {
   Bits target(words, 0);
   for (std::size_t q = 0; q < p.visibility.num_pois(); ++q)
     if (!p.visibility.column(PoiId(q)).empty()) target[q / 64] |= std::uint64_t{1} << (q % 64);
-  std::vector<std::vector<double>> c(static_cast<std::size_t>(n) + 1, std::vector<double>(static_cast<std::size_t>(n) + 1));
+  std::vector<std::vector<double>> c(static_cast<std::size_t>(n) + 1,
+                                     std::vector<double>(static_cast<std::size_t>(n) + 1));
   for (int i = 0; i <= n; ++i)
-    for (int j = 0; j <= n; ++j) c[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = i == j ? 0.0 : p.arcs->arc(i, 0.0, j).cost;
+    for (int j = 0; j <= n; ++j)
+      c[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] =
+          i == j ? 0.0 : p.arcs->arc(i, 0.0, j).cost;
   const std::size_t full = std::size_t{1} << n;
   std::vector<double> dp(full * static_cast<std::size_t>(n), kNoArc);
   std::vector<std::int8_t> parent(full * static_cast<std::size_t>(n), -1);
@@ -119,9 +130,12 @@ Tour exact_dp(CoverageProblem& p) {
   for (std::size_t m = 1; m < full; ++m) {
     const int low = __builtin_ctzll(m);
     const std::size_t rest = m & (m - 1);
-    for (std::size_t w = 0; w < words; ++w) cov[m][w] = cov[rest][w] | rows[static_cast<std::size_t>(low)][w];
+    for (std::size_t w = 0; w < words; ++w)
+      cov[m][w] = cov[rest][w] | rows[static_cast<std::size_t>(low)][w];
   }
-  for (int j = 0; j < n; ++j) dp[(std::size_t{1} << j) * static_cast<std::size_t>(n) + static_cast<std::size_t>(j)] = c[0][static_cast<std::size_t>(j) + 1];
+  for (int j = 0; j < n; ++j)
+    dp[(std::size_t{1} << j) * static_cast<std::size_t>(n) + static_cast<std::size_t>(j)] =
+        c[0][static_cast<std::size_t>(j) + 1];
   double best = kNoArc;
   std::size_t best_m = 0;
   int best_j = -1;
@@ -148,7 +162,8 @@ Tour exact_dp(CoverageProblem& p) {
       for (int k = 0; k < n; ++k) {
         if (m >> k & 1) continue;
         const double e = d + c[static_cast<std::size_t>(j) + 1][static_cast<std::size_t>(k) + 1];
-        const std::size_t mk = (m | (std::size_t{1} << k)) * static_cast<std::size_t>(n) + static_cast<std::size_t>(k);
+        const std::size_t mk =
+            (m | (std::size_t{1} << k)) * static_cast<std::size_t>(n) + static_cast<std::size_t>(k);
         if (e < dp[mk]) {
           dp[mk] = e;
           parent[mk] = static_cast<std::int8_t>(j);

@@ -32,7 +32,8 @@ bool two_opt_pass(Search& s, Tour& best) {
     for (std::size_t j = i + 1; j < k; ++j) {
       if (s.stopped) return false;
       std::vector<int> cand = best.nodes;
-      std::reverse(cand.begin() + static_cast<std::ptrdiff_t>(i), cand.begin() + static_cast<std::ptrdiff_t>(j) + 1);
+      std::reverse(cand.begin() + static_cast<std::ptrdiff_t>(i),
+                   cand.begin() + static_cast<std::ptrdiff_t>(j) + 1);
       Tour t = s.eval(cand);
       if (s.better(t, best)) {
         best = std::move(t);
@@ -49,7 +50,8 @@ bool or_opt_pass(Search& s, Tour& best) {
       std::vector<int> seg(best.nodes.begin() + static_cast<std::ptrdiff_t>(i),
                            best.nodes.begin() + static_cast<std::ptrdiff_t>(i + len));
       std::vector<int> rest = best.nodes;
-      rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(i), rest.begin() + static_cast<std::ptrdiff_t>(i + len));
+      rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(i),
+                 rest.begin() + static_cast<std::ptrdiff_t>(i + len));
       for (int dir = 0; dir < 2; ++dir) {
         if (dir) std::reverse(seg.begin(), seg.end());
         for (std::size_t j = 0; j <= rest.size(); ++j) {
@@ -118,14 +120,17 @@ void descend(Search& s, Tour& t, bool subset_moves) {
   }
 }
 
-Tour finish(Tour t, const Tour& from, CoverageProblem& p, std::chrono::steady_clock::time_point t0) {
+Tour finish(Tour t, const Tour& from, CoverageProblem& p,
+            std::chrono::steady_clock::time_point t0) {
   t.unobserved.clear();
   for (std::size_t q = 0; q < p.visibility.num_pois(); ++q) {
     bool seen = false;
     for (int v : t.nodes) seen = seen || p.visibility.sees(ViewpointId(v - 1), PoiId(q));
     if (!seen) t.unobserved.push_back(PoiId(q));
   }
-  t.status = !t.feasible() ? TourStatus::kInfeasible : t.unobserved.empty() ? TourStatus::kImproved : TourStatus::kPartial;
+  t.status = !t.feasible()          ? TourStatus::kInfeasible
+             : t.unobserved.empty() ? TourStatus::kImproved
+                                    : TourStatus::kPartial;
   t.message = t.unobserved.empty() ? "" : from.message;
   t.arcs_planned = p.arcs->planned();
   t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -192,7 +197,8 @@ Tour repair(Search& s, Tour t, Rng* rng = nullptr) {
 
 }  // namespace
 
-Tour improve(CoverageProblem& p, const Tour& start, const LocalSearchOptions& opt, const StopCondition& stop) {
+Tour improve(CoverageProblem& p, const Tour& start, const LocalSearchOptions& opt,
+             const StopCondition& stop) {
   const auto t0 = std::chrono::steady_clock::now();
   Search s{p, stop};
   Tour best = repair(s, evaluate(p, start.nodes));
@@ -204,7 +210,9 @@ Tour improve(CoverageProblem& p, const Tour& start, const LocalSearchOptions& op
   for (int r = 0; r < opt.restarts && !s.stopped; ++r) {
     Tour cand = best;
     const std::size_t drop = std::min<std::size_t>(cand.nodes.size(), 1 + rng.below(3));
-    for (std::size_t d = 0; d < drop; ++d) cand.nodes.erase(cand.nodes.begin() + static_cast<std::ptrdiff_t>(rng.below(cand.nodes.size())));
+    for (std::size_t d = 0; d < drop; ++d)
+      cand.nodes.erase(cand.nodes.begin() +
+                       static_cast<std::ptrdiff_t>(rng.below(cand.nodes.size())));
     if (cand.nodes.size() >= 2) {
       const auto i = rng.below(cand.nodes.size()), j = rng.below(cand.nodes.size());
       std::reverse(cand.nodes.begin() + static_cast<std::ptrdiff_t>(std::min(i, j)),

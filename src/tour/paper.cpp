@@ -22,7 +22,9 @@ Tour solve_paper(CoverageProblem& p, const PaperOptions& opt) {
     double score;
     int node;
     bool known;
-    bool operator<(const Item& o) const { return score < o.score || (score == o.score && node > o.node); }
+    bool operator<(const Item& o) const {
+      return score < o.score || (score == o.score && node > o.node);
+    }
   };
   while (weights.total_weight() > 0) {
     std::priority_queue<Item> queue;

@@ -6,10 +6,14 @@ namespace scantour::tour {
 
 const char* to_string(TourStatus s) {
   switch (s) {
-    case TourStatus::kOptimal: return "optimal";
-    case TourStatus::kImproved: return "improved";
-    case TourStatus::kPartial: return "partial";
-    case TourStatus::kInfeasible: return "infeasible";
+    case TourStatus::kOptimal:
+      return "optimal";
+    case TourStatus::kImproved:
+      return "improved";
+    case TourStatus::kPartial:
+      return "partial";
+    case TourStatus::kInfeasible:
+      return "infeasible";
   }
   return "?";
 }
@@ -31,7 +35,8 @@ Vec2d MatrixOracle::position(int node) const {
   return pos_.empty() ? Vec2d::Zero() : pos_[static_cast<std::size_t>(node)];
 }
 
-PlannerOracle::PlannerOracle(std::shared_ptr<ArcCache> cache, double start_yaw, double seconds_per_arc)
+PlannerOracle::PlannerOracle(std::shared_ptr<ArcCache> cache, double start_yaw,
+                             double seconds_per_arc)
     : cache_(std::move(cache)), start_yaw_(start_yaw), seconds_(seconds_per_arc) {}
 
 std::shared_ptr<const ArcResult> PlannerOracle::full_arc(int from, double yaw, int to) {
@@ -45,7 +50,9 @@ Arc PlannerOracle::arc(int from, double yaw, int to) {
 }
 
 double PlannerOracle::lower_bound(int from, int to) const {
-  return (cache_->nodes()[static_cast<std::size_t>(to)] - cache_->nodes()[static_cast<std::size_t>(from)]).norm();
+  return (cache_->nodes()[static_cast<std::size_t>(to)] -
+          cache_->nodes()[static_cast<std::size_t>(from)])
+      .norm();
 }
 
 std::vector<PoiId> CoverageProblem::uncoverable() const {

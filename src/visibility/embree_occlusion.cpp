@@ -31,7 +31,8 @@ struct Boxes {
   float res = 0.1f;
 };
 
-inline bool slab(const float* lo, float res, const float o[3], const float d[3], float t0, float t1) {
+inline bool slab(const float* lo, float res, const float o[3], const float d[3], float t0,
+                 float t1) {
   for (int k = 0; k < 3; ++k) {
     const float inv = 1.0f / d[k];  // +-inf for d = 0: the comparisons below still hold
     float ta = (lo[k] - o[k]) * inv, tb = (lo[k] + res - o[k]) * inv;
@@ -66,8 +67,10 @@ void box_occluded(const RTCOccludedFunctionNArguments* args) {
   const unsigned n = args->N;
   for (unsigned i = 0; i < n; ++i) {
     if (args->valid[i] != -1) continue;
-    const float o[3] = {RTCRayN_org_x(rays, n, i), RTCRayN_org_y(rays, n, i), RTCRayN_org_z(rays, n, i)};
-    const float d[3] = {RTCRayN_dir_x(rays, n, i), RTCRayN_dir_y(rays, n, i), RTCRayN_dir_z(rays, n, i)};
+    const float o[3] = {RTCRayN_org_x(rays, n, i), RTCRayN_org_y(rays, n, i),
+                        RTCRayN_org_z(rays, n, i)};
+    const float d[3] = {RTCRayN_dir_x(rays, n, i), RTCRayN_dir_y(rays, n, i),
+                        RTCRayN_dir_z(rays, n, i)};
     if (slab(lo, b->res, o, d, RTCRayN_tnear(rays, n, i), RTCRayN_tfar(rays, n, i)))
       RTCRayN_tfar(rays, n, i) = -std::numeric_limits<float>::infinity();
   }
@@ -83,8 +86,10 @@ void box_intersect(const RTCIntersectFunctionNArguments* args) {
   RTCHitN* hits = RTCRayHitN_HitN(rh, n);
   for (unsigned i = 0; i < n; ++i) {
     if (args->valid[i] != -1) continue;
-    const float o[3] = {RTCRayN_org_x(rays, n, i), RTCRayN_org_y(rays, n, i), RTCRayN_org_z(rays, n, i)};
-    const float d[3] = {RTCRayN_dir_x(rays, n, i), RTCRayN_dir_y(rays, n, i), RTCRayN_dir_z(rays, n, i)};
+    const float o[3] = {RTCRayN_org_x(rays, n, i), RTCRayN_org_y(rays, n, i),
+                        RTCRayN_org_z(rays, n, i)};
+    const float d[3] = {RTCRayN_dir_x(rays, n, i), RTCRayN_dir_y(rays, n, i),
+                        RTCRayN_dir_z(rays, n, i)};
     if (!slab(lo, b->res, o, d, RTCRayN_tnear(rays, n, i), RTCRayN_tfar(rays, n, i))) continue;
     float tin = RTCRayN_tnear(rays, n, i);
     for (int k = 0; k < 3; ++k) {
@@ -173,13 +178,15 @@ class EmbreeOcclusion final : public OcclusionQuery {
       // Count faces first so the buffers are allocated once.
       std::vector<std::uint8_t> faces(occ.size(), 0);
       std::size_t nfaces = 0;
-      static constexpr int kDir[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
+      static constexpr int kDir[6][3] = {{-1, 0, 0}, {1, 0, 0},  {0, -1, 0},
+                                         {0, 1, 0},  {0, 0, -1}, {0, 0, 1}};
       for (std::size_t q = 0; q < occ.size(); ++q) {
         const density::VoxelIndex v = density::unpack(occ[q]);
         for (int f = 0; f < 6; ++f) {
-          const bool neighbour = f == 4   ? (q > 0 && occ[q - 1] + 1 == occ[q])
-                                 : f == 5 ? (q + 1 < occ.size() && occ[q] + 1 == occ[q + 1])
-                                          : has({v.x + kDir[f][0], v.y + kDir[f][1], v.z + kDir[f][2]});
+          const bool neighbour = f == 4 ? (q > 0 && occ[q - 1] + 1 == occ[q])
+                                 : f == 5
+                                     ? (q + 1 < occ.size() && occ[q] + 1 == occ[q + 1])
+                                     : has({v.x + kDir[f][0], v.y + kDir[f][1], v.z + kDir[f][2]});
           if (!neighbour) {
             faces[q] |= static_cast<std::uint8_t>(1u << f);
             ++nfaces;
@@ -188,16 +195,18 @@ class EmbreeOcclusion final : public OcclusionQuery {
       }
       if (nfaces == 0) return Status::Invalid("the occupancy map has no exposed voxel face");
       geom = rtcNewGeometry(self->device_, RTC_GEOMETRY_TYPE_QUAD);
-      auto* vtx = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                              3 * sizeof(float), 4 * nfaces));
-      auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT4,
-                                                                 4 * sizeof(unsigned), nfaces));
-      if (!vtx || !idx) return Status::Internal("Embree could not allocate buffers: " + self->log_.last);
+      auto* vtx = static_cast<float*>(rtcSetNewGeometryBuffer(
+          geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 4 * nfaces));
+      auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+          geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT4, 4 * sizeof(unsigned), nfaces));
+      if (!vtx || !idx)
+        return Status::Internal("Embree could not allocate buffers: " + self->log_.last);
       std::size_t nv = 0, ni = 0;
       for (std::size_t q = 0; q < occ.size(); ++q) {
         if (!faces[q]) continue;
         const density::VoxelIndex v = density::unpack(occ[q]);
-        const float lo[3] = {static_cast<float>(v.x) * r, static_cast<float>(v.y) * r, static_cast<float>(v.z) * r};
+        const float lo[3] = {static_cast<float>(v.x) * r, static_cast<float>(v.y) * r,
+                             static_cast<float>(v.z) * r};
         for (int f = 0; f < 6; ++f) {
           if (!(faces[q] & (1u << f))) continue;
           const int axis = f / 2;
@@ -240,7 +249,8 @@ class EmbreeOcclusion final : public OcclusionQuery {
     rtcCommitScene(self->scene_);
     {
       std::lock_guard<std::mutex> lock(self->log_.mutex);
-      if (!self->log_.last.empty()) return Status::Internal("building the Embree scene failed: " + self->log_.last);
+      if (!self->log_.last.empty())
+        return Status::Internal("building the Embree scene failed: " + self->log_.last);
     }
     return std::unique_ptr<OcclusionQuery>(std::move(self));
   }
@@ -268,7 +278,7 @@ class EmbreeOcclusion final : public OcclusionQuery {
 }  // namespace
 
 Result<std::unique_ptr<OcclusionQuery>> make_embree_occlusion(const density::OccupancyMap& map,
-                                                               const EmbreeOptions& options) {
+                                                              const EmbreeOptions& options) {
   if (map.occupied().empty()) return Status::Invalid("the occupancy map holds no occupied voxel");
   if (map.occupied().size() > 0xFFFFFFFFull / 6)
     return Status::Invalid("too many occupied voxels for one Embree scene");

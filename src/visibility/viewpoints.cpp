@@ -19,14 +19,20 @@ std::string f2(double v) {
 
 }  // namespace
 
-const char* to_string(ViewpointKind k) { return k == ViewpointKind::kDirect ? "direct" : "indirect"; }
+const char* to_string(ViewpointKind k) {
+  return k == ViewpointKind::kDirect ? "direct" : "indirect";
+}
 
 const char* to_string(Unobservable r) {
   switch (r) {
-    case Unobservable::kInsideObstacle: return "inside_obstacle";
-    case Unobservable::kOutOfRange: return "out_of_range";
-    case Unobservable::kNotReachable: return "not_reachable";
-    case Unobservable::kOccluded: return "occluded";
+    case Unobservable::kInsideObstacle:
+      return "inside_obstacle";
+    case Unobservable::kOutOfRange:
+      return "out_of_range";
+    case Unobservable::kNotReachable:
+      return "not_reachable";
+    case Unobservable::kOccluded:
+      return "occluded";
   }
   return "?";
 }
@@ -43,7 +49,8 @@ ViewpointOptions ViewpointOptions::from_scenario(const Scenario& s) {
 Status ViewpointOptions::validate() const {
   if (!(sensor_height > 0.0) || !std::isfinite(sensor_height))
     return Status::Invalid("viewpoints: sensor height must be > 0");
-  if (!(max_range > 0.0) || !std::isfinite(max_range)) return Status::Invalid("viewpoints: max range must be > 0");
+  if (!(max_range > 0.0) || !std::isfinite(max_range))
+    return Status::Invalid("viewpoints: max range must be > 0");
   if (stride < 1) return Status::Invalid("viewpoints: stride must be >= 1");
   if (threads < 1 || threads > 256) return Status::Invalid("viewpoints: threads must be 1 to 256");
   if (!std::isfinite(end_margin)) return Status::Invalid("viewpoints: end margin must be finite");
@@ -51,7 +58,8 @@ Status ViewpointOptions::validate() const {
 }
 
 Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
-                                        const density::OccupancyMap& map, const OcclusionQuery& occlusion,
+                                        const density::OccupancyMap& map,
+                                        const OcclusionQuery& occlusion,
                                         std::span<const Vec3d> pois, const Vec2d& start,
                                         const ViewpointOptions& opt) {
   if (auto s = opt.validate(); !s.ok()) return s;
@@ -94,10 +102,14 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
       segs.clear();
       cells.clear();
       if (!q.allFinite()) continue;
-      const int i0 = std::max(0, static_cast<int>(std::floor((q.x() - R - geo.x0) / geo.resolution)));
-      const int i1 = std::min(geo.width - 1, static_cast<int>(std::floor((q.x() + R - geo.x0) / geo.resolution)));
-      const int j0 = std::max(0, static_cast<int>(std::floor((q.y() - R - geo.y0) / geo.resolution)));
-      const int j1 = std::min(geo.height - 1, static_cast<int>(std::floor((q.y() + R - geo.y0) / geo.resolution)));
+      const int i0 =
+          std::max(0, static_cast<int>(std::floor((q.x() - R - geo.x0) / geo.resolution)));
+      const int i1 = std::min(geo.width - 1,
+                              static_cast<int>(std::floor((q.x() + R - geo.x0) / geo.resolution)));
+      const int j0 =
+          std::max(0, static_cast<int>(std::floor((q.y() - R - geo.y0) / geo.resolution)));
+      const int j1 = std::min(geo.height - 1,
+                              static_cast<int>(std::floor((q.y() + R - geo.y0) / geo.resolution)));
       const int st = opt.stride;
       const double r2 = (R + geo.resolution) * (R + geo.resolution);
       for (int j = (j0 + st - 1) / st * st; j <= j1; j += st) {
@@ -111,7 +123,8 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
           const double dist = d.norm();
           if (dist > R) continue;
           const double elev = std::atan2(d.z(), d.head<2>().norm());
-          if ((opt.min_elevation && elev < *opt.min_elevation) || (opt.max_elevation && elev > *opt.max_elevation))
+          if ((opt.min_elevation && elev < *opt.min_elevation) ||
+              (opt.max_elevation && elev > *opt.max_elevation))
             continue;
           per[p].in_range = true;
           const Vec3d end = dist > margin ? Vec3d(q - d * (margin / dist)) : eye;
@@ -136,7 +149,8 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
     }
   };
   const auto t0 = std::chrono::steady_clock::now();
-  const std::size_t nthreads = std::min<std::size_t>(static_cast<std::size_t>(opt.threads), std::max<std::size_t>(np, 1));
+  const std::size_t nthreads =
+      std::min<std::size_t>(static_cast<std::size_t>(opt.threads), std::max<std::size_t>(np, 1));
   if (nthreads <= 1) {
     work(0, 1);
   } else {
@@ -157,7 +171,8 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
   for (const auto& pr : pairs) ++out.seen_count[pr.first];
   auto pois_of = [&](std::uint32_t cell) {
     std::vector<PoiId> v;
-    auto it = std::lower_bound(pairs.begin(), pairs.end(), std::pair<std::uint32_t, std::int32_t>{cell, -1});
+    auto it = std::lower_bound(pairs.begin(), pairs.end(),
+                               std::pair<std::uint32_t, std::int32_t>{cell, -1});
     for (; it != pairs.end() && it->first == cell; ++it) v.push_back(PoiId(it->second));
     return v;
   };
@@ -200,9 +215,11 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
       const int ci = static_cast<int>(c % static_cast<std::uint32_t>(geo.width));
       const int cj = static_cast<int>(c / static_cast<std::uint32_t>(geo.width));
       const Vec2d cc = geo.center(ci, cj);
-      const double d = (Vec3d(cc.x(), cc.y(), grid.ground(ci, cj) + opt.sensor_height) - pois[p]).norm();
+      const double d =
+          (Vec3d(cc.x(), cc.y(), grid.ground(ci, cj) + opt.sensor_height) - pois[p]).norm();
       const float cl = grid.clearance(ci, cj);
-      if (d < best_d - 1e-9 || (std::abs(d - best_d) <= 1e-9 && (cl > best_c || (cl == best_c && c < best)))) {
+      if (d < best_d - 1e-9 ||
+          (std::abs(d - best_d) <= 1e-9 && (cl > best_c || (cl == best_c && c < best)))) {
         best = c;
         best_d = d;
         best_c = cl;

@@ -19,8 +19,9 @@ class VoxelMarch final : public OcclusionQuery {
 
  private:
   bool occ(std::int64_t x, std::int64_t y, std::int64_t z) const {
-    return occupied_.count(density::pack({static_cast<std::int32_t>(x), static_cast<std::int32_t>(y),
-                                          static_cast<std::int32_t>(z)})) != 0;
+    return occupied_.count(
+               density::pack({static_cast<std::int32_t>(x), static_cast<std::int32_t>(y),
+                              static_cast<std::int32_t>(z)})) != 0;
   }
 
   std::uint8_t trace(const Segment& s) const {
@@ -47,8 +48,8 @@ class VoxelMarch final : public OcclusionQuery {
       }
     }
     // At most |dx| + |dy| + |dz| + 1 voxels lie on the segment.
-    const std::int64_t max_steps = std::llabs(last[0] - v[0]) + std::llabs(last[1] - v[1]) +
-                                   std::llabs(last[2] - v[2]) + 1;
+    const std::int64_t max_steps =
+        std::llabs(last[0] - v[0]) + std::llabs(last[1] - v[1]) + std::llabs(last[2] - v[2]) + 1;
     for (std::int64_t n = 0; n < max_steps; ++n) {
       if (occ(v[0], v[1], v[2])) return 1;
       int k = tmax[0] < tmax[1] ? (tmax[0] < tmax[2] ? 0 : 2) : (tmax[1] < tmax[2] ? 1 : 2);

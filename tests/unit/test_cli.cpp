@@ -119,8 +119,8 @@ namespace {
 TEST(Cli, PathWritesTheDriveAndFailsClearly) {
   test::TempDir tmp;
   const std::string ds = std::string(SCANTOUR_SOURCE_DIR) + "/datasets/";
-  auto r = run("--json path " + ds + "cross-room.ply --scenario " + ds + "cross-room.scenario.yaml --from 0,-8.5,0 --to 5,-8.5 -o " +
-                   tmp.file("p"),
+  auto r = run("--json path " + ds + "cross-room.ply --scenario " + ds +
+                   "cross-room.scenario.yaml --from 0,-8.5,0 --to 5,-8.5 -o " + tmp.file("p"),
                tmp);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
@@ -130,12 +130,13 @@ TEST(Cli, PathWritesTheDriveAndFailsClearly) {
   EXPECT_GT(file["poses"].size(), 10u);
   EXPECT_FALSE(test::read_bytes(tmp.file("p/path.png")).empty());
   // Into the screen: the goal is an obstacle.
-  auto bad = run("path " + ds + "cross-room.ply --scenario " + ds + "cross-room.scenario.yaml --from 0,-8.5,0 --to 0,-7 -o " +
-                     tmp.file("q"),
+  auto bad = run("path " + ds + "cross-room.ply --scenario " + ds +
+                     "cross-room.scenario.yaml --from 0,-8.5,0 --to 0,-7 -o " + tmp.file("q"),
                  tmp);
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.err.find("goal_in_collision"), std::string::npos) << bad.err;
-  EXPECT_EQ(run("path x.ply --scenario y.yaml --from 1,2 --to 3,4 -o " + tmp.file("z"), tmp).code, 2);
+  EXPECT_EQ(run("path x.ply --scenario y.yaml --from 1,2 --to 3,4 -o " + tmp.file("z"), tmp).code,
+            2);
 }
 
 }  // namespace

@@ -24,14 +24,16 @@ void expect_points(const cloud::PointCloud& c, const std::vector<Vec3d>& want) {
     EXPECT_LT(((c.origin + c.points[i].cast<double>()) - want[i]).norm(), 1e-5) << "point " << i;
 }
 
-std::string pcd_header(const std::string& data, std::size_t n, const std::string& extra_field = "") {
+std::string pcd_header(const std::string& data, std::size_t n,
+                       const std::string& extra_field = "") {
   const std::string fields = extra_field.empty() ? "x y z" : "x y z " + extra_field;
   const std::string sizes = extra_field.empty() ? "4 4 4" : "4 4 4 2";
   const std::string types = extra_field.empty() ? "F F F" : "F F F U";
   const std::string counts = extra_field.empty() ? "1 1 1" : "1 1 1 1";
   return "# .PCD v0.7\nVERSION 0.7\nFIELDS " + fields + "\nSIZE " + sizes + "\nTYPE " + types +
-         "\nCOUNT " + counts + "\nWIDTH " + std::to_string(n) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " +
-         std::to_string(n) + "\nDATA " + data + "\n";
+         "\nCOUNT " + counts + "\nWIDTH " + std::to_string(n) +
+         "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) + "\nDATA " + data +
+         "\n";
 }
 
 TEST(Pcd, AsciiWithExtraField) {
@@ -105,7 +107,8 @@ TEST(Ply, AsciiWithFaces) {
       "property double y\nproperty double z\nproperty uchar red\nelement face 1\n"
       "property list uchar int vertex_indices\nend_header\n";
   for (const auto& p : kPts)
-    s += std::to_string(p.x()) + " " + std::to_string(p.y()) + " " + std::to_string(p.z()) + " 255\n";
+    s += std::to_string(p.x()) + " " + std::to_string(p.y()) + " " + std::to_string(p.z()) +
+         " 255\n";
   s += "3 0 1 2\n";
   write_bytes(tmp.file("a.ply"), s);
   auto c = load_cloud(tmp.file("a.ply"));
@@ -161,8 +164,8 @@ TEST(Kitti, Bin) {
   EXPECT_EQ(c->format, cloud::Format::kKittiBin);
 }
 
-std::string las_file(int minor, int format, std::uint16_t record_length, const std::vector<Vec3d>& pts,
-                     double scale, const Vec3d& offset) {
+std::string las_file(int minor, int format, std::uint16_t record_length,
+                     const std::vector<Vec3d>& pts, double scale, const Vec3d& offset) {
   const std::uint16_t header = minor >= 4 ? 375 : (minor == 3 ? 235 : 227);
   std::string h(header, '\0');
   std::memcpy(h.data(), "LASF", 4);
@@ -253,8 +256,7 @@ TEST(Clean, CropRangeAndVoxel) {
   cloud::RawCloud raw;
   raw.path = "mem";
   // Four points in voxel [0,1)^3, one in [1,2) x [0,1) x [0,1), one far away.
-  raw.xyz = {0.1, 0.1, 0.1, 0.3, 0.1, 0.1, 0.1, 0.5, 0.1, 0.3, 0.5, 0.9,
-             1.5, 0.5, 0.5, 50, 0, 0};
+  raw.xyz = {0.1, 0.1, 0.1, 0.3, 0.1, 0.1, 0.1, 0.5, 0.1, 0.3, 0.5, 0.9, 1.5, 0.5, 0.5, 50, 0, 0};
   CleanOptions o;
   o.range_origin = Vec3d::Zero();
   o.max_range = 10.0;

@@ -87,7 +87,8 @@ namespace {
 
 // Viewpoints: 0 sees {A, B}, 1 sees {A, C}, 2 sees {A}, 3 sees {C}.
 VisibilityMatrix small_matrix() {
-  return VisibilityMatrix(3, {{PoiId(0), PoiId(1)}, {PoiId(0), PoiId(2)}, {PoiId(0)}, {PoiId(2), PoiId(2)}});
+  return VisibilityMatrix(
+      3, {{PoiId(0), PoiId(1)}, {PoiId(0), PoiId(2)}, {PoiId(0)}, {PoiId(2), PoiId(2)}});
 }
 
 TEST(VisibilityMatrix, RowsColumnsAndWeights) {

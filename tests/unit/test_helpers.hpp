@@ -2,7 +2,6 @@
 // Small helpers shared by the unit tests: a fresh temporary folder and file writing.
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <cstring>

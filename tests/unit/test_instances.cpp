@@ -9,7 +9,9 @@
 namespace scantour {
 namespace {
 
-std::string data(const std::string& f) { return std::string(SCANTOUR_SOURCE_DIR) + "/tests/data/" + f; }
+std::string data(const std::string& f) {
+  return std::string(SCANTOUR_SOURCE_DIR) + "/tests/data/" + f;
+}
 
 double optimum(const std::string& file) {
   auto in = io::read_instance(data(file));
@@ -30,7 +32,7 @@ TEST(Instances, HandWrittenOptima) {
   EXPECT_DOUBLE_EQ(optimum("tsplib/square5.tsp"), 44.0);  // EUC_2D rounds 7.07 to 7
   EXPECT_DOUBLE_EQ(optimum("tsplib/four.atsp"), 4.0);
   EXPECT_DOUBLE_EQ(optimum("tsplib/tri.tsp"), 5.0);
-  EXPECT_DOUBLE_EQ(optimum("tsplib/att4.tsp"), 128.0);    // ATT: ceil-ish of 31.62 is 32
+  EXPECT_DOUBLE_EQ(optimum("tsplib/att4.tsp"), 128.0);  // ATT: ceil-ish of 31.62 is 32
   EXPECT_DOUBLE_EQ(optimum("tsplib/clusters.gtsp"), 12.0);
 }
 
@@ -50,11 +52,12 @@ TEST(Instances, MalformedFilesAreRejectedWithTheLine) {
     const char* file;
     const char* expect;
   };
-  for (const Case& c : {Case{"tsplib-bad/no_dimension.tsp", "no DIMENSION"},
-                        Case{"tsplib-bad/short_matrix.atsp", "needs 9 (last at line 9)"},
-                        Case{"tsplib-bad/negative.atsp", "negative.atsp:8: cost -4 is negative"},
-                        Case{"tsplib-bad/nan.atsp", "nan.atsp:9: 'nan' is not a number"},
-                        Case{"tsplib-bad/unknown_node.gtsp", "unknown_node.gtsp:12: cluster 2 names node 7"}}) {
+  for (const Case& c :
+       {Case{"tsplib-bad/no_dimension.tsp", "no DIMENSION"},
+        Case{"tsplib-bad/short_matrix.atsp", "needs 9 (last at line 9)"},
+        Case{"tsplib-bad/negative.atsp", "negative.atsp:8: cost -4 is negative"},
+        Case{"tsplib-bad/nan.atsp", "nan.atsp:9: 'nan' is not a number"},
+        Case{"tsplib-bad/unknown_node.gtsp", "unknown_node.gtsp:12: cluster 2 names node 7"}}) {
     auto r = io::read_instance(data(c.file));
     ASSERT_FALSE(r.ok()) << c.file;
     EXPECT_NE(r.status().message().find(c.expect), std::string::npos) << r.status().message();
@@ -74,8 +77,10 @@ TEST(Instances, CoverageJson) {
   // 5 + 3 + 4 = 12 (either direction).
   EXPECT_NEAR(t.cost, 12.0, 1e-9);
   EXPECT_EQ(t.nodes.size(), 2u);
-  auto bad = io::parse_coverage_json(R"({"format": "scantour-coverage/1", "nodes": [{"x":0,"y":0},{"x":1,"y":0}],
-    "pois": 1, "visibility": [[4]]})", "bad.json");
+  auto bad = io::parse_coverage_json(
+      R"({"format": "scantour-coverage/1", "nodes": [{"x":0,"y":0},{"x":1,"y":0}],
+    "pois": 1, "visibility": [[4]]})",
+      "bad.json");
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().message().find("names POI 4"), std::string::npos);
 }

@@ -17,7 +17,8 @@ namespace {
 using motion::HybridAStar;
 
 /// A floor with walls around it, as a point cloud: floor [x0,x1] x [y0,y1], walls 2 m high.
-std::vector<Vec3f> box_room(double x0, double y0, double x1, double y1, const std::vector<Box3d>& inner = {}) {
+std::vector<Vec3f> box_room(double x0, double y0, double x1, double y1,
+                            const std::vector<Box3d>& inner = {}) {
   std::vector<Vec3f> pts;
   const double s = 0.05;
   auto in_inner = [&](double x, double y) {
@@ -32,8 +33,8 @@ std::vector<Vec3f> box_room(double x0, double y0, double x1, double y1, const st
     const double len = std::hypot(bx - ax, by - ay);
     for (double t = 0; t <= len; t += s)
       for (double z = 0; z <= 2.0; z += s)
-        pts.emplace_back(static_cast<float>(ax + (bx - ax) * t / len), static_cast<float>(ay + (by - ay) * t / len),
-                         static_cast<float>(z));
+        pts.emplace_back(static_cast<float>(ax + (bx - ax) * t / len),
+                         static_cast<float>(ay + (by - ay) * t / len), static_cast<float>(z));
   };
   wall(x0 - 0.05, y0 - 0.05, x1 + 0.05, y0 - 0.05);
   wall(x0 - 0.05, y1 + 0.05, x1 + 0.05, y1 + 0.05);
@@ -60,26 +61,31 @@ World make_world(const std::vector<Vec3f>& pts, const VehicleParams& v) {
   w.map.emplace(std::move(m).value());
   Scenario sc;
   sc.vehicle = v;
-  auto g = density::NavigabilityGrid::build(*w.map, pts, density::NavigabilityOptions::from_scenario(sc, Vec3d::Zero()));
+  auto g = density::NavigabilityGrid::build(
+      *w.map, pts, density::NavigabilityOptions::from_scenario(sc, Vec3d::Zero()));
   EXPECT_TRUE(g.ok()) << g.status().message();
   w.grid.emplace(std::move(g).value());
   return w;
 }
 
 /// Independent check: every cell under the footprint (sampled densely) is free.
-bool footprint_on_free_cells(const density::NavigabilityGrid& g, const VehicleParams& v, const PathPose& p) {
+bool footprint_on_free_cells(const density::NavigabilityGrid& g, const VehicleParams& v,
+                             const PathPose& p) {
   const double c = std::cos(p.yaw), s = std::sin(p.yaw);
   for (double a = -v.length / 2; a <= v.length / 2 + 1e-9; a += 0.025)
     for (double b = -v.width / 2; b <= v.width / 2 + 1e-9; b += 0.025) {
       const auto cell = g.geometry().cell_of(p.x + a * c - b * s, p.y + a * s + b * c);
-      if (!cell || g.state(cell->first, cell->second) != density::Traversability::kFree) return false;
+      if (!cell || g.state(cell->first, cell->second) != density::Traversability::kFree)
+        return false;
     }
   return true;
 }
 
-void expect_path_on_free_ground(const density::NavigabilityGrid& g, const VehicleParams& v, const ArcResult& r) {
+void expect_path_on_free_ground(const density::NavigabilityGrid& g, const VehicleParams& v,
+                                const ArcResult& r) {
   for (std::size_t i = 0; i < r.path.size(); ++i) {
-    ASSERT_TRUE(footprint_on_free_cells(g, v, r.path[i])) << "pose " << i << " at " << r.path[i].x << ", " << r.path[i].y;
+    ASSERT_TRUE(footprint_on_free_cells(g, v, r.path[i]))
+        << "pose " << i << " at " << r.path[i].x << ", " << r.path[i].y;
     if (i > 0) {
       ASSERT_LT(std::hypot(r.path[i].x - r.path[i - 1].x, r.path[i].y - r.path[i - 1].y), 0.11);
     }
@@ -89,7 +95,8 @@ void expect_path_on_free_ground(const density::NavigabilityGrid& g, const Vehicl
 TEST(Curves, StraightAndQuarterTurnHaveClosedFormLengths) {
   const auto straight = motion::shortest_curve({1, 2, 0}, {6, 2, 0}, 1.5, true);
   EXPECT_NEAR(straight.total, 5.0, 1e-9);
-  const auto quarter = motion::shortest_curve({0, 0, 0}, {1.5, 1.5, std::numbers::pi / 2}, 1.5, true);
+  const auto quarter =
+      motion::shortest_curve({0, 0, 0}, {1.5, 1.5, std::numbers::pi / 2}, 1.5, true);
   EXPECT_NEAR(quarter.total, 1.5 * std::numbers::pi / 2, 1e-9);
   const auto back = motion::shortest_curve({0, 0, 0}, {-3, 0, 0}, 1.5, true);
   EXPECT_NEAR(back.total, 3.0, 1e-9);  // straight back in reverse
@@ -112,8 +119,9 @@ TEST(HybridAStar, StraightLineAndSingleTurnInTheOpen) {
   EXPECT_NEAR(r.cost, 10.0, 0.02);
   EXPECT_EQ(r.gear_changes, 0);
   expect_path_on_free_ground(*w.grid, v, r);
-  auto t = planner.plan({{5, 5, 0}, {5 + v.min_turning_radius, 5 + v.min_turning_radius}, std::numbers::pi / 2},
-                        StopCondition::after_seconds(5));
+  auto t = planner.plan(
+      {{5, 5, 0}, {5 + v.min_turning_radius, 5 + v.min_turning_radius}, std::numbers::pi / 2},
+      StopCondition::after_seconds(5));
   ASSERT_TRUE(t.found()) << t.message;
   EXPECT_NEAR(t.length, v.min_turning_radius * std::numbers::pi / 2, 0.02);
   EXPECT_NEAR(t.arrival.yaw, std::numbers::pi / 2, 1e-6);
@@ -125,7 +133,8 @@ TEST(HybridAStar, UTurnInANarrowCorridorNeedsReversing) {
   const auto pts = box_room(0, 0, 14, 2.4);
   World w = make_world(pts, v);
   HybridAStar planner(*w.grid, v);
-  auto r = planner.plan({{4, 1.2, 0}, {6, 1.2}, std::numbers::pi}, StopCondition::after_seconds(10));
+  auto r =
+      planner.plan({{4, 1.2, 0}, {6, 1.2}, std::numbers::pi}, StopCondition::after_seconds(10));
   ASSERT_TRUE(r.found()) << r.message;
   EXPECT_GE(r.gear_changes, 1);
   EXPECT_NEAR(std::abs(wrap_angle(r.arrival.yaw - std::numbers::pi)), 0.0, 1e-6);
@@ -135,7 +144,8 @@ TEST(HybridAStar, UTurnInANarrowCorridorNeedsReversing) {
   EXPECT_TRUE(reversed);
 
   // A budget that cannot suffice says so, and is not mistaken for "no path".
-  auto budget = planner.plan({{4, 1.2, 0}, {6, 1.2}, std::numbers::pi}, StopCondition::after_iterations(3));
+  auto budget =
+      planner.plan({{4, 1.2, 0}, {6, 1.2}, std::numbers::pi}, StopCondition::after_iterations(3));
   EXPECT_EQ(budget.status, ArcStatus::kBudgetSpent);
   EXPECT_LE(budget.expansions, 3u);
 
@@ -158,18 +168,22 @@ TEST(HybridAStar, StatusesForImpossibleQueries) {
   auto far = planner.plan({{5, 5, 0}, {17, 5}, std::nullopt}, StopCondition::after_seconds(10));
   EXPECT_EQ(far.status, ArcStatus::kExhausted) << far.message;
   EXPECT_LT(far.seconds, 1.0);  // known at once from the 2-D distances
-  auto wall_goal = planner.plan({{5, 5, 0}, {10.0, 5}, std::nullopt}, StopCondition::after_seconds(10));
+  auto wall_goal =
+      planner.plan({{5, 5, 0}, {10.0, 5}, std::nullopt}, StopCondition::after_seconds(10));
   EXPECT_EQ(wall_goal.status, ArcStatus::kGoalInCollision) << wall_goal.message;
-  auto wall_start = planner.plan({{0.1, 5, 0}, {5, 5}, std::nullopt}, StopCondition::after_seconds(10));
+  auto wall_start =
+      planner.plan({{0.1, 5, 0}, {5, 5}, std::nullopt}, StopCondition::after_seconds(10));
   EXPECT_EQ(wall_start.status, ArcStatus::kStartInCollision);
   auto nan = planner.plan({{NAN, 5, 0}, {5, 5}, std::nullopt}, StopCondition::after_seconds(10));
   EXPECT_NE(nan.status, ArcStatus::kFound);
 }
 
 TEST(HybridAStar, LowerBoundsHoldOnRandomQueries) {
-  auto sc = io::read_scenario(std::string(SCANTOUR_SOURCE_DIR) + "/datasets/cross-room.scenario.yaml");
+  auto sc =
+      io::read_scenario(std::string(SCANTOUR_SOURCE_DIR) + "/datasets/cross-room.scenario.yaml");
   ASSERT_TRUE(sc.ok());
-  auto job = planner::run_map_job(std::string(SCANTOUR_SOURCE_DIR) + "/datasets/cross-room.ply", *sc, {});
+  auto job =
+      planner::run_map_job(std::string(SCANTOUR_SOURCE_DIR) + "/datasets/cross-room.ply", *sc, {});
   ASSERT_TRUE(job.ok());
   const auto& g = *job->grid;
   HybridAStar hybrid(g, sc->vehicle);
@@ -206,7 +220,8 @@ TEST(ArcCache, SameKeySameArcAndThreadSafe) {
   auto planner = std::make_shared<motion::CurveArcPlanner>(1.5, true);
   ArcCache cache(planner, {Vec2d(0, 0), Vec2d(5, 0), Vec2d(5, 5)});
   const auto a = cache.arc(NodeIndex(0), 0.01, NodeIndex(1), StopCondition::after_seconds(1));
-  const auto b = cache.arc(NodeIndex(0), -0.01, NodeIndex(1), StopCondition::after_seconds(1));  // same 5-degree bin
+  const auto b = cache.arc(NodeIndex(0), -0.01, NodeIndex(1),
+                           StopCondition::after_seconds(1));  // same 5-degree bin
   EXPECT_EQ(a.get(), b.get());
   const auto c = cache.arc(NodeIndex(0), 1.0, NodeIndex(1), StopCondition::after_seconds(1));
   EXPECT_NE(a.get(), c.get());
@@ -215,7 +230,10 @@ TEST(ArcCache, SameKeySameArcAndThreadSafe) {
   std::vector<std::thread> pool;
   std::vector<const ArcResult*> got(8);
   for (int t = 0; t < 8; ++t)
-    pool.emplace_back([&, t] { got[static_cast<std::size_t>(t)] = cache.arc(NodeIndex(1), 0.5, NodeIndex(2), StopCondition::after_seconds(1)).get(); });
+    pool.emplace_back([&, t] {
+      got[static_cast<std::size_t>(t)] =
+          cache.arc(NodeIndex(1), 0.5, NodeIndex(2), StopCondition::after_seconds(1)).get();
+    });
   for (auto& th : pool) th.join();
   for (const auto* p : got) EXPECT_EQ(p, got[0]);
 }

@@ -40,7 +40,9 @@ const std::map<std::string, Expected> kCounts = {
 const std::set<std::string> kNotClouds = {"SOURCES.md", "fr079-corridor/geb079.bt",
                                           "smrt-velodyne/T_target_source.txt"};
 
-std::string real_dir() { return std::string(SCANTOUR_SHARED_DIR) + "/data/real"; }
+std::string real_dir() {
+  return std::string(SCANTOUR_SHARED_DIR) + "/data/real";
+}
 
 TEST(RealData, PointCountsMatchSourcesMd) {
   if (!std::filesystem::exists(real_dir() + "/SOURCES.md"))

@@ -149,7 +149,8 @@ TEST(Scenes, DatasetsInTheRepoAreCurrentAndUnder2MiB) {
   for (const Scene& s : {cross_room(), nine_rooms()}) {
     const auto pts = sample_surfaces(s);
     EXPECT_EQ(pts, sample_surfaces(s)) << "sampling is not deterministic";
-    const std::string comment = "scantour synthetic scene " + s.name + ", seed " + std::to_string(s.seed);
+    const std::string comment =
+        "scantour synthetic scene " + s.name + ", seed " + std::to_string(s.seed);
     const std::string dir = std::string(SCANTOUR_SOURCE_DIR) + "/datasets/";
     const std::string ply = io::encode_ply_binary(pts, comment);
     const std::string pcd = io::encode_pcd_binary(pts);

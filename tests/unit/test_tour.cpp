@@ -28,17 +28,20 @@ Instance random_instance(Rng& rng, int n, int m, bool asymmetric, bool indirect)
     in.pos.emplace_back(rng.uniform(0, 100), rng.uniform(0, 100));
     h.push_back(rng.uniform(0, 30));
   }
-  in.cost.assign(static_cast<std::size_t>(n) + 1, std::vector<double>(static_cast<std::size_t>(n) + 1, 0.0));
+  in.cost.assign(static_cast<std::size_t>(n) + 1,
+                 std::vector<double>(static_cast<std::size_t>(n) + 1, 0.0));
   for (int i = 0; i <= n; ++i)
     for (int j = 0; j <= n; ++j) {
       double c = (in.pos[static_cast<std::size_t>(i)] - in.pos[static_cast<std::size_t>(j)]).norm();
-      if (asymmetric) c += std::max(0.0, h[static_cast<std::size_t>(j)] - h[static_cast<std::size_t>(i)]);
+      if (asymmetric)
+        c += std::max(0.0, h[static_cast<std::size_t>(j)] - h[static_cast<std::size_t>(i)]);
       in.cost[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = i == j ? 0.0 : c;
     }
   std::vector<std::vector<PoiId>> rows(static_cast<std::size_t>(n));
   for (int q = 0; q < m; ++q) {
     const int seers = indirect ? 1 + static_cast<int>(rng.below(3)) : 1;
-    for (int s = 0; s < seers; ++s) rows[rng.below(static_cast<std::uint64_t>(n))].push_back(PoiId(q));
+    for (int s = 0; s < seers; ++s)
+      rows[rng.below(static_cast<std::uint64_t>(n))].push_back(PoiId(q));
   }
   in.vis = VisibilityMatrix(static_cast<std::size_t>(m), std::move(rows));
   return in;
@@ -49,8 +52,13 @@ TEST(Tour, Figure2WorkedExample) {
   // the highest score (3 POIs at 2 m: 1.5), then G completes the cover (2 POIs at 4 m: 0.5).
   enum { A = 1, B, C, D, E, F, G };
   const std::vector<Vec2d> pos = {{0, 0}, {1, 1}, {1, -1}, {3, 1}, {5, 1}, {2, 0}, {5, -1}, {6, 0}};
-  std::vector<std::vector<PoiId>> rows = {
-      {PoiId(0)}, {PoiId(1)}, {PoiId(0), PoiId(1)}, {PoiId(4)}, {PoiId(0), PoiId(1), PoiId(2)}, {PoiId(3)}, {PoiId(3), PoiId(4)}};
+  std::vector<std::vector<PoiId>> rows = {{PoiId(0)},
+                                          {PoiId(1)},
+                                          {PoiId(0), PoiId(1)},
+                                          {PoiId(4)},
+                                          {PoiId(0), PoiId(1), PoiId(2)},
+                                          {PoiId(3)},
+                                          {PoiId(3), PoiId(4)}};
   std::vector<std::vector<double>> cost(8, std::vector<double>(8));
   for (std::size_t i = 0; i < 8; ++i)
     for (std::size_t j = 0; j < 8; ++j) cost[i][j] = (pos[i] - pos[j]).norm();
@@ -82,7 +90,8 @@ TEST(Tour, ExhaustiveAndExactAgreeAndHeuristicsKeepTheirPromises) {
     Instance in = random_instance(rng, n, m, asym, indirect);
     MatrixOracle oracle(in.cost, in.pos);
     CoverageProblem p{in.vis, &oracle};
-    SCOPED_TRACE("instance " + std::to_string(k) + " n=" + std::to_string(n) + " m=" + std::to_string(m));
+    SCOPED_TRACE("instance " + std::to_string(k) + " n=" + std::to_string(n) +
+                 " m=" + std::to_string(m));
     const Tour ex = exhaustive(p, {}, StopCondition::after_seconds(30));
     const Tour dp = exact_dp(p);
     ASSERT_EQ(ex.status, TourStatus::kOptimal);
@@ -102,7 +111,8 @@ TEST(Tour, ExhaustiveAndExactAgreeAndHeuristicsKeepTheirPromises) {
     ASSERT_TRUE(paper.feasible());
     const Tour opt2 = two_opt(p, paper, StopCondition::after_seconds(10));
     const Tour oropt = or_opt(p, paper, StopCondition::after_seconds(10));
-    const Tour ours = improve(p, paper, {static_cast<std::uint64_t>(k), 8}, StopCondition::after_seconds(10));
+    const Tour ours =
+        improve(p, paper, {static_cast<std::uint64_t>(k), 8}, StopCondition::after_seconds(10));
     EXPECT_LE(opt2.cost, paper.cost + 1e-9);
     EXPECT_LE(oropt.cost, paper.cost + 1e-9);
     EXPECT_GE(ours.cost, ex.cost - 1e-9);
@@ -124,14 +134,16 @@ TEST(Tour, ExhaustiveAndExactAgreeAndHeuristicsKeepTheirPromises) {
     ours_gap += ours.cost / ex.cost - 1;
   }
   EXPECT_GE(instances, 200);
-  std::cout << instances << " instances: mean gap paper " << 100 * paper_gap / instances << "%, ours "
-            << 100 * ours_gap / instances << "%; paper optimal on " << paper_optimal << "\n";
+  std::cout << instances << " instances: mean gap paper " << 100 * paper_gap / instances
+            << "%, ours " << 100 * ours_gap / instances << "%; paper optimal on " << paper_optimal
+            << "\n";
   EXPECT_LT(ours_gap / instances, 0.01);
 }
 
 TEST(Tour, UnreachableNodesAndUncoverablePoisAreReported) {
   // Node 2 cannot be reached; POI 2 is seen by nobody.
-  std::vector<std::vector<double>> c = {{0, 1, kNoArc, 2}, {1, 0, kNoArc, 1}, {kNoArc, kNoArc, 0, kNoArc}, {2, 1, kNoArc, 0}};
+  std::vector<std::vector<double>> c = {
+      {0, 1, kNoArc, 2}, {1, 0, kNoArc, 1}, {kNoArc, kNoArc, 0, kNoArc}, {2, 1, kNoArc, 0}};
   MatrixOracle oracle(c, {{0, 0}, {1, 0}, {5, 5}, {2, 0}});
   CoverageProblem p{VisibilityMatrix(3, {{PoiId(0)}, {PoiId(1)}, {}}), &oracle};
   const Tour t = solve_paper(p);

@@ -21,9 +21,15 @@ namespace {
 
 using visibility::ViewpointKind;
 
-std::string dataset(const std::string& name) { return std::string(SCANTOUR_SOURCE_DIR) + "/datasets/" + name; }
-std::string real(const std::string& rel) { return std::string(SCANTOUR_SHARED_DIR) + "/data/real/" + rel; }
-bool have_real() { return std::filesystem::exists(real("SOURCES.md")); }
+std::string dataset(const std::string& name) {
+  return std::string(SCANTOUR_SOURCE_DIR) + "/datasets/" + name;
+}
+std::string real(const std::string& rel) {
+  return std::string(SCANTOUR_SHARED_DIR) + "/data/real/" + rel;
+}
+bool have_real() {
+  return std::filesystem::exists(real("SOURCES.md"));
+}
 
 planner::MapJob run_scene(const synthetic::Scene& scene) {
   auto sc = io::read_scenario(dataset(scene.name + ".scenario.yaml"));
@@ -41,10 +47,11 @@ void expect_matrix_matches_analytic(const synthetic::Scene& scene, const planner
     const Vec3d eye = vs.viewpoints[v].sensor + job.origin;
     for (std::size_t p = 0; p < sc.pois.size(); ++p) {
       const Vec3d& q = sc.pois[p].position;
-      const bool analytic = (q - eye).norm() <= sc.sensor.max_range && !synthetic::segment_blocked(scene, eye, q);
+      const bool analytic =
+          (q - eye).norm() <= sc.sensor.max_range && !synthetic::segment_blocked(scene, eye, q);
       EXPECT_EQ(vs.matrix.sees(ViewpointId(v), PoiId(p)), analytic)
-          << scene.name << ": viewpoint " << v << " at (" << eye.x() << ", " << eye.y() << ") and POI "
-          << sc.pois[p].id;
+          << scene.name << ": viewpoint " << v << " at (" << eye.x() << ", " << eye.y()
+          << ") and POI " << sc.pois[p].id;
     }
   }
 }
@@ -78,7 +85,8 @@ TEST(Visibility, NineRoomsMatchesTheAnalyticWallsAndThePaper) {
     std::set<std::string> ids;
     for (PoiId p : v.sees) ids.insert(job.scenario.pois[p.index()].id);
     pairs.insert(ids);
-    EXPECT_LT(v.sensor.y() + job.origin.y(), 40.0) << "an indirect viewpoint along the northern wall";
+    EXPECT_LT(v.sensor.y() + job.origin.y(), 40.0)
+        << "an indirect viewpoint along the northern wall";
   }
   const std::set<std::set<std::string>> expected = {{"SW", "S"}, {"S", "SE"}, {"SE", "E"},
                                                     {"E", "NE"}, {"NW", "W"}, {"W", "SW"}};
@@ -129,7 +137,8 @@ TEST(Occlusion, EmbreeAgreesWithTheVoxelMarchOnARealScan) {
   auto march = visibility::make_voxel_march(*map);
   std::vector<std::uint8_t> ref(segs.size());
   march->occluded(segs, ref);
-  for (auto geometry : {visibility::EmbreeGeometry::kExposedQuads, visibility::EmbreeGeometry::kUserBoxes}) {
+  for (auto geometry :
+       {visibility::EmbreeGeometry::kExposedQuads, visibility::EmbreeGeometry::kUserBoxes}) {
     visibility::EmbreeOptions eo;
     eo.geometry = geometry;
     auto embree = visibility::make_embree_occlusion(*map, eo);
@@ -143,8 +152,8 @@ TEST(Occlusion, EmbreeAgreesWithTheVoxelMarchOnARealScan) {
     }
     const double rate = static_cast<double>(agree) / static_cast<double>(segs.size());
     RecordProperty((*embree)->name() + "_agreement", std::to_string(rate));
-    std::cout << (*embree)->name() << " agrees with the voxel march on " << agree << " of " << segs.size()
-              << " segments (" << rate * 100 << "%); " << blocked << " blocked\n";
+    std::cout << (*embree)->name() << " agrees with the voxel march on " << agree << " of "
+              << segs.size() << " segments (" << rate * 100 << "%); " << blocked << " blocked\n";
     EXPECT_GE(rate, 0.999) << (*embree)->name();
     EXPECT_GT(blocked, segs.size() / 10) << "the rays must meet walls to test anything";
     EXPECT_LT(blocked, segs.size() * 9 / 10) << "and miss them too";
@@ -161,13 +170,14 @@ TEST(Occlusion, ContractEdgeCases) {
   auto march = visibility::make_voxel_march(*job->map);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::vector<visibility::Segment> segs = {
-      {Vec3f(nan, 0, 1), Vec3f(1, 1, 1)},            // non-finite: occluded
-      {Vec3f(2, 2, 1), Vec3f(2, 2, 1)},              // zero length in free space
-      {Vec3f(2, 2, 1), Vec3f(2, -2, 1)},             // through the west-east arm
-      {Vec3f(2, 2, 1), Vec3f(4, 4, 1)},              // free
+      {Vec3f(nan, 0, 1), Vec3f(1, 1, 1)},  // non-finite: occluded
+      {Vec3f(2, 2, 1), Vec3f(2, 2, 1)},    // zero length in free space
+      {Vec3f(2, 2, 1), Vec3f(2, -2, 1)},   // through the west-east arm
+      {Vec3f(2, 2, 1), Vec3f(4, 4, 1)},    // free
   };
   // Inside one occupied voxel: the voxel holding `from` counts.
-  const density::VoxelIndex v = density::unpack(job->map->occupied()[job->map->occupied().size() / 2]);
+  const density::VoxelIndex v =
+      density::unpack(job->map->occupied()[job->map->occupied().size() / 2]);
   const Vec3f c = job->map->center_of(v).cast<float>();
   segs.push_back({c, c + Vec3f(0.01f, 0.0f, 0.0f)});
   for (const auto* q : {embree->get(), march.get()}) {
@@ -219,11 +229,13 @@ TEST(BadInput, SceneWithoutGroundPoiInsideAWallStartInAnObstacle) {
   // A vertical wall and nothing else: no ground.
   std::string xyz;
   for (int i = 0; i < 50; ++i)
-    for (int k = 0; k < 20; ++k) xyz += std::to_string(i * 0.1) + " 0 " + std::to_string(k * 0.1) + "\n";
+    for (int k = 0; k < 20; ++k)
+      xyz += std::to_string(i * 0.1) + " 0 " + std::to_string(k * 0.1) + "\n";
   test::write_bytes(tmp.file("wall.xyz"), xyz);
   auto no_ground = planner::run_map_job(tmp.file("wall.xyz"), std::nullopt, {});
   ASSERT_FALSE(no_ground.ok());
-  EXPECT_NE(no_ground.status().message().find("no drivable ground"), std::string::npos) << no_ground.status().message();
+  EXPECT_NE(no_ground.status().message().find("no drivable ground"), std::string::npos)
+      << no_ground.status().message();
 
   auto sc = io::read_scenario(dataset("cross-room.scenario.yaml"));
   ASSERT_TRUE(sc.ok());
@@ -236,7 +248,8 @@ TEST(BadInput, SceneWithoutGroundPoiInsideAWallStartInAnObstacle) {
   auto job = planner::run_map_job(dataset("cross-room.ply"), inside, {});
   ASSERT_TRUE(job.ok()) << job.status().message();
   std::map<std::string, visibility::Unobservable> reasons;
-  for (const auto& u : job->viewpoints->unobserved) reasons[inside.pois[u.poi.index()].id] = u.reason;
+  for (const auto& u : job->viewpoints->unobserved)
+    reasons[inside.pois[u.poi.index()].id] = u.reason;
   ASSERT_EQ(reasons.size(), 2u);
   EXPECT_EQ(reasons["under-floor"], visibility::Unobservable::kOccluded);
   EXPECT_EQ(reasons["sky"], visibility::Unobservable::kOutOfRange);
@@ -246,7 +259,8 @@ TEST(BadInput, SceneWithoutGroundPoiInsideAWallStartInAnObstacle) {
   blocked.start = {0.0, -7.0, 0.0};  // inside the screen
   auto bad = planner::run_map_job(dataset("cross-room.ply"), blocked, {});
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.status().message().find("not on navigable ground"), std::string::npos) << bad.status().message();
+  EXPECT_NE(bad.status().message().find("not on navigable ground"), std::string::npos)
+      << bad.status().message();
 }
 
 TEST(Navigability, DistanceTransformMatchesBruteForce) {
@@ -260,7 +274,8 @@ TEST(Navigability, DistanceTransformMatchesBruteForce) {
       double best = INFINITY;
       for (int jj = 0; jj < h; ++jj)
         for (int ii = 0; ii < w; ++ii)
-          if (site[static_cast<std::size_t>(jj) * w + ii]) best = std::min(best, std::hypot(ii - i, jj - j));
+          if (site[static_cast<std::size_t>(jj) * w + ii])
+            best = std::min(best, std::hypot(ii - i, jj - j));
       ASSERT_NEAR(d[static_cast<std::size_t>(j) * w + i], best, 1e-4) << i << "," << j;
     }
 }
@@ -288,12 +303,14 @@ TEST(Navigability, SyntheticFloorIsPassableAndWallsAreNot) {
       ++checked;
       const bool passable = g.passable(i, j);
       if (passable != (clear >= 0.6) && wrong < 10)
-        ADD_FAILURE() << "cell " << i << "," << j << " at " << c.transpose() << " clear " << clear << " state "
-                      << static_cast<int>(g.state(i, j)) << " ground " << g.ground(i, j);
+        ADD_FAILURE() << "cell " << i << "," << j << " at " << c.transpose() << " clear " << clear
+                      << " state " << static_cast<int>(g.state(i, j)) << " ground "
+                      << g.ground(i, j);
       wrong += passable != (clear >= 0.6);
     }
   EXPECT_GT(checked, 20000u);
-  EXPECT_LT(static_cast<double>(wrong) / static_cast<double>(checked), 0.001) << wrong << " of " << checked;
+  EXPECT_LT(static_cast<double>(wrong) / static_cast<double>(checked), 0.001)
+      << wrong << " of " << checked;
   // The start's component holds the whole room: every POI's surroundings are reachable.
   const auto sc = geo.cell_of(0.0, -8.5);
   ASSERT_TRUE(sc);
@@ -307,7 +324,8 @@ TEST(Navigability, KeepOutZoneBlocksCellsAndSplitsTheRoom) {
   ASSERT_TRUE(sc.ok());
   Scenario s = *sc;
   // A band across the whole room north of the start screen: the start is cut off from the POIs.
-  s.zones.push_back({"band", 0.0, {Vec2d(-9, -6.0), Vec2d(9, -6.0), Vec2d(9, -5.5), Vec2d(-9, -5.5)}});
+  s.zones.push_back(
+      {"band", 0.0, {Vec2d(-9, -6.0), Vec2d(9, -6.0), Vec2d(9, -5.5), Vec2d(-9, -5.5)}});
   auto job = planner::run_map_job(dataset("cross-room.ply"), s, {});
   ASSERT_TRUE(job.ok()) << job.status().message();
   const auto cell = job->grid->geometry().cell_of(3.0, -5.75);
@@ -328,7 +346,8 @@ TEST(Navigability, MapServerPgmOrientation) {
   geo.y0 = 2.0;
   // Row 0 (south): free, obstacle, unknown; row 1 (north): all free.
   using C = io::CellClass;
-  const std::vector<C> cells = {C::kFree, C::kObstacle, C::kUnknown, C::kStandable, C::kFree, C::kFree};
+  const std::vector<C> cells = {C::kFree,      C::kObstacle, C::kUnknown,
+                                C::kStandable, C::kFree,     C::kFree};
   const std::string pgm = io::encode_pgm(geo, cells);
   const std::string body = pgm.substr(pgm.size() - 6);
   // The image's first row is the northern one.
@@ -342,7 +361,8 @@ TEST(Occupancy, RayInsertionRecordsFreeSpace) {
   // A wall at x = 5 seen from the origin: the space between is free, behind it unknown.
   std::vector<Vec3f> pts;
   for (int j = -10; j <= 10; ++j)
-    for (int k = 0; k <= 10; ++k) pts.emplace_back(5.05f, 0.1f * static_cast<float>(j), 0.1f * static_cast<float>(k));
+    for (int k = 0; k <= 10; ++k)
+      pts.emplace_back(5.05f, 0.1f * static_cast<float>(j), 0.1f * static_cast<float>(k));
   auto m = density::OccupancyMap::from_rays(pts, Vec3f(0, 0, 0.5f), 0.1);
   ASSERT_TRUE(m.ok()) << m.status().message();
   EXPECT_TRUE(m->knows_free_space());

@@ -20,7 +20,8 @@ struct GlobalOptions {
 /// Prints "scantour: error: MESSAGE" on stderr (or a JSON object on stdout with --json).
 inline void report_error(const GlobalOptions& g, const Status& s) {
   if (g.json) {
-    std::cout << nlohmann::json{{"error", {{"kind", to_string(s.code())}, {"message", s.message()}}}}
+    std::cout << nlohmann::json{{"error",
+                                 {{"kind", to_string(s.code())}, {"message", s.message()}}}}
                      .dump(2)
               << "\n";
   }

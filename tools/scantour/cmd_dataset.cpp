@@ -28,8 +28,8 @@ int run(const DatasetOptions& o, const GlobalOptions& g) {
   const std::vector<Vec3f> points = synthetic::sample_surfaces(*scene);
   const std::string base = o.out_dir + "/" + scene->name;
   const auto ow = o.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo;
-  const std::string comment = "scantour synthetic scene " + scene->name + ", seed " +
-                              std::to_string(scene->seed);
+  const std::string comment =
+      "scantour synthetic scene " + scene->name + ", seed " + std::to_string(scene->seed);
   struct Out {
     std::string path;
     std::string bytes;
@@ -70,7 +70,8 @@ int run(const DatasetOptions& o, const GlobalOptions& g) {
               << "\n";
   } else if (!g.quiet) {
     std::cout << scene->name << ": " << points.size() << " points\n";
-    for (const auto& f : outs) std::cout << "  wrote " << f.path << " (" << f.bytes.size() << " bytes)\n";
+    for (const auto& f : outs)
+      std::cout << "  wrote " << f.path << " (" << f.bytes.size() << " bytes)\n";
   }
   return kExitOk;
 }
@@ -81,7 +82,8 @@ Runner add_dataset(CLI::App& app, const GlobalOptions& g) {
   auto o = std::make_shared<DatasetOptions>();
   app.add_option("scene", o->scene, "cross-room (the paper's scene A) or nine-rooms (scene B)")
       ->required();
-  app.add_option("-o,--output", o->out_dir, "Folder to write NAME.ply, NAME.pcd, NAME.scenario.yaml")
+  app.add_option("-o,--output", o->out_dir,
+                 "Folder to write NAME.ply, NAME.pcd, NAME.scenario.yaml")
       ->required();
   app.add_flag("--overwrite", o->overwrite, "Replace files of the same name in the folder");
   return [o, &g] { return run(*o, g); };

@@ -28,11 +28,14 @@ std::string f3(double v) {
   return s.str();
 }
 
-nlohmann::json vec(const Vec3d& v) { return {v.x(), v.y(), v.z()}; }
+nlohmann::json vec(const Vec3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
 
 nlohmann::json to_json(const cloud::PointCloud& c) {
   nlohmann::json fields = nlohmann::json::array();
-  for (const auto& f : c.fields) fields.push_back({{"name", f.name}, {"type", f.type}, {"count", f.count}});
+  for (const auto& f : c.fields)
+    fields.push_back({{"name", f.name}, {"type", f.type}, {"count", f.count}});
   const auto& s = c.stats;
   return {{"path", c.source},
           {"format", cloud::to_string(c.format)},
@@ -57,7 +60,8 @@ void print_text(const cloud::PointCloud& c) {
   std::cout << "  format:   " << cloud::to_string(c.format) << " (" << c.encoding << ")\n";
   std::cout << "  fields:  ";
   for (const auto& f : c.fields)
-    std::cout << " " << f.name << ":" << f.type << (f.count > 1 ? "[" + std::to_string(f.count) + "]" : "");
+    std::cout << " " << f.name << ":" << f.type
+              << (f.count > 1 ? "[" + std::to_string(f.count) + "]" : "");
   std::cout << "\n";
   std::cout << "  points:   " << s.points_read << " read, " << s.kept << " kept\n";
   std::cout << "  dropped:  " << s.dropped_nonfinite << " NaN/Inf, " << s.dropped_zero
@@ -81,7 +85,8 @@ int run(const InfoOptions& o, const GlobalOptions& g) {
     b.max = Vec3d(o.crop[3], o.crop[4], o.crop[5]);
     opt.crop = b;
   }
-  if (!o.range_origin.empty()) opt.range_origin = Vec3d(o.range_origin[0], o.range_origin[1], o.range_origin[2]);
+  if (!o.range_origin.empty())
+    opt.range_origin = Vec3d(o.range_origin[0], o.range_origin[1], o.range_origin[2]);
   if (o.range_origin.empty() && (o.min_range > 0.0 || std::isfinite(o.max_range)))
     opt.range_origin = Vec3d::Zero();  // a single sweep: the sensor sits at the file's origin
   opt.min_range = o.min_range;
@@ -113,8 +118,12 @@ int run(const InfoOptions& o, const GlobalOptions& g) {
         continue;
       }
       if (g.json) {
-        all.push_back({{"path", path}, {"format", "OctoMap"}, {"tree", h->id},
-                       {"resolution", h->resolution}, {"nodes", h->nodes}, {"data_bytes", h->data_bytes}});
+        all.push_back({{"path", path},
+                       {"format", "OctoMap"},
+                       {"tree", h->id},
+                       {"resolution", h->resolution},
+                       {"nodes", h->nodes},
+                       {"data_bytes", h->data_bytes}});
       } else {
         std::cout << path << "\n  format:   OctoMap " << h->id << " (binary), resolution "
                   << h->resolution << " m, " << h->nodes << " nodes, " << h->data_bytes
@@ -162,8 +171,10 @@ Runner add_info(CLI::App& app, const GlobalOptions& g) {
   app.add_option("--range-origin", o->range_origin, "Sensor position x,y,z for the range filter")
       ->delimiter(',')
       ->expected(3);
-  app.add_option("--min-range", o->min_range, "Drop points nearer than this to the range origin (m)");
-  app.add_option("--max-range", o->max_range, "Drop points further than this from the range origin (m)");
+  app.add_option("--min-range", o->min_range,
+                 "Drop points nearer than this to the range origin (m)");
+  app.add_option("--max-range", o->max_range,
+                 "Drop points further than this from the range origin (m)");
   app.add_option("--voxel", o->voxel, "Downsample to one centroid per voxel of this edge (m)");
   app.add_option("--origin", o->origin, "Local origin x,y,z (default: automatic)")
       ->delimiter(',')

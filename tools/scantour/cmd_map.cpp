@@ -36,15 +36,18 @@ int run(const MapOptions& o, const GlobalOptions& g) {
   if (o.fill_radius >= 0.0) opt.fill_radius = o.fill_radius;
   if (o.resolution > 0) opt.resolution = o.resolution;
   opt.clean.voxel_size = o.voxel;
-  if (!o.ray_origin.empty()) opt.ray_origin = Vec3d(o.ray_origin[0], o.ray_origin[1], o.ray_origin[2]);
-  opt.geometry = o.geometry == "boxes" ? visibility::EmbreeGeometry::kUserBoxes : visibility::EmbreeGeometry::kExposedQuads;
+  if (!o.ray_origin.empty())
+    opt.ray_origin = Vec3d(o.ray_origin[0], o.ray_origin[1], o.ray_origin[2]);
+  opt.geometry = o.geometry == "boxes" ? visibility::EmbreeGeometry::kUserBoxes
+                                       : visibility::EmbreeGeometry::kExposedQuads;
   opt.threads = o.threads;
   auto job = planner::run_map_job(o.scan, scenario, opt);
   if (!job.ok()) {
     report_error(g, job.status());
     return kExitError;
   }
-  if (auto s = planner::write_map_outputs(*job, o.out_dir, o.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo);
+  if (auto s = planner::write_map_outputs(*job, o.out_dir,
+                                          o.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo);
       !s.ok()) {
     report_error(g, s);
     return kExitError;
@@ -56,32 +59,37 @@ int run(const MapOptions& o, const GlobalOptions& g) {
                         {"output", o.out_dir},
                         {"resolution", job->map->resolution()},
                         {"occupied_voxels", job->map->occupied().size()},
-                        {"grid", {{"width", grid.geometry().width}, {"height", grid.geometry().height},
-                                  {"free", grid.count(density::Traversability::kFree)},
-                                  {"obstacle", grid.count(density::Traversability::kObstacle)},
-                                  {"unknown", grid.count(density::Traversability::kUnknown)}}},
-                        {"seconds", {{"load", job->times.load}, {"octree", job->times.octree},
-                                     {"navigability", job->times.navigability},
-                                     {"occlusion_build", job->times.occlusion_build},
-                                     {"viewpoints", job->times.viewpoints}}}};
+                        {"grid",
+                         {{"width", grid.geometry().width},
+                          {"height", grid.geometry().height},
+                          {"free", grid.count(density::Traversability::kFree)},
+                          {"obstacle", grid.count(density::Traversability::kObstacle)},
+                          {"unknown", grid.count(density::Traversability::kUnknown)}}},
+                        {"seconds",
+                         {{"load", job->times.load},
+                          {"octree", job->times.octree},
+                          {"navigability", job->times.navigability},
+                          {"occlusion_build", job->times.occlusion_build},
+                          {"viewpoints", job->times.viewpoints}}}};
     if (job->viewpoints) j["viewpoints"] = nlohmann::json::parse(planner::viewpoints_json(*job));
     std::cout << j.dump(2) << "\n";
   } else if (!g.quiet) {
     std::cout << job->source << ": " << job->map->occupied().size() << " occupied voxels at "
               << job->map->resolution() << " m; grid " << grid.geometry().width << " x "
-              << grid.geometry().height << ", " << grid.count(density::Traversability::kFree) << " free, "
-              << grid.count(density::Traversability::kObstacle) << " obstacle, "
+              << grid.geometry().height << ", " << grid.count(density::Traversability::kFree)
+              << " free, " << grid.count(density::Traversability::kObstacle) << " obstacle, "
               << grid.count(density::Traversability::kUnknown) << " unknown cells\n";
     if (job->viewpoints) {
       const auto& vs = *job->viewpoints;
       int direct = 0;
       for (const auto& v : vs.viewpoints) direct += v.kind == visibility::ViewpointKind::kDirect;
       std::cout << "viewpoints: " << vs.viewpoints.size() << " (" << direct << " direct, "
-                << vs.viewpoints.size() - static_cast<std::size_t>(direct) << " indirect), " << vs.rays_cast
-                << " rays in " << std::fixed << std::setprecision(3) << vs.ray_seconds << " s\n";
+                << vs.viewpoints.size() - static_cast<std::size_t>(direct) << " indirect), "
+                << vs.rays_cast << " rays in " << std::fixed << std::setprecision(3)
+                << vs.ray_seconds << " s\n";
       for (const auto& u : vs.unobserved)
-        std::cout << "unobservable POI '" << job->scenario.pois[u.poi.index()].id << "': "
-                  << visibility::to_string(u.reason) << ": " << u.message << "\n";
+        std::cout << "unobservable POI '" << job->scenario.pois[u.poi.index()].id
+                  << "': " << visibility::to_string(u.reason) << ": " << u.message << "\n";
     }
     std::cout << "wrote " << o.out_dir << "/{occupancy.bt, navigability.pgm, navigability.yaml"
               << (job->viewpoints ? ", viewpoints.json" : "") << ", map.png}\n";
@@ -94,12 +102,16 @@ int run(const MapOptions& o, const GlobalOptions& g) {
 Runner add_map(CLI::App& app, const GlobalOptions& g) {
   auto o = std::make_shared<MapOptions>();
   app.add_option("scan", o->scan, "Point cloud or OctoMap .bt file")->required();
-  app.add_option("--scenario", o->scenario, "Scenario (POIs, start, vehicle, sensor): adds viewpoints");
+  app.add_option("--scenario", o->scenario,
+                 "Scenario (POIs, start, vehicle, sensor): adds viewpoints");
   app.add_option("-o,--output", o->out_dir, "Output folder")->required();
-  app.add_option("--resolution", o->resolution, "Octree and grid resolution in m (default: the scenario's)");
+  app.add_option("--resolution", o->resolution,
+                 "Octree and grid resolution in m (default: the scenario's)");
   app.add_option("--voxel", o->voxel, "Downsample the scan first (m)");
-  app.add_option("--fill-radius", o->fill_radius, "Fill gaps in the scanned ground up to this radius (m)");
-  app.add_option("--ray-origin", o->ray_origin, "Insert the scan by rays from this sensor position x,y,z")
+  app.add_option("--fill-radius", o->fill_radius,
+                 "Fill gaps in the scanned ground up to this radius (m)");
+  app.add_option("--ray-origin", o->ray_origin,
+                 "Insert the scan by rays from this sensor position x,y,z")
       ->delimiter(',')
       ->expected(3);
   app.add_option("--geometry", o->geometry, "Embree geometry: quads (exposed voxel faces) or boxes")

@@ -47,13 +47,21 @@ int run(const PathOptions& o, const GlobalOptions& g) {
 
   nlohmann::json poses = nlohmann::json::array();
   for (const auto& p : r.path)
-    poses.push_back({{"x", p.x + origin.x()}, {"y", p.y + origin.y()}, {"yaw", p.yaw}, {"reverse", p.reverse}});
-  const nlohmann::json j = {{"status", to_string(r.status)}, {"message", r.message}, {"length", r.length},
-                            {"cost", r.cost}, {"gear_changes", r.gear_changes}, {"expansions", r.expansions},
-                            {"seconds", r.seconds},
-                            {"arrival", {{"x", r.arrival.x + origin.x()}, {"y", r.arrival.y + origin.y()}, {"yaw", r.arrival.yaw}}},
-                            {"local_origin", {origin.x(), origin.y(), origin.z()}},
-                            {"planner", planner.name()}, {"poses", poses}};
+    poses.push_back(
+        {{"x", p.x + origin.x()}, {"y", p.y + origin.y()}, {"yaw", p.yaw}, {"reverse", p.reverse}});
+  const nlohmann::json j = {
+      {"status", to_string(r.status)},
+      {"message", r.message},
+      {"length", r.length},
+      {"cost", r.cost},
+      {"gear_changes", r.gear_changes},
+      {"expansions", r.expansions},
+      {"seconds", r.seconds},
+      {"arrival",
+       {{"x", r.arrival.x + origin.x()}, {"y", r.arrival.y + origin.y()}, {"yaw", r.arrival.yaw}}},
+      {"local_origin", {origin.x(), origin.y(), origin.z()}},
+      {"planner", planner.name()},
+      {"poses", poses}};
   auto png = planner::map_picture(*job, r.path);
   if (!png.ok()) {
     report_error(g, png.status());
@@ -75,13 +83,15 @@ int run(const PathOptions& o, const GlobalOptions& g) {
     brief.erase("poses");
     std::cout << brief.dump(2) << "\n";
   } else if (!g.quiet) {
-    std::cout << std::fixed << std::setprecision(2) << to_string(r.status) << ": " << r.length << " m, cost "
-              << r.cost << ", " << r.gear_changes << " gear changes, " << r.expansions << " expansions in "
-              << std::setprecision(1) << r.seconds * 1e3 << " ms\nwrote " << json_path << ", " << png_path << "\n";
+    std::cout << std::fixed << std::setprecision(2) << to_string(r.status) << ": " << r.length
+              << " m, cost " << r.cost << ", " << r.gear_changes << " gear changes, "
+              << r.expansions << " expansions in " << std::setprecision(1) << r.seconds * 1e3
+              << " ms\nwrote " << json_path << ", " << png_path << "\n";
   }
   if (!r.found()) {
-    std::cerr << "scantour: error: no drive from (" << o.from[0] << ", " << o.from[1] << ") to (" << o.to[0]
-              << ", " << o.to[1] << "): " << to_string(r.status) << ": " << r.message << "\n";
+    std::cerr << "scantour: error: no drive from (" << o.from[0] << ", " << o.from[1] << ") to ("
+              << o.to[0] << ", " << o.to[1] << "): " << to_string(r.status) << ": " << r.message
+              << "\n";
     return kExitError;
   }
   return kExitOk;
@@ -93,10 +103,14 @@ Runner add_path(CLI::App& app, const GlobalOptions& g) {
   auto o = std::make_shared<PathOptions>();
   app.add_option("scan", o->scan, "Point cloud or OctoMap .bt file")->required();
   app.add_option("--scenario", o->scenario, "Scenario (vehicle and map parameters)")->required();
-  app.add_option("--from", o->from, "Start pose x,y,yaw (scan frame, radians)")->delimiter(',')->expected(3)->required();
+  app.add_option("--from", o->from, "Start pose x,y,yaw (scan frame, radians)")
+      ->delimiter(',')
+      ->expected(3)
+      ->required();
   app.add_option("--to", o->to, "Goal x,y or x,y,yaw")->delimiter(',')->expected(2, 3)->required();
   app.add_option("-o,--output", o->out_dir, "Output folder (path.json, path.png)")->required();
-  app.add_option("--time-limit", o->time_limit, "Seconds the search may take")->check(CLI::Range(0.001, 3600.0));
+  app.add_option("--time-limit", o->time_limit, "Seconds the search may take")
+      ->check(CLI::Range(0.001, 3600.0));
   app.add_option("--resolution", o->resolution, "Grid resolution in m (default: the scenario's)");
   app.add_flag("--overwrite", o->overwrite, "Replace files of the same name in the folder");
   return [o, &g] { return run(*o, g); };

@@ -42,17 +42,27 @@ int run(const SolveOptions& o, const GlobalOptions& g) {
   std::vector<int> ids = {inst->file_ids[0]};
   for (int v : t.nodes) ids.push_back(inst->file_ids[static_cast<std::size_t>(v)]);
   if (g.json) {
-    std::cout << nlohmann::json{{"file", o.file}, {"name", inst->name}, {"kind", inst->kind}, {"method", o.method},
-                                {"status", tour::to_string(t.status)}, {"cost", t.feasible() ? nlohmann::json(t.cost) : nlohmann::json()},
-                                {"tour", ids}, {"stops", t.nodes.size()}, {"seconds", secs}, {"seed", o.seed},
-                                {"unobserved", t.unobserved.size()}, {"message", t.message}}
+    std::cout << nlohmann::json{{"file", o.file},
+                                {"name", inst->name},
+                                {"kind", inst->kind},
+                                {"method", o.method},
+                                {"status", tour::to_string(t.status)},
+                                {"cost", t.feasible() ? nlohmann::json(t.cost) : nlohmann::json()},
+                                {"tour", ids},
+                                {"stops", t.nodes.size()},
+                                {"seconds", secs},
+                                {"seed", o.seed},
+                                {"unobserved", t.unobserved.size()},
+                                {"message", t.message}}
                      .dump(2)
               << "\n";
   } else if (!g.quiet) {
     std::cout << inst->name << " (" << inst->kind << ", " << p.num_nodes() + 1 << " nodes, "
-              << p.visibility.num_pois() << " POIs), " << o.method << ": " << tour::to_string(t.status);
+              << p.visibility.num_pois() << " POIs), " << o.method << ": "
+              << tour::to_string(t.status);
     if (t.feasible()) std::cout << ", cost " << std::setprecision(10) << t.cost;
-    std::cout << ", " << t.nodes.size() << " stops, " << std::fixed << std::setprecision(3) << secs << " s\ntour:";
+    std::cout << ", " << t.nodes.size() << " stops, " << std::fixed << std::setprecision(3) << secs
+              << " s\ntour:";
     for (int id : ids) std::cout << " " << id;
     std::cout << " " << ids.front() << "\n";
     if (!t.message.empty()) std::cout << "note: " << t.message << "\n";
@@ -68,11 +78,13 @@ int run(const SolveOptions& o, const GlobalOptions& g) {
 
 Runner add_solve(CLI::App& app, const GlobalOptions& g) {
   auto o = std::make_shared<SolveOptions>();
-  app.add_option("file", o->file, "Coverage JSON, TSPLIB (.tsp/.atsp) or GTSP-LIB (.gtsp) file")->required();
+  app.add_option("file", o->file, "Coverage JSON, TSPLIB (.tsp/.atsp) or GTSP-LIB (.gtsp) file")
+      ->required();
   app.add_option("--method", o->method, "paper (Gehrung et al.), ours (default), exact")
       ->check(CLI::IsMember({"paper", "ours", "exact"}));
   app.add_option("--seed", o->seed, "Seed of our local search");
-  app.add_option("--time-limit", o->time_limit, "Seconds the search may take")->check(CLI::Range(0.001, 86400.0));
+  app.add_option("--time-limit", o->time_limit, "Seconds the search may take")
+      ->check(CLI::Range(0.001, 86400.0));
   return [o, &g] { return run(*o, g); };
 }
 

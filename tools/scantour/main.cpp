@@ -16,7 +16,8 @@ int main(int argc, char** argv) {
   app.fallthrough();
 
   std::map<CLI::App*, Runner> runners;
-  auto add = [&](const char* name, const char* help, Runner (*fn)(CLI::App&, const GlobalOptions&)) {
+  auto add = [&](const char* name, const char* help,
+                 Runner (*fn)(CLI::App&, const GlobalOptions&)) {
     CLI::App* sub = app.add_subcommand(name, help);
     runners[sub] = fn(*sub, g);
   };

@@ -31,8 +31,8 @@ struct FieldInfo {
 struct RawCloud {
   std::string path;
   Format format = Format::kPcd;
-  std::string encoding;             ///< "ascii", "binary", "binary_compressed", ...
-  std::vector<double> xyz;          ///< x0 y0 z0 x1 y1 z1 ...
+  std::string encoding;     ///< "ascii", "binary", "binary_compressed", ...
+  std::vector<double> xyz;  ///< x0 y0 z0 x1 y1 z1 ...
   std::vector<FieldInfo> fields;
   bool float32_coordinates = false;  ///< the file stores coordinates as float32
   std::vector<std::string> warnings;
@@ -96,9 +96,9 @@ Result<PointCloud> clean(RawCloud raw, const CleanOptions& options = {});
 /// The text header of an OctoMap binary file (.bt). Only the header is read; the octree itself
 /// is the density layer's business.
 struct OctomapHeader {
-  std::string id;            ///< e.g. "OcTree"
-  double resolution = 0.0;   ///< m
-  std::uint64_t nodes = 0;   ///< the "size" line: nodes in the tree
+  std::string id;           ///< e.g. "OcTree"
+  double resolution = 0.0;  ///< m
+  std::uint64_t nodes = 0;  ///< the "size" line: nodes in the tree
   std::uint64_t data_bytes = 0;
 };
 /// True if the file starts with OctoMap's binary signature.

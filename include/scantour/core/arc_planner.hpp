@@ -77,11 +77,13 @@ class EuclideanArcPlanner final : public ArcPlanner {
 /// stored.
 class ArcCache {
  public:
-  ArcCache(std::shared_ptr<const ArcPlanner> planner, std::vector<Vec2d> nodes, int heading_bins = 72);
+  ArcCache(std::shared_ptr<const ArcPlanner> planner, std::vector<Vec2d> nodes,
+           int heading_bins = 72);
 
   /// The arc from node `from` (with heading `yaw`) to node `to`. The stop condition applies to
   /// a plan made now; a cached result is returned as it was (a spent budget is not cached).
-  std::shared_ptr<const ArcResult> arc(NodeIndex from, double yaw, NodeIndex to, const StopCondition& stop);
+  std::shared_ptr<const ArcResult> arc(NodeIndex from, double yaw, NodeIndex to,
+                                       const StopCondition& stop);
   /// The same from an arbitrary start pose (the tour's start): keyed by a node index of -1 - k
   /// for start pose k given here.
   std::shared_ptr<const ArcResult> arc_from_pose(const Pose2& from, int start_id, NodeIndex to,
@@ -94,7 +96,8 @@ class ArcCache {
   const ArcPlanner& planner() const { return *planner_; }
 
  private:
-  std::shared_ptr<const ArcResult> lookup_or_plan(std::uint64_t key, const ArcQuery& q, const StopCondition& stop);
+  std::shared_ptr<const ArcResult> lookup_or_plan(std::uint64_t key, const ArcQuery& q,
+                                                  const StopCondition& stop);
   int bin_of(double yaw) const;
 
   std::shared_ptr<const ArcPlanner> planner_;

@@ -16,10 +16,13 @@ struct GridGeometry {
   double resolution = 0.1;    ///< m per cell
   int width = 0, height = 0;  ///< cells along x and y
 
-  std::size_t size() const { return static_cast<std::size_t>(width) * static_cast<std::size_t>(height); }
+  std::size_t size() const {
+    return static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  }
   bool contains(int i, int j) const { return i >= 0 && j >= 0 && i < width && j < height; }
   std::size_t index(int i, int j) const {
-    return static_cast<std::size_t>(j) * static_cast<std::size_t>(width) + static_cast<std::size_t>(i);
+    return static_cast<std::size_t>(j) * static_cast<std::size_t>(width) +
+           static_cast<std::size_t>(i);
   }
   /// The cell holding (x, y), if it is on the grid.
   std::optional<std::pair<int, int>> cell_of(double x, double y) const {
@@ -28,7 +31,9 @@ struct GridGeometry {
     if (fi < 0 || fj < 0 || fi >= width || fj >= height) return std::nullopt;
     return std::pair{static_cast<int>(fi), static_cast<int>(fj)};
   }
-  Vec2d center(int i, int j) const { return {x0 + (i + 0.5) * resolution, y0 + (j + 0.5) * resolution}; }
+  Vec2d center(int i, int j) const {
+    return {x0 + (i + 0.5) * resolution, y0 + (j + 0.5) * resolution};
+  }
 };
 
 template <class T>

@@ -42,7 +42,7 @@ struct SensorParams {
 
 /// Parameters of the maps built from the scan.
 struct MapParams {
-  double resolution = 0.1;        ///< m, octree leaf and navigability cell size
+  double resolution = 0.1;         ///< m, octree leaf and navigability cell size
   double max_ground_slope = 0.26;  ///< rad (15 degrees): steeper surfaces are not drivable
   double max_step = 0.1;           ///< m, the largest height step the vehicle climbs
   double fill_radius = 0.25;       ///< m, gaps in the scanned ground filled up to this radius

@@ -16,7 +16,8 @@ class StopCondition {
   /// Stop after `seconds` of wall time from now.
   static StopCondition after_seconds(double seconds) {
     StopCondition s;
-    s.deadline_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+    s.deadline_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                     std::chrono::duration<double>(seconds));
     return s;
   }
   /// Stop after `n` iterations (expansions, moves, ...).

@@ -28,7 +28,7 @@ class VisibilityMatrix {
   std::vector<int> weights() const;
 
  private:
-  std::vector<std::vector<PoiId>> rows_;      // sorted
+  std::vector<std::vector<PoiId>> rows_;        // sorted
   std::vector<std::vector<ViewpointId>> cols_;  // sorted
   std::size_t nnz_ = 0;
 };

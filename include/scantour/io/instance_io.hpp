@@ -15,7 +15,7 @@ namespace scantour::io {
 /// A matrix instance in the tour layer's numbering: node 0 is the start, candidates 1..n.
 struct MatrixInstance {
   std::string name;
-  std::string kind;  ///< "tsp", "atsp", "gtsp", "coverage"
+  std::string kind;                       ///< "tsp", "atsp", "gtsp", "coverage"
   std::vector<std::vector<double>> cost;  ///< (n + 1) x (n + 1)
   std::vector<Vec2d> positions;           ///< empty when the file gives no coordinates
   VisibilityMatrix visibility;            ///< rows: candidates 1..n

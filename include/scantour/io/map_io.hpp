@@ -15,10 +15,10 @@ namespace scantour::io {
 
 /// Per-cell classes for files and pictures.
 enum class CellClass : std::uint8_t {
-  kUnknown = 0,   ///< no ground observed
-  kObstacle = 1,  ///< occupied, a step, too steep or kept out
-  kFree = 2,      ///< ground the vehicle's body fits over, too tight to stand on in any heading
-  kStandable = 3, ///< the vehicle can stand there in any heading
+  kUnknown = 0,    ///< no ground observed
+  kObstacle = 1,   ///< occupied, a step, too steep or kept out
+  kFree = 2,       ///< ground the vehicle's body fits over, too tight to stand on in any heading
+  kStandable = 3,  ///< the vehicle can stand there in any heading
 };
 
 /// The grid as a binary PGM (P5): free 254, obstacle 0, unknown 205. Our grid's row 0 is the
@@ -27,7 +27,8 @@ enum class CellClass : std::uint8_t {
 std::string encode_pgm(const GridGeometry& geo, const std::vector<CellClass>& cells);
 /// The map_server YAML for `image_name`; `origin` (scan frame of the local origin) is added to
 /// the grid's local corner. Thresholds: occupied above 0.65, free below 0.196.
-std::string encode_map_yaml(const std::string& image_name, const GridGeometry& geo, const Vec3d& origin);
+std::string encode_map_yaml(const std::string& image_name, const GridGeometry& geo,
+                            const Vec3d& origin);
 
 struct MapDrawing {
   std::string title;

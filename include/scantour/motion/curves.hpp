@@ -22,7 +22,8 @@ struct Curve {
 Curve shortest_curve(const Pose2& a, const Pose2& b, double radius, bool reverse);
 
 /// Poses along the curve every `step` metres (and at its end), starting after `a`.
-void sample_curve(const Pose2& a, const Curve& c, double radius, double step, std::vector<PathPose>& out);
+void sample_curve(const Pose2& a, const Curve& c, double radius, double step,
+                  std::vector<PathPose>& out);
 
 /// Moves a pose along an arc (curvature kappa, 1/m; 0 = straight) by signed length s.
 Pose2 advance(const Pose2& p, double kappa, double s);

@@ -23,11 +23,11 @@ namespace scantour::motion {
 
 struct HybridAStarOptions {
   int heading_bins = 72;
-  double step = 0.0;               ///< m per expansion; 0: 1.5 cell diagonals, at least 0.2 m
-  double reverse_factor = 2.0;     ///< f_d > 1
-  double steer_factor = 1.1;       ///< f_o > 1
-  double gear_change_cost = 3.0;   ///< m-equivalent per switch between forward and reverse
-  double sample_step = 0.0;        ///< m between collision checks on curves; 0: half a cell
+  double step = 0.0;              ///< m per expansion; 0: 1.5 cell diagonals, at least 0.2 m
+  double reverse_factor = 2.0;    ///< f_d > 1
+  double steer_factor = 1.1;      ///< f_o > 1
+  double gear_change_cost = 3.0;  ///< m-equivalent per switch between forward and reverse
+  double sample_step = 0.0;       ///< m between collision checks on curves; 0: half a cell
   /// Try the analytic expansion every n-th expansion far from the goal, every one when the
   /// heuristic is below `analytic_near` metres.
   int analytic_every = 10;

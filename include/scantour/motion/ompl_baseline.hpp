@@ -9,7 +9,7 @@ namespace scantour::motion {
 
 /// Plans one arc (free arrival heading: the goal is the position). `seed` seeds OMPL's RNG on
 /// the first call of the process only (OMPL allows no re-seeding once planners exist).
-ArcResult plan_with_ompl(const density::NavigabilityGrid& grid, const VehicleParams& vehicle, const ArcQuery& query,
-                         double time_limit, std::uint64_t seed);
+ArcResult plan_with_ompl(const density::NavigabilityGrid& grid, const VehicleParams& vehicle,
+                         const ArcQuery& query, double time_limit, std::uint64_t seed);
 
 }  // namespace scantour::motion

@@ -15,7 +15,8 @@ namespace scantour::motion {
 class FootprintChecker {
  public:
   /// `heading_bins`: the near-obstacle test uses one precomputed cell template per bin.
-  FootprintChecker(const density::NavigabilityGrid& grid, const VehicleParams& vehicle, int heading_bins = 72);
+  FootprintChecker(const density::NavigabilityGrid& grid, const VehicleParams& vehicle,
+                   int heading_bins = 72);
 
   /// True if the footprint at the pose lies on free cells only.
   bool free(double x, double y, double yaw) const;

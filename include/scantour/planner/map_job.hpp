@@ -37,7 +37,7 @@ struct StageTimes {
 
 struct MapJob {
   std::string source;
-  Vec3d origin = Vec3d::Zero();  ///< scan frame of the local origin
+  Vec3d origin = Vec3d::Zero();            ///< scan frame of the local origin
   std::optional<cloud::PointCloud> cloud;  ///< absent when the input was an OctoMap file
   std::optional<density::OccupancyMap> map;
   std::optional<density::NavigabilityGrid> grid;

@@ -24,9 +24,9 @@ struct Solid {
 };
 
 struct SamplingParams {
-  double wall_spacing = 0.05;   ///< m, one point per stratum of this edge on walls/obstacles
-  double floor_spacing = 0.1;   ///< m, on the floor
-  double noise_sigma = 0.005;   ///< m, Gaussian noise along the surface normal (clipped at 3 sigma)
+  double wall_spacing = 0.05;  ///< m, one point per stratum of this edge on walls/obstacles
+  double floor_spacing = 0.1;  ///< m, on the floor
+  double noise_sigma = 0.005;  ///< m, Gaussian noise along the surface normal (clipped at 3 sigma)
 };
 
 struct Scene {

@@ -21,7 +21,7 @@ namespace scantour::tour {
 inline constexpr double kNoArc = std::numeric_limits<double>::infinity();
 
 struct Arc {
-  double cost = kNoArc;   ///< infinity when there is no arc
+  double cost = kNoArc;  ///< infinity when there is no arc
   double length = kNoArc;
   double arrival_yaw = 0.0;
   bool exists() const { return cost < kNoArc; }
@@ -55,7 +55,9 @@ class MatrixOracle final : public ArcOracle {
   MatrixOracle(std::vector<std::vector<double>> matrix, std::vector<Vec2d> positions = {});
   std::size_t size() const override { return m_.size(); }
   Arc arc(int from, double yaw, int to) override;
-  double lower_bound(int from, int to) const override { return m_[static_cast<std::size_t>(from)][static_cast<std::size_t>(to)]; }
+  double lower_bound(int from, int to) const override {
+    return m_[static_cast<std::size_t>(from)][static_cast<std::size_t>(to)];
+  }
   std::size_t planned() const override { return asked_.size(); }
   Vec2d position(int node) const override;
   const std::vector<std::vector<double>>& matrix() const { return m_; }
@@ -77,7 +79,9 @@ class PlannerOracle final : public ArcOracle {
   double lower_bound(int from, int to) const override;
   double start_yaw() const override { return start_yaw_; }
   std::size_t planned() const override { return cache_->planned(); }
-  Vec2d position(int node) const override { return cache_->nodes()[static_cast<std::size_t>(node)]; }
+  Vec2d position(int node) const override {
+    return cache_->nodes()[static_cast<std::size_t>(node)];
+  }
   /// The full arc (path poses) for the drive, from the cache.
   std::shared_ptr<const ArcResult> full_arc(int from, double yaw, int to);
 
@@ -98,22 +102,22 @@ struct CoverageProblem {
 };
 
 enum class TourStatus {
-  kOptimal,    ///< proved optimal (exhaustive search or exact DP)
-  kImproved,   ///< a heuristic tour (local optimum, or the budget ran out)
-  kPartial,    ///< some POIs could not be observed; the tour covers the rest
-  kInfeasible, ///< no tour at all (no node can be reached)
+  kOptimal,     ///< proved optimal (exhaustive search or exact DP)
+  kImproved,    ///< a heuristic tour (local optimum, or the budget ran out)
+  kPartial,     ///< some POIs could not be observed; the tour covers the rest
+  kInfeasible,  ///< no tour at all (no node can be reached)
 };
 const char* to_string(TourStatus s);
 
 struct Tour {
   TourStatus status = TourStatus::kInfeasible;
-  std::vector<int> nodes;        ///< candidate nodes in visiting order (1..n), start not listed
-  std::vector<Arc> legs;         ///< nodes.size() + 1 legs: start -> first ... last -> start
+  std::vector<int> nodes;  ///< candidate nodes in visiting order (1..n), start not listed
+  std::vector<Arc> legs;   ///< nodes.size() + 1 legs: start -> first ... last -> start
   double cost = kNoArc;
   double length = kNoArc;
   std::vector<PoiId> unobserved;
   std::string message;
-  std::size_t arcs_planned = 0;  ///< the oracle's count when the solver finished
+  std::size_t arcs_planned = 0;   ///< the oracle's count when the solver finished
   std::size_t tours_checked = 0;  ///< exhaustive search: complete tours evaluated
   double seconds = 0.0;
   bool feasible() const { return cost < kNoArc; }

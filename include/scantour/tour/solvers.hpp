@@ -30,7 +30,8 @@ Tour or_opt(CoverageProblem& p, const Tour& t, const StopCondition& stop);
 
 struct LocalSearchOptions {
   std::uint64_t seed = 1;
-  int restarts = 64;  ///< ruin-and-recreate rounds after the first descent (the stop condition may end them sooner)
+  int restarts = 64;  ///< ruin-and-recreate rounds after the first descent (the stop condition may
+                      ///< end them sooner)
 };
 
 /// Ours: descent over subset and order, keeping every coverable POI covered: drop a redundant
@@ -39,7 +40,8 @@ struct LocalSearchOptions {
 /// stretch, repair the cover, descend again) under the seed. Starts from `start` (first repairing
 /// its cover, should the paper's weights have stopped it early) and never returns a costlier
 /// tour than the repaired start.
-Tour improve(CoverageProblem& p, const Tour& start, const LocalSearchOptions& options, const StopCondition& stop);
+Tour improve(CoverageProblem& p, const Tour& start, const LocalSearchOptions& options,
+             const StopCondition& stop);
 
 struct ExhaustiveOptions {
   bool branch_and_bound = true;

@@ -55,6 +55,6 @@ struct EmbreeOptions {
 
 /// Embree 3 over the occupied voxels. Fails with the message of Embree's error callback.
 Result<std::unique_ptr<OcclusionQuery>> make_embree_occlusion(const density::OccupancyMap& map,
-                                                               const EmbreeOptions& options = {});
+                                                              const EmbreeOptions& options = {});
 
 }  // namespace scantour::visibility

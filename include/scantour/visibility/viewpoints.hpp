@@ -45,9 +45,9 @@ struct Viewpoint {
   int cell_i = 0, cell_j = 0;
   Vec3d sensor = Vec3d::Zero();  ///< local frame
   float clearance = 0.0f;
-  std::vector<PoiId> sees;       ///< sorted
-  PoiId for_poi;                 ///< direct viewpoints: the POI it was chosen for
-  int cluster = -1;              ///< indirect viewpoints: its cluster
+  std::vector<PoiId> sees;  ///< sorted
+  PoiId for_poi;            ///< direct viewpoints: the POI it was chosen for
+  int cluster = -1;         ///< indirect viewpoints: its cluster
 };
 
 enum class Unobservable { kInsideObstacle, kOutOfRange, kNotReachable, kOccluded };
@@ -63,16 +63,17 @@ struct ViewpointSet {
   std::vector<Viewpoint> viewpoints;  ///< direct ones first (in POI order), then indirect ones
   VisibilityMatrix matrix;            ///< rows = viewpoints, columns = POIs
   std::vector<UnobservedPoi> unobserved;
-  Grid2D<std::uint16_t> seen_count;   ///< POIs seen from each standable reachable cell
+  Grid2D<std::uint16_t> seen_count;  ///< POIs seen from each standable reachable cell
   int num_clusters = 0;
   std::size_t rays_cast = 0;
-  double ray_seconds = 0.0;           ///< wall time spent casting rays
+  double ray_seconds = 0.0;  ///< wall time spent casting rays
 };
 
 /// `pois` and `start` in the local frame. Fails (Status) when the start is not on passable
 /// ground; a POI that cannot be observed is reported in `unobserved`, not as a failure.
 Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
-                                        const density::OccupancyMap& map, const OcclusionQuery& occlusion,
+                                        const density::OccupancyMap& map,
+                                        const OcclusionQuery& occlusion,
                                         std::span<const Vec3d> pois, const Vec2d& start,
                                         const ViewpointOptions& options);
 
