@@ -23,6 +23,19 @@ Result<std::string> read_file(const std::string& path) {
   return bytes;
 }
 
+std::vector<std::string_view> split_whitespace(std::string_view line) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+    std::size_t j = i;
+    while (j < line.size() && line[j] != ' ' && line[j] != '\t' && line[j] != '\r') ++j;
+    if (j > i) out.push_back(line.substr(i, j - i));
+    i = j;
+  }
+  return out;
+}
+
 bool parse_double(std::string_view tok, double& out) {
   if (tok.empty()) return false;
   std::string_view t = tok;

@@ -22,19 +22,6 @@ struct PcdHeader {
   std::size_t data_offset = 0;  ///< first byte after the DATA line
 };
 
-std::vector<std::string_view> split_ws(std::string_view line) {
-  std::vector<std::string_view> out;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
-    std::size_t j = i;
-    while (j < line.size() && line[j] != ' ' && line[j] != '\t' && line[j] != '\r') ++j;
-    if (j > i) out.push_back(line.substr(i, j - i));
-    i = j;
-  }
-  return out;
-}
-
 Result<PcdHeader> parse_header(const std::string& path, const std::string& bytes) {
   PcdHeader h;
   std::size_t pos = 0;
@@ -50,7 +37,7 @@ Result<PcdHeader> parse_header(const std::string& path, const std::string& bytes
     pos = eol == std::string::npos ? bytes.size() : eol + 1;
     ++line_no;
     if (line_no > 1000) return bad("no DATA line in the first 1000 lines");
-    auto tok = split_ws(line);
+    auto tok = split_whitespace(line);
     if (tok.empty() || tok[0].front() == '#') continue;
     const std::string key(tok[0]);
     // PCL keeps only the last of a repeated line, so a repeat would make it read another layout.
@@ -177,7 +164,7 @@ Status check_ascii_body(const std::string& path, const PcdHeader& h, const std::
     const std::size_t end = eol == std::string::npos ? bytes.size() : eol;
     std::string_view line(bytes.data() + pos, end - pos);
     pos = eol == std::string::npos ? bytes.size() : eol + 1;
-    auto tok = split_ws(line);
+    auto tok = split_whitespace(line);
     if (tok.empty()) {
       ++line_no;
       continue;

@@ -29,36 +29,33 @@ void quiet_pcl() {
 
 }  // namespace
 
-Result<PclTable> pcl_load_pcd(const std::string& path) {
+namespace {
+
+template <class Reader>
+Result<PclTable> load_with(const std::string& path, const char* format) {
   quiet_pcl();
   pcl::PCLPointCloud2 blob;
   Eigen::Vector4f origin;
   Eigen::Quaternionf orientation;
   int version = 0;
   try {
-    pcl::PCDReader reader;
+    Reader reader;
     if (reader.read(path, blob, origin, orientation, version) < 0)
-      return Status::Invalid(path + ": PCL could not parse the PCD data");
+      return Status::Invalid(path + ": PCL could not parse the " + format + " data");
   } catch (const std::exception& e) {
-    return Status::Invalid(path + ": PCL could not parse the PCD data (" + e.what() + ")");
+    return Status::Invalid(path + ": PCL could not parse the " + format + " data (" + e.what() +
+                           ")");
   }
   return to_table(blob);
 }
 
+}  // namespace
+
+Result<PclTable> pcl_load_pcd(const std::string& path) {
+  return load_with<pcl::PCDReader>(path, "PCD");
+}
 Result<PclTable> pcl_load_ply(const std::string& path) {
-  quiet_pcl();
-  pcl::PCLPointCloud2 blob;
-  Eigen::Vector4f origin;
-  Eigen::Quaternionf orientation;
-  int version = 0;
-  try {
-    pcl::PLYReader reader;
-    if (reader.read(path, blob, origin, orientation, version) < 0)
-      return Status::Invalid(path + ": PCL could not parse the PLY data");
-  } catch (const std::exception& e) {
-    return Status::Invalid(path + ": PCL could not parse the PLY data (" + e.what() + ")");
-  }
-  return to_table(blob);
+  return load_with<pcl::PLYReader>(path, "PLY");
 }
 
 }  // namespace scantour::cloud::detail

@@ -54,19 +54,6 @@ bool ply_type(std::string_view t, int& size, bool& is_float, bool& is_signed, st
   return false;
 }
 
-std::vector<std::string_view> words(std::string_view line) {
-  std::vector<std::string_view> out;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
-    std::size_t j = i;
-    while (j < line.size() && line[j] != ' ' && line[j] != '\t' && line[j] != '\r') ++j;
-    if (j > i) out.push_back(line.substr(i, j - i));
-    i = j;
-  }
-  return out;
-}
-
 std::uint64_t read_uint(const char* p, int size, bool big_endian) {
   unsigned char b[8] = {};
   std::memcpy(b, p, static_cast<std::size_t>(size));
@@ -96,7 +83,7 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
     pos = eol + 1;
     ++line_no;
     if (line_no > 10000) return bad("no end_header in the first 10000 lines");
-    auto w = words(line);
+    auto w = split_whitespace(line);
     if (line_no == 1) {
       if (w.size() != 1 || w[0] != "ply") return bad("the file does not start with 'ply'");
       continue;
@@ -248,8 +235,8 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
           text = std::string_view(bytes.data() + p, stop - p);
           p = eol == std::string::npos ? bytes.size() : eol + 1;
           ++line;
-        } while (words(text).empty());
-        const auto w = words(text);
+        } while (split_whitespace(text).empty());
+        const auto w = split_whitespace(text);
         auto bad_line = [&](const std::string& what) {
           return Status::Invalid(path + ": line " + std::to_string(line) + ": " + what);
         };

@@ -13,6 +13,9 @@ namespace scantour::cloud::detail {
 /// The whole file in memory. Fails with a Status naming the path.
 Result<std::string> read_file(const std::string& path);
 
+/// The fields of a line split at spaces, tabs and carriage returns (empty fields dropped).
+std::vector<std::string_view> split_whitespace(std::string_view line);
+
 /// Parses a decimal number (optionally "nan", "inf", "-inf"). False if `tok` is not one.
 bool parse_double(std::string_view tok, double& out);
 /// Parses a non-negative decimal integer that fits in 64 bits.

@@ -10,18 +10,8 @@ namespace scantour::cloud::detail {
 namespace {
 
 std::vector<std::string_view> split(std::string_view line, char delim) {
+  if (delim == ' ') return split_whitespace(line);
   std::vector<std::string_view> out;
-  if (delim == ' ') {
-    std::size_t i = 0;
-    while (i < line.size()) {
-      while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
-      std::size_t j = i;
-      while (j < line.size() && line[j] != ' ' && line[j] != '\t' && line[j] != '\r') ++j;
-      if (j > i) out.push_back(line.substr(i, j - i));
-      i = j;
-    }
-    return out;
-  }
   std::size_t start = 0;
   for (std::size_t i = 0; i <= line.size(); ++i) {
     if (i == line.size() || line[i] == delim) {
