@@ -240,3 +240,45 @@ TEST(ArcCache, SameKeySameArcAndThreadSafe) {
 
 }  // namespace
 }  // namespace scantour
+
+#include "scantour/tour/solvers.hpp"
+
+namespace scantour {
+namespace {
+
+TEST(TourOnRealArcs, HeadingDependentArcsThroughTheCache) {
+  // Eight nodes on a 20 m square, each seeing one POI, two indirect ones seeing two; arcs are
+  // Reeds-Shepp curves (heading-dependent), served lazily through the ArcCache.
+  Rng rng(3);
+  std::vector<Vec2d> nodes = {Vec2d(0, 0)};
+  for (int k = 0; k < 8; ++k) nodes.emplace_back(rng.uniform(0, 20), rng.uniform(0, 20));
+  std::vector<std::vector<PoiId>> rows = {{PoiId(0)},           {PoiId(1)}, {PoiId(2)},
+                                          {PoiId(3)},           {PoiId(4)}, {PoiId(0), PoiId(1)},
+                                          {PoiId(2), PoiId(3)}, {PoiId(4)}};
+  auto cache =
+      std::make_shared<ArcCache>(std::make_shared<motion::CurveArcPlanner>(1.5, true), nodes);
+  tour::PlannerOracle oracle(cache, 0.0, 1.0);
+  tour::CoverageProblem p{VisibilityMatrix(5, rows), &oracle};
+  const auto paper = tour::solve_paper(p, {CoverageState::Update::kExact});
+  ASSERT_TRUE(paper.feasible());
+  const std::size_t planned_by_paper = paper.arcs_planned;
+  EXPECT_LT(planned_by_paper, 9u * 8u);  // lazily: far fewer than all arcs
+  const auto ours = tour::improve(p, paper, {1, 16}, StopCondition::after_seconds(10));
+  const auto best = tour::exhaustive(p, {}, StopCondition::after_seconds(60));
+  ASSERT_EQ(best.status, tour::TourStatus::kOptimal);
+  EXPECT_LE(ours.cost, paper.cost + 1e-9);
+  EXPECT_GE(ours.cost, best.cost - 1e-9);
+  EXPECT_TRUE(tour::covers(p, ours.nodes));
+  // The costs are real: re-evaluating the tour leg by leg gives the same cost, and each leg is
+  // at least its Euclidean length.
+  const auto again = tour::evaluate(p, ours.nodes);
+  EXPECT_NEAR(again.cost, ours.cost, 1e-9);
+  for (std::size_t k = 0; k < again.legs.size(); ++k) {
+    const int a = k == 0 ? 0 : ours.nodes[k - 1];
+    const int b = k == ours.nodes.size() ? 0 : ours.nodes[k];
+    EXPECT_GE(again.legs[k].cost + 1e-9, oracle.lower_bound(a, b));
+  }
+}
+
+}  // namespace
+}  // namespace scantour
