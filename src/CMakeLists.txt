@@ -81,9 +81,11 @@ target_link_libraries(scantour_io PUBLIC scantour_core
                       PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::CAIRO)
 
 scantour_library(scantour_planner SOURCES
-  planner/map_job.cpp)
-target_link_libraries(scantour_planner PUBLIC scantour_core scantour_cloud scantour_density scantour_visibility scantour_io
-                      PRIVATE nlohmann_json::nlohmann_json)
+  planner/map_job.cpp
+  planner/paper_bench.cpp
+  planner/planner.cpp)
+target_link_libraries(scantour_planner PUBLIC scantour_core scantour_cloud scantour_density scantour_visibility scantour_motion scantour_tour scantour_io
+                      PRIVATE nlohmann_json::nlohmann_json PkgConfig::CAIRO)
 
 # The umbrella target a user links: find_package(scantour) gives scantour::scantour.
 add_library(scantour INTERFACE)

@@ -1,9 +1,11 @@
 add_executable(scantour_cli
   scantour/main.cpp
+  scantour/cmd_bench.cpp
   scantour/cmd_dataset.cpp
   scantour/cmd_info.cpp
   scantour/cmd_map.cpp
   scantour/cmd_path.cpp
+  scantour/cmd_plan.cpp
   scantour/cmd_solve.cpp)
 set_target_properties(scantour_cli PROPERTIES OUTPUT_NAME scantour)
 target_include_directories(scantour_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/scantour)

@@ -42,6 +42,13 @@ Tour exhaustive(CoverageProblem& p, const ExhaustiveOptions& opt, const StopCond
 
   Tour best;
   best.status = TourStatus::kInfeasible;
+  if (opt.branch_and_bound && !opt.incumbent.empty() && covers(p, opt.incumbent)) {
+    const Tour inc = evaluate(p, opt.incumbent);
+    if (inc.feasible()) {
+      best.cost = inc.cost;
+      best.nodes = inc.nodes;
+    }
+  }
   std::vector<int> seq;
   std::vector<char> used(static_cast<std::size_t>(n) + 1, 0);
   std::size_t steps = 0, tours = 0;

@@ -36,11 +36,15 @@ Vec2d MatrixOracle::position(int node) const {
 }
 
 PlannerOracle::PlannerOracle(std::shared_ptr<ArcCache> cache, double start_yaw,
-                             double seconds_per_arc)
-    : cache_(std::move(cache)), start_yaw_(start_yaw), seconds_(seconds_per_arc) {}
+                             double seconds_per_arc, std::size_t expansions_per_arc)
+    : cache_(std::move(cache)),
+      start_yaw_(start_yaw),
+      seconds_(seconds_per_arc),
+      expansions_(expansions_per_arc) {}
 
 std::shared_ptr<const ArcResult> PlannerOracle::full_arc(int from, double yaw, int to) {
-  return cache_->arc(NodeIndex(from), yaw, NodeIndex(to), StopCondition::after_seconds(seconds_));
+  return cache_->arc(NodeIndex(from), yaw, NodeIndex(to),
+                     StopCondition::either(seconds_, expansions_));
 }
 
 Arc PlannerOracle::arc(int from, double yaw, int to) {

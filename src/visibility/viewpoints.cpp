@@ -54,6 +54,8 @@ Status ViewpointOptions::validate() const {
   if (stride < 1) return Status::Invalid("viewpoints: stride must be >= 1");
   if (threads < 1 || threads > 256) return Status::Invalid("viewpoints: threads must be 1 to 256");
   if (!std::isfinite(end_margin)) return Status::Invalid("viewpoints: end margin must be finite");
+  if (!(direct_radius >= 0.0) || !std::isfinite(direct_radius))
+    return Status::Invalid("viewpoints: direct radius must be >= 0");
   return Status::Ok();
 }
 
@@ -208,9 +210,12 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
       out.unobserved.push_back(std::move(u));
       continue;
     }
+    // Within direct_radius: the largest clearance (then the nearer, then the lower index);
+    // else the nearest.
     std::uint32_t best = per[p].seen_by.front();
     double best_d = INFINITY;
     float best_c = -1.0f;
+    bool best_close = false;
     for (std::uint32_t c : per[p].seen_by) {
       const int ci = static_cast<int>(c % static_cast<std::uint32_t>(geo.width));
       const int cj = static_cast<int>(c / static_cast<std::uint32_t>(geo.width));
@@ -218,11 +223,22 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
       const double d =
           (Vec3d(cc.x(), cc.y(), grid.ground(ci, cj) + opt.sensor_height) - pois[p]).norm();
       const float cl = grid.clearance(ci, cj);
-      if (d < best_d - 1e-9 ||
-          (std::abs(d - best_d) <= 1e-9 && (cl > best_c || (cl == best_c && c < best)))) {
+      const bool close = d <= opt.direct_radius;
+      bool take;
+      if (close != best_close) {
+        take = close;
+      } else if (close) {
+        take = cl > best_c ||
+               (cl == best_c && (d < best_d - 1e-9 || (std::abs(d - best_d) <= 1e-9 && c < best)));
+      } else {
+        take = d < best_d - 1e-9 ||
+               (std::abs(d - best_d) <= 1e-9 && (cl > best_c || (cl == best_c && c < best)));
+      }
+      if (take) {
         best = c;
         best_d = d;
         best_c = cl;
+        best_close = close;
       }
     }
     Viewpoint v = make(best, ViewpointKind::kDirect);

@@ -35,5 +35,7 @@ Runner add_dataset(CLI::App& app, const GlobalOptions& g);
 Runner add_map(CLI::App& app, const GlobalOptions& g);
 Runner add_path(CLI::App& app, const GlobalOptions& g);
 Runner add_solve(CLI::App& app, const GlobalOptions& g);
+Runner add_plan(CLI::App& app, const GlobalOptions& g);
+Runner add_bench(CLI::App& app, const GlobalOptions& g);
 
 }  // namespace scantour::cli

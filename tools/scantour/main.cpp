@@ -21,11 +21,13 @@ int main(int argc, char** argv) {
     CLI::App* sub = app.add_subcommand(name, help);
     runners[sub] = fn(*sub, g);
   };
+  add("plan", "Plan the drive that re-scans the scenario's POIs: the whole pipeline", &add_plan);
   add("info", "Describe point-cloud files: format, points kept and dropped, bounds, origin",
       &add_info);
   add("map", "Build the occupancy and navigability maps and the viewpoints of a scan", &add_map);
   add("path", "Plan one drive of the car-like vehicle (hybrid A*)", &add_path);
   add("solve", "Solve a tour instance (coverage JSON, TSPLIB, GTSP-LIB)", &add_solve);
+  add("bench", "Reproduce the tour-planning paper's benchmark (bench paper)", &add_bench);
   add("dataset", "Generate a synthetic benchmark scene (point cloud + scenario)", &add_dataset);
 
   try {

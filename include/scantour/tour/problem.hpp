@@ -73,7 +73,10 @@ class MatrixOracle final : public ArcOracle {
 /// Euclidean distance, valid for every planner whose cost is at least the distance driven.
 class PlannerOracle final : public ArcOracle {
  public:
-  PlannerOracle(std::shared_ptr<ArcCache> cache, double start_yaw, double seconds_per_arc);
+  /// Each arc is planned with at most `expansions_per_arc` expansions (deterministic) and
+  /// `seconds_per_arc` of wall time (a guard that should not bind).
+  PlannerOracle(std::shared_ptr<ArcCache> cache, double start_yaw, double seconds_per_arc,
+                std::size_t expansions_per_arc = 200000);
   std::size_t size() const override { return cache_->nodes().size(); }
   Arc arc(int from, double yaw, int to) override;
   double lower_bound(int from, int to) const override;
@@ -89,6 +92,7 @@ class PlannerOracle final : public ArcOracle {
   std::shared_ptr<ArcCache> cache_;
   double start_yaw_;
   double seconds_;
+  std::size_t expansions_;
 };
 
 struct CoverageProblem {

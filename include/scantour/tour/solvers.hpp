@@ -45,6 +45,8 @@ Tour improve(CoverageProblem& p, const Tour& start, const LocalSearchOptions& op
 
 struct ExhaustiveOptions {
   bool branch_and_bound = true;
+  /// A known tour (e.g. from the local search) as the first bound: prunes from the start.
+  std::vector<int> incumbent;
   /// Called with the cost of every complete valid tour (all of them when branch_and_bound is
   /// off): for a histogram of tour lengths.
   std::function<void(double cost, const std::vector<int>& nodes)> on_tour;

@@ -5,7 +5,9 @@
 // field of view, when set) and the segment from the sensor to the POI, stopped `end_margin`
 // short of the POI, is not occluded.
 //
-// Direct viewpoints (one per POI): the reachable position nearest the POI that sees it. Indirect
+// Direct viewpoints (one per POI): among the reachable positions that see the POI from within
+// `direct_radius`, the most open one (largest clearance, so the vehicle can manoeuvre there);
+// if none is that close, the nearest that sees it. Indirect
 // viewpoints: clusters of reachable cells that see two or more POIs, and each cluster's hot spot
 // (most POIs seen; ties to the larger clearance, then to the lower cell index).
 
@@ -29,6 +31,8 @@ struct ViewpointOptions {
   /// How far short of a POI the sight line stops (m), so that a POI on a surface can be seen.
   /// Negative: one voxel of the map.
   double end_margin = -1.0;
+  /// Direct viewpoints are chosen among positions this close to their POI (m, sensor to POI).
+  double direct_radius = 2.5;
   /// Test every n-th standable cell in x and y (1 = all).
   int stride = 1;
   int threads = 2;

@@ -1,0 +1,115 @@
+#pragma once
+// scantour::Planner: scan + scenario in, plan out (in the manner of OMPL's SimpleSetup). Runs
+// cloud -> density -> visibility -> tour -> drive, with per-stage timings and a progress callback
+// that can cancel.
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scantour/core/arc_planner.hpp"
+#include "scantour/core/scenario.hpp"
+#include "scantour/planner/map_job.hpp"
+#include "scantour/tour/solvers.hpp"
+
+namespace scantour {
+
+struct PlannerOptions {
+  enum class Method { kPaper, kOurs };
+  Method method = Method::kOurs;
+  std::uint64_t seed = 1;
+  int threads = 2;  ///< ray casting threads (results do not depend on it)
+  /// Budgets. The plan depends only on the expansion and restart counts (deterministic); the
+  /// seconds are guards against a runaway search and should not bind.
+  std::size_t arc_expansions = 200000;  ///< per hybrid A* arc
+  double arc_seconds = 30.0;
+  int improve_restarts = 8;  ///< ruin-and-recreate rounds of our local search
+  double improve_seconds = 60.0;
+  std::optional<double> resolution;  ///< overrides the scenario's map.resolution
+
+  Status validate() const;
+};
+
+/// One stop of the drive: a viewpoint, and the POIs it is the first to observe.
+struct PlanStop {
+  int viewpoint = -1;            ///< index into the map job's viewpoints
+  Vec3d sensor = Vec3d::Zero();  ///< scan frame
+  double arrival_yaw = 0.0;
+  std::vector<std::string> observes;  ///< POI ids first observed here
+  std::vector<std::string> sees;      ///< every POI visible from here
+};
+
+struct PlanLeg {
+  double length = 0.0, cost = 0.0;
+  int gear_changes = 0;
+  std::size_t first_pose = 0, last_pose = 0;  ///< into Plan::drive
+};
+
+struct UnobservedPoi {
+  std::string id;
+  std::string reason;  ///< inside_obstacle, out_of_range, not_reachable, occluded, no_drive, ...
+  std::string message;
+};
+
+struct StageSeconds {
+  double load = 0, octree = 0, navigability = 0, visibility = 0, tour = 0, drive = 0, total = 0;
+};
+
+struct Plan {
+  std::vector<PlanStop> stops;
+  std::vector<PlanLeg> legs;    ///< stops.size() + 1: start -> first ... last -> start
+  std::vector<PathPose> drive;  ///< local frame
+  double length = 0.0, cost = 0.0;
+  std::size_t arcs_planned = 0;
+  std::size_t arcs_full_graph =
+      0;  ///< n (n - 1) / 2 for the n nodes with the start, as the paper counts
+  std::vector<UnobservedPoi> unobserved;
+  tour::TourStatus tour_status = tour::TourStatus::kInfeasible;
+  std::string method;
+  std::uint64_t seed = 1;
+  StageSeconds seconds;
+  bool complete() const {
+    return unobserved.empty() && tour_status != tour::TourStatus::kInfeasible;
+  }
+};
+
+class Planner {
+ public:
+  /// Progress: called with a stage name and a fraction in [0, 1]; return false to cancel.
+  using Progress = std::function<bool(const std::string& stage, double fraction)>;
+
+  Planner(Scenario scenario, PlannerOptions options);
+  void set_progress(Progress p) { progress_ = std::move(p); }
+
+  /// Plans the drive on a scan (point cloud or OctoMap .bt). Fails on bad input or a
+  /// cancellation; a plan that leaves POIs unobserved is returned with them listed.
+  Result<Plan> plan(const std::string& scan);
+
+  /// After plan(): the map job (occupancy, grid, viewpoints) and the tour problem's pieces,
+  /// for pictures and benchmarks.
+  const planner::MapJob* job() const { return job_ ? &*job_ : nullptr; }
+  tour::CoverageProblem* problem() { return problem_ ? &*problem_ : nullptr; }
+  tour::PlannerOracle* oracle() { return oracle_.get(); }
+
+ private:
+  bool report(const std::string& stage, double f) { return !progress_ || progress_(stage, f); }
+
+  Scenario scenario_;
+  PlannerOptions options_;
+  Progress progress_;
+  std::optional<planner::MapJob> job_;
+  std::shared_ptr<const ArcPlanner> arcs_;
+  std::shared_ptr<ArcCache> cache_;
+  std::unique_ptr<tour::PlannerOracle> oracle_;
+  std::optional<tour::CoverageProblem> problem_;
+};
+
+/// The plan's files: plan.json, waypoints.csv, route.geojson, plan.png (all deterministic: the
+/// same inputs and seed give the same bytes) and timings.json (stage timings), into `dir`.
+Status write_plan(const Plan& plan, const planner::MapJob& job, const std::string& dir,
+                  io::Overwrite overwrite);
+std::string plan_json(const Plan& plan, const planner::MapJob& job);
+
+}  // namespace scantour

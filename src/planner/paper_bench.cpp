@@ -1,0 +1,231 @@
+#include "scantour/planner/paper_bench.hpp"
+
+#include <cairo.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "scantour/core/version.hpp"
+#include "scantour/io/files.hpp"
+#include "scantour/io/scenario_io.hpp"
+#include "scantour/planner/planner.hpp"
+
+namespace scantour::planner {
+namespace {
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+cairo_status_t append(void* closure, const unsigned char* data, unsigned int length) {
+  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+  return CAIRO_STATUS_SUCCESS;
+}
+
+/// A histogram of tour lengths with lines at ours and the paper's (the paper's Figure 3e-f).
+std::string histogram_png(const std::vector<double>& costs, double ours, double paper,
+                          const std::string& title) {
+  const int w = 700, h = 360, left = 50, bottom = 40, top = 30;
+  cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
+  cairo_t* c = cairo_create(s);
+  cairo_set_source_rgb(c, 1, 1, 1);
+  cairo_paint(c);
+  double lo = *std::min_element(costs.begin(), costs.end()),
+         hi = *std::max_element(costs.begin(), costs.end());
+  hi = std::max(hi, std::max(ours, paper));
+  if (hi - lo < 1e-9) hi = lo + 1;
+  const int bins = 60;
+  std::vector<int> count(bins, 0);
+  for (double v : costs) ++count[std::min(bins - 1, static_cast<int>((v - lo) / (hi - lo) * bins))];
+  const int peak = std::max(1, *std::max_element(count.begin(), count.end()));
+  const double bw = static_cast<double>(w - left - 20) / bins;
+  cairo_set_source_rgb(c, 0.55, 0.6, 0.7);
+  for (int b = 0; b < bins; ++b) {
+    const double bh =
+        static_cast<double>(h - bottom - top) * count[static_cast<std::size_t>(b)] / peak;
+    cairo_rectangle(c, left + b * bw, h - bottom - bh, bw - 1, bh);
+  }
+  cairo_fill(c);
+  auto x_of = [&](double v) { return left + (v - lo) / (hi - lo) * (w - left - 20); };
+  cairo_set_line_width(c, 2);
+  cairo_set_source_rgb(c, 0.85, 0.1, 0.1);
+  cairo_move_to(c, x_of(ours), top);
+  cairo_line_to(c, x_of(ours), h - bottom);
+  cairo_stroke(c);
+  cairo_set_source_rgb(c, 0.1, 0.3, 0.9);
+  cairo_move_to(c, x_of(paper), top);
+  cairo_line_to(c, x_of(paper), h - bottom);
+  cairo_stroke(c);
+  cairo_set_source_rgb(c, 0, 0, 0);
+  cairo_select_font_face(c, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(c, 13);
+  cairo_move_to(c, 10, 18);
+  cairo_show_text(c, title.c_str());
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.1f", lo);
+  cairo_move_to(c, left, h - 20);
+  cairo_show_text(c, buf);
+  std::snprintf(buf, sizeof buf, "%.1f", hi);
+  cairo_move_to(c, w - 70, h - 20);
+  cairo_show_text(c, buf);
+  cairo_move_to(c, w / 2 - 120, h - 8);
+  cairo_show_text(c, "tour cost (red: ours, blue: paper's method)");
+  std::string png;
+  cairo_surface_write_to_png_stream(s, &append, &png);
+  cairo_destroy(c);
+  cairo_surface_destroy(s);
+  return png;
+}
+
+}  // namespace
+
+Status run_paper_bench(const PaperBenchOptions& opt) {
+  struct Paper {
+    const char* scene;
+    double ours, truth, minutes_ours, minutes_truth;
+    int stops;
+  };
+  // The paper's Tables 1 and 2 (units as printed; runtimes in minutes).
+  const Paper ref[] = {{"cross-room", 47.73, 43.49, 3, 71, 4},
+                       {"nine-rooms", 151.67, 151.67, 27, 208 * 60, 6}};
+  nlohmann::json out = {{"benchmark", "paper"}, {"version", kVersion}};
+  if (!opt.out_dir.empty())
+    if (auto s = io::ensure_directory(opt.out_dir); !s.ok()) return s;
+  std::printf("Table 1: tour length (m) and stops\n%-11s | %-18s | %-18s | %-18s | %-22s\n",
+              "scene", "ours", "paper's method", "exhaustive optimum", "paper (ours / truth)");
+  std::vector<std::string> table2;
+  for (const Paper& pr : ref) {
+    const std::string scene = pr.scene;
+    auto sc = io::read_scenario(opt.datasets_dir + "/" + scene + ".scenario.yaml");
+    if (!sc.ok()) return sc.status();
+    const std::string scan = opt.datasets_dir + "/" + scene + ".ply";
+    PlannerOptions po;
+    po.method = PlannerOptions::Method::kOurs;
+    Planner ours(*sc, po);
+    auto t0 = std::chrono::steady_clock::now();
+    auto p_ours = ours.plan(scan);
+    const double s_ours = since(t0);
+    if (!p_ours.ok()) return p_ours.status();
+    po.method = PlannerOptions::Method::kPaper;
+    Planner paper(*sc, po);
+    t0 = std::chrono::steady_clock::now();
+    auto p_paper = paper.plan(scan);
+    const double s_paper = since(t0);
+    if (!p_paper.ok()) return p_paper.status();
+    // Ground truth on a fresh planner (its own arc cache, so the arc counts stay apart).
+    Planner truth(*sc, po);
+    auto p_truth0 = truth.plan(scan);
+    if (!p_truth0.ok()) return p_truth0.status();
+    tour::CoverageProblem& prob = *truth.problem();
+    t0 = std::chrono::steady_clock::now();
+    tour::ExhaustiveOptions bnb;
+    {  // our tour (planned on this cache) as the first bound
+      std::vector<int> inc;
+      for (const auto& stop : p_ours->stops) inc.push_back(stop.viewpoint + 1);
+      bnb.incumbent = inc;
+    }
+    const tour::Tour best =
+        tour::exhaustive(prob, bnb, StopCondition::after_seconds(opt.exhaustive_seconds));
+    const double s_truth = since(t0);
+    std::vector<double> all;
+    std::size_t all_count = 0;
+    bool all_done = false;
+    if (opt.histogram) {
+      tour::ExhaustiveOptions eo;
+      eo.branch_and_bound = false;
+      eo.on_tour = [&](double cost, const std::vector<int>&) { all.push_back(cost); };
+      const tour::Tour full =
+          tour::exhaustive(prob, eo, StopCondition::after_seconds(opt.histogram_seconds));
+      all_count = full.tours_checked;
+      all_done = full.status == tour::TourStatus::kOptimal;
+    }
+    const tour::Tour best_eval = tour::evaluate(prob, best.nodes);
+    std::printf(
+        "%-11s | %7.2f m, %d stops | %7.2f m, %d stops | %7.2f m, %zu stops%s | %6.2f / %6.2f, %d "
+        "stops\n",
+        pr.scene, p_ours->length, static_cast<int>(p_ours->stops.size()), p_paper->length,
+        static_cast<int>(p_paper->stops.size()), best_eval.length, best.nodes.size(),
+        best.status == tour::TourStatus::kOptimal ? "" : " (not proved)", pr.ours, pr.truth,
+        pr.stops);
+    char row[400];
+    std::snprintf(row, sizeof row,
+                  "%-11s | ours %6.2f s | paper's method %6.2f s | exhaustive %7.2f s (%zu tours "
+                  "checked, %s) | "
+                  "arcs planned: ours %zu, paper %zu of %zu | paper: %.0f min and %.0f min",
+                  pr.scene, s_ours, s_paper, s_truth, best.tours_checked,
+                  best.status == tour::TourStatus::kOptimal ? "proved" : "budget spent",
+                  p_ours->arcs_planned, p_paper->arcs_planned, p_paper->arcs_full_graph,
+                  pr.minutes_ours, pr.minutes_truth);
+    table2.push_back(row);
+    out["scenes"].push_back({{"scene", scene},
+                             {"ours",
+                              {{"length", p_ours->length},
+                               {"cost", p_ours->cost},
+                               {"stops", p_ours->stops.size()},
+                               {"seconds", s_ours},
+                               {"arcs_planned", p_ours->arcs_planned}}},
+                             {"paper_method",
+                              {{"length", p_paper->length},
+                               {"cost", p_paper->cost},
+                               {"stops", p_paper->stops.size()},
+                               {"seconds", s_paper},
+                               {"arcs_planned", p_paper->arcs_planned}}},
+                             {"exhaustive",
+                              {{"length", best_eval.length},
+                               {"cost", best.cost},
+                               {"stops", best.nodes.size()},
+                               {"seconds", s_truth},
+                               {"proved", best.status == tour::TourStatus::kOptimal},
+                               {"tours_checked_with_bnb", best.tours_checked},
+                               {"valid_tours", all_count},
+                               {"valid_tours_complete", all_done}}},
+                             {"arcs_full_graph", p_paper->arcs_full_graph},
+                             {"paper_reference",
+                              {{"ours", pr.ours},
+                               {"truth", pr.truth},
+                               {"stops", pr.stops},
+                               {"minutes_ours", pr.minutes_ours},
+                               {"minutes_truth", pr.minutes_truth}}}});
+    if (!opt.out_dir.empty()) {
+      auto png_ours = map_picture(*ours.job(), p_ours->drive);
+      std::vector<PathPose> best_drive;
+      {  // the exhaustive optimum's drive, from its own cache
+        int at = 0;
+        double yaw = sc->start.yaw;
+        std::vector<int> seq = best.nodes;
+        seq.push_back(0);
+        for (int to : seq) {
+          const auto arc = truth.oracle()->full_arc(at, yaw, to);
+          for (const auto& p : arc->path) best_drive.push_back(p);
+          at = to;
+          yaw = arc->arrival.yaw;
+        }
+      }
+      auto png_best = map_picture(*truth.job(), best_drive);
+      if (png_ours.ok())
+        (void)io::write_file_atomic(opt.out_dir + "/" + scene + "-ours.png", *png_ours,
+                                    io::Overwrite::kYes);
+      if (png_best.ok())
+        (void)io::write_file_atomic(opt.out_dir + "/" + scene + "-optimum.png", *png_best,
+                                    io::Overwrite::kYes);
+      if (!all.empty())
+        (void)io::write_file_atomic(
+            opt.out_dir + "/" + scene + "-tour-costs.png",
+            histogram_png(all, p_ours->cost, p_paper->cost,
+                          scene + ": costs of " + std::to_string(all.size()) + " valid tours"),
+            io::Overwrite::kYes);
+    }
+  }
+  std::printf("\nTable 2: runtimes\n");
+  for (const auto& r : table2) std::printf("%s\n", r.c_str());
+  if (!opt.out_dir.empty())
+    if (auto s = io::write_file_atomic(opt.out_dir + "/paper_bench.json", out.dump(2) + "\n",
+                                       io::Overwrite::kYes);
+        !s.ok())
+      return s;
+  return Status::Ok();
+}
+
+}  // namespace scantour::planner

@@ -1,0 +1,263 @@
+#include "scantour/planner/planner.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "scantour/core/version.hpp"
+#include "scantour/motion/hybrid_astar.hpp"
+
+namespace scantour {
+namespace {
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+Status PlannerOptions::validate() const {
+  if (threads < 1 || threads > 256) return Status::Invalid("planner: threads must be 1 to 256");
+  if (!(arc_seconds > 0.0) || !std::isfinite(arc_seconds))
+    return Status::Invalid("planner: arc_seconds must be > 0");
+  if (!(improve_seconds >= 0.0) || !std::isfinite(improve_seconds))
+    return Status::Invalid("planner: improve_seconds must be >= 0");
+  if (improve_restarts < 0) return Status::Invalid("planner: improve_restarts must be >= 0");
+  if (resolution && (!(*resolution > 0.0) || !std::isfinite(*resolution)))
+    return Status::Invalid("planner: resolution must be > 0");
+  return Status::Ok();
+}
+
+Planner::Planner(Scenario scenario, PlannerOptions options)
+    : scenario_(std::move(scenario)), options_(options) {}
+
+Result<Plan> Planner::plan(const std::string& scan) {
+  if (auto s = options_.validate(); !s.ok()) return s;
+  if (auto s = scenario_.validate(); !s.ok()) return s;
+  const auto t0 = std::chrono::steady_clock::now();
+  Plan plan;
+  plan.method = options_.method == PlannerOptions::Method::kPaper ? "paper" : "ours";
+  plan.seed = options_.seed;
+  if (!report("map", 0.0)) return Status::Invalid("cancelled");
+  planner::MapJobOptions mo;
+  mo.resolution = options_.resolution;
+  mo.threads = options_.threads;
+  auto job = planner::run_map_job(scan, scenario_, mo);
+  if (!job.ok()) return job.status();
+  job_.emplace(std::move(job).value());
+  plan.seconds.load = job_->times.load;
+  plan.seconds.octree = job_->times.octree;
+  plan.seconds.navigability = job_->times.navigability;
+  plan.seconds.visibility = job_->times.occlusion_build + job_->times.viewpoints;
+  const auto& vs = *job_->viewpoints;
+  for (const auto& u : vs.unobserved)
+    plan.unobserved.push_back(
+        {scenario_.pois[u.poi.index()].id, visibility::to_string(u.reason), u.message});
+  if (!report("tour", 0.3)) return Status::Invalid("cancelled");
+
+  // The tour problem: node 0 is the start, nodes 1..n the viewpoints.
+  const auto t_tour = std::chrono::steady_clock::now();
+  std::vector<Vec2d> nodes = {Vec2d(scenario_.start.x, scenario_.start.y) - job_->origin.head<2>()};
+  for (const auto& v : vs.viewpoints) nodes.push_back(v.sensor.head<2>());
+  arcs_ = std::make_shared<motion::HybridAStar>(*job_->grid, scenario_.vehicle);
+  cache_ = std::make_shared<ArcCache>(arcs_, nodes);
+  oracle_ = std::make_unique<tour::PlannerOracle>(cache_, scenario_.start.yaw, options_.arc_seconds,
+                                                  options_.arc_expansions);
+  problem_.emplace(tour::CoverageProblem{vs.matrix, oracle_.get()});
+  const std::size_t n = nodes.size();
+  plan.arcs_full_graph = n * (n - 1) / 2;
+  tour::Tour t;
+  if (vs.viewpoints.empty()) {
+    t.status = tour::TourStatus::kInfeasible;
+    t.message = "no viewpoint sees any POI";
+  } else if (options_.method == PlannerOptions::Method::kPaper) {
+    t = tour::solve_paper(*problem_, {CoverageState::Update::kPaper});
+    if (t.feasible())
+      t = tour::two_opt(*problem_, t, StopCondition::after_seconds(options_.improve_seconds));
+  } else {
+    t = tour::solve_paper(*problem_, {CoverageState::Update::kExact});
+    if (t.feasible())
+      t = tour::improve(*problem_, t, {options_.seed, options_.improve_restarts},
+                        StopCondition::after_seconds(options_.improve_seconds));
+    if (t.feasible()) t.status = tour::TourStatus::kImproved;
+  }
+  plan.seconds.tour = since(t_tour);
+  plan.tour_status = t.status;
+  plan.arcs_planned = cache_->planned();
+  if (!t.feasible()) {
+    // No tour: every POI a viewpoint sees stays unobserved for want of a drive.
+    for (std::size_t q = 0; q < scenario_.pois.size(); ++q)
+      if (!vs.matrix.column(PoiId(q)).empty())
+        plan.unobserved.push_back({scenario_.pois[q].id, "no_drive",
+                                   "no drive reaches a viewpoint that sees it: " + t.message});
+    plan.seconds.total = since(t0);
+    return plan;
+  }
+  for (PoiId q : t.unobserved) {
+    if (vs.matrix.column(q).empty()) continue;  // already reported by the visibility stage
+    plan.unobserved.push_back(
+        {scenario_.pois[q.index()].id, "no_drive",
+         "the viewpoints that see it cannot be reached by a drive from the start"});
+  }
+  if (!report("drive", 0.8)) return Status::Invalid("cancelled");
+
+  // The drive: the cached arcs of the tour, leg by leg with the arrival headings.
+  const auto t_drive = std::chrono::steady_clock::now();
+  std::vector<char> observed(scenario_.pois.size(), 0);
+  int at = 0;
+  double yaw = scenario_.start.yaw;
+  std::vector<int> seq = t.nodes;
+  seq.push_back(0);
+  for (std::size_t k = 0; k < seq.size(); ++k) {
+    const int to = seq[k];
+    const auto arc = oracle_->full_arc(at, yaw, to);
+    PlanLeg leg;
+    leg.length = arc->length;
+    leg.cost = arc->cost;
+    leg.gear_changes = arc->gear_changes;
+    leg.first_pose = plan.drive.size();
+    for (std::size_t i = plan.drive.empty() ? 0 : 1; i < arc->path.size(); ++i)
+      plan.drive.push_back(arc->path[i]);
+    leg.last_pose = plan.drive.empty() ? 0 : plan.drive.size() - 1;
+    plan.legs.push_back(leg);
+    plan.length += leg.length;
+    plan.cost += leg.cost;
+    if (to != 0) {
+      PlanStop stop;
+      stop.viewpoint = to - 1;
+      const auto& v = vs.viewpoints[static_cast<std::size_t>(to - 1)];
+      stop.sensor = v.sensor + job_->origin;
+      stop.arrival_yaw = arc->arrival.yaw;
+      for (PoiId q : v.sees) {
+        stop.sees.push_back(scenario_.pois[q.index()].id);
+        if (!observed[q.index()]) {
+          observed[q.index()] = 1;
+          stop.observes.push_back(scenario_.pois[q.index()].id);
+        }
+      }
+      plan.stops.push_back(std::move(stop));
+    }
+    at = to;
+    yaw = arc->arrival.yaw;
+  }
+  plan.seconds.drive = since(t_drive);
+  plan.seconds.total = since(t0);
+  report("done", 1.0);
+  return plan;
+}
+
+std::string plan_json(const Plan& plan, const planner::MapJob& job) {
+  using nlohmann::json;
+  const Vec3d& o = job.origin;
+  json stops = json::array();
+  for (std::size_t k = 0; k < plan.stops.size(); ++k) {
+    const auto& s = plan.stops[k];
+    stops.push_back({{"order", k + 1},
+                     {"viewpoint", s.viewpoint},
+                     {"x", s.sensor.x()},
+                     {"y", s.sensor.y()},
+                     {"sensor_z", s.sensor.z()},
+                     {"arrival_yaw", s.arrival_yaw},
+                     {"observes", s.observes},
+                     {"sees", s.sees}});
+  }
+  json legs = json::array();
+  for (const auto& l : plan.legs)
+    legs.push_back({{"length", l.length},
+                    {"cost", l.cost},
+                    {"gear_changes", l.gear_changes},
+                    {"first_pose", l.first_pose},
+                    {"last_pose", l.last_pose}});
+  json drive = json::array();
+  for (const auto& p : plan.drive)
+    drive.push_back({p.x + o.x(), p.y + o.y(), p.yaw, p.reverse ? -1 : 1});
+  json un = json::array();
+  for (const auto& u : plan.unobserved)
+    un.push_back({{"id", u.id}, {"reason", u.reason}, {"message", u.message}});
+  json j = {
+      {"format", "scantour-plan/1"},
+      {"version", kVersion},
+      {"scenario", job.scenario.name},
+      {"scan", job.source},
+      {"status", plan.complete() ? "complete" : "partial"},
+      {"tour_status", tour::to_string(plan.tour_status)},
+      {"method", plan.method},
+      {"seed", plan.seed},
+      {"local_origin", {o.x(), o.y(), o.z()}},
+      {"epsg", job.scenario.epsg ? json(*job.scenario.epsg) : json()},
+      {"start",
+       {{"x", job.scenario.start.x}, {"y", job.scenario.start.y}, {"yaw", job.scenario.start.yaw}}},
+      {"length", plan.length},
+      {"cost", plan.cost},
+      {"arcs_planned", plan.arcs_planned},
+      {"arcs_full_graph", plan.arcs_full_graph},
+      {"stops", stops},
+      {"legs", legs},
+      {"drive_columns", {"x", "y", "yaw", "gear"}},
+      {"drive", drive},
+      {"unobserved", un},
+      {"timings", "timings.json"}};
+  return j.dump(1) + "\n";
+}
+
+Status write_plan(const Plan& plan, const planner::MapJob& job, const std::string& dir,
+                  io::Overwrite ow) {
+  if (auto s = io::ensure_directory(dir); !s.ok()) return s;
+  const Vec3d& o = job.origin;
+  std::vector<std::pair<std::string, std::string>> files;
+  files.emplace_back(dir + "/plan.json", plan_json(plan, job));
+  // Timings change from run to run; they live apart so that every other file is reproducible.
+  const nlohmann::json timings = {{"load", plan.seconds.load},
+                                  {"octree", plan.seconds.octree},
+                                  {"navigability", plan.seconds.navigability},
+                                  {"visibility", plan.seconds.visibility},
+                                  {"tour", plan.seconds.tour},
+                                  {"drive", plan.seconds.drive},
+                                  {"total", plan.seconds.total}};
+  files.emplace_back(dir + "/timings.json", timings.dump(1) + "\n");
+  std::ostringstream csv;
+  csv << std::setprecision(10) << "order,x,y,sensor_z,arrival_yaw,observes\n";
+  for (std::size_t k = 0; k < plan.stops.size(); ++k) {
+    const auto& s = plan.stops[k];
+    csv << k + 1 << "," << s.sensor.x() << "," << s.sensor.y() << "," << s.sensor.z() << ","
+        << s.arrival_yaw << ",\"";
+    for (std::size_t i = 0; i < s.observes.size(); ++i) csv << (i ? " " : "") << s.observes[i];
+    csv << "\"\n";
+  }
+  files.emplace_back(dir + "/waypoints.csv", csv.str());
+  nlohmann::json coords = nlohmann::json::array();
+  for (const auto& p : plan.drive) coords.push_back({p.x + o.x(), p.y + o.y()});
+  nlohmann::json feats = nlohmann::json::array();
+  feats.push_back({{"type", "Feature"},
+                   {"properties", {{"kind", "drive"}, {"length_m", plan.length}}},
+                   {"geometry", {{"type", "LineString"}, {"coordinates", coords}}}});
+  for (std::size_t k = 0; k < plan.stops.size(); ++k)
+    feats.push_back(
+        {{"type", "Feature"},
+         {"properties", {{"kind", "stop"}, {"order", k + 1}, {"observes", plan.stops[k].observes}}},
+         {"geometry",
+          {{"type", "Point"},
+           {"coordinates", {plan.stops[k].sensor.x(), plan.stops[k].sensor.y()}}}}});
+  nlohmann::json geo = {{"type", "FeatureCollection"}, {"features", feats}};
+  // Without an EPSG code the coordinates are the scan's own (not WGS 84 as RFC 7946 wants).
+  geo["scantour_crs"] = job.scenario.epsg
+                            ? "EPSG:" + std::to_string(*job.scenario.epsg) + " (not reprojected)"
+                            : "local scan frame, metres (not georeferenced)";
+  files.emplace_back(dir + "/route.geojson", geo.dump(1) + "\n");
+  auto png = planner::map_picture(job, plan.drive);
+  if (!png.ok()) return png.status().with_context(dir + "/plan.png");
+  files.emplace_back(dir + "/plan.png", std::move(png).value());
+  for (const auto& [path, bytes] : files)
+    if (path.find("timings.json") == std::string::npos)
+      if (auto s = io::check_target(path, bytes, ow); !s.ok()) return s;
+  for (const auto& [path, bytes] : files)
+    if (auto s = io::write_file_atomic(
+            path, bytes, path.find("timings.json") != std::string::npos ? io::Overwrite::kYes : ow);
+        !s.ok())
+      return s;
+  return Status::Ok();
+}
+
+}  // namespace scantour

@@ -1,0 +1,43 @@
+// scantour bench paper [-o DIR]: the tour-planning paper's benchmark reproduced.
+
+#include "cli.hpp"
+#include "scantour/planner/paper_bench.hpp"
+
+namespace scantour::cli {
+namespace {
+
+struct BenchOptions {
+  std::string which = "paper";
+  std::string datasets = "datasets";
+  std::string out_dir;
+  double exhaustive_seconds = 120.0;
+  bool no_histogram = false;
+};
+
+int run(const BenchOptions& o, const GlobalOptions& g) {
+  planner::PaperBenchOptions po;
+  po.datasets_dir = o.datasets;
+  po.out_dir = o.out_dir;
+  po.exhaustive_seconds = o.exhaustive_seconds;
+  po.histogram = !o.no_histogram;
+  if (auto s = planner::run_paper_bench(po); !s.ok()) {
+    report_error(g, s);
+    return kExitError;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Runner add_bench(CLI::App& app, const GlobalOptions& g) {
+  auto o = std::make_shared<BenchOptions>();
+  app.add_option("which", o->which, "paper: the cross-room and nine-rooms study")
+      ->check(CLI::IsMember({"paper"}));
+  app.add_option("--datasets", o->datasets, "Folder with the scenes (default: datasets)");
+  app.add_option("-o,--output", o->out_dir, "Folder for paper_bench.json and the pictures");
+  app.add_option("--exhaustive-seconds", o->exhaustive_seconds, "Budget of each exhaustive search");
+  app.add_flag("--no-histogram", o->no_histogram, "Skip the enumeration of every valid tour");
+  return [o, &g] { return run(*o, g); };
+}
+
+}  // namespace scantour::cli

@@ -1,0 +1,102 @@
+// scantour plan SCAN --scenario S -o DIR: from a scan to a drive.
+
+#include <iomanip>
+
+#include "cli.hpp"
+#include "scantour/io/scenario_io.hpp"
+#include "scantour/planner/planner.hpp"
+
+namespace scantour::cli {
+namespace {
+
+struct PlanOptions {
+  std::string scan, scenario, out_dir;
+  std::string method = "ours";
+  std::uint64_t seed = 1;
+  int threads = 2;
+  double resolution = 0.0;
+  bool overwrite = false;
+};
+
+int run(const PlanOptions& o, const GlobalOptions& g) {
+  auto sc = io::read_scenario(o.scenario);
+  if (!sc.ok()) {
+    report_error(g, sc.status());
+    return kExitError;
+  }
+  PlannerOptions po;
+  po.method = o.method == "paper" ? PlannerOptions::Method::kPaper : PlannerOptions::Method::kOurs;
+  po.seed = o.seed;
+  po.threads = o.threads;
+  if (o.resolution > 0) po.resolution = o.resolution;
+  Planner planner(*sc, po);
+  if (!g.quiet && !g.json) {
+    planner.set_progress([](const std::string& stage, double f) {
+      std::cerr << "\r[" << std::string(static_cast<std::size_t>(f * 20), '#')
+                << std::string(20 - static_cast<std::size_t>(f * 20), ' ') << "] " << std::left
+                << std::setw(8) << stage << std::flush;
+      if (f >= 1.0) std::cerr << "\n";
+      return true;
+    });
+  }
+  auto plan = planner.plan(o.scan);
+  if (!plan.ok()) {
+    if (!g.quiet && !g.json) std::cerr << "\n";
+    report_error(g, plan.status());
+    return kExitError;
+  }
+  if (auto s = write_plan(*plan, *planner.job(), o.out_dir,
+                          o.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo);
+      !s.ok()) {
+    report_error(g, s);
+    return kExitError;
+  }
+  const Plan& p = *plan;
+  if (g.json) {
+    std::cout << nlohmann::json{{"status", p.complete() ? "complete" : "partial"},
+                                {"length", p.length},
+                                {"cost", p.cost},
+                                {"stops", p.stops.size()},
+                                {"arcs_planned", p.arcs_planned},
+                                {"arcs_full_graph", p.arcs_full_graph},
+                                {"unobserved", p.unobserved.size()},
+                                {"seconds", p.seconds.total},
+                                {"output", o.out_dir}}
+                     .dump(2)
+              << "\n";
+  } else if (!g.quiet) {
+    std::cout << std::fixed << std::setprecision(2) << (p.complete() ? "complete" : "partial")
+              << " plan (" << p.method << "): " << p.stops.size() << " stops, " << p.length
+              << " m (cost " << p.cost << "), " << p.arcs_planned << " arcs planned of "
+              << p.arcs_full_graph << ", " << std::setprecision(3) << p.seconds.total << " s\n";
+    for (std::size_t k = 0; k < p.stops.size(); ++k) {
+      std::cout << "  " << k + 1 << ". (" << std::setprecision(2) << p.stops[k].sensor.x() << ", "
+                << p.stops[k].sensor.y() << ") observes";
+      for (const auto& id : p.stops[k].observes) std::cout << " " << id;
+      std::cout << "\n";
+    }
+    for (const auto& u : p.unobserved)
+      std::cout << "  unobserved " << u.id << ": " << u.reason << ": " << u.message << "\n";
+    std::cout << "wrote " << o.out_dir
+              << "/{plan.json, waypoints.csv, route.geojson, plan.png, timings.json}\n";
+  }
+  return p.complete() ? kExitOk : kExitPartial;
+}
+
+}  // namespace
+
+Runner add_plan(CLI::App& app, const GlobalOptions& g) {
+  auto o = std::make_shared<PlanOptions>();
+  app.add_option("scan", o->scan, "Point cloud or OctoMap .bt file")->required();
+  app.add_option("--scenario", o->scenario, "Scenario: POIs, start, vehicle, sensor")->required();
+  app.add_option("-o,--output", o->out_dir, "Output folder")->required();
+  app.add_option("--method", o->method, "paper (Gehrung et al. + 2-opt) or ours (default)")
+      ->check(CLI::IsMember({"paper", "ours"}));
+  app.add_option("--seed", o->seed, "Seed of our local search");
+  app.add_option("--threads", o->threads, "Threads for ray casting")->check(CLI::Range(1, 64));
+  app.add_option("--resolution", o->resolution, "Map resolution in m (default: the scenario's)");
+  app.add_flag("--overwrite", o->overwrite, "Replace files of the same name in the folder");
+  return [o, &g] { return run(*o, g); };
+}
+
+}  // namespace scantour::cli
