@@ -1,5 +1,6 @@
 #include "scantour/io/map_io.hpp"
 
+#include <cairo-svg.h>
 #include <cairo.h>
 
 #include <algorithm>
@@ -46,7 +47,16 @@ std::string encode_map_yaml(const std::string& image, const GridGeometry& geo,
   return o.str();
 }
 
-Result<std::string> render_map_png(const MapDrawing& d) {
+namespace {
+
+struct Canvas {
+  int w = 0, h = 0;
+  double title_px = 0.0, ppm = 1.0;
+};
+using SurfacePtr = std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)>;
+
+/// The grid as an image surface (the map's cells in grey levels, a white title band).
+Result<SurfacePtr> raster(const MapDrawing& d, Canvas& cv) {
   const GridGeometry& g = d.geo;
   if (g.width <= 0 || g.height <= 0 || d.cells.size() != g.size())
     return Status::Invalid("map picture: the grid is empty or does not match its cells");
@@ -92,9 +102,19 @@ Result<std::string> render_map_png(const MapDrawing& d) {
     }
   }
   cairo_surface_mark_dirty(surface.get());
-  std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surface.get()),
-                                                        &cairo_destroy);
-  cairo_t* c = cr.get();
+  cv.w = w;
+  cv.h = h;
+  cv.title_px = title_px;
+  cv.ppm = ppm;
+  return surface;
+}
+
+/// Everything drawn over the grid: sight lines, the drive, viewpoints, POIs, stops, start,
+/// title and scale bar.
+void overlays(cairo_t* c, const MapDrawing& d, const Canvas& cv) {
+  const GridGeometry& g = d.geo;
+  const double ppm = cv.ppm, title_px = cv.title_px;
+  const int h = cv.h;
   auto px = [&](const Vec2d& p) { return (p.x() - g.x0) * ppm; };
   auto py = [&](const Vec2d& p) {
     return title_px + (g.y0 + g.height * g.resolution - p.y()) * ppm;
@@ -161,6 +181,20 @@ Result<std::string> render_map_png(const MapDrawing& d) {
     cairo_move_to(c, px(p.position) + 8, py(p.position) - 6);
     cairo_show_text(c, p.id.c_str());
   }
+  // Stops, numbered in the order they are visited.
+  cairo_set_font_size(c, 12);
+  for (std::size_t k = 0; k < d.stops.size(); ++k) {
+    const Vec2d& p = d.stops[k];
+    cairo_set_source_rgb(c, 0.1, 0.1, 0.1);
+    cairo_arc(c, px(p), py(p), 9, 0, 2 * M_PI);
+    cairo_fill(c);
+    const std::string label = std::to_string(k + 1);
+    cairo_text_extents_t ext;
+    cairo_text_extents(c, label.c_str(), &ext);
+    cairo_set_source_rgb(c, 1, 1, 1);
+    cairo_move_to(c, px(p) - ext.width / 2 - ext.x_bearing, py(p) - ext.height / 2 - ext.y_bearing);
+    cairo_show_text(c, label.c_str());
+  }
   if (d.start) {
     const Vec2d s(d.start->x, d.start->y);
     cairo_set_source_rgb(c, 0.1, 0.2, 0.7);
@@ -185,11 +219,46 @@ Result<std::string> render_map_png(const MapDrawing& d) {
   cairo_set_font_size(c, 12);
   cairo_move_to(c, 12, h - 15);
   cairo_show_text(c, "5 m");
-  cairo_surface_flush(surface.get());
+}
+
+}  // namespace
+
+Result<std::string> render_map_png(const MapDrawing& d) {
+  Canvas cv;
+  auto surface = raster(d, cv);
+  if (!surface.ok()) return surface.status();
+  std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surface->get()),
+                                                        &cairo_destroy);
+  overlays(cr.get(), d, cv);
+  cairo_surface_flush(surface->get());
   std::string png;
-  if (cairo_surface_write_to_png_stream(surface.get(), &append_bytes, &png) != CAIRO_STATUS_SUCCESS)
+  if (cairo_surface_write_to_png_stream(surface->get(), &append_bytes, &png) !=
+      CAIRO_STATUS_SUCCESS)
     return Status::Internal("cairo could not encode the PNG");
   return png;
+}
+
+Result<std::string> render_map_svg(const MapDrawing& d) {
+  Canvas cv;
+  auto grid = raster(d, cv);
+  if (!grid.ok()) return grid.status();
+  std::string svg;
+  {
+    SurfacePtr surface(cairo_svg_surface_create_for_stream(&append_bytes, &svg, cv.w, cv.h),
+                       &cairo_surface_destroy);
+    std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surface.get()),
+                                                          &cairo_destroy);
+    // The grid goes in as one embedded image, scaled without smoothing; the rest is vector.
+    cairo_set_source_surface(cr.get(), grid->get(), 0, 0);
+    cairo_pattern_set_filter(cairo_get_source(cr.get()), CAIRO_FILTER_NEAREST);
+    cairo_paint(cr.get());
+    overlays(cr.get(), d, cv);
+    cr.reset();
+    cairo_surface_finish(surface.get());
+    if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS)
+      return Status::Internal("cairo could not write the SVG");
+  }
+  return svg;
 }
 
 }  // namespace scantour::io

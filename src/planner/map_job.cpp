@@ -150,7 +150,8 @@ std::string viewpoints_json(const MapJob& job) {
   return j.dump(2) + "\n";
 }
 
-Result<std::string> map_picture(const MapJob& job, const std::vector<PathPose>& drive) {
+io::MapDrawing map_drawing(const MapJob& job, const std::vector<PathPose>& drive,
+                           const std::vector<Vec2d>& stops) {
   const auto cells = classes(*job.grid);
   io::MapDrawing d;
   d.title = job.source.substr(job.source.find_last_of('/') + 1);
@@ -178,7 +179,13 @@ Result<std::string> map_picture(const MapJob& job, const std::vector<PathPose>& 
                " of " + std::to_string(job.scenario.pois.size()) + " POIs observable";
   }
   d.drive = drive;
-  return io::render_map_png(d);
+  d.stops = stops;
+  return d;
+}
+
+Result<std::string> map_picture(const MapJob& job, const std::vector<PathPose>& drive,
+                                const std::vector<Vec2d>& stops) {
+  return io::render_map_png(map_drawing(job, drive, stops));
 }
 
 Status write_map_outputs(const MapJob& job, const std::string& dir, io::Overwrite ow) {

@@ -246,9 +246,15 @@ Status write_plan(const Plan& plan, const planner::MapJob& job, const std::strin
                             ? "EPSG:" + std::to_string(*job.scenario.epsg) + " (not reprojected)"
                             : "local scan frame, metres (not georeferenced)";
   files.emplace_back(dir + "/route.geojson", geo.dump(1) + "\n");
-  auto png = planner::map_picture(job, plan.drive);
+  std::vector<Vec2d> stops;
+  for (const auto& st : plan.stops) stops.push_back((st.sensor - o).head<2>());
+  const io::MapDrawing drawing = planner::map_drawing(job, plan.drive, stops);
+  auto png = io::render_map_png(drawing);
   if (!png.ok()) return png.status().with_context(dir + "/plan.png");
   files.emplace_back(dir + "/plan.png", std::move(png).value());
+  auto svg = io::render_map_svg(drawing);
+  if (!svg.ok()) return svg.status().with_context(dir + "/plan.svg");
+  files.emplace_back(dir + "/plan.svg", std::move(svg).value());
   for (const auto& [path, bytes] : files)
     if (path.find("timings.json") == std::string::npos)
       if (auto s = io::check_target(path, bytes, ow); !s.ok()) return s;

@@ -31,13 +31,12 @@ bool footprint_free(const density::NavigabilityGrid& g, const VehicleParams& v, 
   return true;
 }
 
-TEST(Plan, NineRoomsDriveIsDrivableObservationsAreRealAndOutputsReproduce) {
+TEST(Plan, NineRoomsDriveIsDrivableAndObservationsAreReal) {
   const auto scene = synthetic::nine_rooms();
   auto sc = io::read_scenario(ds("nine-rooms.scenario.yaml"));
   ASSERT_TRUE(sc.ok());
   test::TempDir tmp;
-  std::string first;
-  for (int threads : {1, 2}) {
+  for (int threads : {2}) {
     PlannerOptions po;
     po.threads = threads;
     Planner planner(*sc, po);
@@ -67,16 +66,27 @@ TEST(Plan, NineRoomsDriveIsDrivableObservationsAreRealAndOutputsReproduce) {
         EXPECT_FALSE(synthetic::segment_blocked_marched(scene, stop.sensor, it->position)) << id;
       }
     EXPECT_EQ(observed.size(), sc->pois.size());
-    const std::string dir = tmp.file("t" + std::to_string(threads));
+    const std::string dir = tmp.file("lib");
     ASSERT_TRUE(write_plan(*plan, *planner.job(), dir, io::Overwrite::kNo).ok());
-    std::string all;
-    for (const char* f : {"plan.json", "waypoints.csv", "route.geojson", "plan.png"})
-      all += test::read_bytes(dir + "/" + f);
-    if (threads == 1) {
-      first = all;
-    } else {
-      EXPECT_TRUE(all == first) << "outputs differ between 1 and 2 threads";
-    }
+    EXPECT_NE(test::read_bytes(dir + "/plan.svg").find("<svg"), std::string::npos);
+  }
+}
+
+TEST(Plan, OutputsAreByteIdenticalWithOneOrTwoThreads) {
+  // Two processes, as a user runs them (cairo numbers SVG ids per process).
+  test::TempDir tmp;
+  for (int threads : {1, 2}) {
+    const std::string cmd = std::string(SCANTOUR_CLI) + " -q plan " + ds("nine-rooms.ply") +
+                            " --scenario " + ds("nine-rooms.scenario.yaml") + " --threads " +
+                            std::to_string(threads) + " -o " +
+                            tmp.file("t" + std::to_string(threads)) + " 2>" + tmp.file("e.txt");
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << test::read_bytes(tmp.file("e.txt"));
+  }
+  for (const char* f : {"plan.json", "waypoints.csv", "route.geojson", "plan.png", "plan.svg"}) {
+    const std::string a = test::read_bytes(tmp.file("t1/") + f);
+    EXPECT_FALSE(a.empty()) << f;
+    EXPECT_TRUE(a == test::read_bytes(tmp.file("t2/") + f))
+        << f << " differs between 1 and 2 threads";
   }
 }
 

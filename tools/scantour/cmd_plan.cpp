@@ -78,7 +78,7 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
     for (const auto& u : p.unobserved)
       std::cout << "  unobserved " << u.id << ": " << u.reason << ": " << u.message << "\n";
     std::cout << "wrote " << o.out_dir
-              << "/{plan.json, waypoints.csv, route.geojson, plan.png, timings.json}\n";
+              << "/{plan.json, waypoints.csv, route.geojson, plan.png, plan.svg, timings.json}\n";
   }
   return p.complete() ? kExitOk : kExitPartial;
 }

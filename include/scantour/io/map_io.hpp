@@ -49,6 +49,8 @@ struct MapDrawing {
   std::optional<Pose2> start;
   /// A drive to draw: forward segments solid purple, reverse ones dashed red.
   std::vector<PathPose> drive;
+  /// Stops of a plan, drawn as numbered discs in this order.
+  std::vector<Vec2d> stops;
   double pixels_per_metre = 20.0;
 };
 
@@ -56,5 +58,7 @@ struct MapDrawing {
 /// green (red when unobserved), direct viewpoints blue, indirect ones orange, a line from each
 /// viewpoint to every POI it sees, the start as a blue arrow, and a 5 m scale bar.
 Result<std::string> render_map_png(const MapDrawing& drawing);
+/// The same picture as SVG bytes: the grid embedded as an image, everything else as vectors.
+Result<std::string> render_map_svg(const MapDrawing& drawing);
 
 }  // namespace scantour::io

@@ -11,6 +11,7 @@
 #include "scantour/density/navigability.hpp"
 #include "scantour/density/occupancy_map.hpp"
 #include "scantour/io/files.hpp"
+#include "scantour/io/map_io.hpp"
 #include "scantour/visibility/occlusion.hpp"
 #include "scantour/visibility/viewpoints.hpp"
 
@@ -55,8 +56,13 @@ Result<MapJob> run_map_job(const std::string& scan, const std::optional<Scenario
 /// into `dir`; checks every target before it writes any.
 Status write_map_outputs(const MapJob& job, const std::string& dir, io::Overwrite overwrite);
 
-/// The map picture (PNG bytes) of the job, with an optional drive drawn on it (local frame).
-Result<std::string> map_picture(const MapJob& job, const std::vector<PathPose>& drive = {});
+/// What the map picture of the job shows, with an optional drive and numbered stops (local
+/// frame).
+io::MapDrawing map_drawing(const MapJob& job, const std::vector<PathPose>& drive = {},
+                           const std::vector<Vec2d>& stops = {});
+/// The map picture as PNG bytes.
+Result<std::string> map_picture(const MapJob& job, const std::vector<PathPose>& drive = {},
+                                const std::vector<Vec2d>& stops = {});
 
 /// The viewpoints, POIs and visibility as JSON text (scan frame coordinates).
 std::string viewpoints_json(const MapJob& job);
