@@ -16,3 +16,8 @@ scantour_warnings(bench_path)
 add_executable(bench_tour bench_tour.cpp)
 target_link_libraries(bench_tour PRIVATE scantour::scantour_tour nlohmann_json::nlohmann_json)
 scantour_warnings(bench_tour)
+
+add_executable(bench_plan bench_plan.cpp)
+target_link_libraries(bench_plan PRIVATE scantour::scantour nlohmann_json::nlohmann_json)
+target_compile_definitions(bench_plan PRIVATE SCANTOUR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+scantour_warnings(bench_plan)

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace scantour {
@@ -36,7 +37,23 @@ ArcResult EuclideanArcPlanner::plan(const ArcQuery& q, const StopCondition&) con
 
 ArcCache::ArcCache(std::shared_ptr<const ArcPlanner> planner, std::vector<Vec2d> nodes,
                    int heading_bins)
-    : planner_(std::move(planner)), nodes_(std::move(nodes)), bins_(std::max(1, heading_bins)) {}
+    : planner_(std::move(planner)),
+      nodes_(std::move(nodes)),
+      bins_(std::max(1, heading_bins)),
+      bounds_(nodes_.size() * nodes_.size(), std::numeric_limits<double>::quiet_NaN()) {}
+
+double ArcCache::lower_bound(NodeIndex from, NodeIndex to) const {
+  const std::size_t k = from.index() * nodes_.size() + to.index();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!std::isnan(bounds_[k])) return bounds_[k];
+  }
+  const double b =
+      from == to ? 0.0 : planner_->lower_bound(nodes_[from.index()], nodes_[to.index()]);
+  std::lock_guard<std::mutex> lock(mutex_);
+  bounds_[k] = b;
+  return b;
+}
 
 int ArcCache::bin_of(double yaw) const {
   const double t = wrap_angle(yaw) + std::numbers::pi;  // (0, 2 pi]

@@ -6,6 +6,7 @@
 #include <ompl/base/spaces/ReedsSheppStateSpace.h>
 
 #include <cmath>
+#include <functional>
 #include <numbers>
 
 namespace scantour::motion {
@@ -81,20 +82,40 @@ Curve shortest_curve(const Pose2& a, const Pose2& b, double radius, bool reverse
   return c;
 }
 
-void sample_curve(const Pose2& a, const Curve& c, double radius, double step,
-                  std::vector<PathPose>& out) {
+bool walk_curve(const Pose2& a, const Curve& c, double radius, double step,
+                const std::function<bool(const PathPose&)>& visit) {
   Pose2 p = a;
   for (int k = 0; k < c.segments; ++k) {
     const double len = c.length[k];
     if (std::abs(len) < 1e-9) continue;
     const double kappa = c.type[k] == 'L' ? 1.0 / radius : c.type[k] == 'R' ? -1.0 / radius : 0.0;
     const int n = std::max(1, static_cast<int>(std::ceil(std::abs(len) / step)));
-    for (int i = 1; i <= n; ++i) {
-      const Pose2 q = advance(p, kappa, len * i / n);
-      out.push_back({q.x, q.y, q.yaw, len < 0});
+    // Headings by rotation (one sine and cosine per segment); each segment ends exactly.
+    const double c0 = std::cos(p.yaw), s0 = std::sin(p.yaw);
+    const double dth = kappa * len / n, cd = std::cos(dth), sd = std::sin(dth);
+    double ci = c0, si = s0;
+    for (int i = 1; i < n; ++i) {
+      const double cn = ci * cd - si * sd;
+      si = si * cd + ci * sd;
+      ci = cn;
+      const double yaw = wrap_angle(p.yaw + dth * i);
+      const PathPose q =
+          kappa == 0.0 ? PathPose{p.x + c0 * len * i / n, p.y + s0 * len * i / n, yaw, len < 0}
+                       : PathPose{p.x + (si - s0) / kappa, p.y - (ci - c0) / kappa, yaw, len < 0};
+      if (!visit(q)) return false;
     }
     p = advance(p, kappa, len);
+    if (!visit({p.x, p.y, p.yaw, len < 0})) return false;
   }
+  return true;
+}
+
+void sample_curve(const Pose2& a, const Curve& c, double radius, double step,
+                  std::vector<PathPose>& out) {
+  walk_curve(a, c, radius, step, [&](const PathPose& q) {
+    out.push_back(q);
+    return true;
+  });
 }
 
 CurveArcPlanner::CurveArcPlanner(double radius, bool reverse, int heading_bins)

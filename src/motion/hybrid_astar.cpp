@@ -17,7 +17,7 @@ struct Node {
   Pose2 pose;
   double g = 0.0;
   std::int32_t parent = -1;
-  std::int8_t steer = 0;  ///< -1 right, 0 straight, +1 left
+  std::int8_t primitive = 0;  ///< the motion primitive that led here
   bool reverse = false;
 };
 
@@ -95,6 +95,19 @@ std::shared_ptr<const HybridAStar::Heuristic2D> HybridAStar::heuristic_for(
   return heuristics_.emplace(key, std::move(h)).first->second;
 }
 
+double HybridAStar::lower_bound(const Vec2d& from, const Vec2d& to) const {
+  const double euclid = (to - from).norm();
+  const GridGeometry& g = grid_->geometry();
+  const auto h = heuristic_for(to);
+  const auto c = g.cell_of(from.x(), from.y());
+  if (!h || !c) return euclid;
+  const double d = h->dist[g.index(c->first, c->second)];
+  if (!std::isfinite(d)) return INFINITY;
+  // sqrt(4 - 2 sqrt(2)): the most an octile distance exceeds the straight line (at 22.5 deg).
+  constexpr double kOctileExcess = 1.0823922002923938;
+  return std::max(euclid, (d - 2.0 * std::sqrt(2.0) * g.resolution) / kOctileExcess);
+}
+
 ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const {
   const auto t0 = std::chrono::steady_clock::now();
   ArcResult res;
@@ -160,12 +173,10 @@ ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const 
     return len * (reverse ? opt_.reverse_factor : 1.0) * (steer ? opt_.steer_factor : 1.0) *
            (2.0 - u);
   };
-  // Cost of following a curve from a node, or infinity if it collides.
-  std::vector<PathPose> samples;
+  // Cost of following a curve from a node, or infinity if it collides (checked pose by pose,
+  // stopping at the first collision).
   auto curve_cost = [&](const Pose2& from, bool from_reverse, bool has_gear, const Curve& c,
                         double& length, int& switches) -> double {
-    samples.clear();
-    sample_curve(from, c, radius, opt_.sample_step, samples);
     double cost = 0.0;
     Pose2 prev = from;
     bool gear = from_reverse;
@@ -174,8 +185,8 @@ ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const 
     length = 0.0;
     int seg = 0;
     double seg_left = c.segments ? std::abs(c.length[0]) : 0.0;
-    for (const PathPose& s : samples) {
-      if (!checker_.free(s.x, s.y, s.yaw)) return INFINITY;
+    const bool free = walk_curve(from, c, radius, opt_.sample_step, [&](const PathPose& s) {
+      if (!checker_.free(s.x, s.y, s.yaw)) return false;
       const double d = std::hypot(s.x - prev.x, s.y - prev.y);
       while (seg < c.segments - 1 && seg_left <= 1e-9) seg_left = std::abs(c.length[++seg]);
       seg_left -= d;
@@ -188,8 +199,9 @@ ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const 
       cost += step_cost({s.x, s.y, s.yaw}, d, s.reverse, c.type[seg] != 'S');
       length += d;
       prev = {s.x, s.y, s.yaw};
-    }
-    return cost;
+      return true;
+    });
+    return free ? cost : INFINITY;
   };
 
   std::vector<Node> nodes;
@@ -203,6 +215,31 @@ ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const 
   open.emplace(opt_.heuristic_weight * h(q.from), 0);
   const double step = opt_.step;
   const double kappa = 1.0 / radius;
+  // The motion primitives in the vehicle's frame (from the origin, heading 0): the poses at which
+  // the footprint is checked along each step, the last being the step's end. Turned to a node's
+  // heading with one sine and cosine per expansion.
+  struct Primitive {
+    bool reverse;
+    int steer;
+    int index;
+    std::vector<Pose2> poses;
+  };
+  auto turned = [](const Pose2& from, double c, double s, const Pose2& d) {
+    return Pose2{from.x + c * d.x - s * d.y, from.y + s * d.x + c * d.y,
+                 wrap_angle(from.yaw + d.yaw)};
+  };
+  std::vector<Primitive> primitives;
+  {
+    const int checks = std::max(1, static_cast<int>(std::ceil(step / opt_.sample_step)));
+    for (int dir = 0; dir < (can_reverse ? 2 : 1); ++dir)
+      for (int steer = -1; steer <= 1; ++steer) {
+        Primitive prim{dir == 1, steer, static_cast<int>(primitives.size()), {}};
+        const double s = prim.reverse ? -step : step;
+        for (int k = 1; k <= checks; ++k)
+          prim.poses.push_back(advance({0.0, 0.0, 0.0}, steer * kappa, s * k / checks));
+        primitives.push_back(std::move(prim));
+      }
+  }
   std::size_t expansions = 0;
   double best_total = INFINITY;
   std::int32_t best_node = -1;
@@ -258,32 +295,29 @@ ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const 
         }
       }
     }
-    for (int dir = 0; dir < (can_reverse ? 2 : 1); ++dir) {
-      const bool reverse = dir == 1;
-      for (int steer = -1; steer <= 1; ++steer) {
-        const double s = reverse ? -step : step;
-        // Check the footprint along the step.
-        const int checks = std::max(1, static_cast<int>(std::ceil(step / opt_.sample_step)));
-        bool ok = true;
-        Pose2 p = n.pose;
-        for (int k = 1; k <= checks && ok; ++k) {
-          p = advance(n.pose, steer * kappa, s * k / checks);
-          ok = checker_.free(p.x, p.y, p.yaw);
-        }
-        if (!ok) continue;
-        double g2 = n.g + step_cost(p, step, reverse, steer != 0);
-        if (id != 0 && reverse != n.reverse) g2 += opt_.gear_change_cost;
-        const std::int64_t s2 = state_of(p);
-        if (s2 < 0) continue;
-        auto [it, fresh] = best_g.try_emplace(s2, g2);
-        if (!fresh) {
-          if (g2 >= it->second - 1e-9) continue;
-          it->second = g2;
-        }
-        nodes.push_back({p, g2, id, static_cast<std::int8_t>(steer), reverse});
-        open.emplace(g2 + opt_.heuristic_weight * h(p),
-                     static_cast<std::int32_t>(nodes.size() - 1));
+    const double cy = std::cos(n.pose.yaw), sy = std::sin(n.pose.yaw);
+    for (const Primitive& prim : primitives) {
+      const bool reverse = prim.reverse;
+      const int steer = prim.steer;
+      // Check the footprint along the step: the primitive's poses, turned to the node's heading.
+      bool ok = true;
+      Pose2 p = n.pose;
+      for (const Pose2& d : prim.poses) {
+        p = turned(n.pose, cy, sy, d);
+        if (!(ok = checker_.free(p.x, p.y, p.yaw))) break;
       }
+      if (!ok) continue;
+      double g2 = n.g + step_cost(p, step, reverse, steer != 0);
+      if (id != 0 && reverse != n.reverse) g2 += opt_.gear_change_cost;
+      const std::int64_t s2 = state_of(p);
+      if (s2 < 0) continue;
+      auto [it, fresh] = best_g.try_emplace(s2, g2);
+      if (!fresh) {
+        if (g2 >= it->second - 1e-9) continue;
+        it->second = g2;
+      }
+      nodes.push_back({p, g2, id, static_cast<std::int8_t>(prim.index), reverse});
+      open.emplace(g2 + opt_.heuristic_weight * h(p), static_cast<std::int32_t>(nodes.size() - 1));
     }
   }
   res.expansions = expansions;
@@ -299,9 +333,9 @@ ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const 
   for (std::size_t k = 1; k < chain.size(); ++k) {
     const Node& a = nodes[static_cast<std::size_t>(chain[k - 1])];
     const Node& b = nodes[static_cast<std::size_t>(chain[k])];
-    const int n_sub = std::max(1, static_cast<int>(std::ceil(step / opt_.sample_step)));
-    for (int i = 1; i <= n_sub; ++i) {
-      const Pose2 p = advance(a.pose, b.steer * kappa, (b.reverse ? -step : step) * i / n_sub);
+    const double c = std::cos(a.pose.yaw), s = std::sin(a.pose.yaw);
+    for (const Pose2& d : primitives[static_cast<std::size_t>(b.primitive)].poses) {
+      const Pose2 p = turned(a.pose, c, s, d);
       res.path.push_back({p.x, p.y, p.yaw, b.reverse});
     }
   }

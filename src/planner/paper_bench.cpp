@@ -120,12 +120,9 @@ Status run_paper_bench(const PaperBenchOptions& opt) {
     if (!p_truth0.ok()) return p_truth0.status();
     tour::CoverageProblem& prob = *truth.problem();
     t0 = std::chrono::steady_clock::now();
+    // From scratch (no incumbent): ours ends with a branch and bound of its own, so the ground
+    // truth must not lean on its tour.
     tour::ExhaustiveOptions bnb;
-    {  // our tour (planned on this cache) as the first bound
-      std::vector<int> inc;
-      for (const auto& stop : p_ours->stops) inc.push_back(stop.viewpoint + 1);
-      bnb.incumbent = inc;
-    }
     const tour::Tour best =
         tour::exhaustive(prob, bnb, StopCondition::after_seconds(opt.exhaustive_seconds));
     const double s_truth = since(t0);
@@ -149,6 +146,11 @@ Status run_paper_bench(const PaperBenchOptions& opt) {
         static_cast<int>(p_paper->stops.size()), best_eval.length, best.nodes.size(),
         best.status == tour::TourStatus::kOptimal ? "" : " (not proved)", pr.ours, pr.truth,
         pr.stops);
+    std::printf(
+        "%-11s   ours before its proof stage (local search alone): cost %.2f, %+.2f%% "
+        "against the optimum's %.2f; the proof %s\n",
+        "", p_ours->local_search_cost, 100.0 * (p_ours->local_search_cost / best.cost - 1.0),
+        best.cost, p_ours->proved ? "proved its tour optimal" : "did not finish");
     char row[400];
     std::snprintf(row, sizeof row,
                   "%-11s | ours %6.2f s | paper's method %6.2f s | exhaustive %7.2f s (%zu tours "
@@ -165,7 +167,10 @@ Status run_paper_bench(const PaperBenchOptions& opt) {
                                {"cost", p_ours->cost},
                                {"stops", p_ours->stops.size()},
                                {"seconds", s_ours},
-                               {"arcs_planned", p_ours->arcs_planned}}},
+                               {"arcs_planned", p_ours->arcs_planned},
+                               {"local_search_cost", p_ours->local_search_cost},
+                               {"proved_optimal", p_ours->proved},
+                               {"proof_tours_checked", p_ours->proof_tours_checked}}},
                              {"paper_method",
                               {{"length", p_paper->length},
                                {"cost", p_paper->cost},

@@ -25,6 +25,7 @@ Status PlannerOptions::validate() const {
   if (!(improve_seconds >= 0.0) || !std::isfinite(improve_seconds))
     return Status::Invalid("planner: improve_seconds must be >= 0");
   if (improve_restarts < 0) return Status::Invalid("planner: improve_restarts must be >= 0");
+  if (prove_max_nodes < 0) return Status::Invalid("planner: prove_max_nodes must be >= 0");
   if (resolution && (!(*resolution > 0.0) || !std::isfinite(*resolution)))
     return Status::Invalid("planner: resolution must be > 0");
   return Status::Ok();
@@ -81,7 +82,23 @@ Result<Plan> Planner::plan(const std::string& scan) {
     if (t.feasible())
       t = tour::improve(*problem_, t, {options_.seed, options_.improve_restarts},
                         StopCondition::after_seconds(options_.improve_seconds));
-    if (t.feasible()) t.status = tour::TourStatus::kImproved;
+    if (t.feasible()) {
+      t.status = tour::TourStatus::kImproved;
+      plan.local_search_cost = t.cost;
+    }
+    if (t.feasible() && tour::covers(*problem_, t.nodes) && options_.prove_steps > 0 &&
+        static_cast<int>(vs.viewpoints.size()) <= options_.prove_max_nodes) {
+      if (!report("proof", 0.6)) return Status::Invalid("cancelled");
+      tour::ExhaustiveOptions eo;
+      eo.incumbent = t.nodes;
+      const tour::Tour proof = tour::exhaustive(
+          *problem_, eo, StopCondition::either(options_.improve_seconds, options_.prove_steps));
+      plan.proof_ran = true;
+      plan.proved = proof.status == tour::TourStatus::kOptimal;
+      plan.proof_tours_checked = proof.tours_checked;
+      if (proof.feasible() && proof.cost < t.cost - 1e-9) t = proof;
+      if (plan.proved) t.status = tour::TourStatus::kOptimal;
+    }
   }
   plan.seconds.tour = since(t_tour);
   plan.tour_status = t.status;
@@ -191,6 +208,11 @@ std::string plan_json(const Plan& plan, const planner::MapJob& job) {
        {{"x", job.scenario.start.x}, {"y", job.scenario.start.y}, {"yaw", job.scenario.start.yaw}}},
       {"length", plan.length},
       {"cost", plan.cost},
+      {"proof",
+       {{"ran", plan.proof_ran},
+        {"proved_optimal", plan.proved},
+        {"tours_checked", plan.proof_tours_checked},
+        {"local_search_cost", plan.local_search_cost}}},
       {"arcs_planned", plan.arcs_planned},
       {"arcs_full_graph", plan.arcs_full_graph},
       {"stops", stops},

@@ -53,7 +53,24 @@ Tour exhaustive(CoverageProblem& p, const ExhaustiveOptions& opt, const StopCond
   std::vector<char> used(static_cast<std::size_t>(n) + 1, 0);
   std::size_t steps = 0, tours = 0;
   bool stopped = false;
-  std::vector<double> leg_cost;
+  // A lower bound of the way on from node c with coverage `cov`, back to the start: every POI
+  // still unobserved needs some unused node v that sees it, so the way passes through v:
+  // at least lower_bound(c, v) + lower_bound(v, 0) (the oracle's bound holds for any chain of
+  // arcs). The largest such minimum over the unobserved POIs; infinity if one cannot be seen.
+  auto remaining_bound = [&](int c, const Bits& cov) {
+    double worst = p.arcs->lower_bound(c, 0);
+    for (std::size_t q = 0; q < p.visibility.num_pois(); ++q) {
+      if (!((target[q / 64] >> (q % 64)) & 1u) || ((cov[q / 64] >> (q % 64)) & 1u)) continue;
+      double via = kNoArc;
+      for (ViewpointId v : p.visibility.column(PoiId(q))) {
+        const int node = static_cast<int>(v.index()) + 1;
+        if (used[static_cast<std::size_t>(node)]) continue;
+        via = std::min(via, p.arcs->lower_bound(c, node) + p.arcs->lower_bound(node, 0));
+      }
+      worst = std::max(worst, via);
+    }
+    return worst;
+  };
   // Depth first over sequences; each node must observe something new.
   std::function<void(int, double, double, const Bits&)> dfs = [&](int at, double yaw, double g,
                                                                   const Bits& cov) {
@@ -80,14 +97,18 @@ Tour exhaustive(CoverageProblem& p, const ExhaustiveOptions& opt, const StopCond
       for (std::size_t w = 0; w < words && !adds; ++w)
         adds = (rows[static_cast<std::size_t>(c)][w] & ~cov[w] & target[w]) != 0;
       if (!adds) continue;
-      if (opt.branch_and_bound &&
-          g + p.arcs->lower_bound(at, c) + p.arcs->lower_bound(c, 0) >= best.cost)
-        continue;
-      const Arc a = p.arcs->arc(at, yaw, c);
-      if (!a.exists()) continue;
-      if (opt.branch_and_bound && g + a.cost + p.arcs->lower_bound(c, 0) >= best.cost) continue;
       Bits next = cov;
       for (std::size_t w = 0; w < words; ++w) next[w] |= rows[static_cast<std::size_t>(c)][w];
+      double rest = 0.0;
+      if (opt.branch_and_bound) {
+        used[static_cast<std::size_t>(c)] = 1;
+        rest = remaining_bound(c, next);
+        used[static_cast<std::size_t>(c)] = 0;
+        if (g + p.arcs->lower_bound(at, c) + rest >= best.cost) continue;
+      }
+      const Arc a = p.arcs->arc(at, yaw, c);
+      if (!a.exists()) continue;
+      if (opt.branch_and_bound && g + a.cost + rest >= best.cost) continue;
       used[static_cast<std::size_t>(c)] = 1;
       seq.push_back(c);
       dfs(c, a.arrival_yaw, g + a.cost, next);
@@ -164,7 +185,8 @@ Tour exact_dp(CoverageProblem& p) {
           best_m = m;
           best_j = j;
         }
-        continue;  // extending a covering set only adds cost (costs are non-negative)
+        // No early stop here: on costs that break the triangle inequality a covering set can
+        // still be extended into a cheaper tour.
       }
       for (int k = 0; k < n; ++k) {
         if (m >> k & 1) continue;

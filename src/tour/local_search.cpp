@@ -18,10 +18,11 @@ struct Search {
   std::size_t evals = 0;
   bool stopped = false;
 
-  Tour eval(const std::vector<int>& nodes) {
+  /// The tour's real cost, or a pruned tour if it cannot come in under `bound`.
+  Tour eval(const std::vector<int>& nodes, double bound = kNoArc) {
     ++evals;
     if (stop.should_stop(evals)) stopped = true;
-    return evaluate(p, nodes);
+    return evaluate(p, nodes, bound);
   }
   bool better(const Tour& a, const Tour& b) const { return a.cost < b.cost - kEps; }
 };
@@ -34,7 +35,7 @@ bool two_opt_pass(Search& s, Tour& best) {
       std::vector<int> cand = best.nodes;
       std::reverse(cand.begin() + static_cast<std::ptrdiff_t>(i),
                    cand.begin() + static_cast<std::ptrdiff_t>(j) + 1);
-      Tour t = s.eval(cand);
+      Tour t = s.eval(cand, best.cost - kEps);
       if (s.better(t, best)) {
         best = std::move(t);
         return true;
@@ -59,7 +60,7 @@ bool or_opt_pass(Search& s, Tour& best) {
           if (s.stopped) return false;
           std::vector<int> cand = rest;
           cand.insert(cand.begin() + static_cast<std::ptrdiff_t>(j), seg.begin(), seg.end());
-          Tour t = s.eval(cand);
+          Tour t = s.eval(cand, best.cost - kEps);
           if (s.better(t, best)) {
             best = std::move(t);
             return true;
@@ -76,7 +77,7 @@ bool drop_pass(Search& s, Tour& best) {
     std::vector<int> cand = best.nodes;
     cand.erase(cand.begin() + static_cast<std::ptrdiff_t>(i));
     if (!covers(s.p, cand)) continue;
-    Tour t = s.eval(cand);
+    Tour t = s.eval(cand, best.cost - kEps);
     if (s.better(t, best)) {
       best = std::move(t);
       return true;
@@ -100,7 +101,7 @@ bool swap_pass(Search& s, Tour& best) {
         if (s.stopped) return false;
         std::vector<int> cand = rest;
         cand.insert(cand.begin() + static_cast<std::ptrdiff_t>(j), v);
-        Tour t = s.eval(cand);
+        Tour t = s.eval(cand, best.cost - kEps);
         if (s.better(t, best)) {
           best = std::move(t);
           return true;
@@ -111,9 +112,29 @@ bool swap_pass(Search& s, Tour& best) {
   return false;
 }
 
+/// Insert a node that observes nothing new when it makes the tour cheaper: a shortcut where
+/// costs break the triangle inequality (heading-dependent arcs do: a stop can turn the vehicle).
+bool insert_pass(Search& s, Tour& best) {
+  const int n = static_cast<int>(s.p.num_nodes());
+  for (int v = 1; v <= n; ++v) {
+    if (std::find(best.nodes.begin(), best.nodes.end(), v) != best.nodes.end()) continue;
+    for (std::size_t j = 0; j <= best.nodes.size(); ++j) {
+      if (s.stopped) return false;
+      std::vector<int> cand = best.nodes;
+      cand.insert(cand.begin() + static_cast<std::ptrdiff_t>(j), v);
+      Tour t = s.eval(cand, best.cost - kEps);
+      if (s.better(t, best)) {
+        best = std::move(t);
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
 void descend(Search& s, Tour& t, bool subset_moves) {
   while (!s.stopped) {
-    if (subset_moves && (drop_pass(s, t) || swap_pass(s, t))) continue;
+    if (subset_moves && (drop_pass(s, t) || swap_pass(s, t) || insert_pass(s, t))) continue;
     if (two_opt_pass(s, t)) continue;
     if (or_opt_pass(s, t)) continue;
     break;
@@ -186,7 +207,7 @@ Tour repair(Search& s, Tour t, Rng* rng = nullptr) {
     for (std::size_t j = 0; j <= t.nodes.size(); ++j) {
       std::vector<int> cand = t.nodes;
       cand.insert(cand.begin() + static_cast<std::ptrdiff_t>(j), best_v);
-      Tour c = s.eval(cand);
+      Tour c = s.eval(cand, best_t.cost);
       if (c.cost < best_t.cost) best_t = std::move(c);
     }
     if (!best_t.feasible()) break;

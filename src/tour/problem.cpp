@@ -1,5 +1,6 @@
 #include "scantour/tour/problem.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace scantour::tour {
@@ -19,7 +20,18 @@ const char* to_string(TourStatus s) {
 }
 
 MatrixOracle::MatrixOracle(std::vector<std::vector<double>> matrix, std::vector<Vec2d> positions)
-    : m_(std::move(matrix)), pos_(std::move(positions)), asked_flags_(m_.size() * m_.size(), 0) {}
+    : m_(std::move(matrix)), pos_(std::move(positions)), asked_flags_(m_.size() * m_.size(), 0) {
+  const std::size_t n = m_.size();
+  closure_.assign(n * n, kNoArc);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < n && j < m_[i].size(); ++j)
+      closure_[i * n + j] = i == j ? 0.0 : m_[i][j];
+  for (std::size_t k = 0; k < n; ++k)  // Floyd-Warshall
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < n; ++j)
+        closure_[i * n + j] =
+            std::min(closure_[i * n + j], closure_[i * n + k] + closure_[k * n + j]);
+}
 
 Arc MatrixOracle::arc(int from, double, int to) {
   const auto k = static_cast<std::size_t>(from) * m_.size() + static_cast<std::size_t>(to);
@@ -54,9 +66,7 @@ Arc PlannerOracle::arc(int from, double yaw, int to) {
 }
 
 double PlannerOracle::lower_bound(int from, int to) const {
-  return (cache_->nodes()[static_cast<std::size_t>(to)] -
-          cache_->nodes()[static_cast<std::size_t>(from)])
-      .norm();
+  return cache_->lower_bound(NodeIndex(from), NodeIndex(to));
 }
 
 std::vector<PoiId> CoverageProblem::uncoverable() const {
@@ -76,13 +86,32 @@ bool covers(const CoverageProblem& p, const std::vector<int>& nodes) {
 }
 
 Tour evaluate(CoverageProblem& p, const std::vector<int>& nodes) {
+  return evaluate(p, nodes, kNoArc);
+}
+
+Tour evaluate(CoverageProblem& p, const std::vector<int>& nodes, double bound) {
   Tour t;
   t.nodes = nodes;
   t.cost = 0.0;
   t.length = 0.0;
+  // rest[k]: lower bound of legs k.. to the end (leg k ends at nodes[k], the last at the start).
+  std::vector<double> rest;
+  if (bound < kNoArc) {
+    rest.assign(nodes.size() + 2, 0.0);
+    for (std::size_t k = nodes.size() + 1; k-- > 0;) {
+      const int from = k == 0 ? 0 : nodes[k - 1];
+      const int to = k == nodes.size() ? 0 : nodes[k];
+      rest[k] = rest[k + 1] + p.arcs->lower_bound(from, to);
+    }
+  }
   int at = 0;
   double yaw = p.arcs->start_yaw();
   auto leg = [&](int to) {
+    if (!rest.empty() && t.cost + rest[t.legs.size()] >= bound) {
+      t.cost = t.length = kNoArc;
+      t.pruned = true;
+      return false;
+    }
     const Arc a = p.arcs->arc(at, yaw, to);
     t.legs.push_back(a);
     if (!a.exists()) {
@@ -97,7 +126,7 @@ Tour evaluate(CoverageProblem& p, const std::vector<int>& nodes) {
   };
   for (int n : nodes)
     if (!leg(n)) return t;
-  leg(0);
+  if (!leg(0)) return t;
   t.status = TourStatus::kImproved;
   return t;
 }

@@ -87,7 +87,9 @@ void expect_path_on_free_ground(const density::NavigabilityGrid& g, const Vehicl
     ASSERT_TRUE(footprint_on_free_cells(g, v, r.path[i]))
         << "pose " << i << " at " << r.path[i].x << ", " << r.path[i].y;
     if (i > 0) {
-      ASSERT_LT(std::hypot(r.path[i].x - r.path[i - 1].x, r.path[i].y - r.path[i - 1].y), 0.11);
+      // Poses at most a cell apart (the planner's collision-check spacing).
+      ASSERT_LT(std::hypot(r.path[i].x - r.path[i - 1].x, r.path[i].y - r.path[i - 1].y),
+                1.1 * g.geometry().resolution);
     }
   }
 }
@@ -178,19 +180,20 @@ TEST(HybridAStar, StatusesForImpossibleQueries) {
   EXPECT_NE(nan.status, ArcStatus::kFound);
 }
 
-TEST(HybridAStar, LowerBoundsHoldOnRandomQueries) {
-  auto sc =
-      io::read_scenario(std::string(SCANTOUR_SOURCE_DIR) + "/datasets/cross-room.scenario.yaml");
+class HybridAStarScene : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(HybridAStarScene, LowerBoundsHoldOnRandomQueries) {
+  const std::string scene = std::string(SCANTOUR_SOURCE_DIR) + "/datasets/" + GetParam();
+  auto sc = io::read_scenario(scene + ".scenario.yaml");
   ASSERT_TRUE(sc.ok());
-  auto job =
-      planner::run_map_job(std::string(SCANTOUR_SOURCE_DIR) + "/datasets/cross-room.ply", *sc, {});
+  auto job = planner::run_map_job(scene + ".ply", *sc, {});
   ASSERT_TRUE(job.ok());
   const auto& g = *job->grid;
   HybridAStar hybrid(g, sc->vehicle);
   motion::CurveArcPlanner rs(sc->vehicle.min_turning_radius, true);
   EuclideanArcPlanner euclid;
   Rng rng(17);
-  int found = 0;
+  int found = 0, beyond_line = 0;
   for (int k = 0; k < 40; ++k) {
     auto pick = [&]() {
       while (true) {
@@ -209,12 +212,25 @@ TEST(HybridAStar, LowerBoundsHoldOnRandomQueries) {
     EXPECT_LE(e.cost, r.cost + 1e-9);
     EXPECT_LE(r.cost, h.length + 1e-6) << "query " << k;
     EXPECT_LE(h.length, h.cost + 1e-9);
+    // The grid bound the tour layer prunes with: above the line, below every arc found.
+    const double lb = hybrid.lower_bound(a, b);
+    EXPECT_GE(lb, e.cost - 1e-9);
+    EXPECT_LE(lb, h.length + 1e-6) << "query " << k;
+    beyond_line += lb > e.cost + 1.0;
     EXPECT_NEAR(h.arrival.x, b.x(), 1e-6);
     EXPECT_NEAR(h.arrival.y, b.y(), 1e-6);
     expect_path_on_free_ground(g, sc->vehicle, h);
   }
   EXPECT_GE(found, 30);
+  EXPECT_GE(beyond_line, 3) << "walls should make the grid bound stronger than the line";
 }
+
+INSTANTIATE_TEST_SUITE_P(Scenes, HybridAStarScene, ::testing::Values("cross-room", "nine-rooms"),
+                         [](const auto& param_info) {
+                           std::string s = param_info.param;
+                           std::replace(s.begin(), s.end(), '-', '_');
+                           return s;
+                         });
 
 TEST(ArcCache, SameKeySameArcAndThreadSafe) {
   auto planner = std::make_shared<motion::CurveArcPlanner>(1.5, true);

@@ -21,7 +21,10 @@ struct Instance {
 /// n candidate nodes and m POIs. Each POI is seen by 1 to 3 nodes (indirect nodes see several
 /// POIs when `indirect`). Costs: Euclidean, or asymmetric but metric (a climbing penalty
 /// max(0, h_j - h_i) added).
-Instance random_instance(Rng& rng, int n, int m, bool asymmetric, bool indirect) {
+/// With `nonmetric`, costs are drawn independently (the triangle inequality fails often): the
+/// branch and bound must then bound the rest of a tour by chains, not single arcs.
+Instance random_instance(Rng& rng, int n, int m, bool asymmetric, bool indirect,
+                         bool nonmetric = false) {
   Instance in;
   std::vector<double> h;
   for (int i = 0; i <= n; ++i) {
@@ -35,6 +38,7 @@ Instance random_instance(Rng& rng, int n, int m, bool asymmetric, bool indirect)
       double c = (in.pos[static_cast<std::size_t>(i)] - in.pos[static_cast<std::size_t>(j)]).norm();
       if (asymmetric)
         c += std::max(0.0, h[static_cast<std::size_t>(j)] - h[static_cast<std::size_t>(i)]);
+      if (nonmetric) c = rng.uniform(5.0, 100.0);
       in.cost[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = i == j ? 0.0 : c;
     }
   std::vector<std::vector<PoiId>> rows(static_cast<std::size_t>(n));
@@ -82,12 +86,13 @@ TEST(Tour, Figure2WorkedExample) {
 TEST(Tour, ExhaustiveAndExactAgreeAndHeuristicsKeepTheirPromises) {
   Rng rng(2024);
   int instances = 0, paper_optimal = 0;
-  double paper_gap = 0, ours_gap = 0;
+  double paper_gap = 0, ours_gap = 0, ours_gap_nonmetric = 0;
+  int metric_instances = 0, nonmetric_instances = 0;
   for (int k = 0; k < 240; ++k) {
     const int n = 4 + static_cast<int>(rng.below(9));  // 4..12 nodes
     const int m = 2 + static_cast<int>(rng.below(7));
-    const bool asym = k % 2 == 1, indirect = k % 4 >= 2;
-    Instance in = random_instance(rng, n, m, asym, indirect);
+    const bool asym = k % 2 == 1, indirect = k % 4 >= 2, nonmetric = k % 3 == 0;
+    Instance in = random_instance(rng, n, m, asym, indirect, nonmetric);
     MatrixOracle oracle(in.cost, in.pos);
     CoverageProblem p{in.vis, &oracle};
     SCOPED_TRACE("instance " + std::to_string(k) + " n=" + std::to_string(n) +
@@ -96,7 +101,13 @@ TEST(Tour, ExhaustiveAndExactAgreeAndHeuristicsKeepTheirPromises) {
     const Tour dp = exact_dp(p);
     ASSERT_EQ(ex.status, TourStatus::kOptimal);
     ASSERT_EQ(dp.status, TourStatus::kOptimal);
-    ASSERT_NEAR(ex.cost, dp.cost, 1e-9);
+    // The DP ranges over every covering subset in any order; the exhaustive search over valid
+    // tours (each node observes something new). On metric costs a node that adds nothing can be
+    // dropped at no loss, so the two agree; on non-metric ones such a node can be a shortcut.
+    if (nonmetric)
+      ASSERT_GE(ex.cost, dp.cost - 1e-9);
+    else
+      ASSERT_NEAR(ex.cost, dp.cost, 1e-9);
     if (n <= 8) {  // full enumeration, no pruning: the same optimum
       ExhaustiveOptions all;
       all.branch_and_bound = false;
@@ -115,7 +126,9 @@ TEST(Tour, ExhaustiveAndExactAgreeAndHeuristicsKeepTheirPromises) {
         improve(p, paper, {static_cast<std::uint64_t>(k), 8}, StopCondition::after_seconds(10));
     EXPECT_LE(opt2.cost, paper.cost + 1e-9);
     EXPECT_LE(oropt.cost, paper.cost + 1e-9);
-    EXPECT_GE(ours.cost, ex.cost - 1e-9);
+    // Our local search may keep a node that adds nothing (a shortcut on non-metric costs), so
+    // its floor is the DP's optimum.
+    EXPECT_GE(ours.cost, dp.cost - 1e-9);
     EXPECT_TRUE(covers(p, ours.nodes));
     EXPECT_TRUE(covers(p, ex.nodes));
     EXPECT_TRUE(covers(p, dp.nodes));
@@ -128,16 +141,54 @@ TEST(Tour, ExhaustiveAndExactAgreeAndHeuristicsKeepTheirPromises) {
     EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end());
     ++instances;
     if (paper.unobserved.empty()) {
-      paper_optimal += paper.cost <= ex.cost + 1e-9;
-      paper_gap += paper.cost / ex.cost - 1;
+      paper_optimal += paper.cost <= dp.cost + 1e-9;
+      paper_gap += paper.cost / dp.cost - 1;
     }
-    ours_gap += ours.cost / ex.cost - 1;
+    (nonmetric ? ours_gap_nonmetric : ours_gap) += ours.cost / dp.cost - 1;
+    ++(nonmetric ? nonmetric_instances : metric_instances);
   }
   EXPECT_GE(instances, 200);
-  std::cout << instances << " instances: mean gap paper " << 100 * paper_gap / instances
-            << "%, ours " << 100 * ours_gap / instances << "%; paper optimal on " << paper_optimal
-            << "\n";
-  EXPECT_LT(ours_gap / instances, 0.01);
+  std::cout << instances << " instances (a third non-metric): mean gap to the DP optimum, paper "
+            << 100 * paper_gap / instances << "%, ours " << 100 * ours_gap / metric_instances
+            << "% on metric costs and " << 100 * ours_gap_nonmetric / nonmetric_instances
+            << "% on non-metric ones; paper optimal on " << paper_optimal << "\n";
+  EXPECT_LT(ours_gap / metric_instances, 0.01);
+  EXPECT_LT(ours_gap_nonmetric / nonmetric_instances, 0.05);
+}
+
+TEST(Tour, BoundedEvaluationPrunesOnlyToursThatCannotBeatTheBound) {
+  Rng rng(99);
+  int pruned = 0, kept = 0;
+  for (int k = 0; k < 200; ++k) {
+    Instance in = random_instance(rng, 8, 5, k % 2 == 1, true, k % 3 == 0);
+    MatrixOracle oracle(in.cost, in.pos);
+    CoverageProblem p{in.vis, &oracle};
+    // The closure bound holds for chains: never above a direct arc or a two-arc detour.
+    for (int a = 0; a <= 8; ++a)
+      for (int b = 0; b <= 8; ++b)
+        for (int c = 0; c <= 8; ++c)
+          if (a != b && b != c && a != c) {
+            ASSERT_LE(oracle.lower_bound(a, c),
+                      oracle.arc(a, 0, b).cost + oracle.arc(b, 0, c).cost + 1e-9);
+          }
+    std::vector<int> nodes = {1, 2, 3, 4, 5, 6, 7, 8};
+    for (std::size_t i = nodes.size(); i > 1; --i) std::swap(nodes[i - 1], nodes[rng.below(i)]);
+    nodes.resize(1 + rng.below(8));
+    const Tour full = evaluate(p, nodes);
+    const double bound = full.cost * rng.uniform(0.7, 1.3);
+    const Tour b = evaluate(p, nodes, bound);
+    if (b.pruned) {
+      ++pruned;
+      EXPECT_GE(full.cost, bound - 1e-9);
+      EXPECT_FALSE(b.feasible());
+    } else {
+      ++kept;
+      EXPECT_DOUBLE_EQ(b.cost, full.cost);
+      EXPECT_EQ(b.legs.size(), nodes.size() + 1);
+    }
+  }
+  EXPECT_GT(pruned, 20);
+  EXPECT_GT(kept, 20);
 }
 
 TEST(Tour, UnreachableNodesAndUncoverablePoisAreReported) {

@@ -57,6 +57,8 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
                                 {"length", p.length},
                                 {"cost", p.cost},
                                 {"stops", p.stops.size()},
+                                {"tour_status", tour::to_string(p.tour_status)},
+                                {"proved_optimal", p.proved},
                                 {"arcs_planned", p.arcs_planned},
                                 {"arcs_full_graph", p.arcs_full_graph},
                                 {"unobserved", p.unobserved.size()},
@@ -67,8 +69,12 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
   } else if (!g.quiet) {
     std::cout << std::fixed << std::setprecision(2) << (p.complete() ? "complete" : "partial")
               << " plan (" << p.method << "): " << p.stops.size() << " stops, " << p.length
-              << " m (cost " << p.cost << "), " << p.arcs_planned << " arcs planned of "
-              << p.arcs_full_graph << ", " << std::setprecision(3) << p.seconds.total << " s\n";
+              << " m (cost " << p.cost << ")"
+              << (p.proved      ? ", proved optimal"
+                  : p.proof_ran ? ", best found (the proof ran out of steps)"
+                                : "")
+              << "; " << p.arcs_planned << " arcs planned (" << p.arcs_full_graph
+              << " node pairs); " << std::setprecision(3) << p.seconds.total << " s\n";
     for (std::size_t k = 0; k < p.stops.size(); ++k) {
       std::cout << "  " << k + 1 << ". (" << std::setprecision(2) << p.stops[k].sensor.x() << ", "
                 << p.stops[k].sensor.y() << ") observes";

@@ -60,6 +60,13 @@ class ArcPlanner {
   virtual ~ArcPlanner() = default;
   virtual ArcResult plan(const ArcQuery& query, const StopCondition& stop) const = 0;
   virtual std::string name() const = 0;
+  /// A lower bound of plan({from, any heading}, to).cost, for pruning in the tour solvers;
+  /// infinity when no arc can exist. Contract: never above the cost of an arc plan() finds, for
+  /// any start heading; thread-safe. The default is the straight-line distance, valid for every
+  /// planner whose cost is at least the length driven.
+  virtual double lower_bound(const Vec2d& from, const Vec2d& to) const {
+    return (to - from).norm();
+  }
 };
 
 /// Straight lines: length = Euclidean distance, arrival heading = the line's bearing (or the
@@ -90,6 +97,8 @@ class ArcCache {
                                                  const StopCondition& stop);
 
   double bin_heading(double yaw) const;
+  /// The planner's lower bound between two nodes, computed once per pair and kept.
+  double lower_bound(NodeIndex from, NodeIndex to) const;
   std::size_t planned() const;
   std::size_t hits() const;
   const std::vector<Vec2d>& nodes() const { return nodes_; }
@@ -105,6 +114,7 @@ class ArcCache {
   int bins_;
   mutable std::mutex mutex_;
   std::unordered_map<std::uint64_t, std::shared_ptr<const ArcResult>> cache_;
+  mutable std::vector<double> bounds_;  ///< n x n, NaN until computed
   std::size_t planned_ = 0, hits_ = 0;
 };
 

@@ -3,6 +3,7 @@
 // turning radius, with and without reversing, ignoring obstacles.
 
 #include <array>
+#include <functional>
 #include <vector>
 
 #include "scantour/core/arc_planner.hpp"
@@ -24,6 +25,10 @@ Curve shortest_curve(const Pose2& a, const Pose2& b, double radius, bool reverse
 /// Poses along the curve every `step` metres (and at its end), starting after `a`.
 void sample_curve(const Pose2& a, const Curve& c, double radius, double step,
                   std::vector<PathPose>& out);
+/// The same poses, handed to `visit` one by one; stops at once (returning false) when `visit`
+/// returns false, as a collision check does at the first hit.
+bool walk_curve(const Pose2& a, const Curve& c, double radius, double step,
+                const std::function<bool(const PathPose&)>& visit);
 
 /// Moves a pose along an arc (curvature kappa, 1/m; 0 = straight) by signed length s.
 Pose2 advance(const Pose2& p, double kappa, double s);

@@ -27,7 +27,7 @@ struct HybridAStarOptions {
   double reverse_factor = 2.0;    ///< f_d > 1
   double steer_factor = 1.1;      ///< f_o > 1
   double gear_change_cost = 3.0;  ///< m-equivalent per switch between forward and reverse
-  double sample_step = 0.0;       ///< m between collision checks on curves; 0: half a cell
+  double sample_step = 0.0;       ///< m between collision checks on curves; 0: one cell
   /// Try the analytic expansion every n-th expansion far from the goal, every one when the
   /// heuristic is below `analytic_near` metres.
   int analytic_every = 10;
@@ -48,6 +48,12 @@ class HybridAStar final : public ArcPlanner {
 
   ArcResult plan(const ArcQuery& query, const StopCondition& stop) const override;
   std::string name() const override { return "hybrid-a*"; }
+  /// The shortest way over passable cells (the goal's Dijkstra field, shared with the search's
+  /// heuristic), shrunk by the 8-connected grid's worst excess over a straight line (a factor
+  /// of sqrt(4 - 2 sqrt 2) = 1.0824) and by two cell diagonals for the ends' offsets from their
+  /// cell centres; never below the straight line. Infinity when the two lie in different
+  /// components of passable ground (plan() then finds no path either).
+  double lower_bound(const Vec2d& from, const Vec2d& to) const override;
   const FootprintChecker& checker() const { return checker_; }
 
  private:

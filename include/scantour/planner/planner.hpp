@@ -25,8 +25,13 @@ struct PlannerOptions {
   /// seconds are guards against a runaway search and should not bind.
   std::size_t arc_expansions = 200000;  ///< per hybrid A* arc
   double arc_seconds = 30.0;
-  int improve_restarts = 8;  ///< ruin-and-recreate rounds of our local search
+  int improve_restarts = 4;  ///< ruin-and-recreate rounds of our local search
   double improve_seconds = 60.0;
+  /// Ours, after the local search: an exhaustive branch and bound from its tour proves the
+  /// optimum (or finds it) when there are at most `prove_max_nodes` candidate nodes, within
+  /// `prove_steps` search steps; the tour is then "optimal". 0 steps turns the proof off.
+  int prove_max_nodes = 24;
+  std::size_t prove_steps = 2'000'000;
   std::optional<double> resolution;  ///< overrides the scenario's map.resolution
 
   Status validate() const;
@@ -67,6 +72,11 @@ struct Plan {
       0;  ///< n (n - 1) / 2 for the n nodes with the start, as the paper counts
   std::vector<UnobservedPoi> unobserved;
   tour::TourStatus tour_status = tour::TourStatus::kInfeasible;
+  /// Ours: the cost the local search reached before the exhaustive proof (equal to `cost`
+  /// when the proof found nothing better), and whether the proof ran to the end.
+  double local_search_cost = 0.0;
+  bool proof_ran = false, proved = false;
+  std::size_t proof_tours_checked = 0;
   std::string method;
   std::uint64_t seed = 1;
   StageSeconds seconds;

@@ -28,8 +28,9 @@ struct Arc {
 };
 
 /// What the tour solvers ask. Contract: arc() is deterministic for the same arguments;
-/// lower_bound(a, b) <= arc(a, yaw, b).cost for every yaw; both may be called from one thread
-/// at a time unless an implementation says otherwise.
+/// lower_bound(a, b) is at most the cost of any chain of arcs from a to b, whatever the headings
+/// (so at most arc(a, yaw, b).cost, and the branch and bound may use it for the rest of a
+/// tour); both may be called from one thread at a time unless an implementation says otherwise.
 class ArcOracle {
  public:
   virtual ~ArcOracle() = default;
@@ -55,8 +56,10 @@ class MatrixOracle final : public ArcOracle {
   MatrixOracle(std::vector<std::vector<double>> matrix, std::vector<Vec2d> positions = {});
   std::size_t size() const override { return m_.size(); }
   Arc arc(int from, double yaw, int to) override;
+  /// The cheapest chain of arcs from `from` to `to` (shortest paths over the matrix, so that the
+  /// bound holds for chains even when the matrix breaks the triangle inequality).
   double lower_bound(int from, int to) const override {
-    return m_[static_cast<std::size_t>(from)][static_cast<std::size_t>(to)];
+    return closure_[static_cast<std::size_t>(from) * m_.size() + static_cast<std::size_t>(to)];
   }
   std::size_t planned() const override { return asked_.size(); }
   Vec2d position(int node) const override;
@@ -64,13 +67,14 @@ class MatrixOracle final : public ArcOracle {
 
  private:
   std::vector<std::vector<double>> m_;
+  std::vector<double> closure_;  ///< n x n shortest chain costs
   std::vector<Vec2d> pos_;
   std::vector<char> asked_flags_;
   std::vector<int> asked_;
 };
 
 /// An oracle over an ArcCache (heading-dependent arcs of a planner). Its lower bound is the
-/// Euclidean distance, valid for every planner whose cost is at least the distance driven.
+/// planner's (ArcPlanner::lower_bound), kept per pair by the cache.
 class PlannerOracle final : public ArcOracle {
  public:
   /// Each arc is planned with at most `expansions_per_arc` expansions (deterministic) and
@@ -124,12 +128,17 @@ struct Tour {
   std::size_t arcs_planned = 0;   ///< the oracle's count when the solver finished
   std::size_t tours_checked = 0;  ///< exhaustive search: complete tours evaluated
   double seconds = 0.0;
+  bool pruned = false;  ///< evaluate() with a bound gave up: the tour cannot beat the bound
   bool feasible() const { return cost < kNoArc; }
 };
 
 /// Cost of visiting `nodes` in order from the start and back, with real (heading-dependent)
 /// arcs. Fills legs, cost, length; cost is infinity if an arc does not exist.
 Tour evaluate(CoverageProblem& p, const std::vector<int>& nodes);
+/// The same, but it gives up (cost infinity, `pruned` set) as soon as the legs found so far plus
+/// the lower bounds of the legs left reach `bound`: no arc is planned for a tour that cannot
+/// beat the bound. With an infinite bound it is evaluate().
+Tour evaluate(CoverageProblem& p, const std::vector<int>& nodes, double bound);
 
 /// True if the nodes observe every POI that some candidate sees.
 bool covers(const CoverageProblem& p, const std::vector<int>& nodes);

@@ -1,0 +1,133 @@
+// The whole of `scantour plan`, from the scan file to the written files, stage by stage, on the
+// bundled scenes. Goal (issue 6): under 2 s on the nine-rooms scene on this machine.
+//
+//   build/bin/bench_plan [--reps 5] [--out benchmarks/results/plan-cpp-2core.json]
+//
+// Each scene is planned `reps` times in this process (fresh Planner each time, so no arc is
+// reused); the table gives the median of each stage and the fastest and slowest total.
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "bench_common.hpp"
+#include "scantour/io/scenario_io.hpp"
+#include "scantour/planner/planner.hpp"
+
+namespace {
+
+using namespace scantour;
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+struct Scene {
+  std::string name, scan, scenario;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int reps = 5;
+  std::string out_path = "benchmarks/results/plan-cpp-2core.json";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--reps" && i + 1 < argc) {
+      reps = std::max(1, std::stoi(argv[++i]));
+    } else if (a == "--out" && i + 1 < argc) {
+      out_path = argv[++i];
+    } else {
+      std::fprintf(stderr, "usage: bench_plan [--reps N] [--out FILE]\n");
+      return 2;
+    }
+  }
+  const std::string d = std::string(SCANTOUR_SOURCE_DIR) + "/datasets/";
+  const std::vector<Scene> scenes = {
+      {"nine-rooms", d + "nine-rooms.ply", d + "nine-rooms.scenario.yaml"},
+      {"cross-room", d + "cross-room.ply", d + "cross-room.scenario.yaml"},
+      {"fr079 (.bt)", d + "fr079-corridor/geb079.bt", d + "fr079.scenario.yaml"},
+  };
+  const std::string tmp =
+      (std::filesystem::temp_directory_path() / ("scantour-bench-plan-" + std::to_string(getpid())))
+          .string();
+  nlohmann::json out = {{"benchmark", "plan"}, {"machine", bench::machine()}, {"reps", reps}};
+  std::printf("%-12s | %6s %6s %6s %6s %6s %6s %6s | %7s %7s %7s | %s\n", "scene", "load", "octree",
+              "navig", "visib", "tour", "drive", "write", "median", "min", "max", "tour result");
+  for (const Scene& s : scenes) {
+    auto sc = io::read_scenario(s.scenario);
+    if (!sc.ok()) {
+      std::fprintf(stderr, "%s\n", sc.status().message().c_str());
+      return 1;
+    }
+    std::vector<double> load, octree, nav, vis, tour, drive, write, total;
+    Plan last;
+    for (int r = 0; r < reps; ++r) {
+      const double t0 = bench::now();
+      Planner planner(*sc, PlannerOptions{});
+      auto plan = planner.plan(s.scan);
+      if (!plan.ok()) {
+        std::fprintf(stderr, "%s: %s\n", s.name.c_str(), plan.status().message().c_str());
+        return 1;
+      }
+      const double t1 = bench::now();
+      if (auto st = write_plan(*plan, *planner.job(), tmp, io::Overwrite::kYes); !st.ok()) {
+        std::fprintf(stderr, "%s\n", st.message().c_str());
+        return 1;
+      }
+      const double t2 = bench::now();
+      load.push_back(plan->seconds.load);
+      octree.push_back(plan->seconds.octree);
+      nav.push_back(plan->seconds.navigability);
+      vis.push_back(plan->seconds.visibility);
+      tour.push_back(plan->seconds.tour);
+      drive.push_back(plan->seconds.drive);
+      write.push_back(t2 - t1);
+      total.push_back(t2 - t0);
+      last = std::move(plan).value();
+    }
+    char result[160];
+    std::snprintf(result, sizeof result, "%.2f m, cost %.2f, %zu stops, %s%s", last.length,
+                  last.cost, last.stops.size(), tour::to_string(last.tour_status),
+                  last.complete() ? "" : ", partial");
+    std::printf("%-12s | %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f | %7.3f %7.3f %7.3f | %s\n",
+                s.name.c_str(), median(load), median(octree), median(nav), median(vis),
+                median(tour), median(drive), median(write), median(total),
+                *std::min_element(total.begin(), total.end()),
+                *std::max_element(total.begin(), total.end()), result);
+    out["scenes"].push_back({{"scene", s.name},
+                             {"median_seconds",
+                              {{"load", median(load)},
+                               {"octree", median(octree)},
+                               {"navigability", median(nav)},
+                               {"visibility", median(vis)},
+                               {"tour", median(tour)},
+                               {"drive", median(drive)},
+                               {"write", median(write)},
+                               {"total", median(total)}}},
+                             {"total_seconds", total},
+                             {"length", last.length},
+                             {"cost", last.cost},
+                             {"stops", last.stops.size()},
+                             {"tour_status", tour::to_string(last.tour_status)},
+                             {"arcs_planned", last.arcs_planned}});
+  }
+  std::filesystem::remove_all(tmp);
+  std::printf(
+      "seconds; median of %d runs per scene; cloud to written files (plan.json, "
+      "waypoints.csv, route.geojson, plan.png, plan.svg)\n",
+      reps);
+  if (!out_path.empty()) {
+    std::ofstream f(out_path);
+    f << out.dump(2) << "\n";
+    if (!f) {
+      std::fprintf(stderr, "cannot write %s\n", out_path.c_str());
+      return 1;
+    }
+    std::printf("wrote %s\n", out_path.c_str());
+  }
+  return 0;
+}
