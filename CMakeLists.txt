@@ -41,6 +41,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(PROJ REQUIRED IMPORTED_TARGET proj)
 
 configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/scantour/core/version.hpp @ONLY)
 

@@ -73,12 +73,13 @@ target_link_libraries(scantour_synthetic PUBLIC scantour_core)
 
 scantour_library(scantour_io SOURCES
   io/files.cpp
+  io/georef.cpp
   io/instance_io.cpp
   io/map_io.cpp
   io/render.cpp
   io/scenario_io.cpp)
 target_link_libraries(scantour_io PUBLIC scantour_core
-                      PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::CAIRO)
+                      PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::CAIRO PkgConfig::PROJ)
 
 scantour_library(scantour_planner SOURCES
   planner/map_job.cpp

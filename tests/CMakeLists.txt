@@ -37,5 +37,5 @@ scantour_test(test_visibility SOURCES unit/test_visibility.cpp LIBS scantour::sc
 scantour_test(test_motion SOURCES unit/test_motion.cpp LIBS scantour::scantour)
 scantour_test(test_tour SOURCES unit/test_tour.cpp LIBS scantour::scantour_tour)
 scantour_test(test_instances SOURCES unit/test_instances.cpp LIBS scantour::scantour_tour scantour::scantour_io)
-scantour_test(test_plan SOURCES unit/test_plan.cpp LIBS scantour::scantour)
+scantour_test(test_plan SOURCES unit/test_plan.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)
 add_dependencies(test_plan scantour_cli)

@@ -4,9 +4,11 @@
 #include <cmath>
 #include <iomanip>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "scantour/core/version.hpp"
+#include "scantour/io/georef.hpp"
 #include "scantour/motion/hybrid_astar.hpp"
 
 namespace scantour {
@@ -14,6 +16,71 @@ namespace {
 
 double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string xml_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+/// GPX 1.1: the stops as waypoints and as a route (in order), the drive as a track with one
+/// segment per gear stretch. Longitude and latitude in degrees, 8 decimals (about 1 mm).
+std::string plan_gpx(const Plan& plan, const std::string& name, const std::vector<Vec2d>& drive,
+                     const std::vector<Vec2d>& stops) {
+  std::ostringstream x;
+  x << std::fixed << std::setprecision(8);
+  auto at = [&](const Vec2d& p) {
+    std::ostringstream a;
+    a << std::fixed << std::setprecision(8) << "lat=\"" << p.y() << "\" lon=\"" << p.x() << "\"";
+    return a.str();
+  };
+  x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+    << "<gpx version=\"1.1\" creator=\"scantour " << kVersion
+    << "\" xmlns=\"http://www.topografix.com/GPX/1/1\">\n"
+    << " <metadata><name>" << xml_escape(name) << "</name><desc>" << plan.stops.size() << " stops, "
+    << std::setprecision(2) << plan.length << " m</desc></metadata>\n";
+  std::vector<std::string> labels;
+  for (std::size_t k = 0; k < plan.stops.size(); ++k) {
+    std::string obs;
+    for (const auto& id : plan.stops[k].observes) obs += (obs.empty() ? "" : " ") + id;
+    labels.push_back(xml_escape(obs));
+    x << " <wpt " << at(stops[k]) << "><name>" << k + 1 << "</name><desc>observes " << labels[k]
+      << "</desc><sym>Flag</sym></wpt>\n";
+  }
+  x << " <rte><name>stops in order</name>\n";
+  for (std::size_t k = 0; k < plan.stops.size(); ++k)
+    x << "  <rtept " << at(stops[k]) << "><name>" << k + 1 << "</name></rtept>\n";
+  x << " </rte>\n <trk><name>drive</name><desc>one segment per gear stretch</desc>\n";
+  for (std::size_t i = 0; i < drive.size(); ++i) {
+    // A pose's gear is that of the stretch ending at it; a new segment starts where it changes.
+    if (i == 0 || (i > 1 && plan.drive[i].reverse != plan.drive[i - 1].reverse)) {
+      if (i > 0) x << "  </trkseg>\n";
+      x << "  <trkseg>\n";
+      if (i > 0) x << "   <trkpt " << at(drive[i - 1]) << "/>\n";
+    }
+    x << "   <trkpt " << at(drive[i]) << "/>\n";
+  }
+  if (!drive.empty()) x << "  </trkseg>\n";
+  x << " </trk>\n</gpx>\n";
+  return x.str();
 }
 
 }  // namespace
@@ -42,6 +109,10 @@ Result<Plan> Planner::plan(const std::string& scan) {
   plan.method = options_.method == PlannerOptions::Method::kPaper ? "paper" : "ours";
   plan.seed = options_.seed;
   if (!report("map", 0.0)) return Status::Invalid("cancelled");
+  if (scenario_.epsg) {  // fail before the work, not when the files are written
+    auto g = io::Georeference::from_epsg(*scenario_.epsg);
+    if (!g.ok()) return g.status().with_context(scenario_.name + ": epsg");
+  }
   planner::MapJobOptions mo;
   mo.resolution = options_.resolution;
   mo.threads = options_.threads;
@@ -249,8 +320,24 @@ Status write_plan(const Plan& plan, const planner::MapJob& job, const std::strin
     csv << "\"\n";
   }
   files.emplace_back(dir + "/waypoints.csv", csv.str());
+  // The drive and the stops in the scan's frame; in WGS 84 when the scenario names its CRS.
+  std::vector<Vec2d> drive_xy, stop_xy;
+  for (const auto& p : plan.drive) drive_xy.emplace_back(p.x + o.x(), p.y + o.y());
+  for (const auto& st : plan.stops) stop_xy.push_back(st.sensor.head<2>());
+  std::optional<io::Georeference> geo_ref;
+  if (job.scenario.epsg) {
+    auto g = io::Georeference::from_epsg(*job.scenario.epsg);
+    if (!g.ok()) return g.status().with_context(job.scenario.name + ": epsg");
+    auto d = g->to_lon_lat(drive_xy);
+    if (!d.ok()) return d.status().with_context("the drive");
+    auto st = g->to_lon_lat(stop_xy);
+    if (!st.ok()) return st.status().with_context("the stops");
+    drive_xy = std::move(d).value();
+    stop_xy = std::move(st).value();
+    geo_ref.emplace(std::move(g).value());
+  }
   nlohmann::json coords = nlohmann::json::array();
-  for (const auto& p : plan.drive) coords.push_back({p.x + o.x(), p.y + o.y()});
+  for (const Vec2d& p : drive_xy) coords.push_back({p.x(), p.y()});
   nlohmann::json feats = nlohmann::json::array();
   feats.push_back({{"type", "Feature"},
                    {"properties", {{"kind", "drive"}, {"length_m", plan.length}}},
@@ -259,15 +346,19 @@ Status write_plan(const Plan& plan, const planner::MapJob& job, const std::strin
     feats.push_back(
         {{"type", "Feature"},
          {"properties", {{"kind", "stop"}, {"order", k + 1}, {"observes", plan.stops[k].observes}}},
-         {"geometry",
-          {{"type", "Point"},
-           {"coordinates", {plan.stops[k].sensor.x(), plan.stops[k].sensor.y()}}}}});
+         {"geometry", {{"type", "Point"}, {"coordinates", {stop_xy[k].x(), stop_xy[k].y()}}}}});
   nlohmann::json geo = {{"type", "FeatureCollection"}, {"features", feats}};
-  // Without an EPSG code the coordinates are the scan's own (not WGS 84 as RFC 7946 wants).
-  geo["scantour_crs"] = job.scenario.epsg
-                            ? "EPSG:" + std::to_string(*job.scenario.epsg) + " (not reprojected)"
-                            : "local scan frame, metres (not georeferenced)";
+  if (geo_ref) {
+    // RFC 7946: WGS 84 longitude and latitude, no "crs" member; where they came from, aside.
+    geo["scantour_source_crs"] = "EPSG:" + std::to_string(geo_ref->epsg()) + " (" +
+                                 geo_ref->name() + "), reprojected to WGS 84 by PROJ";
+  } else {
+    // Without an EPSG code the coordinates are the scan's own (not WGS 84 as RFC 7946 wants).
+    geo["scantour_crs"] = "local scan frame, metres (not georeferenced)";
+  }
   files.emplace_back(dir + "/route.geojson", geo.dump(1) + "\n");
+  if (geo_ref)
+    files.emplace_back(dir + "/route.gpx", plan_gpx(plan, job.scenario.name, drive_xy, stop_xy));
   std::vector<Vec2d> stops;
   for (const auto& st : plan.stops) stops.push_back((st.sensor - o).head<2>());
   const io::MapDrawing drawing = planner::map_drawing(job, plan.drive, stops);

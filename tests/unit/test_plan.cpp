@@ -6,8 +6,11 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
 #include <set>
 
+#include "scantour/cloud/cloud.hpp"
 #include "scantour/io/scenario_io.hpp"
 #include "scantour/planner/planner.hpp"
 #include "scantour/synthetic/scenes.hpp"
@@ -106,6 +109,96 @@ TEST(Plan, UnreachablePoiGivesExit3AndTheRestIsPlanned) {
   const std::string plan = test::read_bytes(tmp.file("out/plan.json"));
   EXPECT_NE(plan.find("\"partial\""), std::string::npos);
   EXPECT_NE(plan.find("A4"), std::string::npos);  // the other POIs are planned
+}
+
+/// Ground distance between two nearby WGS 84 points from the ellipsoid's local radii (meridian
+/// and prime vertical): independent of PROJ.
+double ground_distance_m(double lon1, double lat1, double lon2, double lat2) {
+  constexpr double kA = 6378137.0, kF = 1.0 / 298.257223563, kDeg = M_PI / 180.0;
+  const double e2 = kF * (2 - kF), phi = 0.5 * (lat1 + lat2) * kDeg;
+  const double w = 1.0 - e2 * std::sin(phi) * std::sin(phi);
+  const double m = kA * (1 - e2) / std::pow(w, 1.5), n = kA / std::sqrt(w);
+  return std::hypot((lat2 - lat1) * kDeg * m, (lon2 - lon1) * kDeg * n * std::cos(phi));
+}
+
+TEST(Plan, GeoreferencedScenarioWritesWgs84GeoJsonAndGpx) {
+  // The cross room moved into UTM zone 32N, its centre on the zone's central meridian (9 deg E,
+  // easting 500000) at northing 5400000 (about 48.75 deg N), written as double-precision text.
+  test::TempDir tmp;
+  const Vec3d shift(500000.0, 5400000.0, 300.0);
+  auto cloud = cloud::load_cloud(ds("cross-room.pcd"));
+  ASSERT_TRUE(cloud.ok());
+  std::string xyz;
+  char line[128];
+  for (const Vec3f& p : cloud->points) {
+    const Vec3d q = cloud->origin + p.cast<double>() + shift;
+    std::snprintf(line, sizeof line, "%.4f %.4f %.4f\n", q.x(), q.y(), q.z());
+    xyz += line;
+  }
+  test::write_bytes(tmp.file("utm.xyz"), xyz);
+  auto sc = io::read_scenario(ds("cross-room.scenario.yaml"));
+  ASSERT_TRUE(sc.ok());
+  sc->epsg = 32632;
+  sc->start.x += shift.x();
+  sc->start.y += shift.y();
+  for (auto& q : sc->pois) q.position += shift;
+  test::write_bytes(tmp.file("utm.yaml"), io::format_scenario(*sc));
+  const std::string cmd = std::string(SCANTOUR_CLI) + " -q plan " + tmp.file("utm.xyz") +
+                          " --scenario " + tmp.file("utm.yaml") + " -o " + tmp.file("out") + " 2>" +
+                          tmp.file("e.txt");
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << test::read_bytes(tmp.file("e.txt"));
+  const auto plan = nlohmann::json::parse(test::read_bytes(tmp.file("out/plan.json")));
+  const auto geo = nlohmann::json::parse(test::read_bytes(tmp.file("out/route.geojson")));
+  EXPECT_FALSE(geo.contains("crs"));  // RFC 7946 has none: WGS 84 it is
+  const auto& line_coords = geo["features"][0]["geometry"]["coordinates"];
+  const auto& drive = plan["drive"];
+  ASSERT_EQ(line_coords.size(), drive.size());
+  // Independent checks: lon/lat in range near 9 E, 48.75 N; the easting's sign of offset from
+  // the central meridian is the longitude's; distances agree with the UTM ones times the scale
+  // (0.9996 on the central meridian; within 1e-4 a few metres off it).
+  for (std::size_t i = 0; i < drive.size(); ++i) {
+    const double lon = line_coords[i][0], lat = line_coords[i][1];
+    EXPECT_NEAR(lon, 9.0, 0.01);
+    EXPECT_NEAR(lat, 48.75, 0.01);
+    const double e = drive[i][0].get<double>() - 500000.0;
+    if (std::abs(e) > 0.5) {
+      EXPECT_EQ(e > 0, lon > 9.0) << i;
+    }
+  }
+  for (std::size_t i = 10; i < drive.size(); i += 10) {
+    const double utm = std::hypot(drive[i][0].get<double>() - drive[i - 10][0].get<double>(),
+                                  drive[i][1].get<double>() - drive[i - 10][1].get<double>());
+    const double ground = ground_distance_m(line_coords[i - 10][0], line_coords[i - 10][1],
+                                            line_coords[i][0], line_coords[i][1]);
+    if (utm > 0.5) {
+      EXPECT_NEAR(ground / (utm / 0.9996), 1.0, 1e-4) << i;
+    }
+  }
+  const std::string gpx = test::read_bytes(tmp.file("out/route.gpx"));
+  EXPECT_NE(gpx.find("<gpx version=\"1.1\""), std::string::npos);
+  std::size_t wpts = 0, trkpts = 0;
+  for (std::size_t at = 0; (at = gpx.find("<wpt ", at)) != std::string::npos; ++at) ++wpts;
+  for (std::size_t at = 0; (at = gpx.find("<trkpt ", at)) != std::string::npos; ++at) ++trkpts;
+  EXPECT_EQ(wpts, plan["stops"].size());
+  EXPECT_GE(trkpts, drive.size());  // each gear change repeats one point
+}
+
+TEST(Plan, BadEpsgCodesAreRefusedBeforeAnyWork) {
+  test::TempDir tmp;
+  for (const char* code : {"4326", "2229", "999999"}) {  // geographic, US feet, unknown
+    std::string sc = test::read_bytes(ds("cross-room.scenario.yaml"));
+    sc += std::string("epsg: ") + code + "\n";
+    test::write_bytes(tmp.file("s.yaml"), sc);
+    const std::string cmd = std::string(SCANTOUR_CLI) + " plan " + ds("cross-room.ply") +
+                            " --scenario " + tmp.file("s.yaml") + " -o " + tmp.file("out") +
+                            " >/dev/null 2>" + tmp.file("e.txt");
+    const int st = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(st));
+    EXPECT_EQ(WEXITSTATUS(st), 1) << code;
+    const std::string err = test::read_bytes(tmp.file("e.txt"));
+    EXPECT_NE(err.find(std::string("EPSG:") + code), std::string::npos) << err;
+    EXPECT_FALSE(std::filesystem::exists(tmp.file("out/plan.json"))) << code;
+  }
 }
 
 TEST(Plan, OptionsAreValidated) {

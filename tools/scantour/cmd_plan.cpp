@@ -83,8 +83,9 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
     }
     for (const auto& u : p.unobserved)
       std::cout << "  unobserved " << u.id << ": " << u.reason << ": " << u.message << "\n";
-    std::cout << "wrote " << o.out_dir
-              << "/{plan.json, waypoints.csv, route.geojson, plan.png, plan.svg, timings.json}\n";
+    std::cout << "wrote " << o.out_dir << "/{plan.json, waypoints.csv, route.geojson, "
+              << (planner.job()->scenario.epsg ? "route.gpx, " : "")
+              << "plan.png, plan.svg, timings.json}\n";
   }
   return p.complete() ? kExitOk : kExitPartial;
 }
