@@ -88,7 +88,9 @@ std::shared_ptr<const ArcResult> ArcCache::lookup_or_plan(std::uint64_t key, con
                                                           const StopCondition& stop) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (auto it = cache_.find(key); it != cache_.end()) {
+    if (auto it = cache_.find(key);
+        it != cache_.end() && (it->second->status != ArcStatus::kBudgetSpent ||
+                               stop.max_iterations() <= it->second->expansions)) {
       ++hits_;
       return it->second;
     }
@@ -98,8 +100,10 @@ std::shared_ptr<const ArcResult> ArcCache::lookup_or_plan(std::uint64_t key, con
   auto result = std::make_shared<const ArcResult>(planner_->plan(q, stop));
   std::lock_guard<std::mutex> lock(mutex_);
   ++planned_;
-  if (result->status == ArcStatus::kBudgetSpent) return result;
   auto [it, fresh] = cache_.emplace(key, result);
+  if (!fresh && it->second->status == ArcStatus::kBudgetSpent &&
+      result->status != ArcStatus::kBudgetSpent)
+    it->second = result;  // a larger budget found what the smaller one did not
   return it->second;
 }
 

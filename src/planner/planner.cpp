@@ -162,11 +162,14 @@ Result<Plan> Planner::plan(const std::string& scan) {
       if (!report("proof", 0.6)) return Status::Invalid("cancelled");
       tour::ExhaustiveOptions eo;
       eo.incumbent = t.nodes;
+      eo.max_new_arcs = options_.prove_arcs;
+      const std::size_t arcs_before = cache_->planned();
       const tour::Tour proof = tour::exhaustive(
           *problem_, eo, StopCondition::either(options_.improve_seconds, options_.prove_steps));
       plan.proof_ran = true;
       plan.proved = proof.status == tour::TourStatus::kOptimal;
       plan.proof_tours_checked = proof.tours_checked;
+      plan.proof_arcs = cache_->planned() - arcs_before;
       if (proof.feasible() && proof.cost < t.cost - 1e-9) t = proof;
       if (plan.proved) t.status = tour::TourStatus::kOptimal;
     }
@@ -283,6 +286,7 @@ std::string plan_json(const Plan& plan, const planner::MapJob& job) {
        {{"ran", plan.proof_ran},
         {"proved_optimal", plan.proved},
         {"tours_checked", plan.proof_tours_checked},
+        {"arcs_planned", plan.proof_arcs},
         {"local_search_cost", plan.local_search_cost}}},
       {"arcs_planned", plan.arcs_planned},
       {"arcs_full_graph", plan.arcs_full_graph},

@@ -49,6 +49,7 @@ Tour exhaustive(CoverageProblem& p, const ExhaustiveOptions& opt, const StopCond
       best.nodes = inc.nodes;
     }
   }
+  const std::size_t arcs_at_start = p.arcs->planned();
   std::vector<int> seq;
   std::vector<char> used(static_cast<std::size_t>(n) + 1, 0);
   std::size_t steps = 0, tours = 0;
@@ -75,7 +76,7 @@ Tour exhaustive(CoverageProblem& p, const ExhaustiveOptions& opt, const StopCond
   std::function<void(int, double, double, const Bits&)> dfs = [&](int at, double yaw, double g,
                                                                   const Bits& cov) {
     if (stopped) return;
-    if (stop.should_stop(++steps)) {
+    if (stop.should_stop(++steps) || p.arcs->planned() - arcs_at_start > opt.max_new_arcs) {
       stopped = true;
       return;
     }

@@ -88,7 +88,9 @@ class ArcCache {
            int heading_bins = 72);
 
   /// The arc from node `from` (with heading `yaw`) to node `to`. The stop condition applies to
-  /// a plan made now; a cached result is returned as it was (a spent budget is not cached).
+  /// a plan made now; a cached result is returned as it was. A spent budget is cached
+  /// too (the same budget would be spent again), but a query whose iteration budget is larger
+  /// than the expansions spent is planned anew.
   std::shared_ptr<const ArcResult> arc(NodeIndex from, double yaw, NodeIndex to,
                                        const StopCondition& stop);
   /// The same from an arbitrary start pose (the tour's start): keyed by a node index of -1 - k

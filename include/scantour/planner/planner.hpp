@@ -28,10 +28,12 @@ struct PlannerOptions {
   int improve_restarts = 4;  ///< ruin-and-recreate rounds of our local search
   double improve_seconds = 60.0;
   /// Ours, after the local search: an exhaustive branch and bound from its tour proves the
-  /// optimum (or finds it) when there are at most `prove_max_nodes` candidate nodes, within
-  /// `prove_steps` search steps; the tour is then "optimal". 0 steps turns the proof off.
+  /// optimum (or finds a better tour) when there are at most `prove_max_nodes` candidate nodes,
+  /// within `prove_steps` search steps and `prove_arcs` newly planned arcs; the tour is then
+  /// "optimal". 0 steps turns the proof off.
   int prove_max_nodes = 24;
   std::size_t prove_steps = 2'000'000;
+  std::size_t prove_arcs = 400;
   std::optional<double> resolution;  ///< overrides the scenario's map.resolution
 
   Status validate() const;
@@ -77,6 +79,7 @@ struct Plan {
   double local_search_cost = 0.0;
   bool proof_ran = false, proved = false;
   std::size_t proof_tours_checked = 0;
+  std::size_t proof_arcs = 0;  ///< arcs the proof planned
   std::string method;
   std::uint64_t seed = 1;
   StageSeconds seconds;

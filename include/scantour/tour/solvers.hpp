@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 
 #include "scantour/tour/problem.hpp"
 
@@ -50,6 +51,9 @@ struct ExhaustiveOptions {
   /// Called with the cost of every complete valid tour (all of them when branch_and_bound is
   /// off): for a histogram of tour lengths.
   std::function<void(double cost, const std::vector<int>& nodes)> on_tour;
+  /// Stop (as the stop condition would) once this many arcs have been planned by the search:
+  /// a deterministic bound on its work where arcs are dear.
+  std::size_t max_new_arcs = std::numeric_limits<std::size_t>::max();
 };
 
 /// Every valid tour: an order of nodes in which each node observes some POI not observed before
