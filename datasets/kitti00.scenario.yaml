@@ -8,7 +8,7 @@ name: kitti00-street
 start: {x: 8.0, y: 0.0, yaw: 0.0}
 vehicle: {length: 1.2, width: 0.8, height: 1.6, min_turning_radius: 1.5, can_reverse: true}
 sensor: {height: 1.0, max_range: 10.0}
-map: {resolution: 0.2, max_ground_slope: 0.26, max_step: 0.15}
+map: {resolution: 0.3, max_ground_slope: 0.26, max_step: 0.15}
 pois:
   - {id: K1, x: 10.0, y: 5.0, z: -1.0}
   - {id: K2, x: 1.4, y: -0.6, z: -1.0}

@@ -84,32 +84,55 @@ std::shared_ptr<const ArcResult> ArcCache::arc_from_pose(const Pose2& from, int 
   return lookup_or_plan(key, ArcQuery{from, nodes_[to.index()], std::nullopt}, stop);
 }
 
+namespace {
+thread_local int speculative_depth = 0;
+}  // namespace
+
+ArcCache::Speculative::Speculative() {
+  ++speculative_depth;
+}
+ArcCache::Speculative::~Speculative() {
+  --speculative_depth;
+}
+
 std::shared_ptr<const ArcResult> ArcCache::lookup_or_plan(std::uint64_t key, const ArcQuery& q,
                                                           const StopCondition& stop) {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
+  const bool counted = speculative_depth == 0;
+  std::unique_lock<std::mutex> lock(mutex_);
+  const bool seen = counted && !asked_.insert(key).second;
+  while (true) {
     if (auto it = cache_.find(key);
         it != cache_.end() && (it->second->status != ArcStatus::kBudgetSpent ||
                                stop.max_iterations() <= it->second->expansions)) {
-      ++hits_;
+      hits_ += seen;
       return it->second;
     }
+    if (!in_flight_.count(key)) break;
+    planned_cv_.wait(lock);  // another thread plans this key: take its result
   }
-  // Plan outside the lock; if two threads race on one key, the first result stored wins, so
-  // every caller sees the same arc.
-  auto result = std::make_shared<const ArcResult>(planner_->plan(q, stop));
-  std::lock_guard<std::mutex> lock(mutex_);
-  ++planned_;
+  in_flight_.insert(key);
+  lock.unlock();
+  std::shared_ptr<const ArcResult> result;
+  try {
+    result = std::make_shared<const ArcResult>(planner_->plan(q, stop));
+  } catch (...) {
+    lock.lock();
+    in_flight_.erase(key);
+    planned_cv_.notify_all();
+    throw;
+  }
+  lock.lock();
+  in_flight_.erase(key);
   auto [it, fresh] = cache_.emplace(key, result);
-  if (!fresh && it->second->status == ArcStatus::kBudgetSpent &&
-      result->status != ArcStatus::kBudgetSpent)
-    it->second = result;  // a larger budget found what the smaller one did not
+  if (!fresh) it->second = result;  // a larger budget than the one spent before
+  planned_cv_.notify_all();
+  hits_ += seen;
   return it->second;
 }
 
 std::size_t ArcCache::planned() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return planned_;
+  return asked_.size();
 }
 
 std::size_t ArcCache::hits() const {

@@ -151,7 +151,8 @@ Result<Plan> Planner::plan(const std::string& scan) {
   } else {
     t = tour::solve_paper(*problem_, {CoverageState::Update::kExact});
     if (t.feasible())
-      t = tour::improve(*problem_, t, {options_.seed, options_.improve_restarts},
+      t = tour::improve(*problem_, t,
+                        {options_.seed, options_.improve_restarts, std::min(options_.threads, 2)},
                         StopCondition::after_seconds(options_.improve_seconds));
     if (t.feasible()) {
       t.status = tour::TourStatus::kImproved;

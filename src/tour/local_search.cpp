@@ -2,7 +2,9 @@
 // cost of the whole tour (arcs depend on the heading the vehicle arrives with).
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <thread>
 
 #include "scantour/core/random.hpp"
 #include "scantour/tour/solvers.hpp"
@@ -15,6 +17,7 @@ constexpr double kEps = 1e-9;
 struct Search {
   CoverageProblem& p;
   const StopCondition& stop;
+  int threads = 1;
   std::size_t evals = 0;
   bool stopped = false;
 
@@ -25,27 +28,57 @@ struct Search {
     return evaluate(p, nodes, bound);
   }
   bool better(const Tour& a, const Tour& b) const { return a.cost < b.cost - kEps; }
+
+  /// First improvement: the first candidate, in order, that beats `best` replaces it. With a
+  /// second thread (and an oracle that allows it) the candidates after the one being judged
+  /// are evaluated ahead, speculatively, to plan their arcs on the other core; the judgement
+  /// stays the sequential one, so the result does not depend on the thread count.
+  bool first_better(const std::vector<std::vector<int>>& cands, Tour& best) {
+    const double bound = best.cost - kEps;
+    std::atomic<bool> done{false};
+    std::atomic<std::size_t> judged{0};
+    std::thread ahead;
+    if (threads > 1 && p.arcs->concurrent() && cands.size() > 1)
+      ahead = std::thread([&] {
+        ArcCache::Speculative speculative;
+        for (std::size_t i = 1; i < cands.size() && !done.load(); ++i) {
+          i = std::max(i, judged.load() + 1);
+          if (i >= cands.size()) break;
+          (void)evaluate(p, cands[i], bound);
+        }
+      });
+    bool found = false;
+    for (std::size_t i = 0; i < cands.size() && !stopped; ++i) {
+      judged.store(i);
+      Tour t = eval(cands[i], bound);
+      if (better(t, best)) {
+        best = std::move(t);
+        found = true;
+        break;
+      }
+    }
+    done.store(true);
+    if (ahead.joinable()) ahead.join();
+    return found;
+  }
 };
 
 bool two_opt_pass(Search& s, Tour& best) {
   const std::size_t k = best.nodes.size();
+  std::vector<std::vector<int>> cands;
   for (std::size_t i = 0; i + 1 < k; ++i)
     for (std::size_t j = i + 1; j < k; ++j) {
-      if (s.stopped) return false;
       std::vector<int> cand = best.nodes;
       std::reverse(cand.begin() + static_cast<std::ptrdiff_t>(i),
                    cand.begin() + static_cast<std::ptrdiff_t>(j) + 1);
-      Tour t = s.eval(cand, best.cost - kEps);
-      if (s.better(t, best)) {
-        best = std::move(t);
-        return true;
-      }
+      cands.push_back(std::move(cand));
     }
-  return false;
+  return s.first_better(cands, best);
 }
 
 bool or_opt_pass(Search& s, Tour& best) {
   const std::size_t k = best.nodes.size();
+  std::vector<std::vector<int>> cands;
   for (std::size_t len = 1; len <= 3 && len < k; ++len)
     for (std::size_t i = 0; i + len <= k; ++i) {
       std::vector<int> seg(best.nodes.begin() + static_cast<std::ptrdiff_t>(i),
@@ -57,38 +90,30 @@ bool or_opt_pass(Search& s, Tour& best) {
         if (dir) std::reverse(seg.begin(), seg.end());
         for (std::size_t j = 0; j <= rest.size(); ++j) {
           if (j == i && dir == 0) continue;
-          if (s.stopped) return false;
           std::vector<int> cand = rest;
           cand.insert(cand.begin() + static_cast<std::ptrdiff_t>(j), seg.begin(), seg.end());
-          Tour t = s.eval(cand, best.cost - kEps);
-          if (s.better(t, best)) {
-            best = std::move(t);
-            return true;
-          }
+          cands.push_back(std::move(cand));
         }
       }
     }
-  return false;
+  return s.first_better(cands, best);
 }
 
 /// Drop a node the others make redundant.
 bool drop_pass(Search& s, Tour& best) {
+  std::vector<std::vector<int>> cands;
   for (std::size_t i = 0; i < best.nodes.size(); ++i) {
     std::vector<int> cand = best.nodes;
     cand.erase(cand.begin() + static_cast<std::ptrdiff_t>(i));
-    if (!covers(s.p, cand)) continue;
-    Tour t = s.eval(cand, best.cost - kEps);
-    if (s.better(t, best)) {
-      best = std::move(t);
-      return true;
-    }
+    if (covers(s.p, cand)) cands.push_back(std::move(cand));
   }
-  return false;
+  return s.first_better(cands, best);
 }
 
 /// Replace a node by one outside the tour that keeps the cover, at every insertion place.
 bool swap_pass(Search& s, Tour& best) {
   const int n = static_cast<int>(s.p.num_nodes());
+  std::vector<std::vector<int>> cands;
   for (std::size_t i = 0; i < best.nodes.size(); ++i) {
     std::vector<int> rest = best.nodes;
     rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(i));
@@ -98,38 +123,29 @@ bool swap_pass(Search& s, Tour& best) {
       probe.push_back(v);
       if (!covers(s.p, probe)) continue;
       for (std::size_t j = 0; j <= rest.size(); ++j) {
-        if (s.stopped) return false;
         std::vector<int> cand = rest;
         cand.insert(cand.begin() + static_cast<std::ptrdiff_t>(j), v);
-        Tour t = s.eval(cand, best.cost - kEps);
-        if (s.better(t, best)) {
-          best = std::move(t);
-          return true;
-        }
+        cands.push_back(std::move(cand));
       }
     }
   }
-  return false;
+  return s.first_better(cands, best);
 }
 
 /// Insert a node that observes nothing new when it makes the tour cheaper: a shortcut where
 /// costs break the triangle inequality (heading-dependent arcs do: a stop can turn the vehicle).
 bool insert_pass(Search& s, Tour& best) {
   const int n = static_cast<int>(s.p.num_nodes());
+  std::vector<std::vector<int>> cands;
   for (int v = 1; v <= n; ++v) {
     if (std::find(best.nodes.begin(), best.nodes.end(), v) != best.nodes.end()) continue;
     for (std::size_t j = 0; j <= best.nodes.size(); ++j) {
-      if (s.stopped) return false;
       std::vector<int> cand = best.nodes;
       cand.insert(cand.begin() + static_cast<std::ptrdiff_t>(j), v);
-      Tour t = s.eval(cand, best.cost - kEps);
-      if (s.better(t, best)) {
-        best = std::move(t);
-        return true;
-      }
+      cands.push_back(std::move(cand));
     }
   }
-  return false;
+  return s.first_better(cands, best);
 }
 
 void descend(Search& s, Tour& t, bool subset_moves) {
@@ -221,7 +237,7 @@ Tour repair(Search& s, Tour t, Rng* rng = nullptr) {
 Tour improve(CoverageProblem& p, const Tour& start, const LocalSearchOptions& opt,
              const StopCondition& stop) {
   const auto t0 = std::chrono::steady_clock::now();
-  Search s{p, stop};
+  Search s{p, stop, opt.threads};
   Tour best = repair(s, evaluate(p, start.nodes));
   if (!best.feasible()) return finish(std::move(best), start, p, t0);
   descend(s, best, true);

@@ -8,6 +8,7 @@ if(rc)
 endif()
 execute_process(COMMAND "${CMAKE_COMMAND}" -S "${SOURCE_DIR}/tests/consumer" -B "${WORK_DIR}/build"
                         -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release
+                        -DEXAMPLES_DIR=${SOURCE_DIR}/docs/examples
                 RESULT_VARIABLE rc)
 if(rc)
   message(FATAL_ERROR "configuring the consumer against the installed package failed: ${rc}")
@@ -22,6 +23,13 @@ execute_process(COMMAND "${WORK_DIR}/build/consumer" "${SOURCE_DIR}/datasets/cro
 message(STATUS "consumer: ${out}")
 if(rc)
   message(FATAL_ERROR "the consumer failed: ${rc}")
+endif()
+execute_process(COMMAND "${WORK_DIR}/build/survey_plan" "${SOURCE_DIR}/datasets/cross-room.ply"
+                        "${SOURCE_DIR}/datasets/cross-room.scenario.yaml" "${WORK_DIR}/plan"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_QUIET)
+message(STATUS "survey_plan: ${out}")
+if(rc OR NOT EXISTS "${WORK_DIR}/plan/plan.json" OR NOT out MATCHES "stops")
+  message(FATAL_ERROR "the embedding example failed: ${rc}")
 endif()
 # The installed tree must not carry the heavy libraries' headers into public ones.
 file(GLOB_RECURSE headers "${WORK_DIR}/prefix/include/scantour/*.hpp")

@@ -14,6 +14,7 @@
 #include "scantour/io/scenario_io.hpp"
 #include "scantour/planner/planner.hpp"
 #include "scantour/synthetic/scenes.hpp"
+#include "scantour/visibility/occlusion.hpp"
 #include "test_helpers.hpp"
 
 namespace scantour {
@@ -200,6 +201,77 @@ TEST(Plan, BadEpsgCodesAreRefusedBeforeAnyWork) {
     EXPECT_FALSE(std::filesystem::exists(tmp.file("out/plan.json"))) << code;
   }
 }
+
+struct RealScan {
+  std::string name, scan, scenario;
+  std::optional<double> resolution;
+};
+
+class RealScanPlan : public ::testing::TestWithParam<RealScan> {};
+
+// The office floor and a street, from ../shared: the CLI's exit code and files, then the same
+// plan through the library, checked independently (footprints on free cells, sight lines by the
+// reference voxel march, not the Embree scene the planner used).
+TEST_P(RealScanPlan, DriveIsDrivableAndEveryObservationIsReal) {
+  const RealScan& rs = GetParam();
+  if (!std::filesystem::exists(rs.scan)) GTEST_SKIP() << rs.scan << " is absent (../shared)";
+  auto sc = io::read_scenario(ds(rs.scenario));
+  ASSERT_TRUE(sc.ok()) << sc.status().message();
+  test::TempDir tmp;
+  std::string cmd = std::string(SCANTOUR_CLI) + " -q plan " + rs.scan + " --scenario " +
+                    ds(rs.scenario) + " -o " + tmp.file("cli");
+  if (rs.resolution) cmd += " --resolution " + std::to_string(*rs.resolution);
+  const int st = std::system((cmd + " 2>" + tmp.file("e.txt")).c_str());
+  ASSERT_TRUE(WIFEXITED(st));
+  ASSERT_TRUE(WEXITSTATUS(st) == 0 || WEXITSTATUS(st) == 3) << test::read_bytes(tmp.file("e.txt"));
+  const std::string cli_plan = test::read_bytes(tmp.file("cli/plan.json"));
+  ASSERT_FALSE(cli_plan.empty());
+
+  PlannerOptions po;
+  po.resolution = rs.resolution;
+  Planner planner(*sc, po);
+  auto plan = planner.plan(rs.scan);
+  ASSERT_TRUE(plan.ok()) << plan.status().message();
+  EXPECT_EQ(plan_json(*plan, *planner.job()), cli_plan) << "library and CLI plans differ";
+  EXPECT_EQ(WEXITSTATUS(st) == 0, plan->complete());
+  ASSERT_GE(plan->stops.size(), 2u);
+  const auto& job = *planner.job();
+  for (std::size_t i = 0; i < plan->drive.size(); ++i)
+    ASSERT_TRUE(footprint_free(*job.grid, sc->vehicle, plan->drive[i])) << "pose " << i;
+  const auto march = visibility::make_voxel_march(*job.map);
+  std::set<std::string> observed;
+  for (const auto& stop : plan->stops)
+    for (const auto& id : stop.observes) {
+      observed.insert(id);
+      const auto it =
+          std::find_if(sc->pois.begin(), sc->pois.end(), [&](const Poi& p) { return p.id == id; });
+      ASSERT_NE(it, sc->pois.end());
+      const Vec3d eye = stop.sensor - job.origin, poi = it->position - job.origin;
+      const double dist = (poi - eye).norm();
+      EXPECT_LE(dist, sc->sensor.max_range + 1e-6) << id;
+      // The planner's rule: the sight line ends one voxel short of the POI (on its surface).
+      const Vec3d end = poi - (poi - eye) / dist * job.map->resolution();
+      const visibility::Segment seg{eye.cast<float>(), end.cast<float>()};
+      std::uint8_t blocked = 1;
+      march->occluded({&seg, 1}, {&blocked, 1});
+      EXPECT_EQ(blocked, 0) << id << " is not visible from its stop by the voxel march";
+    }
+  // Every POI is observed or listed with its reason.
+  EXPECT_EQ(observed.size() + plan->unobserved.size(), sc->pois.size());
+  for (const auto& u : plan->unobserved) EXPECT_FALSE(u.reason.empty()) << u.id;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Shared, RealScanPlan,
+    ::testing::Values(RealScan{"fr079_office_floor",
+                               std::string(SCANTOUR_SHARED_DIR) +
+                                   "/data/real/fr079-corridor/geb079_occupied_voxels.pcd",
+                               "fr079.scenario.yaml", 0.1},
+                      RealScan{"kitti00_street",
+                               std::string(SCANTOUR_SHARED_DIR) +
+                                   "/data/real/kitti00/frames0-5_merged_voxel10cm.pcd",
+                               "kitti00.scenario.yaml", std::nullopt}),
+    [](const auto& param_info) { return param_info.param.name; });
 
 TEST(Plan, OptionsAreValidated) {
   PlannerOptions po;

@@ -4,12 +4,14 @@
 // (motion/), Reeds-Shepp curves without obstacles (motion/), straight lines (here), and cost
 // matrices (tour/). The cheaper ones are lower bounds of the dearer ones.
 
+#include <condition_variable>
 #include <cstdint>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "scantour/core/geometry.hpp"
@@ -79,11 +81,21 @@ class EuclideanArcPlanner final : public ArcPlanner {
 
 /// Arcs between the nodes of a tour problem, planned once and kept. The key is (start node,
 /// start heading rounded to one of `heading_bins` bins, goal node); a query is planned from the
-/// bin's centre heading, so that every query of one key gets the same arc. Thread-safe: two
-/// threads that ask for a new key at once may both plan it, and both get the first result
-/// stored.
+/// bin's centre heading, so that every query of one key gets the same arc. Thread-safe: a key
+/// is planned by one thread; others that ask for it meanwhile wait for that result.
 class ArcCache {
  public:
+  /// While one lives on a thread, that thread's requests are speculative: they fill the cache
+  /// (a prefetch on another core) but planned() and hits() do not count them, so the counts are
+  /// those of the search alone, the same with or without prefetching.
+  class Speculative {
+   public:
+    Speculative();
+    ~Speculative();
+    Speculative(const Speculative&) = delete;
+    Speculative& operator=(const Speculative&) = delete;
+  };
+
   ArcCache(std::shared_ptr<const ArcPlanner> planner, std::vector<Vec2d> nodes,
            int heading_bins = 72);
 
@@ -101,7 +113,9 @@ class ArcCache {
   double bin_heading(double yaw) const;
   /// The planner's lower bound between two nodes, computed once per pair and kept.
   double lower_bound(NodeIndex from, NodeIndex to) const;
+  /// Distinct arcs (keys) asked for by non-speculative requests, whoever planned them.
   std::size_t planned() const;
+  /// Non-speculative requests answered by an arc already asked for.
   std::size_t hits() const;
   const std::vector<Vec2d>& nodes() const { return nodes_; }
   const ArcPlanner& planner() const { return *planner_; }
@@ -115,9 +129,12 @@ class ArcCache {
   std::vector<Vec2d> nodes_;
   int bins_;
   mutable std::mutex mutex_;
+  std::condition_variable planned_cv_;  ///< a key left in_flight_
   std::unordered_map<std::uint64_t, std::shared_ptr<const ArcResult>> cache_;
-  mutable std::vector<double> bounds_;  ///< n x n, NaN until computed
-  std::size_t planned_ = 0, hits_ = 0;
+  std::unordered_set<std::uint64_t> in_flight_;  ///< keys being planned now
+  std::unordered_set<std::uint64_t> asked_;      ///< keys of non-speculative requests
+  mutable std::vector<double> bounds_;           ///< n x n, NaN until computed
+  std::size_t hits_ = 0;
 };
 
 }  // namespace scantour

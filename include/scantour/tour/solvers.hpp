@@ -33,6 +33,9 @@ struct LocalSearchOptions {
   std::uint64_t seed = 1;
   int restarts = 64;  ///< ruin-and-recreate rounds after the first descent (the stop condition may
                       ///< end them sooner)
+  /// 2: a second thread plans the arcs of the next candidate moves ahead (when the oracle is
+  /// concurrent()); the tour found is the same as with 1.
+  int threads = 1;
 };
 
 /// Ours: descent over subset and order, keeping every coverable POI covered: drop a redundant
