@@ -150,9 +150,11 @@ bool insert_pass(Search& s, Tour& best) {
 
 void descend(Search& s, Tour& t, bool subset_moves) {
   while (!s.stopped) {
-    if (subset_moves && (drop_pass(s, t) || swap_pass(s, t) || insert_pass(s, t))) continue;
+    if (subset_moves && (drop_pass(s, t) || swap_pass(s, t))) continue;
     if (two_opt_pass(s, t)) continue;
     if (or_opt_pass(s, t)) continue;
+    // Last, since it is the dearest (every place for every node outside the tour).
+    if (subset_moves && insert_pass(s, t)) continue;
     break;
   }
 }
