@@ -18,6 +18,7 @@ struct Search {
   CoverageProblem& p;
   const StopCondition& stop;
   int threads = 1;
+  bool insert_moves = false;
   std::size_t evals = 0;
   bool stopped = false;
 
@@ -154,7 +155,7 @@ void descend(Search& s, Tour& t, bool subset_moves) {
     if (two_opt_pass(s, t)) continue;
     if (or_opt_pass(s, t)) continue;
     // Last, since it is the dearest (every place for every node outside the tour).
-    if (subset_moves && insert_pass(s, t)) continue;
+    if (subset_moves && s.insert_moves && insert_pass(s, t)) continue;
     break;
   }
 }
@@ -239,7 +240,7 @@ Tour repair(Search& s, Tour t, Rng* rng = nullptr) {
 Tour improve(CoverageProblem& p, const Tour& start, const LocalSearchOptions& opt,
              const StopCondition& stop) {
   const auto t0 = std::chrono::steady_clock::now();
-  Search s{p, stop, opt.threads};
+  Search s{p, stop, opt.threads, opt.insert_moves};
   Tour best = repair(s, evaluate(p, start.nodes));
   if (!best.feasible()) return finish(std::move(best), start, p, t0);
   descend(s, best, true);

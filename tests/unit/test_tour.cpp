@@ -122,8 +122,9 @@ TEST(Tour, ExhaustiveAndExactAgreeAndHeuristicsKeepTheirPromises) {
     ASSERT_TRUE(paper.feasible());
     const Tour opt2 = two_opt(p, paper, StopCondition::after_seconds(10));
     const Tour oropt = or_opt(p, paper, StopCondition::after_seconds(10));
-    const Tour ours =
-        improve(p, paper, {static_cast<std::uint64_t>(k), 8}, StopCondition::after_seconds(10));
+    LocalSearchOptions lo{static_cast<std::uint64_t>(k), 8};
+    lo.insert_moves = nonmetric;  // via points pay only where the triangle inequality fails
+    const Tour ours = improve(p, paper, lo, StopCondition::after_seconds(10));
     EXPECT_LE(opt2.cost, paper.cost + 1e-9);
     EXPECT_LE(oropt.cost, paper.cost + 1e-9);
     // Our local search may keep a node that adds nothing (a shortcut on non-metric costs), so

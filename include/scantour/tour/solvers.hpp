@@ -36,6 +36,10 @@ struct LocalSearchOptions {
   /// 2: a second thread plans the arcs of the next candidate moves ahead (when the oracle is
   /// concurrent()); the tour found is the same as with 1.
   int threads = 1;
+  /// Also insert nodes that observe nothing new where that makes the tour cheaper (via points:
+  /// shortcuts where costs break the triangle inequality). Off by default: the paper's tours,
+  /// and the exhaustive search's, stop only where something new is observed.
+  bool insert_moves = false;
 };
 
 /// Ours: descent over subset and order, keeping every coverable POI covered: drop a redundant
