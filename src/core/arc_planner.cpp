@@ -84,22 +84,10 @@ std::shared_ptr<const ArcResult> ArcCache::arc_from_pose(const Pose2& from, int 
   return lookup_or_plan(key, ArcQuery{from, nodes_[to.index()], std::nullopt}, stop);
 }
 
-namespace {
-thread_local int speculative_depth = 0;
-}  // namespace
-
-ArcCache::Speculative::Speculative() {
-  ++speculative_depth;
-}
-ArcCache::Speculative::~Speculative() {
-  --speculative_depth;
-}
-
 std::shared_ptr<const ArcResult> ArcCache::lookup_or_plan(std::uint64_t key, const ArcQuery& q,
                                                           const StopCondition& stop) {
-  const bool counted = speculative_depth == 0;
   std::unique_lock<std::mutex> lock(mutex_);
-  const bool seen = counted && !asked_.insert(key).second;
+  const bool seen = !asked_.insert(key).second;
   while (true) {
     if (auto it = cache_.find(key);
         it != cache_.end() && (it->second->status != ArcStatus::kBudgetSpent ||

@@ -151,8 +151,7 @@ Result<Plan> Planner::plan(const std::string& scan) {
   } else {
     t = tour::solve_paper(*problem_, {CoverageState::Update::kExact});
     if (t.feasible())
-      t = tour::improve(*problem_, t,
-                        {options_.seed, options_.improve_restarts, std::min(options_.threads, 2)},
+      t = tour::improve(*problem_, t, {options_.seed, options_.improve_restarts},
                         StopCondition::after_seconds(options_.improve_seconds));
     if (t.feasible()) {
       t.status = tour::TourStatus::kImproved;

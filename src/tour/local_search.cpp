@@ -2,9 +2,7 @@
 // cost of the whole tour (arcs depend on the heading the vehicle arrives with).
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
-#include <thread>
 
 #include "scantour/core/random.hpp"
 #include "scantour/tour/solvers.hpp"
@@ -17,7 +15,6 @@ constexpr double kEps = 1e-9;
 struct Search {
   CoverageProblem& p;
   const StopCondition& stop;
-  int threads = 1;
   bool insert_moves = false;
   std::size_t evals = 0;
   bool stopped = false;
@@ -30,37 +27,17 @@ struct Search {
   }
   bool better(const Tour& a, const Tour& b) const { return a.cost < b.cost - kEps; }
 
-  /// First improvement: the first candidate, in order, that beats `best` replaces it. With a
-  /// second thread (and an oracle that allows it) the candidates after the one being judged
-  /// are evaluated ahead, speculatively, to plan their arcs on the other core; the judgement
-  /// stays the sequential one, so the result does not depend on the thread count.
+  /// First improvement: the first candidate, in order, that beats `best` replaces it.
   bool first_better(const std::vector<std::vector<int>>& cands, Tour& best) {
     const double bound = best.cost - kEps;
-    std::atomic<bool> done{false};
-    std::atomic<std::size_t> judged{0};
-    std::thread ahead;
-    if (threads > 1 && p.arcs->concurrent() && cands.size() > 1)
-      ahead = std::thread([&] {
-        ArcCache::Speculative speculative;
-        for (std::size_t i = 1; i < cands.size() && !done.load(); ++i) {
-          i = std::max(i, judged.load() + 1);
-          if (i >= cands.size()) break;
-          (void)evaluate(p, cands[i], bound);
-        }
-      });
-    bool found = false;
     for (std::size_t i = 0; i < cands.size() && !stopped; ++i) {
-      judged.store(i);
       Tour t = eval(cands[i], bound);
       if (better(t, best)) {
         best = std::move(t);
-        found = true;
-        break;
+        return true;
       }
     }
-    done.store(true);
-    if (ahead.joinable()) ahead.join();
-    return found;
+    return false;
   }
 };
 
@@ -240,7 +217,7 @@ Tour repair(Search& s, Tour t, Rng* rng = nullptr) {
 Tour improve(CoverageProblem& p, const Tour& start, const LocalSearchOptions& opt,
              const StopCondition& stop) {
   const auto t0 = std::chrono::steady_clock::now();
-  Search s{p, stop, opt.threads, opt.insert_moves};
+  Search s{p, stop, opt.insert_moves};
   Tour best = repair(s, evaluate(p, start.nodes));
   if (!best.feasible()) return finish(std::move(best), start, p, t0);
   descend(s, best, true);

@@ -85,17 +85,6 @@ class EuclideanArcPlanner final : public ArcPlanner {
 /// is planned by one thread; others that ask for it meanwhile wait for that result.
 class ArcCache {
  public:
-  /// While one lives on a thread, that thread's requests are speculative: they fill the cache
-  /// (a prefetch on another core) but planned() and hits() do not count them, so the counts are
-  /// those of the search alone, the same with or without prefetching.
-  class Speculative {
-   public:
-    Speculative();
-    ~Speculative();
-    Speculative(const Speculative&) = delete;
-    Speculative& operator=(const Speculative&) = delete;
-  };
-
   ArcCache(std::shared_ptr<const ArcPlanner> planner, std::vector<Vec2d> nodes,
            int heading_bins = 72);
 
@@ -113,9 +102,9 @@ class ArcCache {
   double bin_heading(double yaw) const;
   /// The planner's lower bound between two nodes, computed once per pair and kept.
   double lower_bound(NodeIndex from, NodeIndex to) const;
-  /// Distinct arcs (keys) asked for by non-speculative requests, whoever planned them.
+  /// Distinct arcs (keys) asked for, whichever thread planned them.
   std::size_t planned() const;
-  /// Non-speculative requests answered by an arc already asked for.
+  /// Requests for a key asked for before.
   std::size_t hits() const;
   const std::vector<Vec2d>& nodes() const { return nodes_; }
   const ArcPlanner& planner() const { return *planner_; }
@@ -132,7 +121,7 @@ class ArcCache {
   std::condition_variable planned_cv_;  ///< a key left in_flight_
   std::unordered_map<std::uint64_t, std::shared_ptr<const ArcResult>> cache_;
   std::unordered_set<std::uint64_t> in_flight_;  ///< keys being planned now
-  std::unordered_set<std::uint64_t> asked_;      ///< keys of non-speculative requests
+  std::unordered_set<std::uint64_t> asked_;      ///< keys asked for
   mutable std::vector<double> bounds_;           ///< n x n, NaN until computed
   std::size_t hits_ = 0;
 };

@@ -20,8 +20,7 @@ struct PlannerOptions {
   enum class Method { kPaper, kOurs };
   Method method = Method::kOurs;
   std::uint64_t seed = 1;
-  int threads = 2;  ///< ray casting, and arc prefetching in our local search (results do not
-                    ///< depend on it)
+  int threads = 2;  ///< ray casting threads (results do not depend on it)
   /// Budgets. The plan depends only on the expansion and restart counts (deterministic); the
   /// seconds are guards against a runaway search and should not bind.
   std::size_t arc_expansions = 200000;  ///< per hybrid A* arc

@@ -46,9 +46,6 @@ class ArcOracle {
   virtual std::size_t planned() const = 0;
   /// Position of a node, for the Euclidean scores of the paper's method.
   virtual Vec2d position(int node) const = 0;
-  /// True if arc() and lower_bound() may be called from several threads at once, and arc()
-  /// gives the same answer whichever thread asked first (then the solvers may prefetch).
-  virtual bool concurrent() const { return false; }
 };
 
 /// An oracle over a cost matrix (headings ignored): arc (i, j) = matrix[i][j], infinity = none.
@@ -94,7 +91,6 @@ class PlannerOracle final : public ArcOracle {
   }
   /// The full arc (path poses) for the drive, from the cache.
   std::shared_ptr<const ArcResult> full_arc(int from, double yaw, int to);
-  bool concurrent() const override { return true; }  // the cache is thread-safe
 
  private:
   std::shared_ptr<ArcCache> cache_;

@@ -33,9 +33,6 @@ struct LocalSearchOptions {
   std::uint64_t seed = 1;
   int restarts = 64;  ///< ruin-and-recreate rounds after the first descent (the stop condition may
                       ///< end them sooner)
-  /// 2: a second thread plans the arcs of the next candidate moves ahead (when the oracle is
-  /// concurrent()); the tour found is the same as with 1.
-  int threads = 1;
   /// Also insert nodes that observe nothing new where that makes the tour cheaper (via points:
   /// shortcuts where costs break the triangle inequality). Off by default: the paper's tours,
   /// and the exhaustive search's, stop only where something new is observed.
