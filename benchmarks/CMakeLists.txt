@@ -21,3 +21,7 @@ add_executable(bench_plan bench_plan.cpp)
 target_link_libraries(bench_plan PRIVATE scantour::scantour nlohmann_json::nlohmann_json)
 target_compile_definitions(bench_plan PRIVATE SCANTOUR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 scantour_warnings(bench_plan)
+
+add_executable(bench_revisit bench_revisit.cpp)
+target_link_libraries(bench_revisit PRIVATE scantour::scantour nlohmann_json::nlohmann_json)
+scantour_warnings(bench_revisit)

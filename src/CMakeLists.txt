@@ -61,11 +61,19 @@ target_include_directories(scantour_motion SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(scantour_motion PRIVATE ${OMPL_LIBRARIES})
 
 scantour_library(scantour_tour SOURCES
+  tour/atsp.cpp
   tour/exact.cpp
   tour/local_search.cpp
   tour/paper.cpp
   tour/problem.cpp)
 target_link_libraries(scantour_tour PUBLIC scantour_core)
+
+scantour_library(scantour_revisit SOURCES
+  revisit/ekf_slam.cpp
+  revisit/plan.cpp
+  revisit/study.cpp
+  revisit/vlu.cpp)
+target_link_libraries(scantour_revisit PUBLIC scantour_core scantour_tour Eigen3::Eigen PRIVATE Threads::Threads)
 
 scantour_library(scantour_synthetic SOURCES
   synthetic/scenes.cpp)
@@ -84,12 +92,13 @@ target_link_libraries(scantour_io PUBLIC scantour_core
 scantour_library(scantour_planner SOURCES
   planner/map_job.cpp
   planner/paper_bench.cpp
-  planner/planner.cpp)
-target_link_libraries(scantour_planner PUBLIC scantour_core scantour_cloud scantour_density scantour_visibility scantour_motion scantour_tour scantour_io
+  planner/planner.cpp
+  planner/revisit_study.cpp)
+target_link_libraries(scantour_planner PUBLIC scantour_core scantour_cloud scantour_density scantour_visibility scantour_motion scantour_tour scantour_revisit scantour_io
                       PRIVATE nlohmann_json::nlohmann_json PkgConfig::CAIRO)
 
 # The umbrella target a user links: find_package(scantour) gives scantour::scantour.
 add_library(scantour INTERFACE)
 add_library(scantour::scantour ALIAS scantour)
-target_link_libraries(scantour INTERFACE scantour_core scantour_cloud scantour_density scantour_visibility scantour_motion scantour_tour scantour_synthetic scantour_io scantour_planner)
+target_link_libraries(scantour INTERFACE scantour_core scantour_cloud scantour_density scantour_visibility scantour_motion scantour_tour scantour_revisit scantour_synthetic scantour_io scantour_planner)
 install(TARGETS scantour EXPORT scantourTargets)

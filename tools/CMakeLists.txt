@@ -6,6 +6,7 @@ add_executable(scantour_cli
   scantour/cmd_map.cpp
   scantour/cmd_path.cpp
   scantour/cmd_plan.cpp
+  scantour/cmd_revisit.cpp
   scantour/cmd_solve.cpp)
 set_target_properties(scantour_cli PROPERTIES OUTPUT_NAME scantour)
 target_include_directories(scantour_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/scantour)

@@ -37,5 +37,6 @@ Runner add_path(CLI::App& app, const GlobalOptions& g);
 Runner add_solve(CLI::App& app, const GlobalOptions& g);
 Runner add_plan(CLI::App& app, const GlobalOptions& g);
 Runner add_bench(CLI::App& app, const GlobalOptions& g);
+Runner add_revisit(CLI::App& app, const GlobalOptions& g);
 
 }  // namespace scantour::cli

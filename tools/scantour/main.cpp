@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   add("path", "Plan one drive of the car-like vehicle (hybrid A*)", &add_path);
   add("solve", "Solve a tour instance (coverage JSON, TSPLIB, GTSP-LIB)", &add_solve);
   add("bench", "Reproduce the tour-planning paper's benchmark (bench paper)", &add_bench);
+  add("revisit", "Covariance-TSP revisiting for landmark EKF-SLAM: the paper's study",
+      &add_revisit);
   add("dataset", "Generate a synthetic benchmark scene (point cloud + scenario)", &add_dataset);
 
   try {

@@ -1,0 +1,625 @@
+#include "scantour/planner/revisit_study.hpp"
+
+#include <cairo.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <tuple>
+
+#include "scantour/io/files.hpp"
+
+namespace scantour::planner {
+
+using revisit::Execution;
+using revisit::Method;
+using revisit::StudyResult;
+
+namespace {
+
+cairo_status_t append_png(void* closure, const unsigned char* data, unsigned int length) {
+  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+  return CAIRO_STATUS_SUCCESS;
+}
+
+std::string fmt(double v, int digits = 2) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+struct Stats {
+  double min = 0, avg = 0, max = 0;
+  int n = 0;
+};
+
+Stats stats(const std::vector<double>& v) {
+  Stats s;
+  if (v.empty()) return s;
+  s.n = static_cast<int>(v.size());
+  s.min = *std::min_element(v.begin(), v.end());
+  s.max = *std::max_element(v.begin(), v.end());
+  for (double x : v) s.avg += x / static_cast<double>(v.size());
+  return s;
+}
+
+std::vector<double> pick(const StudyResult& r, Method m, int state,
+                         const std::function<double(const Execution&)>& f) {
+  std::vector<double> out;
+  for (const Execution& e : r.executions)
+    if (e.method == m && (state < 0 || e.state == state)) out.push_back(f(e));
+  return out;
+}
+
+// ------------------------------------------------------------------ pictures
+
+struct Line {
+  std::string label;
+  std::vector<double> x, y;
+  double r, g, b;
+  bool dashed = false;
+};
+
+void colour_of(Method m, double& r, double& g, double& b, bool& dashed) {
+  dashed = false;
+  switch (m) {
+    case Method::kCovTspFixed:
+      r = 0.85, g = 0.1, b = 0.1;
+      break;
+    case Method::kCovTsp:
+      r = 0.1, g = 0.3, b = 0.9;
+      break;
+    case Method::kBacktrack:
+      r = 0.1, g = 0.6, b = 0.2;
+      break;
+    case Method::kEuclidFixed:
+      r = 0.6, g = 0.4, b = 0.1, dashed = true;
+      break;
+    case Method::kRandomFixed:
+      r = 0.5, g = 0.5, b = 0.5, dashed = true;
+      break;
+  }
+}
+
+/// Stacked panels sharing the x axis; each panel has its lines and a y label.
+std::string plot_png(const std::string& title, const std::vector<std::string>& ylabels,
+                     const std::vector<std::vector<Line>>& panels, double marker_x) {
+  const int W = 900, ph = 230, top = 30, gap = 40, left = 80, right = 20;
+  const int H = top + static_cast<int>(panels.size()) * (ph + gap) + 30;
+  cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, W, H);
+  cairo_t* c = cairo_create(s);
+  cairo_set_source_rgb(c, 1, 1, 1);
+  cairo_paint(c);
+  cairo_select_font_face(c, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(c, 14);
+  cairo_set_source_rgb(c, 0, 0, 0);
+  cairo_move_to(c, 10, 20);
+  cairo_show_text(c, title.c_str());
+  double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin;
+  for (const auto& p : panels)
+    for (const auto& l : p)
+      for (double x : l.x) xmin = std::min(xmin, x), xmax = std::max(xmax, x);
+  if (!(xmax > xmin)) xmax = xmin + 1;
+  for (std::size_t k = 0; k < panels.size(); ++k) {
+    const double y0 = top + static_cast<double>(k) * (ph + gap) + 10;
+    double ymax = 0.0;
+    for (const auto& l : panels[k])
+      for (double y : l.y) ymax = std::max(ymax, y);
+    if (!(ymax > 0)) ymax = 1;
+    ymax *= 1.05;
+    auto X = [&](double x) { return left + (x - xmin) / (xmax - xmin) * (W - left - right); };
+    auto Y = [&](double y) { return y0 + ph - y / ymax * ph; };
+    cairo_set_source_rgb(c, 0, 0, 0);
+    cairo_set_line_width(c, 1);
+    cairo_rectangle(c, left, y0, W - left - right, ph);
+    cairo_stroke(c);
+    cairo_set_font_size(c, 11);
+    for (int t = 0; t <= 4; ++t) {
+      const double yv = ymax * t / 4.0;
+      cairo_move_to(c, 5, Y(yv) + 4);
+      cairo_show_text(c, fmt(yv, ymax < 1 ? 3 : 1).c_str());
+      const double xv = xmin + (xmax - xmin) * t / 4.0;
+      cairo_move_to(c, X(xv) - 15, y0 + ph + 14);
+      cairo_show_text(c, fmt(xv, 0).c_str());
+    }
+    cairo_save(c);
+    cairo_move_to(c, left + 8, y0 + 16);
+    cairo_set_font_size(c, 12);
+    cairo_show_text(c, ylabels[k].c_str());
+    cairo_restore(c);
+    if (marker_x > xmin && marker_x < xmax) {
+      cairo_set_source_rgb(c, 0.6, 0.6, 0.6);
+      const double d[] = {3, 3};
+      cairo_set_dash(c, d, 2, 0);
+      cairo_move_to(c, X(marker_x), y0);
+      cairo_line_to(c, X(marker_x), y0 + ph);
+      cairo_stroke(c);
+      cairo_set_dash(c, nullptr, 0, 0);
+    }
+    int legend = 0;
+    for (const auto& l : panels[k]) {
+      cairo_set_source_rgb(c, l.r, l.g, l.b);
+      cairo_set_line_width(c, 1.5);
+      if (l.dashed) {
+        const double d[] = {6, 3};
+        cairo_set_dash(c, d, 2, 0);
+      }
+      for (std::size_t i = 0; i < l.x.size(); ++i) {
+        if (i == 0)
+          cairo_move_to(c, X(l.x[i]), Y(l.y[i]));
+        else
+          cairo_line_to(c, X(l.x[i]), Y(l.y[i]));
+      }
+      cairo_stroke(c);
+      cairo_set_dash(c, nullptr, 0, 0);
+      if (k == 0) {
+        const double lx = W - right - 230, ly = y0 + 16 + 15 * legend++;
+        cairo_move_to(c, lx, ly - 4);
+        cairo_line_to(c, lx + 20, ly - 4);
+        cairo_stroke(c);
+        cairo_move_to(c, lx + 25, ly);
+        cairo_set_font_size(c, 11);
+        cairo_show_text(c, l.label.c_str());
+      }
+    }
+  }
+  cairo_set_source_rgb(c, 0, 0, 0);
+  cairo_set_font_size(c, 12);
+  cairo_move_to(c, W / 2.0 - 20, H - 8);
+  cairo_show_text(c, "step");
+  std::string png;
+  cairo_surface_write_to_png_stream(s, &append_png, &png);
+  cairo_destroy(c);
+  cairo_surface_destroy(s);
+  return png;
+}
+
+/// The VLU map (grey: low = dark) with the landmarks (red: selected, yellow: not), the true
+/// outbound trajectory, the revisit positions (green) and the tour (red dashed).
+std::string map_png(const revisit::StatePlan& sp, bool overlay) {
+  const auto& g = sp.map.geometry;
+  const double x0 = g.x0 - 3, y0 = g.y0 - 3, x1 = g.x0 + g.width * g.resolution + 3,
+               y1 = g.y0 + g.height * g.resolution + 3;
+  const double scale = 12.0;
+  const int W = static_cast<int>((x1 - x0) * scale), H = static_cast<int>((y1 - y0) * scale) + 24;
+  cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, W, H);
+  cairo_t* c = cairo_create(s);
+  cairo_set_source_rgb(c, 1, 1, 1);
+  cairo_paint(c);
+  auto X = [&](double x) { return (x - x0) * scale; };
+  auto Y = [&](double y) { return 24 + (y1 - y) * scale; };
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (double v : sp.map.vlu.data()) lo = std::min(lo, v), hi = std::max(hi, v);
+  for (int j = 0; j < g.height; ++j)
+    for (int i = 0; i < g.width; ++i) {
+      const double t = hi > lo ? (sp.map.vlu(i, j) - lo) / (hi - lo) : 0.0;
+      cairo_set_source_rgb(c, 0.15 + 0.8 * t, 0.15 + 0.8 * t, 0.2 + 0.75 * t);
+      const double cx = g.x0 + i * g.resolution, cy = g.y0 + (j + 1) * g.resolution;
+      cairo_rectangle(c, X(cx), Y(cy), g.resolution * scale + 0.5, g.resolution * scale + 0.5);
+      cairo_fill(c);
+    }
+  cairo_select_font_face(c, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(c, 13);
+  cairo_set_source_rgb(c, 0, 0, 0);
+  cairo_move_to(c, 8, 17);
+  const std::string title =
+      "state " + std::to_string(sp.state + 1) + ": VLU map (dark = low)" +
+      (overlay ? ", landmarks (red: selected, yellow: not), positions (green), tour (red)" : "");
+  cairo_show_text(c, title.c_str());
+  if (overlay) {
+    cairo_set_source_rgb(c, 0.3, 0.7, 1.0);
+    cairo_set_line_width(c, 1);
+    for (std::size_t k = 0; k < sp.outbound_trajectory.size(); k += 5) {
+      const auto& p = sp.outbound_trajectory[k];
+      if (k == 0)
+        cairo_move_to(c, X(p.x()), Y(p.y()));
+      else
+        cairo_line_to(c, X(p.x()), Y(p.y()));
+    }
+    cairo_stroke(c);
+    for (std::size_t k = 0; k < sp.landmarks.size(); ++k) {
+      const bool sel = std::find(sp.selection.landmarks.begin(), sp.selection.landmarks.end(),
+                                 static_cast<int>(k)) != sp.selection.landmarks.end();
+      if (sel)
+        cairo_set_source_rgb(c, 0.9, 0.1, 0.1);
+      else
+        cairo_set_source_rgb(c, 1.0, 0.85, 0.1);
+      const auto& m = sp.landmarks[k].mean;
+      cairo_rectangle(c, X(m.x()) - 3, Y(m.y()) - 3, 6, 6);
+      cairo_fill(c);
+    }
+    if (sp.best_order.size() == sp.nodes.size()) {
+      cairo_set_source_rgb(c, 0.9, 0.1, 0.1);
+      cairo_set_line_width(c, 1.5);
+      const double d[] = {5, 3};
+      cairo_set_dash(c, d, 2, 0);
+      for (std::size_t p = 0; p <= sp.best_order.size(); ++p) {
+        const auto& q = sp.nodes[static_cast<std::size_t>(sp.best_order[p % sp.best_order.size()])];
+        if (p == 0)
+          cairo_move_to(c, X(q.x()), Y(q.y()));
+        else
+          cairo_line_to(c, X(q.x()), Y(q.y()));
+      }
+      cairo_stroke(c);
+      cairo_set_dash(c, nullptr, 0, 0);
+    }
+    cairo_set_source_rgb(c, 0.1, 0.8, 0.2);
+    for (const auto& q : sp.selection.positions) {
+      cairo_rectangle(c, X(q.x()) - 4, Y(q.y()) - 4, 8, 8);
+      cairo_fill(c);
+    }
+    cairo_set_source_rgb(c, 1, 1, 1);
+    cairo_arc(c, X(sp.nodes[0].x()), Y(sp.nodes[0].y()), 5, 0, 6.2832);
+    cairo_fill(c);
+  }
+  std::string png;
+  cairo_surface_write_to_png_stream(s, &append_png, &png);
+  cairo_destroy(c);
+  cairo_surface_destroy(s);
+  return png;
+}
+
+// ------------------------------------------------------------------ CSV
+
+std::string table_csv(const StudyResult& r, bool ratio, bool backtracking) {
+  std::ostringstream o;
+  if (backtracking) {
+    o << "state,method," << (ratio ? "ratio" : "reduction") << "\n";
+    for (const auto& sp : r.states)
+      for (double v : pick(r, Method::kBacktrack, sp.state,
+                           [&](const Execution& e) { return ratio ? e.ratio : e.reduction; }))
+        o << sp.state + 1 << ",backtracking," << io::format_double(v) << "\n";
+    return o.str();
+  }
+  o << "method,state,statistic,at_end,at_backtracking_end,runs\n";
+  for (Method m :
+       {Method::kCovTspFixed, Method::kCovTsp, Method::kEuclidFixed, Method::kRandomFixed})
+    for (const auto& sp : r.states) {
+      const Stats a = stats(
+          pick(r, m, sp.state, [&](const Execution& e) { return ratio ? e.ratio : e.reduction; }));
+      const Stats b = stats(pick(r, m, sp.state, [&](const Execution& e) {
+        return ratio ? e.ratio_at_backtrack_end : e.reduction_at_backtrack_end;
+      }));
+      if (a.n == 0) continue;
+      for (auto [name, x, y] : {std::tuple{"min", a.min, b.min}, std::tuple{"avg", a.avg, b.avg},
+                                std::tuple{"max", a.max, b.max}})
+        o << revisit::to_string(m) << "," << sp.state + 1 << "," << name << ","
+          << io::format_double(x) << "," << io::format_double(y) << "," << a.n << "\n";
+    }
+  return o.str();
+}
+
+std::string series_csv(const StudyResult& r) {
+  std::ostringstream o;
+  o << "method,state,run,step,max_trace,planned_trace_sum,robot_trace,landmarks\n";
+  const auto& sp = r.states.front();
+  for (const auto& s : sp.outbound)
+    o << "outbound,0,0," << s.step << "," << io::format_double(s.max_trace) << ","
+      << io::format_double(s.planned_trace_sum) << "," << io::format_double(s.robot_trace) << ","
+      << s.landmarks << "\n";
+  for (const Execution& e : r.executions) {
+    if (e.state != 0 || e.run != 0) continue;
+    for (const auto& s : e.series)
+      o << revisit::to_string(e.method) << ",0,0," << s.step << ","
+        << io::format_double(s.max_trace) << "," << io::format_double(s.planned_trace_sum) << ","
+        << io::format_double(s.robot_trace) << "," << s.landmarks << "\n";
+  }
+  return o.str();
+}
+
+std::string matrix_csv(const std::vector<std::vector<double>>& m) {
+  std::ostringstream o;
+  for (const auto& row : m) {
+    for (std::size_t j = 0; j < row.size(); ++j) o << (j ? "," : "") << io::format_double(row[j]);
+    o << "\n";
+  }
+  return o.str();
+}
+
+std::vector<Line> lines_for(const StudyResult& r,
+                            const std::function<double(const revisit::StepRecord&)>& f,
+                            bool with_outbound) {
+  std::vector<Line> out;
+  for (const Execution& e : r.executions) {
+    if (e.state != 0 || e.run != 0) continue;
+    Line l;
+    l.label = revisit::to_string(e.method);
+    colour_of(e.method, l.r, l.g, l.b, l.dashed);
+    if (with_outbound)
+      for (const auto& s : r.states.front().outbound) l.x.push_back(s.step), l.y.push_back(f(s));
+    for (const auto& s : e.series) l.x.push_back(s.step), l.y.push_back(f(s));
+    out.push_back(std::move(l));
+  }
+  return out;
+}
+
+}  // namespace
+
+Status RevisitStudyOptions::validate() const {
+  if (out_dir.empty()) return Status::Invalid("revisit study: no output folder (-o DIR) given");
+  if (consistency_runs != 0 && consistency_runs < 2)
+    return Status::Invalid("revisit study: consistency_runs = " + std::to_string(consistency_runs) +
+                           " must be 0 or at least 2");
+  return study.validate();
+}
+
+std::string revisit_tables_markdown(const StudyResult& r) {
+  std::ostringstream o;
+  const auto head = [&](const char* what) {
+    o << "| " << what << " | |";
+    for (const auto& sp : r.states) o << " " << sp.state + 1 << " |";
+    o << "\n|---|---|";
+    for (std::size_t k = 0; k < r.states.size(); ++k) o << "---|";
+    o << "\n";
+  };
+  for (bool ratio : {false, true}) {
+    o << "\n"
+      << (ratio ? "Tables 3 and 4: ratio of the trace sum, end / start (Eq. 11)"
+                : "Tables 1 and 2: reduction of the trace sum, m^2 (Eq. 10)")
+      << "; min / avg / max over runs, in parentheses at the step where backtracking ends.\n\n";
+    head("method");
+    for (Method m :
+         {Method::kCovTspFixed, Method::kCovTsp, Method::kEuclidFixed, Method::kRandomFixed}) {
+      if (pick(r, m, -1, [](const Execution&) { return 0.0; }).empty()) continue;
+      for (const char* st : {"min", "avg", "max"}) {
+        o << "| " << revisit::to_string(m) << " | " << st << " |";
+        for (const auto& sp : r.states) {
+          const Stats a = stats(pick(
+              r, m, sp.state, [&](const Execution& e) { return ratio ? e.ratio : e.reduction; }));
+          const Stats b = stats(pick(r, m, sp.state, [&](const Execution& e) {
+            return ratio ? e.ratio_at_backtrack_end : e.reduction_at_backtrack_end;
+          }));
+          const double x = st[1] == 'i' ? a.min : st[1] == 'v' ? a.avg : a.max;
+          const double y = st[1] == 'i' ? b.min : st[1] == 'v' ? b.avg : b.max;
+          o << " " << fmt(x) << " (" << fmt(y) << ") |";
+        }
+        o << "\n";
+      }
+    }
+    o << "| backtracking | |";
+    for (const auto& sp : r.states) {
+      const Stats a = stats(pick(r, Method::kBacktrack, sp.state, [&](const Execution& e) {
+        return ratio ? e.ratio : e.reduction;
+      }));
+      o << " " << fmt(a.avg) << " |";
+    }
+    o << "\n";
+  }
+  o << "\nStart of revisiting: trace sum (m^2), landmarks, revisit positions, steps driven "
+       "(covariance TSP avg / backtracking).\n\n";
+  head("state");
+  auto row = [&](const char* name, const std::function<std::string(const revisit::StatePlan&)>& f) {
+    o << "| " << name << " | |";
+    for (const auto& sp : r.states) o << " " << f(sp) << " |";
+    o << "\n";
+  };
+  row("trace sum", [](const revisit::StatePlan& sp) { return fmt(sp.start_sum); });
+  row("landmarks",
+      [](const revisit::StatePlan& sp) { return std::to_string(sp.landmarks.size()); });
+  row("positions",
+      [](const revisit::StatePlan& sp) { return std::to_string(sp.selection.positions.size()); });
+  row("steps", [&](const revisit::StatePlan& sp) {
+    return fmt(stats(pick(r, Method::kCovTsp, sp.state,
+                          [](const Execution& e) { return static_cast<double>(e.steps); }))
+                   .avg,
+               0) +
+           " / " +
+           fmt(stats(pick(r, Method::kBacktrack, sp.state,
+                          [](const Execution& e) { return static_cast<double>(e.steps); }))
+                   .avg,
+               0);
+  });
+  row("GA cost best/mean/worst", [](const revisit::StatePlan& sp) {
+    return fmt(sp.ga_best, 4) + "/" + fmt(sp.ga_mean, 4) + "/" + fmt(sp.ga_worst, 4);
+  });
+  row("ours (NN+2-opt/Or-opt+ILS)",
+      [](const revisit::StatePlan& sp) { return fmt(sp.local_cost, 4); });
+  row("coverage solvers: paper NN / improve", [](const revisit::StatePlan& sp) {
+    return fmt(sp.coverage_paper_cost, 4) + " / " + fmt(sp.coverage_improve_cost, 4);
+  });
+  return o.str();
+}
+
+std::string revisit_summary_json(const StudyResult& r, const revisit::ConsistencyResult* cons) {
+  using nlohmann::json;
+  const auto& o = r.options;
+  json j;
+  j["options"] = {{"states", o.states},
+                  {"runs", o.runs},
+                  {"seed", o.seed},
+                  {"threads", o.threads},
+                  {"controls", o.controls},
+                  {"backtrack_spacing", o.backtrack_spacing},
+                  {"world",
+                   {{"half_size", o.world.half_size},
+                    {"spacing", o.world.spacing},
+                    {"jitter", o.world.jitter},
+                    {"seed", o.world.seed}}},
+                  {"slam",
+                   {{"dt", o.slam.dt},
+                    {"speed", o.slam.speed},
+                    {"max_turn_rate", o.slam.max_turn_rate},
+                    {"max_range", o.slam.max_range},
+                    {"sigma_speed", o.slam.sigma_speed},
+                    {"sigma_turn", o.slam.sigma_turn},
+                    {"sigma_range", o.slam.sigma_range},
+                    {"sigma_bearing", o.slam.sigma_bearing},
+                    {"gate_associate", o.slam.gate_associate},
+                    {"gate_new", o.slam.gate_new},
+                    {"known_association", o.slam.known_association}}},
+                  {"vlu",
+                   {{"resolution", o.vlu.resolution},
+                    {"max_range", o.vlu.max_range},
+                    {"kernel_sigma", o.vlu.kernel_sigma},
+                    {"margin", o.vlu.margin}}},
+                  {"ga",
+                   {{"population", o.ga.population},
+                    {"generations", o.ga.generations},
+                    {"stall_generations", o.ga.stall_generations}}}};
+  j["landmarks_in_world"] = r.world.landmarks.size();
+  j["states"] = json::array();
+  for (const auto& sp : r.states)
+    j["states"].push_back(
+        {{"state", sp.state + 1},
+         {"noise_seed", sp.noise_seed},
+         {"planning_step", sp.planning_step},
+         {"landmarks", sp.landmarks.size()},
+         {"selected", sp.selection.landmarks.size()},
+         {"mean_trace", sp.selection.mean_trace},
+         {"start_trace_sum", sp.start_sum},
+         {"nees_robot", sp.nees_robot},
+         {"nees_landmarks", sp.nees_landmarks},
+         {"landmark_dof", sp.landmark_dof},
+         {"min_eigenvalue", sp.min_eigenvalue},
+         {"ga_cost", {{"best", sp.ga_best}, {"mean", sp.ga_mean}, {"worst", sp.ga_worst}}},
+         {"local_cost", sp.local_cost},
+         {"exact_cost", sp.exact_cost},
+         {"coverage_paper_cost", sp.coverage_paper_cost},
+         {"coverage_improve_cost", sp.coverage_improve_cost}});
+  j["executions"] = json::array();
+  double min_eig = std::numeric_limits<double>::infinity();
+  for (const Execution& e : r.executions) {
+    min_eig = std::min(min_eig, e.min_eigenvalue);
+    j["executions"].push_back({{"method", revisit::to_string(e.method)},
+                               {"state", e.state + 1},
+                               {"run", e.run + 1},
+                               {"steps", e.steps},
+                               {"distance", e.distance},
+                               {"predicted_cost", e.predicted_cost},
+                               {"start_sum", e.start_sum},
+                               {"end_sum", e.end_sum},
+                               {"reduction", e.reduction},
+                               {"ratio", e.ratio},
+                               {"reduction_at_backtracking_end", e.reduction_at_backtrack_end},
+                               {"ratio_at_backtracking_end", e.ratio_at_backtrack_end},
+                               {"nees_robot", e.nees_robot},
+                               {"nees_landmarks", e.nees_landmarks},
+                               {"landmark_dof", e.landmark_dof},
+                               {"min_eigenvalue", e.min_eigenvalue},
+                               {"associated", e.totals.associated},
+                               {"added", e.totals.added},
+                               {"rejected", e.totals.rejected}});
+  }
+  json agg;
+  for (Method m : {Method::kCovTspFixed, Method::kCovTsp, Method::kBacktrack, Method::kEuclidFixed,
+                   Method::kRandomFixed}) {
+    const Stats a = stats(pick(r, m, -1, [](const Execution& e) { return e.ratio; }));
+    const Stats b =
+        stats(pick(r, m, -1, [](const Execution& e) { return e.ratio_at_backtrack_end; }));
+    if (a.n == 0) continue;
+    agg[revisit::to_string(m)] = {
+        {"executions", a.n},
+        {"ratio", {{"min", a.min}, {"avg", a.avg}, {"max", a.max}}},
+        {"ratio_at_backtracking_end", {{"min", b.min}, {"avg", b.avg}, {"max", b.max}}}};
+  }
+  j["aggregate"] = agg;
+  j["min_eigenvalue_at_end"] = min_eig;
+  if (cons) {
+    auto nees = [](const revisit::NeesSummary& s) {
+      return json{{"mean", s.mean},
+                  {"lower95", s.lower},
+                  {"upper95", s.upper},
+                  {"mean_dof", s.mean_dof},
+                  {"inside", s.inside()}};
+    };
+    j["consistency"] = {{"runs", cons->runs},
+                        {"robot_at_planning", nees(cons->robot_plan)},
+                        {"robot_at_end", nees(cons->robot_end)},
+                        {"landmarks_at_planning", nees(cons->landmarks_plan)},
+                        {"landmarks_at_end", nees(cons->landmarks_end)},
+                        {"min_eigenvalue", cons->min_eigenvalue},
+                        {"max_asymmetry", cons->max_asymmetry}};
+  }
+  return j.dump(2) + "\n";
+}
+
+std::string revisit_timings_json(const StudyResult& r, const revisit::ConsistencyResult* cons) {
+  nlohmann::json j;
+  j["study_seconds"] = r.seconds;
+  j["states"] = nlohmann::json::array();
+  for (const auto& sp : r.states)
+    j["states"].push_back({{"state", sp.state + 1},
+                           {"seconds_outbound", sp.seconds_outbound},
+                           {"seconds_plan", sp.seconds_plan}});
+  if (cons) j["consistency_seconds"] = cons->seconds;
+  return j.dump(2) + "\n";
+}
+
+Result<RevisitStudyReport> run_revisit_study(const RevisitStudyOptions& options,
+                                             const revisit::Progress& progress) {
+  if (Status s = options.validate(); !s.ok()) return s;
+  auto res = revisit::run_study(options.study, progress);
+  if (!res.ok()) return res.status();
+  RevisitStudyReport rep;
+  rep.result = std::move(*res);
+  if (options.consistency_runs > 0) {
+    revisit::ConsistencyOptions co;
+    co.runs = options.consistency_runs;
+    co.study = options.study;
+    auto c = revisit::run_consistency(co, progress);
+    if (!c.ok()) return c.status();
+    rep.consistency = std::move(*c);
+  }
+  const StudyResult& r = rep.result;
+  rep.tables_markdown = revisit_tables_markdown(r);
+  rep.summary_json = revisit_summary_json(r, rep.consistency ? &*rep.consistency : nullptr);
+  const std::string& d = options.out_dir;
+  std::vector<std::pair<std::string, std::string>> files;
+  files.emplace_back(d + "/table1_reduction.csv", table_csv(r, false, false));
+  files.emplace_back(d + "/table2_reduction_backtracking.csv", table_csv(r, false, true));
+  files.emplace_back(d + "/table3_ratio.csv", table_csv(r, true, false));
+  files.emplace_back(d + "/table4_ratio_backtracking.csv", table_csv(r, true, true));
+  files.emplace_back(d + "/tables.md", rep.tables_markdown);
+  files.emplace_back(d + "/series.csv", series_csv(r));
+  files.emplace_back(d + "/cost_matrix_state1.csv", matrix_csv(r.states.front().cost));
+  files.emplace_back(d + "/summary.json", rep.summary_json);
+  files.emplace_back(d + "/timings.json",
+                     revisit_timings_json(r, rep.consistency ? &*rep.consistency : nullptr));
+  double bt_end = -1;
+  for (const Execution& e : r.executions)
+    if (e.state == 0 && e.method == Method::kBacktrack)
+      bt_end = r.states.front().planning_step + e.steps;
+  files.emplace_back(
+      d + "/figure10.png",
+      plot_png("Fig. 10 counterpart (state 1, run 1): the dotted line is where backtracking ends",
+               {"largest landmark trace, m^2", "trace sum of the planning-time landmarks, m^2",
+                "robot covariance trace"},
+               {lines_for(
+                    r, [](const revisit::StepRecord& s) { return s.max_trace; }, true),
+                lines_for(
+                    r, [](const revisit::StepRecord& s) { return s.planned_trace_sum; }, true),
+                lines_for(
+                    r, [](const revisit::StepRecord& s) { return s.robot_trace; }, true)},
+               bt_end));
+  files.emplace_back(
+      d + "/figure11.png",
+      plot_png("Fig. 11 counterpart (state 1, run 1): registered landmarks", {"landmarks"},
+               {lines_for(
+                   r, [](const revisit::StepRecord& s) { return static_cast<double>(s.landmarks); },
+                   true)},
+               bt_end));
+  files.emplace_back(d + "/figure5_state1.png", map_png(r.states.front(), false));
+  for (const auto& sp : r.states)
+    files.emplace_back(d + "/figure8_state" + std::to_string(sp.state + 1) + ".png",
+                       map_png(sp, true));
+  if (Status s = io::ensure_directory(d); !s.ok()) return s;
+  const io::Overwrite ow = options.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo;
+  // timings.json is the one file that differs between identical runs: it is always replaced.
+  auto is_timings = [](const std::string& p) { return p.ends_with("/timings.json"); };
+  for (const auto& [path, bytes] : files)
+    if (!is_timings(path))
+      if (Status s = io::check_target(path, bytes, ow); !s.ok()) return s;
+  for (const auto& [path, bytes] : files) {
+    if (Status s = io::write_file_atomic(path, bytes, is_timings(path) ? io::Overwrite::kYes : ow);
+        !s.ok())
+      return s;
+    rep.files.push_back(path);
+  }
+  return rep;
+}
+
+}  // namespace scantour::planner

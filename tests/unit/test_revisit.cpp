@@ -1,0 +1,482 @@
+// The revisit planner: the asymmetric TSP solvers (GA against the exact optimum), the VLU map
+// (FFT against brute force and against the direct counts of Eq. 1-2), Algorithm 1, the EKF-SLAM
+// filter (Joseph update, symmetric positive definite covariance, NEES over Monte Carlo runs), the
+// covariance cost matrix, and the `scantour revisit` command.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <set>
+#include <string>
+
+#include "scantour/core/random.hpp"
+#include "scantour/revisit/ekf_slam.hpp"
+#include "scantour/revisit/plan.hpp"
+#include "scantour/revisit/study.hpp"
+#include "scantour/revisit/vlu.hpp"
+#include "scantour/tour/atsp.hpp"
+
+using namespace scantour;
+using namespace scantour::revisit;
+using namespace scantour::tour;
+
+namespace {
+
+std::vector<std::vector<double>> random_asymmetric(Rng& rng, int n) {
+  std::vector<std::vector<double>> c(static_cast<std::size_t>(n),
+                                     std::vector<double>(static_cast<std::size_t>(n), 0.0));
+  for (auto& row : c)
+    for (auto& v : row) v = rng.uniform(1.0, 100.0);
+  return c;
+}
+
+double brute_force(const AtspMatrix& m, RouteShape shape) {
+  std::vector<int> o(static_cast<std::size_t>(m.size()));
+  std::iota(o.begin(), o.end(), 0);
+  double best = std::numeric_limits<double>::infinity();
+  do {
+    best = std::min(best, route_cost(m, o, shape));
+  } while (std::next_permutation(o.begin() + 1, o.end()));
+  return best;
+}
+
+}  // namespace
+
+TEST(Atsp, MatrixRejectsBadInput) {
+  EXPECT_FALSE(AtspMatrix::from_rows({}).ok());
+  EXPECT_FALSE(AtspMatrix::from_rows({{0, 1}, {1}}).ok());
+  EXPECT_FALSE(AtspMatrix::from_rows({{0, -1}, {1, 0}}).ok());
+  auto bad = AtspMatrix::from_rows({{0, std::nan("")}, {1, 0}});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("(0, 1)"), std::string::npos);
+  EXPECT_TRUE(AtspMatrix::from_rows({{7, 1}, {1, 7}}).ok());  // the diagonal is ignored
+}
+
+TEST(Atsp, OptionsValidate) {
+  GaOptions g;
+  EXPECT_TRUE(g.validate().ok());
+  g.population = 10;
+  EXPECT_FALSE(g.validate().ok());
+  g.population = 8;
+  g.generations = 0;
+  EXPECT_FALSE(g.validate().ok());
+  LocalOptions l;
+  l.restarts = -1;
+  EXPECT_FALSE(l.validate().ok());
+}
+
+TEST(Atsp, ExactMatchesBruteForce) {
+  Rng rng(5);
+  for (int n = 1; n <= 8; ++n)
+    for (RouteShape shape : {RouteShape::kClosed, RouteShape::kOpen}) {
+      auto m = AtspMatrix::from_rows(random_asymmetric(rng, n));
+      ASSERT_TRUE(m.ok());
+      auto ex = solve_exact(*m, shape);
+      ASSERT_TRUE(ex.ok());
+      EXPECT_TRUE(is_valid_route(ex->order, n));
+      EXPECT_NEAR(ex->cost, brute_force(*m, shape), 1e-9) << "n " << n;
+      EXPECT_TRUE(ex->proved_optimal);
+    }
+  Rng big(1);
+  auto m = AtspMatrix::from_rows(random_asymmetric(big, kMaxExactNodes + 1));
+  ASSERT_TRUE(m.ok());
+  EXPECT_FALSE(solve_exact(*m, RouteShape::kClosed).ok());
+}
+
+TEST(Atsp, GaMatchesExactForMostSeedsAndIsNeverInvalid) {
+  int trials = 0, matched = 0;
+  for (int n = 3; n <= 9; ++n)
+    for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+      Rng rng(seed * 100 + static_cast<std::uint64_t>(n));
+      auto m = AtspMatrix::from_rows(random_asymmetric(rng, n));
+      ASSERT_TRUE(m.ok());
+      for (RouteShape shape : {RouteShape::kClosed, RouteShape::kOpen}) {
+        auto ex = solve_exact(*m, shape);
+        GaOptions o;  // the shipped defaults
+        o.seed = seed;
+        auto ga = solve_ga(*m, shape, o, StopCondition::after_seconds(30));
+        ASSERT_TRUE(ex.ok() && ga.ok());
+        ASSERT_TRUE(is_valid_route(ga->order, n)) << "n " << n << " seed " << seed;
+        EXPECT_NEAR(ga->cost, route_cost(*m, ga->order, shape), 1e-9);
+        EXPECT_GE(ga->cost, ex->cost - 1e-9);
+        ++trials;
+        if (ga->cost <= ex->cost + 1e-9) ++matched;
+      }
+    }
+  EXPECT_GE(matched, trials * 9 / 10) << matched << " of " << trials;
+}
+
+TEST(Atsp, GaIsDeterministicForASeed) {
+  Rng rng(3);
+  auto m = AtspMatrix::from_rows(random_asymmetric(rng, 20));
+  ASSERT_TRUE(m.ok());
+  GaOptions o;
+  o.seed = 9;
+  auto a = solve_ga(*m, RouteShape::kClosed, o, StopCondition::after_iterations(1u << 30));
+  auto b = solve_ga(*m, RouteShape::kClosed, o, StopCondition::after_iterations(1u << 30));
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->order, b->order);
+}
+
+TEST(Atsp, LocalSearchNeverWorsensAndMatchesExactOften) {
+  int trials = 0, matched = 0;
+  for (int n = 4; n <= 9; ++n)
+    for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+      Rng rng(seed + 1000 * static_cast<std::uint64_t>(n));
+      auto m = AtspMatrix::from_rows(random_asymmetric(rng, n));
+      ASSERT_TRUE(m.ok());
+      for (RouteShape shape : {RouteShape::kClosed, RouteShape::kOpen}) {
+        const AtspRoute nn = nearest_neighbour(*m, shape);
+        const AtspRoute ls = local_search(*m, shape, nn, StopCondition::after_seconds(10));
+        EXPECT_TRUE(is_valid_route(ls.order, n));
+        EXPECT_LE(ls.cost, nn.cost + 1e-9);
+        EXPECT_NEAR(ls.cost, route_cost(*m, ls.order, shape), 1e-9);
+        LocalOptions lo;
+        lo.seed = seed;
+        auto ils = solve_local(*m, shape, lo, StopCondition::after_seconds(10));
+        ASSERT_TRUE(ils.ok());
+        EXPECT_TRUE(is_valid_route(ils->order, n));
+        EXPECT_LE(ils->cost, ls.cost + 1e-9);
+        ++trials;
+        if (ils->cost <= solve_exact(*m, shape)->cost + 1e-9) ++matched;
+      }
+    }
+  EXPECT_GE(matched, trials * 8 / 10) << matched << " of " << trials;
+}
+
+// ---------------------------------------------------------------- VLU map
+
+TEST(Vlu, FftConvolutionMatchesDirect) {
+  GridGeometry g;
+  g.resolution = 0.5;
+  g.width = 23;
+  g.height = 17;
+  Grid2D<double> layer(g, 0.0);
+  Rng rng(2);
+  for (std::size_t k = 0; k < layer.size(); ++k) layer[k] = rng.uniform() < 0.2 ? rng.uniform() : 0;
+  for (double sigma : {0.0, kSmallErrorKernelSigma, kLargeErrorKernelSigma}) {
+    const Grid2D<double> K = sensor_kernel(0.5, 3.0, sigma);
+    const Grid2D<double> a = convolve_fft(layer, K), b = convolve_direct(layer, K);
+    double worst = 0.0;
+    for (std::size_t k = 0; k < a.size(); ++k) worst = std::max(worst, std::abs(a[k] - b[k]));
+    EXPECT_LT(worst, 1e-9) << "sigma " << sigma;
+  }
+}
+
+TEST(Vlu, KernelShape) {
+  const Grid2D<double> K = sensor_kernel(0.5, 3.0, 0.5);
+  const int h = K.width() / 2;
+  EXPECT_EQ(K.width(), K.height());
+  EXPECT_DOUBLE_EQ(K(h, h), 1.0);
+  EXPECT_DOUBLE_EQ(K(h + 5, h), 1.0);                      // 2.5 m: inside the range
+  EXPECT_NEAR(K(h + 7, h), std::exp(-0.25 / 0.5), 1e-12);  // 3.5 m: one sigma out
+  EXPECT_DOUBLE_EQ(K(0, 0), 0.0);                          // the corner, beyond 3 sigma
+}
+
+TEST(Vlu, VisibleLayerMatchesTheDirectCountsOfEq1And2) {
+  // Landmarks at cell centres with tiny covariances and a hard kernel: the convolution is the
+  // count of landmarks within the range of each cell centre.
+  GridGeometry probe;
+  probe.resolution = 0.5;
+  std::vector<LandmarkEstimate> lms;
+  Rng rng(4);
+  for (int k = 0; k < 25; ++k) {
+    LandmarkEstimate l;
+    l.mean = Eigen::Vector2d(0.25 + 0.5 * static_cast<double>(rng.below(40)),
+                             0.25 + 0.5 * static_cast<double>(rng.below(30)));
+    l.cov = Eigen::Matrix2d::Identity() * 1e-6;
+    lms.push_back(l);
+  }
+  VluOptions o;
+  o.resolution = 0.5;
+  o.max_range = 3.1;  // never exactly a distance between two cell centres
+  o.kernel_sigma = 0.0;
+  auto map = build_vlu_map(lms, o);
+  ASSERT_TRUE(map.ok()) << map.status().message();
+  const Grid2D<double> direct = visible_count_direct(map->geometry, lms, o.max_range);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < direct.size(); ++k)
+    worst = std::max(worst, std::abs(direct[k] - map->visible[k]));
+  EXPECT_LT(worst, 1e-9);
+  // Eq. 3 with these counts.
+  for (std::size_t k = 0; k < direct.size(); k += 37)
+    EXPECT_NEAR(map->vlu[k], (25 - direct[k]) * map->tr_max + map->trace_sum[k], 1e-9);
+}
+
+TEST(Vlu, MapMatchesBruteForceWithRealCovariances) {
+  std::vector<LandmarkEstimate> lms;
+  Rng rng(8);
+  for (int k = 0; k < 12; ++k) {
+    LandmarkEstimate l;
+    l.mean = Eigen::Vector2d(rng.uniform(-8, 8), rng.uniform(-6, 6));
+    const double a = rng.uniform(0.01, 0.3), b = rng.uniform(0.01, 0.3), c = rng.uniform(-1, 1);
+    l.cov << a, c * std::sqrt(a * b) * 0.5, c * std::sqrt(a * b) * 0.5, b;
+    lms.push_back(l);
+  }
+  VluOptions o;
+  o.resolution = 0.5;
+  o.max_range = 4.0;
+  o.kernel_sigma = kLargeErrorKernelSigma;
+  o.margin = 2.0;
+  auto map = build_vlu_map(lms, o);
+  ASSERT_TRUE(map.ok());
+  // Brute force: the layers by direct convolution; the mass of each Gaussian is 1.
+  const Grid2D<double> G = gaussian_layer(map->geometry, lms, {});
+  EXPECT_NEAR(std::accumulate(G.data().begin(), G.data().end(), 0.0), 12.0, 1e-9);
+  std::vector<double> tr;
+  for (const auto& l : lms) tr.push_back(l.cov.trace());
+  const Grid2D<double> K = sensor_kernel(o.resolution, o.max_range, o.kernel_sigma);
+  const Grid2D<double> vis = convolve_direct(G, K);
+  const Grid2D<double> ts = convolve_direct(gaussian_layer(map->geometry, lms, tr), K);
+  const double trmax = *std::max_element(tr.begin(), tr.end());
+  EXPECT_DOUBLE_EQ(map->tr_max, trmax);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < vis.size(); ++k)
+    worst = std::max(worst, std::abs(map->vlu[k] - ((12 - vis[k]) * trmax + ts[k])));
+  EXPECT_LT(worst, 1e-9);
+}
+
+TEST(Vlu, RejectsBadLandmarks) {
+  EXPECT_FALSE(build_vlu_map({}, VluOptions{}).ok());
+  LandmarkEstimate l;
+  l.cov << 1, 0, 0, -1;
+  EXPECT_FALSE(build_vlu_map({l}, VluOptions{}).ok());
+  l.cov = Eigen::Matrix2d::Identity();
+  l.mean.x() = std::nan("");
+  EXPECT_FALSE(build_vlu_map({l}, VluOptions{}).ok());
+  VluOptions bad;
+  bad.resolution = 0;
+  EXPECT_FALSE(bad.validate().ok());
+}
+
+// ---------------------------------------------------------------- Algorithm 1
+
+TEST(Selection, DistinctCellsEachSeeingItsLandmark) {
+  std::vector<LandmarkEstimate> lms;
+  Rng rng(6);
+  for (int k = 0; k < 30; ++k) {
+    LandmarkEstimate l;
+    l.mean = Eigen::Vector2d(rng.uniform(-15, 15), rng.uniform(-15, 15));
+    l.cov = Eigen::Matrix2d::Identity() * rng.uniform(0.005, 0.3);
+    lms.push_back(l);
+  }
+  // Two landmarks at the same place and with the same small trace: they compete for one cell.
+  lms.push_back(lms[0]);
+  lms[0].cov = lms.back().cov = Eigen::Matrix2d::Identity() * 0.001;
+  VluOptions o;
+  auto map = build_vlu_map(lms, o);
+  ASSERT_TRUE(map.ok());
+  auto sel = select_revisit_positions(*map, lms, o.max_range);
+  ASSERT_TRUE(sel.ok());
+  double mean = 0.0;
+  for (const auto& l : lms) mean += l.cov.trace() / static_cast<double>(lms.size());
+  EXPECT_NEAR(sel->mean_trace, mean, 1e-12);
+  ASSERT_FALSE(sel->landmarks.empty());
+  ASSERT_EQ(sel->landmarks.size(), sel->cells.size());
+  std::set<std::pair<int, int>> cells(sel->cells.begin(), sel->cells.end());
+  EXPECT_EQ(cells.size(), sel->cells.size()) << "cells must be distinct";
+  for (std::size_t k = 0; k < lms.size(); ++k) {
+    const bool selected = std::find(sel->landmarks.begin(), sel->landmarks.end(),
+                                    static_cast<int>(k)) != sel->landmarks.end();
+    EXPECT_EQ(selected, lms[k].cov.trace() < mean) << "landmark " << k;
+  }
+  for (std::size_t s = 0; s < sel->cells.size(); ++s) {
+    const auto [i, j] = sel->cells[s];
+    const Eigen::Vector2d c = map->geometry.center(i, j);
+    EXPECT_LT((c - lms[static_cast<std::size_t>(sel->landmarks[s])].mean).norm(), o.max_range);
+    // No free visible cell has a higher VLU than the chosen one, except cells chosen earlier.
+    for (int jj = 0; jj < map->geometry.height; ++jj)
+      for (int ii = 0; ii < map->geometry.width; ++ii) {
+        if ((map->geometry.center(ii, jj) - lms[static_cast<std::size_t>(sel->landmarks[s])].mean)
+                .norm() >= o.max_range)
+          continue;
+        const bool earlier =
+            std::find(sel->cells.begin(), sel->cells.begin() + static_cast<std::ptrdiff_t>(s),
+                      std::pair{ii, jj}) != sel->cells.begin() + static_cast<std::ptrdiff_t>(s);
+        if (!earlier) {
+          EXPECT_LE(map->vlu(ii, jj), map->vlu(i, j));
+        }
+      }
+  }
+}
+
+// ---------------------------------------------------------------- EKF-SLAM
+
+TEST(Ekf, JosephUpdateMatchesTheDenseFormula) {
+  SlamConfig c;
+  c.known_association = true;
+  EkfSlam f(c, Eigen::Vector3d(0.0, 0.0, 0.2), Eigen::Vector3d(0.04, 0.03, 0.01).asDiagonal());
+  Observation o{4.0, 0.3, 0};
+  f.update({o}, true);
+  f.predict(1.0, 0.1, 0.2);
+  const Eigen::VectorXd x = f.state();
+  const Eigen::MatrixXd P = f.cov();
+  Observation o2{3.5, 0.35, 0};
+  f.update({o2}, true);
+  // Dense textbook Joseph form.
+  const double dx = x(3) - x(0), dy = x(4) - x(1), q = dx * dx + dy * dy, r = std::sqrt(q);
+  Eigen::MatrixXd H(2, 5);
+  H << -dx / r, -dy / r, 0, dx / r, dy / r, dy / q, -dx / q, -1, -dy / q, dx / q;
+  Eigen::Matrix2d R =
+      Eigen::Vector2d(c.sigma_range * c.sigma_range, c.sigma_bearing * c.sigma_bearing)
+          .asDiagonal();
+  const Eigen::MatrixXd K = P * H.transpose() * (H * P * H.transpose() + R).inverse();
+  const Eigen::MatrixXd IKH = Eigen::MatrixXd::Identity(5, 5) - K * H;
+  const Eigen::MatrixXd Pj = IKH * P * IKH.transpose() + K * R * K.transpose();
+  EXPECT_LT((f.cov() - Pj).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(Ekf, OutboundDriveKeepsCovarianceSymmetricPositiveDefinite) {
+  auto w = make_world(WorldOptions{});
+  ASSERT_TRUE(w.ok());
+  Simulation s(*w, SlamConfig{}, 3);
+  s.drive(outbound_waypoints(), true, 1000, nullptr);
+  const EkfSlam& f = s.filter();
+  EXPECT_GT(f.num_landmarks(), 30);
+  EXPECT_LT((s.true_pose().head<2>() - Eigen::Vector2d(-20, -20)).norm(), 1e-6);
+  EXPECT_EQ(f.max_asymmetry(), 0.0);
+  EXPECT_GT(f.min_eigenvalue(), 0.0);
+  double sum = 0.0;
+  for (int k = 0; k < f.num_landmarks(); ++k) sum += f.landmark_trace(k);
+  // The noise is chosen for a trace sum of 4 to 9 m^2 at this point (docs/revisit.md).
+  EXPECT_GT(sum, 3.0);
+  EXPECT_LT(sum, 10.0);
+}
+
+TEST(Ekf, NeesWithinChiSquareBoundsOverMonteCarloRuns) {
+  auto w = make_world(WorldOptions{});
+  ASSERT_TRUE(w.ok());
+  const int runs = 24;
+  std::vector<double> robot, lm;
+  std::vector<int> dofs;
+  for (int r = 0; r < runs; ++r) {
+    Simulation s(*w, SlamConfig{}, 500 + static_cast<std::uint64_t>(r));
+    s.drive(outbound_waypoints(), true, 1000, nullptr);
+    robot.push_back(robot_nees(s.filter(), s.true_pose()));
+    lm.push_back(landmark_nees(s.filter(), *w, s.filter().num_landmarks()));
+    dofs.push_back(2 * s.filter().num_landmarks());
+  }
+  const NeesSummary rs = nees_bounds(robot, std::vector<int>(runs, 3));
+  const NeesSummary ls = nees_bounds(lm, dofs);
+  EXPECT_TRUE(rs.inside()) << rs.mean << " not in [" << rs.lower << ", " << rs.upper << "]";
+  EXPECT_TRUE(ls.inside()) << ls.mean << " not in [" << ls.lower << ", " << ls.upper << "]";
+}
+
+TEST(Ekf, ChiSquareQuantile) {
+  EXPECT_NEAR(chi2_quantile(0.975, 3), 9.348, 0.05);
+  EXPECT_NEAR(chi2_quantile(0.025, 150), 117.98, 0.1);
+  EXPECT_NEAR(chi2_quantile(0.975, 150), 185.80, 0.1);
+}
+
+TEST(Ekf, ConfigValidates) {
+  SlamConfig c;
+  EXPECT_TRUE(c.validate().ok());
+  c.gate_new = 1.0;
+  EXPECT_FALSE(c.validate().ok());
+  c = SlamConfig{};
+  c.sigma_range = -1;
+  EXPECT_NE(c.validate().message().find("sigma_range"), std::string::npos);
+}
+
+// ---------------------------------------------------------------- cost matrix and study
+
+TEST(CostMatrix, AsymmetricLocalExactAndThreadIndependent) {
+  auto w = make_world(WorldOptions{});
+  ASSERT_TRUE(w.ok());
+  Simulation s(*w, SlamConfig{}, 11);
+  s.drive(outbound_waypoints(), true, 1000, nullptr);
+  const EkfSlam& f = s.filter();
+  const std::vector<Eigen::Vector2d> nodes{f.pose().head<2>(), {-10, 12}, {5, 5}, {15, 8}};
+  CostMatrixOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  auto a = covariance_cost_matrix(f, nodes, one), b = covariance_cost_matrix(f, nodes, two);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(*a, *b);
+  double asym = 0.0;
+  for (std::size_t i = 0; i < nodes.size(); ++i)
+    for (std::size_t j = 0; j < nodes.size(); ++j) {
+      if (i == j) continue;
+      EXPECT_GT((*a)[i][j], 0.0);
+      asym = std::max(asym, std::abs((*a)[i][j] - (*a)[j][i]));
+    }
+  EXPECT_GT(asym, 1e-6) << "the covariance cost matrix should be asymmetric";
+  // Simulating only the landmarks near the leg gives the robot's marginal exactly.
+  std::vector<int> all(static_cast<std::size_t>(f.num_landmarks()));
+  std::iota(all.begin(), all.end(), 0);
+  std::vector<int> near;
+  for (int k = 0; k < f.num_landmarks(); ++k) {
+    const Eigen::Vector2d p = f.landmark(k);
+    const Eigen::Vector2d A = nodes[1], B = nodes[2];
+    const double t = std::clamp((p - A).dot(B - A) / (B - A).squaredNorm(), 0.0, 1.0);
+    if ((A + t * (B - A) - p).norm() < f.config().max_range + 0.5) near.push_back(k);
+  }
+  EXPECT_LT(near.size(), all.size());
+  EXPECT_NEAR(leg_cost(f, near, nodes[1], nodes[2]), leg_cost(f, all, nodes[1], nodes[2]), 1e-9);
+}
+
+TEST(Backtrack, StopsEveryTwoMetresBackToTheStart) {
+  std::vector<Eigen::Vector2d> traj;
+  for (int k = 0; k <= 100; ++k) traj.emplace_back(0.1 * k, 0.0);  // 10 m along x
+  const auto stops = backtrack_stops(traj, 2.0);
+  ASSERT_EQ(stops.size(), 5u);
+  EXPECT_NEAR(stops[0].x(), 8.0, 1e-9);
+  EXPECT_NEAR(stops[3].x(), 2.0, 1e-9);
+  EXPECT_NEAR(stops.back().x(), 0.0, 1e-9);
+}
+
+TEST(Study, SmallStudyIsDeterministicAcrossThreadCounts) {
+  StudyOptions o;
+  o.states = 1;
+  o.runs = 2;
+  o.controls = false;
+  o.ga.generations = 300;
+  StudyOptions o1 = o;
+  o1.threads = 1;
+  auto a = run_study(o), b = run_study(o1);
+  ASSERT_TRUE(a.ok()) << a.status().message();
+  ASSERT_TRUE(b.ok());
+  ASSERT_EQ(a->executions.size(), b->executions.size());
+  for (std::size_t k = 0; k < a->executions.size(); ++k) {
+    EXPECT_EQ(a->executions[k].order, b->executions[k].order);
+    EXPECT_EQ(a->executions[k].end_sum, b->executions[k].end_sum);
+  }
+  const StatePlan& sp = a->states[0];
+  EXPECT_GT(sp.start_sum, 3.0);
+  EXPECT_GT(sp.selection.positions.size(), 2u);
+  for (const Execution& e : a->executions) {
+    EXPECT_GT(e.min_eigenvalue, 0.0);
+    EXPECT_LT(e.ratio, 1.0) << to_string(e.method);
+    if (e.method != Method::kBacktrack) {
+      EXPECT_TRUE(is_valid_route(e.order, static_cast<int>(sp.nodes.size())));
+    }
+  }
+}
+
+TEST(Cli, RevisitOneStateOneRun) {
+  const std::string cli = SCANTOUR_CLI;
+  if (!std::filesystem::exists(cli)) GTEST_SKIP() << "the scantour CLI is not built: " << cli;
+  const auto dir = std::filesystem::temp_directory_path() / "scantour-test-revisit";
+  std::filesystem::remove_all(dir);
+  const std::string cmd =
+      cli + " --quiet revisit --states 1 --runs 1 --seed 3 -o " + dir.string() + " > /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  for (const char* f : {"table1_reduction.csv", "table3_ratio.csv", "series.csv", "summary.json",
+                        "figure10.png", "figure8_state1.png"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  // The same run again writes the same bytes (allowed); another seed would change the files, so
+  // it is refused without --overwrite (exit 1) and accepted with it.
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  const std::string other =
+      cli + " --quiet revisit --states 1 --runs 1 --seed 4 -o " + dir.string() + " 2> /dev/null";
+  EXPECT_EQ(WEXITSTATUS(std::system(other.c_str())), 1);
+  EXPECT_EQ(std::system((other + " --overwrite").c_str()), 0);
+  std::filesystem::remove_all(dir);
+}

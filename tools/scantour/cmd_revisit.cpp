@@ -1,0 +1,82 @@
+// scantour revisit [--states 6] [--runs 10] [--seed N] -o DIR: the covariance-TSP revisiting
+// study for landmark EKF-SLAM (docs/revisit.md).
+
+#include "cli.hpp"
+#include "scantour/planner/revisit_study.hpp"
+
+namespace scantour::cli {
+namespace {
+
+struct RevisitOptions {
+  int states = 6;
+  int runs = 10;
+  std::uint64_t seed = 1;
+  int threads = 2;
+  int consistency_runs = 0;
+  bool known_association = false;
+  bool no_controls = false;
+  double gate = -1.0;
+  std::string out_dir;
+  bool overwrite = false;
+};
+
+int run(const RevisitOptions& o, const GlobalOptions& g) {
+  planner::RevisitStudyOptions po;
+  po.study.states = o.states;
+  po.study.runs = o.runs;
+  po.study.seed = o.seed;
+  po.study.threads = o.threads;
+  po.study.controls = !o.no_controls;
+  po.study.slam.known_association = o.known_association;
+  if (o.gate > 0) po.study.slam.gate_associate = o.gate;
+  po.out_dir = o.out_dir;
+  po.overwrite = o.overwrite;
+  po.consistency_runs = o.consistency_runs;
+  if (Status s = po.validate(); !s.ok()) {
+    report_error(g, s);
+    return kExitUsage;
+  }
+  auto progress = [&g](const std::string& m) {
+    if (!g.quiet) std::cerr << "scantour revisit: " << m << "\n";
+  };
+  auto rep = planner::run_revisit_study(po, progress);
+  if (!rep.ok()) {
+    report_error(g, rep.status());
+    return kExitError;
+  }
+  if (g.json) {
+    std::cout << rep->summary_json;
+  } else if (!g.quiet) {
+    std::cout << rep->tables_markdown << "\n";
+    std::cout << "study: " << rep->result.seconds << " s; files in " << o.out_dir << "\n";
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Runner add_revisit(CLI::App& app, const GlobalOptions& g) {
+  auto o = std::make_shared<RevisitOptions>();
+  app.add_option("--states", o->states, "SLAM states (outbound drives with different noise)")
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--runs", o->runs, "GA runs per state, each driven with and without new landmarks")
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--seed", o->seed, "Seed of every random choice");
+  app.add_option("--threads", o->threads, "Worker threads (results do not depend on it)")
+      ->check(CLI::Range(1, 256));
+  app.add_option("--consistency", o->consistency_runs,
+                 "Also run the Monte Carlo NEES check with this many runs (0: skip)")
+      ->check(CLI::Range(0, 100000));
+  app.add_option("--gate", o->gate,
+                 "Association gate on the NIS (default 16; see docs/revisit.md)");
+  app.add_flag("--known-association", o->known_association,
+               "Associate by the true landmark identity instead of gating");
+  app.add_flag("--no-controls", o->no_controls,
+               "Skip the Euclidean-order and random-order controls");
+  app.add_option("-o,--output", o->out_dir, "Folder for the tables, series, pictures, summary.json")
+      ->required();
+  app.add_flag("--overwrite", o->overwrite, "Replace files of the same name in the folder");
+  return [o, &g] { return run(*o, g); };
+}
+
+}  // namespace scantour::cli
