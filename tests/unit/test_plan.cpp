@@ -207,6 +207,8 @@ struct RealScan {
   std::optional<double> resolution;
 };
 
+void PrintTo(const RealScan& rs, std::ostream* os) { *os << rs.name; }
+
 class RealScanPlan : public ::testing::TestWithParam<RealScan> {};
 
 // The office floor and a street, from ../shared: the CLI's exit code and files, then the same
