@@ -8,17 +8,10 @@
 #include <memory>
 #include <sstream>
 
+#include "../io/cairo_png.hpp"
 #include "scantour/io/files.hpp"
 
 namespace scantour::io {
-namespace {
-
-cairo_status_t append_bytes(void* closure, const unsigned char* data, unsigned int length) {
-  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
-  return CAIRO_STATUS_SUCCESS;
-}
-
-}  // namespace
 
 std::string encode_pgm(const GridGeometry& geo, const std::vector<CellClass>& cells) {
   std::string s = "P5\n# scantour navigability: free 254, obstacle 0, unknown 205\n" +
@@ -230,12 +223,7 @@ Result<std::string> render_map_png(const MapDrawing& d) {
   std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surface->get()),
                                                         &cairo_destroy);
   overlays(cr.get(), d, cv);
-  cairo_surface_flush(surface->get());
-  std::string png;
-  if (cairo_surface_write_to_png_stream(surface->get(), &append_bytes, &png) !=
-      CAIRO_STATUS_SUCCESS)
-    return Status::Internal("cairo could not encode the PNG");
-  return png;
+  return detail::encode_png(surface->get());
 }
 
 Result<std::string> render_map_svg(const MapDrawing& d) {
@@ -244,8 +232,9 @@ Result<std::string> render_map_svg(const MapDrawing& d) {
   if (!grid.ok()) return grid.status();
   std::string svg;
   {
-    SurfacePtr surface(cairo_svg_surface_create_for_stream(&append_bytes, &svg, cv.w, cv.h),
-                       &cairo_surface_destroy);
+    SurfacePtr surface(
+        cairo_svg_surface_create_for_stream(&detail::append_to_string, &svg, cv.w, cv.h),
+        &cairo_surface_destroy);
     std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surface.get()),
                                                           &cairo_destroy);
     // The grid goes in as one embedded image, scaled without smoothing; the rest is vector.

@@ -6,14 +6,9 @@
 #include <cmath>
 #include <memory>
 
-namespace scantour::io {
+#include "cairo_png.hpp"
 
-namespace {
-cairo_status_t append_bytes(void* closure, const unsigned char* data, unsigned int length) {
-  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
-  return CAIRO_STATUS_SUCCESS;
-}
-}  // namespace
+namespace scantour::io {
 
 Result<std::string> render_topdown_png(std::span<const Vec3f> points, const Vec3d& origin,
                                        const Scenario& scenario, const TopDownStyle& style) {
@@ -118,11 +113,7 @@ Result<std::string> render_topdown_png(std::span<const Vec3f> points, const Vec3
   cairo_stroke(c);
   cairo_move_to(c, 12, h - 14);
   cairo_show_text(c, "5 m");
-  cairo_surface_flush(surface.get());
-  std::string png;
-  if (cairo_surface_write_to_png_stream(surface.get(), &append_bytes, &png) != CAIRO_STATUS_SUCCESS)
-    return Status::Internal("cairo could not encode the PNG");
-  return png;
+  return detail::encode_png(surface.get());
 }
 
 }  // namespace scantour::io

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "../io/cairo_png.hpp"
 #include "scantour/core/version.hpp"
 #include "scantour/io/files.hpp"
 #include "scantour/io/scenario_io.hpp"
@@ -17,11 +18,6 @@ namespace {
 
 double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-cairo_status_t append(void* closure, const unsigned char* data, unsigned int length) {
-  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
-  return CAIRO_STATUS_SUCCESS;
 }
 
 /// A histogram of tour lengths with lines at ours and the paper's (the paper's Figure 3e-f).
@@ -72,11 +68,10 @@ std::string histogram_png(const std::vector<double>& costs, double ours, double 
   cairo_show_text(c, buf);
   cairo_move_to(c, w / 2 - 120, h - 8);
   cairo_show_text(c, "tour cost (red: ours, blue: paper's method)");
-  std::string png;
-  cairo_surface_write_to_png_stream(s, &append, &png);
+  auto png = io::detail::encode_png(s);
   cairo_destroy(c);
   cairo_surface_destroy(s);
-  return png;
+  return png.ok() ? std::move(png).value() : std::string();
 }
 
 }  // namespace

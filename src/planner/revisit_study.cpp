@@ -11,6 +11,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "../io/cairo_png.hpp"
 #include "scantour/io/files.hpp"
 
 namespace scantour::planner {
@@ -20,11 +21,6 @@ using revisit::Method;
 using revisit::StudyResult;
 
 namespace {
-
-cairo_status_t append_png(void* closure, const unsigned char* data, unsigned int length) {
-  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
-  return CAIRO_STATUS_SUCCESS;
-}
 
 std::string fmt(double v, int digits = 2) {
   char buf[64];
@@ -171,11 +167,10 @@ std::string plot_png(const std::string& title, const std::vector<std::string>& y
   cairo_set_font_size(c, 12);
   cairo_move_to(c, W / 2.0 - 20, H - 8);
   cairo_show_text(c, "step");
-  std::string png;
-  cairo_surface_write_to_png_stream(s, &append_png, &png);
+  auto png = io::detail::encode_png(s);
   cairo_destroy(c);
   cairo_surface_destroy(s);
-  return png;
+  return png.ok() ? std::move(png).value() : std::string();
 }
 
 /// The VLU map (grey: low = dark) with the landmarks (red: selected, yellow: not), the true
@@ -256,11 +251,10 @@ std::string map_png(const revisit::StatePlan& sp, bool overlay) {
     cairo_arc(c, X(sp.nodes[0].x()), Y(sp.nodes[0].y()), 5, 0, 6.2832);
     cairo_fill(c);
   }
-  std::string png;
-  cairo_surface_write_to_png_stream(s, &append_png, &png);
+  auto png = io::detail::encode_png(s);
   cairo_destroy(c);
   cairo_surface_destroy(s);
-  return png;
+  return png.ok() ? std::move(png).value() : std::string();
 }
 
 // ------------------------------------------------------------------ CSV
