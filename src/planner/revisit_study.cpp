@@ -383,6 +383,26 @@ std::string revisit_tables_markdown(const StudyResult& r) {
     }
     o << "\n";
   }
+  o << "\nOver all states and runs: ratio of the trace sum (Eq. 11), min / avg / max; at the "
+       "end, at the step where backtracking ends, and at the step where the same run's "
+       "Covariance TSP_fixed ends (equal steps driven); and the distance driven, m (avg).\n\n"
+    << "| method | at the end | at the backtracking end | at the TSP_fixed end | distance |\n"
+    << "|---|---|---|---|---|\n";
+  for (Method m : {Method::kCovTspFixed, Method::kCovTsp, Method::kBacktrack, Method::kEuclidFixed,
+                   Method::kRandomFixed}) {
+    const auto all = [&](double Execution::*field) {
+      return stats(pick(r, m, -1, [field](const Execution& e) { return e.*field; }));
+    };
+    const Stats a = all(&Execution::ratio);
+    if (a.n == 0) continue;
+    const Stats b = all(&Execution::ratio_at_backtrack_end);
+    const Stats c = all(&Execution::ratio_at_fixed_end);
+    const auto three = [](const Stats& x) {
+      return fmt(x.min, 3) + " / " + fmt(x.avg, 3) + " / " + fmt(x.max, 3);
+    };
+    o << "| " << revisit::to_string(m) << " | " << three(a) << " | " << three(b) << " | "
+      << three(c) << " | " << fmt(all(&Execution::distance).avg, 0) << " |\n";
+  }
   o << "\nStart of revisiting: trace sum (m^2), landmarks, revisit positions, steps driven "
        "(covariance TSP avg / backtracking).\n\n";
   head("state");
@@ -490,6 +510,7 @@ std::string revisit_summary_json(const StudyResult& r, const revisit::Consistenc
                                {"ratio", e.ratio},
                                {"reduction_at_backtracking_end", e.reduction_at_backtrack_end},
                                {"ratio_at_backtracking_end", e.ratio_at_backtrack_end},
+                               {"ratio_at_fixed_end", e.ratio_at_fixed_end},
                                {"nees_robot", e.nees_robot},
                                {"nees_landmarks", e.nees_landmarks},
                                {"landmark_dof", e.landmark_dof},
@@ -504,29 +525,31 @@ std::string revisit_summary_json(const StudyResult& r, const revisit::Consistenc
     const Stats a = stats(pick(r, m, -1, [](const Execution& e) { return e.ratio; }));
     const Stats b =
         stats(pick(r, m, -1, [](const Execution& e) { return e.ratio_at_backtrack_end; }));
+    const Stats c = stats(pick(r, m, -1, [](const Execution& e) { return e.ratio_at_fixed_end; }));
+    const Stats d = stats(pick(r, m, -1, [](const Execution& e) { return e.distance; }));
     if (a.n == 0) continue;
     agg[revisit::to_string(m)] = {
         {"executions", a.n},
         {"ratio", {{"min", a.min}, {"avg", a.avg}, {"max", a.max}}},
-        {"ratio_at_backtracking_end", {{"min", b.min}, {"avg", b.avg}, {"max", b.max}}}};
+        {"ratio_at_backtracking_end", {{"min", b.min}, {"avg", b.avg}, {"max", b.max}}},
+        {"ratio_at_fixed_end", {{"min", c.min}, {"avg", c.avg}, {"max", c.max}}},
+        {"distance", {{"min", d.min}, {"avg", d.avg}, {"max", d.max}}}};
   }
   j["aggregate"] = agg;
   j["min_eigenvalue_at_end"] = min_eig;
   if (cons) {
-    auto nees = [](const revisit::NeesSummary& s) {
-      return json{{"mean", s.mean},
-                  {"lower95", s.lower},
-                  {"upper95", s.upper},
-                  {"mean_dof", s.mean_dof},
-                  {"inside", s.inside()}};
+    auto nees = [](const revisit::NeesSummary& s, const std::vector<double>& runs) {
+      return json{{"mean", s.mean},         {"lower95", s.lower},   {"upper95", s.upper},
+                  {"mean_dof", s.mean_dof}, {"inside", s.inside()}, {"runs", runs}};
     };
-    j["consistency"] = {{"runs", cons->runs},
-                        {"robot_at_planning", nees(cons->robot_plan)},
-                        {"robot_at_end", nees(cons->robot_end)},
-                        {"landmarks_at_planning", nees(cons->landmarks_plan)},
-                        {"landmarks_at_end", nees(cons->landmarks_end)},
-                        {"min_eigenvalue", cons->min_eigenvalue},
-                        {"max_asymmetry", cons->max_asymmetry}};
+    j["consistency"] = {
+        {"runs", cons->runs},
+        {"robot_at_planning", nees(cons->robot_plan, cons->robot_plan_runs)},
+        {"robot_at_end", nees(cons->robot_end, cons->robot_end_runs)},
+        {"landmarks_at_planning", nees(cons->landmarks_plan, cons->landmarks_plan_runs)},
+        {"landmarks_at_end", nees(cons->landmarks_end, cons->landmarks_end_runs)},
+        {"min_eigenvalue", cons->min_eigenvalue},
+        {"max_asymmetry", cons->max_asymmetry}};
   }
   return j.dump(2) + "\n";
 }
@@ -553,6 +576,7 @@ Result<RevisitStudyReport> run_revisit_study(const RevisitStudyOptions& options,
   if (options.consistency_runs > 0) {
     revisit::ConsistencyOptions co;
     co.runs = options.consistency_runs;
+    co.seed = options.consistency_seed;
     co.study = options.study;
     auto c = revisit::run_consistency(co, progress);
     if (!c.ok()) return c.status();

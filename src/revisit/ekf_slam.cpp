@@ -57,6 +57,9 @@ Status SlamConfig::validate() const {
                       {"gate_new", gate_new},
                       {"filter_noise_scale", filter_noise_scale}})
     if (Status s = positive("SLAM config", n, v); !s.ok()) return s;
+  if (update_iterations < 1 || update_iterations > 100)
+    return Status::Invalid("SLAM config: update_iterations = " + std::to_string(update_iterations) +
+                           " must be in [1, 100]");
   if (min_range >= max_range)
     return Status::Invalid("SLAM config: min_range = " + std::to_string(min_range) +
                            " must be below max_range = " + std::to_string(max_range));
@@ -108,16 +111,70 @@ void EkfSlam::predict(double v, double w, double dt) {
 void EkfSlam::joseph_update(int k, const Eigen::Vector2d& z) {
   const Eigen::Index n = x_.size();
   const Eigen::Index li = 3 + 2 * k;
-  const double dx = x_(li) - x_(0), dy = x_(li + 1) - x_(1);
-  const double q = dx * dx + dy * dy, r = std::sqrt(q);
-  Eigen::Matrix<double, 2, 3> Hr;
-  Hr << -dx / r, -dy / r, 0.0, dy / q, -dx / q, -1.0;
-  Eigen::Matrix2d Hl;
-  Hl << dx / r, dy / r, -dy / q, dx / q;
-  const Eigen::Vector2d nu(z(0) - r, wrap_angle(z(1) - (std::atan2(dy, dx) - x_(2))));
   Eigen::Matrix2d R = Eigen::Matrix2d::Zero();
   R(0, 0) = cfg_.sigma_range * cfg_.sigma_range;
   R(1, 1) = cfg_.sigma_bearing * cfg_.sigma_bearing;
+  // The robot and landmark k are all that the range-bearing model sees: y = [x, y, yaw, lx, ly].
+  using Vec5 = Eigen::Matrix<double, 5, 1>;
+  using Mat25 = Eigen::Matrix<double, 2, 5>;
+  using Mat5 = Eigen::Matrix<double, 5, 5>;
+  Vec5 y0;
+  y0 << x_.head<3>(), x_.segment<2>(li);
+  // h(y) and its Jacobian; the innovation z - h(y) with the bearing wrapped.
+  const auto linearise = [&z](const Vec5& y, Mat25* H) {
+    const double dx = y(3) - y(0), dy = y(4) - y(1);
+    const double q = dx * dx + dy * dy, r = std::sqrt(q);
+    *H << -dx / r, -dy / r, 0.0, dx / r, dy / r, dy / q, -dx / q, -1.0, -dy / q, dx / q;
+    return Eigen::Vector2d(z(0) - r, wrap_angle(z(1) - (std::atan2(dy, dx) - y(2))));
+  };
+  const auto minus = [](const Vec5& a, const Vec5& b) {  // a - b, yaw wrapped
+    Vec5 d = a - b;
+    d(2) = wrap_angle(d(2));
+    return d;
+  };
+  // The linearised innovation at y: z - h(y) - H (y0 - y).
+  const auto innovation = [&](const Vec5& y, Mat25* H) {
+    const Eigen::Vector2d nu = linearise(y, H);
+    return Eigen::Vector2d(nu - *H * minus(y0, y));
+  };
+  Mat25 H;
+  Vec5 y = y0;
+  if (cfg_.update_iterations > 1) {
+    // The iterated EKF: Gauss-Newton on J(y) = |y - y0|^2_{P5^-1} + |z - h(y)|^2_{R^-1} in the
+    // five coordinates (the rest of the state follows linearly), with step halving so that J
+    // never grows. The final update below relinearises at the last iterate.
+    Mat5 P5;
+    P5 << P_.topLeftCorner<3, 3>(), P_.block<3, 2>(0, li), P_.block<2, 3>(li, 0),
+        P_.block<2, 2>(li, li);
+    const Eigen::LDLT<Mat5> P5f(P5);
+    const Eigen::Matrix2d Rinv = R.inverse();
+    const auto J = [&](const Vec5& v) {
+      Mat25 Hv;
+      const Eigen::Vector2d nu = linearise(v, &Hv);
+      const Vec5 d = minus(v, y0);
+      return d.dot(P5f.solve(d)) + nu.dot(Rinv * nu);
+    };
+    double Jy = J(y);
+    for (int it = 1; it < cfg_.update_iterations; ++it) {
+      const Eigen::Vector2d nu = innovation(y, &H);
+      const Eigen::Matrix2d S = H * P5 * H.transpose() + R;
+      const Vec5 step = minus(y0 + P5 * H.transpose() * S.ldlt().solve(nu), y);
+      double alpha = 1.0, Jn = J(y + step);
+      while (Jn > Jy && alpha > 1.0 / 64.0) {
+        alpha *= 0.5;
+        Jn = J(y + alpha * step);
+      }
+      if (Jn > Jy) break;
+      y += alpha * step;
+      y(2) = wrap_angle(y(2));
+      const bool converged = Jy - Jn <= 1e-12 * (1.0 + Jy);
+      Jy = Jn;
+      if (converged) break;
+    }
+  }
+  const Eigen::Vector2d nu = innovation(y, &H);
+  const Eigen::Matrix<double, 2, 3> Hr = H.leftCols<3>();
+  const Eigen::Matrix2d Hl = H.rightCols<2>();
   // PHt = P H^T, using the sparsity of H (only the robot and landmark k columns).
   Eigen::MatrixXd PHt = P_.leftCols<3>() * Hr.transpose();
   PHt.noalias() += P_.middleCols(li, 2) * Hl.transpose();

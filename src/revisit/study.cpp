@@ -316,6 +316,18 @@ Result<StudyResult> run_study(const StudyOptions& o, const Progress& progress) {
       e.ratio_at_backtrack_end = e.start_sum > 0 ? e.sum_at_backtrack_end / e.start_sum : 0.0;
     }
   }
+  // The step where each (state, run)'s Covariance TSP_fixed ends; run 0's for single runs.
+  for (Execution& e : res.executions) {
+    int ref_steps = -1;
+    for (const Execution& f : res.executions)
+      if (f.method == Method::kCovTspFixed && f.state == e.state && f.run == e.run)
+        ref_steps = f.steps;
+    const std::size_t at =
+        ref_steps < 0
+            ? e.series.size() - 1
+            : std::min<std::size_t>(static_cast<std::size_t>(ref_steps), e.series.size() - 1);
+    e.ratio_at_fixed_end = e.start_sum > 0 ? e.series[at].planned_trace_sum / e.start_sum : 0.0;
+  }
   res.world = W;
   for (auto& p : planned) res.states.push_back(std::move(p->plan));
   res.seconds = seconds_since(t0);

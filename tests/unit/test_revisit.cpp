@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <numeric>
 #include <set>
 #include <string>
@@ -110,6 +111,9 @@ TEST(Atsp, GaMatchesExactForMostSeedsAndIsNeverInvalid) {
         if (ga->cost <= ex->cost + 1e-9) ++matched;
       }
     }
+  RecordProperty("ga_matched_exact", matched);
+  RecordProperty("trials", trials);
+  std::cout << "GA matched the exact optimum on " << matched << " of " << trials << " instances\n";
   EXPECT_GE(matched, trials * 9 / 10) << matched << " of " << trials;
 }
 
@@ -331,6 +335,40 @@ TEST(Ekf, JosephUpdateMatchesTheDenseFormula) {
   const Eigen::MatrixXd IKH = Eigen::MatrixXd::Identity(5, 5) - K * H;
   const Eigen::MatrixXd Pj = IKH * P * IKH.transpose() + K * R * K.transpose();
   EXPECT_LT((f.cov() - Pj).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(Ekf, IteratedUpdateReachesTheMapEstimate) {
+  // One observation of a landmark in a strongly non-linear set-up (large heading and landmark
+  // uncertainty, close range). The iterated update converges to the minimiser of
+  // J(x) = (x - x0)' P0^-1 (x - x0) + (z - h(x))' R^-1 (z - h(x)), so the gradient of J vanishes
+  // there (up to the final relinearised step); the single EKF step leaves a clearly non-zero
+  // gradient. Undamped Gauss-Newton cycles on this case.
+  auto run = [](int iterations) {
+    SlamConfig c;
+    c.known_association = true;
+    c.update_iterations = iterations;
+    EkfSlam f(c, Eigen::Vector3d(0.0, 0.0, 0.0), Eigen::Vector3d(0.3, 0.3, 0.15).asDiagonal());
+    f.update({Observation{2.5, 0.4, 0}}, true);
+    const Eigen::VectorXd x0 = f.state();
+    const Eigen::MatrixXd P0 = f.cov();
+    const Eigen::Vector2d z(2.2, 0.6);
+    f.update({Observation{z(0), z(1), 0}}, true);
+    const Eigen::VectorXd x = f.state();
+    const double dx = x(3) - x(0), dy = x(4) - x(1), q = dx * dx + dy * dy, r = std::sqrt(q);
+    Eigen::MatrixXd H(2, 5);
+    H << -dx / r, -dy / r, 0, dx / r, dy / r, dy / q, -dx / q, -1, -dy / q, dx / q;
+    const Eigen::Vector2d nu(z(0) - r, revisit::wrap_angle(z(1) - (std::atan2(dy, dx) - x(2))));
+    const Eigen::Matrix2d Rinv = Eigen::Vector2d(1.0 / (c.sigma_range * c.sigma_range),
+                                                 1.0 / (c.sigma_bearing * c.sigma_bearing))
+                                     .asDiagonal();
+    Eigen::VectorXd d = x - x0;
+    d(2) = revisit::wrap_angle(d(2));
+    const Eigen::VectorXd grad = P0.ldlt().solve(d) - H.transpose() * Rinv * nu;
+    return grad.norm() / (H.transpose() * Rinv * nu).norm();
+  };
+  const double ekf = run(1), iekf = run(50);
+  EXPECT_GT(ekf, 1e-2) << "the set-up should be non-linear enough to tell the two apart";
+  EXPECT_LT(iekf, 1e-4) << "single step " << ekf;
 }
 
 TEST(Ekf, OutboundDriveKeepsCovarianceSymmetricPositiveDefinite) {

@@ -13,9 +13,11 @@ struct RevisitOptions {
   std::uint64_t seed = 1;
   int threads = 2;
   int consistency_runs = 0;
+  std::uint64_t consistency_seed = 1000;
   bool known_association = false;
   bool no_controls = false;
   double gate = -1.0;
+  revisit::SlamConfig slam;  // the simulator's step and noise (defaults: docs/revisit.md)
   std::string out_dir;
   bool overwrite = false;
 };
@@ -27,11 +29,13 @@ int run(const RevisitOptions& o, const GlobalOptions& g) {
   po.study.seed = o.seed;
   po.study.threads = o.threads;
   po.study.controls = !o.no_controls;
+  po.study.slam = o.slam;
   po.study.slam.known_association = o.known_association;
   if (o.gate > 0) po.study.slam.gate_associate = o.gate;
   po.out_dir = o.out_dir;
   po.overwrite = o.overwrite;
   po.consistency_runs = o.consistency_runs;
+  po.consistency_seed = o.consistency_seed;
   if (Status s = po.validate(); !s.ok()) {
     report_error(g, s);
     return kExitUsage;
@@ -67,8 +71,28 @@ Runner add_revisit(CLI::App& app, const GlobalOptions& g) {
   app.add_option("--consistency", o->consistency_runs,
                  "Also run the Monte Carlo NEES check with this many runs (0: skip)")
       ->check(CLI::Range(0, 100000));
+  app.add_option("--consistency-seed", o->consistency_seed,
+                 "Seed of the Monte Carlo runs of the NEES check (default 1000)");
   app.add_option("--gate", o->gate,
                  "Association gate on the NIS (default 16; see docs/revisit.md)");
+  app.add_option("--dt", o->slam.dt, "Simulation step, s (the robot drives 1 m/s)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--sigma-speed", o->slam.sigma_speed, "Odometry speed noise, m/s")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--sigma-turn", o->slam.sigma_turn, "Odometry turn-rate noise, rad/s")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--sigma-range", o->slam.sigma_range, "Range noise, m")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--sigma-bearing", o->slam.sigma_bearing, "Bearing noise, rad")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--filter-noise-scale", o->slam.filter_noise_scale,
+                 "The filter's odometry noise over the true noise (stabilising noise)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--update-iterations", o->slam.update_iterations,
+                 "Iterations of each observation's update (1: EKF; more: iterated EKF)")
+      ->check(CLI::Range(1, 100));
+  app.add_option("--min-range", o->slam.min_range, "No returns closer than this, m")
+      ->check(CLI::PositiveNumber);
   app.add_flag("--known-association", o->known_association,
                "Associate by the true landmark identity instead of gating");
   app.add_flag("--no-controls", o->no_controls,

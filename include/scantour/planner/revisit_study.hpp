@@ -4,6 +4,7 @@
 // revisit positions and the tour (its Figures 5 and 8), and summary.json. The computation is
 // revisit::run_study; this adds the files. See docs/revisit.md.
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -19,6 +20,7 @@ struct RevisitStudyOptions {
   bool overwrite = false;  ///< replace files that differ from what would be written
   /// Also run the Monte Carlo NEES check with this many runs (0: skip it).
   int consistency_runs = 0;
+  std::uint64_t consistency_seed = 1000;  ///< seeds of the Monte Carlo runs derive from this
   Status validate() const;
 };
 

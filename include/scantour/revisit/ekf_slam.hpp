@@ -46,6 +46,9 @@ struct SlamConfig {
   /// The filter's odometry noise is the true noise times this (stabilising noise against the
   /// linearisation overconfidence of EKF-SLAM; 1 = the true noise). See docs/revisit.md.
   double filter_noise_scale = 2.0;
+  /// Gauss-Newton iterations of each observation's update (1 = the plain EKF; more = the
+  /// iterated EKF, relinearising the range-bearing model at the updated robot and landmark).
+  int update_iterations = 1;
   bool known_association = false;
   Status validate() const;
 };
@@ -97,10 +100,7 @@ class EkfSlam {
   Eigen::VectorXd x_;
   Eigen::MatrixXd P_;
   std::vector<int> truth_;
-  std::vector<int> by_truth_;
-  Eigen::VectorXd first_;                            ///< first estimates of the landmarks (FEJ)
-  Eigen::Vector3d prior_ = Eigen::Vector3d::Zero();  ///< the last propagated robot estimate
-  bool has_prior_ = false;  ///< truth index -> landmark, -1 (known association)
+  std::vector<int> by_truth_;  ///< truth index -> landmark, -1 (known association)
 };
 
 /// Wraps an angle to (-pi, pi].

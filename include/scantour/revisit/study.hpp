@@ -53,6 +53,9 @@ struct Execution {
   double start_sum = 0.0, end_sum = 0.0, sum_at_backtrack_end = 0.0;
   double reduction = 0.0, ratio = 0.0;  ///< Eq. 10 and Eq. 11 at the end
   double reduction_at_backtrack_end = 0.0, ratio_at_backtrack_end = 0.0;
+  /// Eq. 11 at the step where the same state's and run's Covariance TSP_fixed execution ends
+  /// (run 0's for backtracking and the Euclidean control): the controls at equal steps driven.
+  double ratio_at_fixed_end = 0.0;
   int steps = 0;
   double distance = 0.0;
   double nees_robot = 0.0, nees_landmarks = 0.0;  ///< at the end (planning-time landmarks)
