@@ -1,7 +1,7 @@
 // The revisit study (Ryu 2019) reproduced: the full study (6 states x 10 GA runs x 2 variants,
 // backtracking and the two controls), the one-state-one-run study, and the Monte Carlo NEES check
-// (default filter, and the association gate of 4 for comparison). Prints a table and
-// writes JSON:
+// (default filter in three batches and pooled, and the association gate of 4 for
+// comparison). Prints a table and writes JSON:
 //   build/bin/bench_revisit [--out benchmarks/results/revisit-cpp-2core.json] [--states 6]
 //                           [--runs 10] [--mc 50] [--no-gate-comparison] [--threads 2]
 
@@ -108,52 +108,66 @@ int main(int argc, char** argv) {
       o.states, o.runs, full->executions.size(), full_seconds, small_seconds);
   std::cout << planner::revisit_tables_markdown(*full);
 
-  // Aggregates over every state and run.
-  std::printf(
-      "\nOver all states and runs: trace-sum ratio end/start  min / avg / max   (at the "
-      "step backtracking ends)\n");
-  for (Method m : {Method::kCovTspFixed, Method::kCovTsp, Method::kBacktrack, Method::kEuclidFixed,
-                   Method::kRandomFixed}) {
-    std::vector<double> a, b;
-    for (const Execution& e : full->executions)
-      if (e.method == m) a.push_back(e.ratio), b.push_back(e.ratio_at_backtrack_end);
-    if (a.empty()) continue;
-    auto mm = [](const std::vector<double>& v) {
-      double lo = v[0], hi = v[0], s = 0;
-      for (double x : v) lo = std::min(lo, x), hi = std::max(hi, x), s += x;
-      return std::array<double, 3>{lo, s / static_cast<double>(v.size()), hi};
-    };
-    const auto A = mm(a), B = mm(b);
-    std::printf("  %-22s %.3f / %.3f / %.3f   (%.3f / %.3f / %.3f)  n=%zu\n", to_string(m), A[0],
-                A[1], A[2], B[0], B[1], B[2], a.size());
-  }
   result["study"] = nlohmann::json::parse(planner::revisit_summary_json(*full, nullptr));
   result["study_timings"] = nlohmann::json::parse(planner::revisit_timings_json(*full, nullptr));
   result["study_seconds"] = full_seconds;
   result["one_state_one_run_seconds"] = small_seconds;
 
-  // Consistency.
+  // Consistency: three batches of `mc` runs (seeds derived from 1000, 2000 and 3000), each
+  // against its own bounds, and all of them pooled. The robot NEES is heavy-tailed, so batches
+  // differ more than chi-square predicts (docs/revisit.md).
   if (mc >= 2) {
-    ConsistencyOptions co;
-    co.runs = mc;
-    co.study = o;
-    auto c = run_consistency(co);
-    if (!c.ok()) {
-      std::cerr << c.status().message() << "\n";
-      return 1;
+    result["consistency_batches"] = nlohmann::json::array();
+    ConsistencyResult pooled;
+    for (std::uint64_t seed : {1000, 2000, 3000}) {
+      ConsistencyOptions co;
+      co.runs = mc;
+      co.seed = seed;
+      co.study = o;
+      auto c = run_consistency(co);
+      if (!c.ok()) {
+        std::cerr << c.status().message() << "\n";
+        return 1;
+      }
+      const std::string name = "default filter, batch seed " + std::to_string(seed);
+      print_consistency(name.c_str(), *c);
+      nlohmann::json cj = consistency_json(*c);
+      cj["seed"] = seed;
+      cj["gate_associate"] = o.slam.gate_associate;
+      result["consistency_batches"].push_back(cj);
+      const auto append = [](std::vector<double>& to, const std::vector<double>& from) {
+        to.insert(to.end(), from.begin(), from.end());
+      };
+      append(pooled.robot_plan_runs, c->robot_plan_runs);
+      append(pooled.robot_end_runs, c->robot_end_runs);
+      append(pooled.landmarks_plan_runs, c->landmarks_plan_runs);
+      append(pooled.landmarks_end_runs, c->landmarks_end_runs);
+      pooled.dof_runs.insert(pooled.dof_runs.end(), c->dof_runs.begin(), c->dof_runs.end());
+      pooled.runs += c->runs;
+      pooled.seconds += c->seconds;
+      pooled.min_eigenvalue =
+          seed == 1000 ? c->min_eigenvalue : std::min(pooled.min_eigenvalue, c->min_eigenvalue);
+      pooled.max_asymmetry = std::max(pooled.max_asymmetry, c->max_asymmetry);
     }
-    print_consistency("default filter", *c);
-    result["consistency"] = consistency_json(*c);
+    const std::vector<int> three(pooled.robot_plan_runs.size(), 3);
+    pooled.robot_plan = nees_bounds(pooled.robot_plan_runs, three);
+    pooled.robot_end = nees_bounds(pooled.robot_end_runs, three);
+    pooled.landmarks_plan = nees_bounds(pooled.landmarks_plan_runs, pooled.dof_runs);
+    pooled.landmarks_end = nees_bounds(pooled.landmarks_end_runs, pooled.dof_runs);
+    print_consistency("default filter, the three batches pooled", pooled);
+    result["consistency"] = consistency_json(pooled);
     result["consistency"]["gate_associate"] = o.slam.gate_associate;
     if (gate_comparison) {
-      ConsistencyOptions c4 = co;
+      ConsistencyOptions c4;
+      c4.runs = mc;
+      c4.study = o;
       c4.study.slam.gate_associate = 4.0;
       auto g4 = run_consistency(c4);
       if (!g4.ok()) {
         std::cerr << g4.status().message() << "\n";
         return 1;
       }
-      print_consistency("association gate NIS < 4 (the issue's value)", *g4);
+      print_consistency("association gate NIS < 4 (the issue's value), batch seed 1000", *g4);
       result["consistency_gate4"] = consistency_json(*g4);
     }
   }

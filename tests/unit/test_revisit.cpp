@@ -316,6 +316,7 @@ TEST(Selection, DistinctCellsEachSeeingItsLandmark) {
 TEST(Ekf, JosephUpdateMatchesTheDenseFormula) {
   SlamConfig c;
   c.known_association = true;
+  c.update_iterations = 1;  // the plain EKF: linearised at the prior
   EkfSlam f(c, Eigen::Vector3d(0.0, 0.0, 0.2), Eigen::Vector3d(0.04, 0.03, 0.01).asDiagonal());
   Observation o{4.0, 0.3, 0};
   f.update({o}, true);
@@ -421,6 +422,9 @@ TEST(Ekf, ConfigValidates) {
   c = SlamConfig{};
   c.sigma_range = -1;
   EXPECT_NE(c.validate().message().find("sigma_range"), std::string::npos);
+  c = SlamConfig{};
+  c.update_iterations = 0;
+  EXPECT_NE(c.validate().message().find("update_iterations"), std::string::npos);
 }
 
 // ---------------------------------------------------------------- cost matrix and study
@@ -496,6 +500,20 @@ TEST(Study, SmallStudyIsDeterministicAcrossThreadCounts) {
       EXPECT_TRUE(is_valid_route(e.order, static_cast<int>(sp.nodes.size())));
     }
   }
+}
+
+TEST(Cli, RevisitRefusesBadSimulatorOptions) {
+  const std::string cli = SCANTOUR_CLI;
+  if (!std::filesystem::exists(cli)) GTEST_SKIP() << "the scantour CLI is not built: " << cli;
+  const auto dir = std::filesystem::temp_directory_path() / "scantour-test-revisit-bad";
+  std::filesystem::remove_all(dir);
+  for (const char* bad : {"--dt -0.1", "--dt nan", "--sigma-bearing 0", "--update-iterations 0",
+                          "--min-range 9", "--filter-noise-scale -2", "--gate 30"}) {
+    const std::string cmd = cli + " --quiet revisit --states 1 --runs 1 " + bad + " -o " +
+                            dir.string() + " > /dev/null 2>&1";
+    EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 2) << bad;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir)) << "nothing is written on bad options";
 }
 
 TEST(Cli, RevisitOneStateOneRun) {

@@ -48,7 +48,7 @@ struct SlamConfig {
   double filter_noise_scale = 2.0;
   /// Gauss-Newton iterations of each observation's update (1 = the plain EKF; more = the
   /// iterated EKF, relinearising the range-bearing model at the updated robot and landmark).
-  int update_iterations = 1;
+  int update_iterations = 5;
   bool known_association = false;
   Status validate() const;
 };
