@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <limits>
 
 #include "bench_common.hpp"
 #include "scantour/planner/revisit_study.hpp"
@@ -119,6 +120,7 @@ int main(int argc, char** argv) {
   if (mc >= 2) {
     result["consistency_batches"] = nlohmann::json::array();
     ConsistencyResult pooled;
+    pooled.min_eigenvalue = std::numeric_limits<double>::infinity();
     for (std::uint64_t seed : {1000, 2000, 3000}) {
       ConsistencyOptions co;
       co.runs = mc;
@@ -145,8 +147,7 @@ int main(int argc, char** argv) {
       pooled.dof_runs.insert(pooled.dof_runs.end(), c->dof_runs.begin(), c->dof_runs.end());
       pooled.runs += c->runs;
       pooled.seconds += c->seconds;
-      pooled.min_eigenvalue =
-          seed == 1000 ? c->min_eigenvalue : std::min(pooled.min_eigenvalue, c->min_eigenvalue);
+      pooled.min_eigenvalue = std::min(pooled.min_eigenvalue, c->min_eigenvalue);
       pooled.max_asymmetry = std::max(pooled.max_asymmetry, c->max_asymmetry);
     }
     const std::vector<int> three(pooled.robot_plan_runs.size(), 3);
