@@ -55,6 +55,7 @@ int main(int argc, char** argv) {
       (std::filesystem::temp_directory_path() / ("scantour-bench-plan-" + std::to_string(getpid())))
           .string();
   nlohmann::json out = {{"benchmark", "plan"}, {"machine", bench::machine()}, {"reps", reps}};
+  std::vector<std::string> smoothing_rows;
   std::printf("%-12s | %6s %6s %6s %6s %6s %6s %6s | %7s %7s %7s | %s\n", "scene", "load", "octree",
               "navig", "visib", "tour", "drive", "write", "median", "min", "max", "tour result");
   for (const Scene& s : scenes) {
@@ -113,8 +114,34 @@ int main(int argc, char** argv) {
                              {"cost", last.cost},
                              {"stops", last.stops.size()},
                              {"tour_status", tour::to_string(last.tour_status)},
-                             {"arcs_planned", last.arcs_planned}});
+                             {"arcs_planned", last.arcs_planned},
+                             {"smoothing",
+                              {{"heading_change_before", last.smoothing.heading_change_before},
+                               {"heading_change_after", last.smoothing.heading_change_after},
+                               {"length_before", last.smoothing.length_before},
+                               {"length_after", last.smoothing.length_after},
+                               {"max_curvature_after", last.smoothing.max_curvature_after},
+                               {"min_clearance_before", last.smoothing.min_clearance_before},
+                               {"min_clearance_after", last.smoothing.min_clearance_after},
+                               {"poses", last.smoothing.poses},
+                               {"poses_moved", last.smoothing.moved}}}});
+    char row[256];
+    std::snprintf(row, sizeof row,
+                  "%-12s | %8.2f %8.2f (%5.1f%%) | %8.2f %8.2f | %5.3f | %5.2f %5.2f | %zu/%zu",
+                  s.name.c_str(), last.smoothing.heading_change_before,
+                  last.smoothing.heading_change_after,
+                  100.0 * (1.0 - last.smoothing.heading_change_after /
+                                     std::max(1e-12, last.smoothing.heading_change_before)),
+                  last.smoothing.length_before, last.smoothing.length_after,
+                  last.smoothing.max_curvature_after, last.smoothing.min_clearance_before,
+                  last.smoothing.min_clearance_after, last.smoothing.moved, last.smoothing.poses);
+    smoothing_rows.emplace_back(row);
   }
+  std::printf(
+      "\nsmoothing of the drive: summed |heading change| (rad) before, after (reduction) | length "
+      "(m) before, after | largest curvature after (1/m) | smallest clearance before, after "
+      "(m) | poses moved\n");
+  for (const auto& r : smoothing_rows) std::printf("%s\n", r.c_str());
   std::filesystem::remove_all(tmp);
   std::printf(
       "seconds; median of %d runs per scene; cloud to written files (plan.json, "

@@ -56,6 +56,7 @@ scantour_library(scantour_motion SOURCES
   motion/distance_field.cpp
   motion/hybrid_astar.cpp
   motion/ompl_baseline.cpp
+  motion/smoother.cpp
   motion/vehicle.cpp)
 target_link_libraries(scantour_motion PUBLIC scantour_core scantour_density)
 target_include_directories(scantour_motion SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})

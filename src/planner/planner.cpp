@@ -98,6 +98,7 @@ Status PlannerOptions::validate() const {
   if (prove_max_nodes < 0) return Status::Invalid("planner: prove_max_nodes must be >= 0");
   if (resolution && (!(*resolution > 0.0) || !std::isfinite(*resolution)))
     return Status::Invalid("planner: resolution must be > 0");
+  if (auto st = smoothing.validate(); !st.ok()) return st.with_context("planner");
   return Status::Ok();
 }
 
@@ -236,6 +237,7 @@ Result<Plan> Planner::plan(const std::string& scan) {
 
   // The drive: the cached arcs of the tour, leg by leg with the arrival headings.
   const auto t_drive = std::chrono::steady_clock::now();
+  const auto* hybrid = dynamic_cast<const motion::HybridAStar*>(arcs_.get());
   std::vector<char> observed(scenario_.pois.size(), 0);
   int at = 0;
   double yaw = scenario_.start.yaw;
@@ -249,8 +251,10 @@ Result<Plan> Planner::plan(const std::string& scan) {
     leg.cost = arc->cost;
     leg.gear_changes = arc->gear_changes;
     leg.first_pose = plan.drive.size();
-    for (std::size_t i = plan.drive.empty() ? 0 : 1; i < arc->path.size(); ++i)
-      plan.drive.push_back(arc->path[i]);
+    std::vector<PathPose> path = arc->path;
+    if (hybrid) plan.smoothing += motion::smooth_path(path, hybrid->checker(), options_.smoothing);
+    for (std::size_t i = plan.drive.empty() ? 0 : 1; i < path.size(); ++i)
+      plan.drive.push_back(path[i]);
     leg.last_pose = plan.drive.empty() ? 0 : plan.drive.size() - 1;
     plan.legs.push_back(leg);
     plan.length += leg.length;
@@ -335,6 +339,17 @@ std::string plan_json(const Plan& plan, const planner::MapJob& job) {
       {"arcs_full_graph", plan.arcs_full_graph},
       {"stops", stops},
       {"legs", legs},
+      {"smoothing",
+       {{"poses", plan.smoothing.poses},
+        {"poses_moved", plan.smoothing.moved},
+        {"length_before", plan.smoothing.length_before},
+        {"length_after", plan.smoothing.length_after},
+        {"heading_change_before", plan.smoothing.heading_change_before},
+        {"heading_change_after", plan.smoothing.heading_change_after},
+        {"max_curvature_before", plan.smoothing.max_curvature_before},
+        {"max_curvature_after", plan.smoothing.max_curvature_after},
+        {"min_clearance_before", plan.smoothing.min_clearance_before},
+        {"min_clearance_after", plan.smoothing.min_clearance_after}}},
       {"drive_columns", {"x", "y", "yaw", "gear"}},
       {"drive", drive},
       {"unobserved", un},

@@ -11,6 +11,7 @@
 #include "scantour/io/scenario_io.hpp"
 #include "scantour/motion/curves.hpp"
 #include "scantour/motion/hybrid_astar.hpp"
+#include "scantour/motion/smoother.hpp"
 #include "scantour/planner/map_job.hpp"
 
 namespace scantour {
@@ -552,6 +553,140 @@ TEST(ArcCache, SameKeySameArcAndThreadSafe) {
     });
   for (auto& th : pool) th.join();
   for (const auto* p : got) EXPECT_EQ(p, got[0]);
+}
+
+// ---- Smoothing of the drive (motion/smoother.hpp) ----
+
+/// A drive along y = yc + a sin(2 pi x / wl), x from x0 to x1, poses `ds` apart, headings along
+/// the curve: the lattice wobble the smoother must iron out.
+std::vector<PathPose> wobbly_drive(double x0, double x1, double yc, double a, double wl,
+                                   double ds) {
+  std::vector<PathPose> p;
+  for (double x = x0; x <= x1 + 1e-9; x += ds) {
+    const double k = 2.0 * std::numbers::pi / wl;
+    p.push_back({x, yc + a * std::sin(k * x), std::atan(a * k * std::cos(k * x)), false});
+  }
+  return p;
+}
+
+/// The smoother's rules, checked independently of its own code: the ends and the cusps (and
+/// their neighbours) as they were, every pose and every midpoint on free cells, the curvature
+/// within the vehicle's (or what it was), no pose nearer than its floor.
+void expect_smoothing_rules(const density::NavigabilityGrid& g, const VehicleParams& v,
+                            const std::vector<PathPose>& before, const std::vector<PathPose>& after,
+                            const motion::SmootherOptions& opt) {
+  ASSERT_EQ(before.size(), after.size());
+  const std::size_t n = before.size();
+  auto same = [](const PathPose& a, const PathPose& b) {
+    return a.x == b.x && a.y == b.y && a.yaw == b.yaw && a.reverse == b.reverse;
+  };
+  for (std::size_t i : {std::size_t{0}, std::size_t{1}, n - 2, n - 1})
+    EXPECT_TRUE(same(before[i], after[i])) << "end pose " << i << " moved";
+  double min0 = INFINITY;
+  for (const auto& p : before) min0 = std::min(min0, motion::interpolated_clearance(g, p.x, p.y));
+  for (std::size_t i = 1; i + 1 < n; ++i) {
+    EXPECT_EQ(before[i].reverse, after[i].reverse) << "gear changed at " << i;
+    if (before[i].reverse != before[i + 1].reverse) {
+      for (std::size_t k = i - 1; k <= i + 1; ++k)
+        EXPECT_TRUE(same(before[k], after[k])) << "cusp pose " << k << " moved";
+    }
+  }
+  const double kmax = 1.02 / v.min_turning_radius + 1e-9;
+  for (std::size_t i = 0; i < n; ++i) {
+    const PathPose& p = after[i];
+    ASSERT_TRUE(footprint_on_free_cells(g, v, p)) << "pose " << i << " at " << p.x << ", " << p.y;
+    if (same(before[i], p)) continue;
+    EXPECT_LE(std::hypot(p.x - before[i].x, p.y - before[i].y), opt.max_shift + 1e-9);
+    const double c0 = motion::interpolated_clearance(g, before[i].x, before[i].y);
+    EXPECT_GE(motion::interpolated_clearance(g, p.x, p.y) + 1e-9,
+              std::min(c0, std::max(min0, opt.comfort_clearance)))
+        << "pose " << i << " came nearer to an obstacle";
+    for (std::size_t s : {i, i + 1}) {
+      if (s < 1 || s >= n) continue;
+      const PathPose &a = after[s - 1], &b = after[s];
+      const double chord = std::hypot(b.x - a.x, b.y - a.y);
+      const double k = std::abs(wrap_angle(b.yaw - a.yaw)) / chord;
+      const double k0 = std::abs(wrap_angle(before[s].yaw - before[s - 1].yaw)) /
+                        std::hypot(before[s].x - before[s - 1].x, before[s].y - before[s - 1].y);
+      EXPECT_LE(k, std::max(kmax, k0 + 1e-9)) << "segment " << s;
+      PathPose mid{0.5 * (a.x + b.x), 0.5 * (a.y + b.y),
+                   wrap_angle(a.yaw + 0.5 * wrap_angle(b.yaw - a.yaw)), b.reverse};
+      EXPECT_TRUE(footprint_on_free_cells(g, v, mid)) << "between poses " << s - 1 << " and " << s;
+    }
+  }
+}
+
+TEST(Smoother, IronsOutAWobbleInTheOpenAndKeepsTheEnds) {
+  VehicleParams v;
+  World w = make_world(box_room(0, 0, 20, 20), v);
+  motion::FootprintChecker checker(*w.grid, v);
+  const auto before = wobbly_drive(2.0, 18.0, 10.0, 0.15, 4.0, 0.1);
+  auto after = before;
+  motion::SmootherOptions opt;
+  const auto st = motion::smooth_path(after, checker, opt);
+  expect_smoothing_rules(*w.grid, v, before, after, opt);
+  EXPECT_NEAR(st.heading_change_before, motion::heading_change(before), 1e-12);
+  EXPECT_NEAR(st.heading_change_after, motion::heading_change(after), 1e-12);
+  // The wobble's heading swings (about 16 m / 4 m x 4 x 0.23 rad = 3.7 rad) mostly gone.
+  EXPECT_GT(st.heading_change_before, 3.0);
+  EXPECT_LT(st.heading_change_after, 0.25 * st.heading_change_before);
+  EXPECT_LT(st.length_after, st.length_before);
+  EXPECT_GT(st.moved, before.size() / 2);
+  // Off: nothing moves.
+  auto off = before;
+  opt.enabled = false;
+  const auto none = motion::smooth_path(off, checker, opt);
+  EXPECT_EQ(none.moved, 0u);
+  for (std::size_t i = 0; i < off.size(); ++i) EXPECT_EQ(off[i].y, before[i].y);
+}
+
+TEST(Smoother, NeverComesNearerToAWallThanItWas) {
+  // A corridor 1.6 m wide for a 0.8 m wide vehicle, and a wobble that brushes both walls:
+  // straightening it must not take a pose nearer a wall than the wobble's own nearest pass.
+  VehicleParams v;
+  World w = make_world(box_room(0, 0, 16, 1.6), v);
+  motion::FootprintChecker checker(*w.grid, v);
+  const auto before = wobbly_drive(2.0, 14.0, 0.8, 0.12, 3.0, 0.1);
+  for (const auto& p : before) ASSERT_TRUE(checker.free(p.x, p.y, p.yaw));
+  auto after = before;
+  motion::SmootherOptions opt;
+  const auto st = motion::smooth_path(after, checker, opt);
+  expect_smoothing_rules(*w.grid, v, before, after, opt);
+  EXPECT_GE(st.min_clearance_after + 1e-9, st.min_clearance_before);
+  EXPECT_LT(st.heading_change_after, st.heading_change_before);
+}
+
+TEST(Smoother, HybridAStarDrivesGetSmootherAndStayValid) {
+  // Arcs around a block and a U-turn with reversing: the rules hold on the search's own poses,
+  // the cusps stay where they are, and the summed heading change never grows.
+  VehicleParams v;
+  World w = make_world(box_room(0, 0, 20, 12, {Box3d{{8, 4, 0}, {12, 8, 2}}}), v);
+  HybridAStar planner(*w.grid, v);
+  World corridor = make_world(box_room(0, 0, 14, 2.4), v);
+  HybridAStar narrow(*corridor.grid, v);
+  struct Case {
+    const World* world;
+    const HybridAStar* planner;
+    ArcQuery query;
+  };
+  const std::vector<Case> cases = {
+      {&w, &planner, {{2, 2, 0}, {18, 10}, std::nullopt}},
+      {&w, &planner, {{2, 10, 0}, {18, 2}, 0.0}},
+      {&w, &planner, {{18, 6, std::numbers::pi}, {2, 6}, std::nullopt}},
+      {&corridor, &narrow, {{4, 1.2, 0}, {6, 1.2}, std::numbers::pi}}};
+  double sum_before = 0.0, sum_after = 0.0;
+  for (const Case& c : cases) {
+    auto r = c.planner->plan(c.query, StopCondition::after_seconds(10));
+    ASSERT_TRUE(r.found()) << r.message;
+    auto after = r.path;
+    motion::SmootherOptions opt;
+    const auto st = motion::smooth_path(after, c.planner->checker(), opt);
+    expect_smoothing_rules(*c.world->grid, v, r.path, after, opt);
+    EXPECT_LE(st.heading_change_after, st.heading_change_before + 1e-9);
+    sum_before += st.heading_change_before;
+    sum_after += st.heading_change_after;
+  }
+  EXPECT_LT(sum_after, sum_before);
 }
 
 }  // namespace

@@ -18,6 +18,7 @@ struct PlanOptions {
   double resolution = 0.0;
   double time_limit = 60.0;
   bool overwrite = false;
+  bool no_smooth = false;
 };
 
 std::string fixed2(double x) {
@@ -37,6 +38,7 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
   po.seed = o.seed;
   po.threads = o.threads;
   po.tour_seconds = o.time_limit;
+  po.smoothing.enabled = !o.no_smooth;
   if (o.resolution > 0) po.resolution = o.resolution;
   Planner planner(*sc, po);
   if (!g.quiet && !g.json) {
@@ -118,6 +120,7 @@ Runner add_plan(CLI::App& app, const GlobalOptions& g) {
   app.add_option("--threads", o->threads, "Threads for ray casting")->check(CLI::Range(1, 64));
   app.add_option("--resolution", o->resolution, "Map resolution in m (default: the scenario's)");
   app.add_flag("--overwrite", o->overwrite, "Replace files of the same name in the folder");
+  app.add_flag("--no-smooth", o->no_smooth, "Keep the hybrid A*'s poses (no smoothing)");
   return [o, &g] { return run(*o, g); };
 }
 

@@ -12,6 +12,7 @@
 
 #include "scantour/core/arc_planner.hpp"
 #include "scantour/core/scenario.hpp"
+#include "scantour/motion/smoother.hpp"
 #include "scantour/planner/map_job.hpp"
 #include "scantour/tour/solvers.hpp"
 
@@ -44,6 +45,9 @@ struct PlannerOptions {
   std::size_t prove_steps = 2'000'000;
   std::size_t prove_arcs = 400;
   std::optional<double> resolution;  ///< overrides the scenario's map.resolution
+  /// Smoothing of the final drive (motion/smoother.hpp); the tour's lengths and costs, its
+  /// bound and gap stay those of the planned arcs, and plan.json reports both.
+  motion::SmootherOptions smoothing;
 
   Status validate() const;
 };
@@ -76,7 +80,9 @@ struct StageSeconds {
 struct Plan {
   std::vector<PlanStop> stops;
   std::vector<PlanLeg> legs;    ///< stops.size() + 1: start -> first ... last -> start
-  std::vector<PathPose> drive;  ///< local frame
+  std::vector<PathPose> drive;  ///< local frame, smoothed
+  /// The drive's smoothing, summed over the legs (before = the planned arcs).
+  motion::SmoothingStats smoothing;
   double length = 0.0, cost = 0.0;
   std::size_t arcs_planned = 0;
   std::size_t arcs_full_graph =
