@@ -19,6 +19,7 @@ endfunction()
 scantour_library(scantour_core SOURCES
   core/arc_planner.cpp
   core/geometry.cpp
+  core/input_file.cpp
   core/random.cpp
   core/scenario.cpp
   core/status.cpp

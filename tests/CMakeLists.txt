@@ -34,6 +34,7 @@ add_test(NAME consumer_package
                  -DWORK_DIR=${PROJECT_BINARY_DIR}/consumer-test -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(consumer_package PROPERTIES TIMEOUT 600)
 scantour_test(test_visibility SOURCES unit/test_visibility.cpp LIBS scantour::scantour)
+scantour_test(test_unobservable SOURCES unit/test_unobservable.cpp LIBS scantour::scantour)
 scantour_test(test_motion SOURCES unit/test_motion.cpp LIBS scantour::scantour)
 scantour_test(test_tour SOURCES unit/test_tour.cpp LIBS scantour::scantour_tour)
 scantour_test(test_search SOURCES unit/test_search.cpp LIBS scantour::scantour)

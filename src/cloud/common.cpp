@@ -7,20 +7,12 @@
 #include <sstream>
 
 #include "readers.hpp"
+#include "scantour/core/input_file.hpp"
 
 namespace scantour::cloud::detail {
 
 Result<std::string> read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Io(path + ": cannot open (" + std::strerror(errno) + ")");
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  if (size < 0) return Status::Io(path + ": cannot read its size (is it a directory?)");
-  in.seekg(0, std::ios::beg);
-  std::string bytes(static_cast<std::size_t>(size), '\0');
-  if (size > 0 && !in.read(bytes.data(), size))
-    return Status::Io(path + ": read failed after " + std::to_string(in.gcount()) + " bytes");
-  return bytes;
+  return read_input_file(path, "point-cloud file");
 }
 
 std::vector<std::string_view> split_whitespace(std::string_view line) {

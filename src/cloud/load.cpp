@@ -5,6 +5,7 @@
 
 #include "readers.hpp"
 #include "scantour/cloud/cloud.hpp"
+#include "scantour/core/input_file.hpp"
 
 namespace scantour::cloud {
 namespace {
@@ -226,6 +227,7 @@ Result<PointCloud> load_cloud(const std::string& path, const CleanOptions& optio
 namespace scantour::cloud {
 
 bool is_octomap_file(const std::string& path) {
+  if (!check_input_file(path).ok()) return false;
   std::ifstream in(path, std::ios::binary);
   std::string first(16, '\0');
   if (!in.read(first.data(), 16)) return false;
@@ -233,6 +235,7 @@ bool is_octomap_file(const std::string& path) {
 }
 
 Result<OctomapHeader> read_octomap_header(const std::string& path) {
+  if (auto s = check_input_file(path, "octree file"); !s.ok()) return s;
   std::ifstream in(path, std::ios::binary);
   if (!in) return Status::Io(path + ": cannot open");
   in.seekg(0, std::ios::end);

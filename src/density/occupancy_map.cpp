@@ -14,6 +14,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "scantour/core/input_file.hpp"
 #include "scantour/core/radix_sort.hpp"
 
 namespace scantour::density {
@@ -257,11 +258,9 @@ Result<OccupancyMap> OccupancyMap::from_rays(std::span<const Vec3f> points, cons
 }
 
 Result<OccupancyMap> OccupancyMap::read_bt(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Io(path + ": cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const std::string bytes = ss.str();
+  auto read = read_input_file(path, "octree file");
+  if (!read.ok()) return read.status();
+  const std::string bytes = std::move(read).value();
   if (auto s = check_bt_bytes(bytes, path); !s.ok()) return s;
   // The header was checked; read the resolution to construct the tree, then let OctoMap parse.
   double res = 0.0;

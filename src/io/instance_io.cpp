@@ -11,6 +11,8 @@
 #include <sstream>
 #include <string_view>
 
+#include "scantour/core/input_file.hpp"
+
 namespace scantour::io {
 namespace {
 
@@ -529,11 +531,9 @@ Result<MatrixInstance> parse_coverage_json(const std::string& text, const std::s
 }
 
 Result<MatrixInstance> read_instance(const std::string& path, const InstanceReadOptions& o) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Io(path + ": cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
+  auto read = read_input_file(path, "instance file");
+  if (!read.ok()) return read.status();
+  const std::string text = std::move(read).value();
   const auto first = text.find_first_not_of(" \t\r\n");
   if (first == std::string::npos) return Status::Invalid(path + ": the file is empty");
   if (text[first] == '{') return parse_coverage_json(text, path);

@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "scantour/core/input_file.hpp"
 #include "scantour/io/files.hpp"
 
 namespace scantour::io {
@@ -195,11 +196,9 @@ Result<Scenario> parse_scenario(const std::string& text, const std::string& name
 }
 
 Result<Scenario> read_scenario(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Io(path + ": cannot open the scenario file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_scenario(ss.str(), path);
+  auto text = read_input_file(path, "scenario file");
+  if (!text.ok()) return text.status();
+  return parse_scenario(*text, path);
 }
 
 std::string format_scenario(const Scenario& s, const std::string& comment) {

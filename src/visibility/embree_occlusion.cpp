@@ -246,8 +246,12 @@ class EmbreeOcclusion final : public OcclusionQuery {
       rtcOccluded1(scene_, &ctx, &ray);
       std::uint8_t hit = ray.tfar < 0.0f;
       // Quads are only the faces: a segment that starts inside a voxel and ends inside it or
-      // in a neighbour meets no face; the voxel holding `from` counts by contract.
-      if (!hit && geometry_ == EmbreeGeometry::kExposedQuads) hit = point_in_box(s.from);
+      // in a neighbour meets no face; the voxel holding `from` counts by contract. Nor does one
+      // that slips into a solid through a crack between two faces (exactly along an edge, where
+      // Embree need not be watertight across quads) and ends inside it: the voxel holding `to`
+      // is met too.
+      if (!hit && geometry_ == EmbreeGeometry::kExposedQuads)
+        hit = point_in_box(s.from) || point_in_box(s.to);
       out[i] = hit;
     }
   }

@@ -17,7 +17,59 @@ std::string f2(double v) {
   return s.str();
 }
 
+std::string xyz(const Vec3d& p) {
+  return "(" + f2(p.x()) + ", " + f2(p.y()) + ", " + f2(p.z()) + ")";
+}
+
 }  // namespace
+
+int sight_lines(const Vec3d& eye, const Vec3d& poi, double res, bool poi_voxel_occupied,
+                Segment out[2]) {
+  if (!poi_voxel_occupied || !eye.allFinite() || !poi.allFinite()) {
+    out[0] = {eye.cast<float>(), poi.cast<float>()};
+    return 1;
+  }
+  const Vec3d lo = (poi / res).array().floor().matrix() * res;
+  const Vec3d hi = lo + Vec3d::Constant(res);
+  const double stop = res / 64.0;
+  // (1) The point of the (convex) voxel nearest the eye: the segment to it meets the voxel
+  // only there, on a face (edge, corner) facing the eye.
+  const Vec3d near = eye.cwiseMax(lo).cwiseMin(hi);
+  const Vec3d d = near - eye;
+  const double len = d.norm();
+  if (len <= stop) {
+    out[0] = {eye.cast<float>(), eye.cast<float>()};
+    return 1;
+  }
+  out[0] = {eye.cast<float>(), Vec3d(eye + d * ((len - stop) / len)).cast<float>()};
+  // (2) Towards the POI, to where the line enters its voxel (slabs: the last entry).
+  const Vec3d e = poi - eye;
+  double t_in = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    if (e[k] == 0.0) continue;
+    const double ta = (lo[k] - eye[k]) / e[k], tb = (hi[k] - eye[k]) / e[k];
+    t_in = std::max(t_in, std::min(ta, tb));
+  }
+  const double t_end = std::max(0.0, t_in - stop / e.norm());
+  out[1] = {eye.cast<float>(), Vec3d(eye + e * t_end).cast<float>()};
+  return 2;
+}
+
+Segment sight_line(const Vec3d& eye, const Vec3d& poi, double res, bool poi_voxel_occupied) {
+  Segment s[2];
+  sight_lines(eye, poi, res, poi_voxel_occupied, s);
+  return s[0];
+}
+
+bool poi_enclosed(const density::OccupancyMap& map, const Vec3d& poi) {
+  if (!poi.allFinite()) return false;
+  const density::VoxelIndex v = map.voxel_of(poi);
+  if (!map.is_occupied(v)) return false;
+  constexpr int kFace[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (const auto& f : kFace)
+    if (!map.is_occupied({v.x + f[0], v.y + f[1], v.z + f[2]})) return false;
+  return true;
+}
 
 const char* to_string(ViewpointKind k) {
   return k == ViewpointKind::kDirect ? "direct" : "indirect";
@@ -53,7 +105,6 @@ Status ViewpointOptions::validate() const {
     return Status::Invalid("viewpoints: max range must be > 0");
   if (stride < 1) return Status::Invalid("viewpoints: stride must be >= 1");
   if (threads < 1 || threads > 256) return Status::Invalid("viewpoints: threads must be 1 to 256");
-  if (!std::isfinite(end_margin)) return Status::Invalid("viewpoints: end margin must be finite");
   if (!(direct_radius >= 0.0) || !std::isfinite(direct_radius))
     return Status::Invalid("viewpoints: direct radius must be >= 0");
   return Status::Ok();
@@ -82,28 +133,37 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
         ")");
   }
   const int start_comp = grid.component(start_cell->first, start_cell->second);
-  const double margin = opt.end_margin < 0 ? map.resolution() : opt.end_margin;
+  const double res = map.resolution();
   const double R = opt.max_range;
   const std::size_t np = pois.size();
 
-  // For each POI: the cells that see it, and whether any candidate (reachable or not) was in
-  // range and whether any reachable one saw it.
+  // For each POI: the reachable cells that see it, and for the reasons of a POI nobody
+  // reachable sees: the nearest standable cell in range (any component), the nearest reachable
+  // one in range, and the nearest unreachable one that sees it (cell index, or -1).
   struct PerPoi {
     std::vector<std::uint32_t> seen_by;
-    bool in_range = false;
-    bool seen_unreachable = false;
+    std::int64_t nearest_standable = -1, nearest_reachable = -1, nearest_unreachable_seen = -1;
+    double d_standable = INFINITY, d_reachable = INFINITY, d_unreachable_seen = INFINITY;
+    bool occupied_voxel = false;
     std::size_t rays = 0;
   };
   std::vector<PerPoi> per(np);
   auto work = [&](std::size_t first, std::size_t step) {
     std::vector<Segment> segs;
     std::vector<std::uint32_t> cells;
-    std::vector<std::uint8_t> out;
+    std::vector<double> dists;
+    std::vector<std::uint8_t> out, out2;
+    std::vector<std::pair<std::size_t, Segment>> second;
+    std::vector<Segment> segs2;
     for (std::size_t p = first; p < np; p += step) {
       const Vec3d& q = pois[p];
+      PerPoi& pp = per[p];
       segs.clear();
       cells.clear();
+      dists.clear();
+      second.clear();
       if (!q.allFinite()) continue;
+      pp.occupied_voxel = map.is_occupied(map.voxel_of(q));
       const int i0 =
           std::max(0, static_cast<int>(std::floor((q.x() - R - geo.x0) / geo.resolution)));
       const int i1 = std::min(geo.width - 1,
@@ -128,24 +188,49 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
           if ((opt.min_elevation && elev < *opt.min_elevation) ||
               (opt.max_elevation && elev > *opt.max_elevation))
             continue;
-          per[p].in_range = true;
-          const Vec3d end = dist > margin ? Vec3d(q - d * (margin / dist)) : eye;
-          segs.push_back({eye.cast<float>(), end.cast<float>()});
-          cells.push_back(static_cast<std::uint32_t>(geo.index(i, j)));
+          const auto cell = static_cast<std::uint32_t>(geo.index(i, j));
+          if (dist < pp.d_standable) {
+            pp.d_standable = dist;
+            pp.nearest_standable = cell;
+          }
+          if (grid.component(i, j) == start_comp && dist < pp.d_reachable) {
+            pp.d_reachable = dist;
+            pp.nearest_reachable = cell;
+          }
+          Segment two[2];
+          const int n = sight_lines(eye, q, res, pp.occupied_voxel, two);
+          segs.push_back(two[0]);
+          if (n == 2) second.push_back({segs.size() - 1, two[1]});
+          cells.push_back(cell);
+          dists.push_back(dist);
         }
       }
       out.assign(segs.size(), 0);
       occlusion.occluded(segs, out);
-      per[p].rays = segs.size();
+      pp.rays = segs.size();
+      // The second sight line (towards the POI) of the POI in an occupied voxel, where the
+      // first one was blocked.
+      segs2.clear();
+      for (const auto& [k, seg] : second)
+        if (out[k]) segs2.push_back(seg);
+      if (!segs2.empty()) {
+        out2.assign(segs2.size(), 0);
+        occlusion.occluded(segs2, out2);
+        pp.rays += segs2.size();
+        std::size_t m = 0;
+        for (const auto& [k, seg] : second)
+          if (out[k]) out[k] = out2[m++];
+      }
       for (std::size_t k = 0; k < segs.size(); ++k) {
         if (out[k]) continue;
         const std::uint32_t cell = cells[k];
         const int ci = static_cast<int>(cell % static_cast<std::uint32_t>(geo.width));
         const int cj = static_cast<int>(cell / static_cast<std::uint32_t>(geo.width));
         if (grid.component(ci, cj) == start_comp) {
-          per[p].seen_by.push_back(cell);
-        } else {
-          per[p].seen_unreachable = true;
+          pp.seen_by.push_back(cell);
+        } else if (dists[k] < pp.d_unreachable_seen) {
+          pp.d_unreachable_seen = dists[k];
+          pp.nearest_unreachable_seen = cell;
         }
       }
     }
@@ -190,24 +275,87 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
     return v;
   };
 
+  auto sensor_of = [&](std::int64_t cell) {
+    const int ci = static_cast<int>(cell % geo.width), cj = static_cast<int>(cell / geo.width);
+    const Vec2d c = geo.center(ci, cj);
+    return Vec3d(c.x(), c.y(), grid.ground(ci, cj) + opt.sensor_height);
+  };
+  // The reason of a POI no reachable position sees (the order of Unobservable's comment).
+  auto explain = [&](std::size_t p) {
+    const PerPoi& pp = per[p];
+    const Vec3d& q = pois[p];
+    UnobservedPoi u{PoiId(p),    Unobservable::kOccluded, "", std::nullopt, std::nullopt,
+                    std::nullopt};
+    if (!q.allFinite()) {
+      u.reason = Unobservable::kOutOfRange;
+      u.message = "its position is not finite";
+      return u;
+    }
+    if (poi_enclosed(map, q)) {
+      u.reason = Unobservable::kInsideObstacle;
+      u.message =
+          "it is enclosed by occupied voxels (its voxel and the six around it), so no sight "
+          "line can reach it";
+      // The nearest voxel within 2 m that is not enclosed: where the POI could be moved.
+      const density::VoxelIndex v = map.voxel_of(q);
+      const int reach = std::max(1, static_cast<int>(std::ceil(2.0 / res)));
+      double best = INFINITY;
+      for (int dz = -reach; dz <= reach; ++dz)
+        for (int dy = -reach; dy <= reach; ++dy)
+          for (int dx = -reach; dx <= reach; ++dx) {
+            const double d2 = static_cast<double>(dx * dx + dy * dy + dz * dz);
+            if (d2 >= best || d2 * res * res > 4.0) continue;
+            const Vec3d c = map.center_of({v.x + dx, v.y + dy, v.z + dz});
+            if (!poi_enclosed(map, c)) {
+              best = d2;
+              u.nudge_to = c;
+            }
+          }
+      if (u.nudge_to)
+        u.message += "; the nearest voxel that is not enclosed is " + f2((*u.nudge_to - q).norm()) +
+                     " m away, at " + xyz(*u.nudge_to);
+      return u;
+    }
+    if (pp.nearest_unreachable_seen >= 0) {
+      u.reason = Unobservable::kNotReachable;
+      u.nearest_position = sensor_of(pp.nearest_unreachable_seen);
+      u.message =
+          "it is visible only from ground the vehicle cannot reach from the start; the "
+          "nearest such position is " +
+          xyz(*u.nearest_position) + ", " + f2(pp.d_unreachable_seen) + " m from it";
+      return u;
+    }
+    if (pp.nearest_reachable < 0) {
+      u.reason = Unobservable::kOutOfRange;
+      u.message = "no navigable position the vehicle can reach lies within the sensor's range (" +
+                  f2(R) + " m" +
+                  (opt.min_elevation || opt.max_elevation ? " and field of view" : "") + ")";
+      if (pp.nearest_standable >= 0) {
+        u.nearest_position = sensor_of(pp.nearest_standable);
+        u.message += "; the standable positions in range (the nearest " + xyz(*u.nearest_position) +
+                     ") cannot be reached from the start and do not see it";
+      }
+      return u;
+    }
+    u.reason = Unobservable::kOccluded;
+    u.nearest_position = sensor_of(pp.nearest_reachable);
+    u.message = "every sight line from a reachable position in range is blocked";
+    Segment segs_near[2];
+    const int n = sight_lines(*u.nearest_position, q, res, pp.occupied_voxel, segs_near);
+    if (const auto hit = first_occupied_voxel(map, segs_near[n - 1])) {
+      u.blocked_at = map.center_of(*hit);
+      u.message += "; from the nearest, " + xyz(*u.nearest_position) +
+                   ", by the occupied voxel at " + xyz(*u.blocked_at) + ", " +
+                   f2((q - *u.blocked_at).norm()) + " m in front of it";
+    }
+    return u;
+  };
+
   // Direct viewpoints and the reasons of the POIs nobody sees.
   for (std::size_t p = 0; p < np; ++p) {
     const PoiId id(p);
     if (per[p].seen_by.empty()) {
-      UnobservedPoi u{id, Unobservable::kOccluded, ""};
-      if (pois[p].allFinite() && map.is_occupied(map.voxel_of(pois[p]))) {
-        u.reason = Unobservable::kInsideObstacle;
-        u.message = "it lies inside an occupied voxel";
-      } else if (!per[p].in_range) {
-        u.reason = Unobservable::kOutOfRange;
-        u.message = "no navigable position lies within the sensor's range (" + f2(R) + " m)";
-      } else if (per[p].seen_unreachable) {
-        u.reason = Unobservable::kNotReachable;
-        u.message = "it is visible only from ground the vehicle cannot reach from the start";
-      } else {
-        u.message = "every sight line from a navigable position in range is blocked";
-      }
-      out.unobserved.push_back(std::move(u));
+      out.unobserved.push_back(explain(p));
       continue;
     }
     // Within direct_radius: the largest clearance (then the nearer, then the lower index);

@@ -3,7 +3,10 @@
 // "scantour: error: PATH: PROBLEM" on stderr, with no sanitizer report.
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/types.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cctype>
 #include <cstdlib>
@@ -13,6 +16,10 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#ifndef SCANTOUR_SOURCE_DIR
+#error "SCANTOUR_SOURCE_DIR must name the source folder"
+#endif
 
 #ifndef SCANTOUR_MALFORMED_GEN
 #error "SCANTOUR_MALFORMED_GEN must name the generate_malformed executable"
@@ -173,6 +180,79 @@ TEST_F(Malformed, GeneratorIsDeterministic) {
     SCOPED_TRACE(n);
     EXPECT_EQ(slurp(again.path / n), slurp(dir_->path / n)) << n << " differs between two runs";
   }
+}
+
+// Inputs that are not regular files: a folder named like a cloud or an octree, a FIFO (which
+// would block a reader forever), a path through a regular file used as a folder, and an
+// unreadable file. Each must get exit code 1 and "scantour: error: PATH: ..." from info, map
+// and plan (as the scan and as the scenario), within the timeout.
+class NotARegularFile : public ::testing::Test {
+ protected:
+  void expect_rejected(const std::string& args, const std::string& path) {
+    SCOPED_TRACE(args);
+    const fs::path err_file = dir_.path / "stderr.out";
+    const fs::path out = dir_.path / "out";
+    std::error_code ec;
+    fs::remove_all(out, ec);
+    const Outcome r =
+        run_shell("timeout 20 " + quote(SCANTOUR_CLI) + " " + args + " >/dev/null", err_file);
+    EXPECT_TRUE(WIFEXITED(r.status) && WEXITSTATUS(r.status) == 1)
+        << describe(r.status) << ", stderr:\n"
+        << r.err;
+    const std::string prefix = "scantour: error: " + path + ": ";
+    EXPECT_NE(r.err.find(prefix), std::string::npos)
+        << "stderr does not hold '" << prefix << "...':\n"
+        << r.err;
+    EXPECT_EQ(r.err.find("bad_alloc"), std::string::npos) << r.err;
+  }
+
+  /// info, map and plan with `path` as the scan, and map and plan with it as the scenario.
+  void expect_rejected_everywhere(const std::string& path) {
+    const std::string scenario =
+        quote(std::string(SCANTOUR_SOURCE_DIR) + "/datasets/cross-room.scenario.yaml");
+    const std::string scan = quote(std::string(SCANTOUR_SOURCE_DIR) + "/datasets/cross-room.pcd");
+    const std::string out = quote((dir_.path / "out").string());
+    expect_rejected("info " + quote(path), path);
+    expect_rejected("map " + quote(path) + " --scenario " + scenario + " -o " + out, path);
+    expect_rejected("plan " + quote(path) + " --scenario " + scenario + " -o " + out, path);
+    expect_rejected("map " + scan + " --scenario " + quote(path) + " -o " + out, path);
+    expect_rejected("plan " + scan + " --scenario " + quote(path) + " -o " + out, path);
+  }
+
+  TempDir dir_;
+};
+
+TEST_F(NotARegularFile, FolderNamedLikeACloudOrAnOctree) {
+  for (const char* name : {"x.pcd", "x.ply", "x.las", "x.bin", "x.bt", "x.yaml"}) {
+    const fs::path p = dir_.path / name;
+    ASSERT_TRUE(fs::create_directory(p));
+    expect_rejected_everywhere(p.string());
+  }
+}
+
+TEST_F(NotARegularFile, Fifo) {
+  for (const char* name : {"f.pcd", "f.bt", "f.xyz"}) {
+    const fs::path p = dir_.path / name;
+    ASSERT_EQ(::mkfifo(p.c_str(), 0600), 0) << "mkfifo " << p;
+    expect_rejected_everywhere(p.string());
+  }
+}
+
+TEST_F(NotARegularFile, PathThroughARegularFile) {
+  // "plain.pcd/x.pcd": opening fails with ENOTDIR for every user, root included.
+  const fs::path plain = dir_.path / "plain.pcd";
+  std::ofstream(plain) << "not a folder\n";
+  expect_rejected_everywhere((plain / "x.pcd").string());
+}
+
+TEST_F(NotARegularFile, UnreadableFile) {
+  if (::geteuid() == 0)
+    GTEST_SKIP() << "running as root: a file without read permission is still readable for root "
+                    "(PathThroughARegularFile covers a path that cannot be opened)";
+  const fs::path p = dir_.path / "secret.pcd";
+  fs::copy_file(std::string(SCANTOUR_SOURCE_DIR) + "/datasets/cross-room.pcd", p);
+  ASSERT_EQ(::chmod(p.c_str(), 0), 0);
+  expect_rejected_everywhere(p.string());
 }
 
 }  // namespace

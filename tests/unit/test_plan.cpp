@@ -207,7 +207,9 @@ struct RealScan {
   std::optional<double> resolution;
 };
 
-void PrintTo(const RealScan& rs, std::ostream* os) { *os << rs.name; }
+void PrintTo(const RealScan& rs, std::ostream* os) {
+  *os << rs.name;
+}
 
 class RealScanPlan : public ::testing::TestWithParam<RealScan> {};
 
@@ -251,12 +253,14 @@ TEST_P(RealScanPlan, DriveIsDrivableAndEveryObservationIsReal) {
       const Vec3d eye = stop.sensor - job.origin, poi = it->position - job.origin;
       const double dist = (poi - eye).norm();
       EXPECT_LE(dist, sc->sensor.max_range + 1e-6) << id;
-      // The planner's rule: the sight line ends one voxel short of the POI (on its surface).
-      const Vec3d end = poi - (poi - eye) / dist * job.map->resolution();
-      const visibility::Segment seg{eye.cast<float>(), end.cast<float>()};
-      std::uint8_t blocked = 1;
-      march->occluded({&seg, 1}, {&blocked, 1});
-      EXPECT_EQ(blocked, 0) << id << " is not visible from its stop by the voxel march";
+      // The planner's rule: a sight line reaches the POI's voxel (see sight_lines).
+      visibility::Segment segs[2];
+      const int n = visibility::sight_lines(eye, poi, job.map->resolution(),
+                                            job.map->is_occupied(job.map->voxel_of(poi)), segs);
+      std::uint8_t blocked[2] = {1, 1};
+      march->occluded({segs, static_cast<std::size_t>(n)}, {blocked, static_cast<std::size_t>(n)});
+      EXPECT_TRUE(blocked[0] == 0 || (n == 2 && blocked[1] == 0))
+          << id << " is not visible from its stop by the voxel march";
     }
   // Every POI is observed or listed with its reason.
   EXPECT_EQ(observed.size() + plan->unobserved.size(), sc->pois.size());

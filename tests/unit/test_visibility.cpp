@@ -241,8 +241,8 @@ TEST(BadInput, SceneWithoutGroundPoiInsideAWallStartInAnObstacle) {
   auto sc = io::read_scenario(dataset("cross-room.scenario.yaml"));
   ASSERT_TRUE(sc.ok());
   Scenario inside = *sc;
-  // Half a metre under the floor: every sight line crosses the floor. (A POI within one voxel
-  // of a surface counts as on it, and is seen: see ViewpointOptions::end_margin.)
+  // Half a metre under the floor: every sight line crosses the floor. (A POI in a voxel of a
+  // surface is seen when a sight line reaches that voxel: see visibility::sight_line.)
   inside.pois.push_back({"under-floor", Vec3d(3.0, 3.0, -0.5)});
   // Outside the room's corner and above it: more than 3.5 m from every standable position.
   inside.pois.push_back({"sky", Vec3d(9.7, 9.7, 3.7)});

@@ -1,6 +1,9 @@
 // scantour: tour planning for mobile laser scanning. See docs/cli.md.
 
+#include <cstdio>
+#include <exception>
 #include <map>
+#include <new>
 
 #include "cli.hpp"
 #include "scantour/core/version.hpp"
@@ -40,7 +43,25 @@ int main(int argc, char** argv) {
     app.exit(e);
     return kExitUsage;
   }
-  for (auto& [sub, run] : runners)
-    if (sub->parsed()) return run();
+  // No exception leaves main: one that escapes a command is a bug of scantour (commands report
+  // bad input as a Status), so it is reported as an error with a request to report it.
+  try {
+    for (auto& [sub, run] : runners)
+      if (sub->parsed()) return run();
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr,
+                 "scantour: error: out of memory (std::bad_alloc); if the input is small, "
+                 "please report this as a bug\n");
+    return kExitError;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "scantour: error: internal error: %s (please report this as a bug)\n",
+                 e.what());
+    return kExitError;
+  } catch (...) {
+    std::fprintf(stderr,
+                 "scantour: error: internal error: an unknown exception (please report this as "
+                 "a bug)\n");
+    return kExitError;
+  }
   return kExitUsage;
 }

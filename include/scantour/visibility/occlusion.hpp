@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 
@@ -42,6 +43,12 @@ class OcclusionQuery {
 /// The reference: 3-D DDA voxel traversal (Amanatides and Woo) over a hash set of the occupied
 /// voxels. Exact up to grazing segments; several times slower than Embree.
 std::unique_ptr<OcclusionQuery> make_voxel_march(const density::OccupancyMap& map);
+
+/// The first occupied voxel the segment meets, walking from `from` (its own voxel first) to
+/// `to`, by the same voxel march; nullopt when it meets none or an end is not finite. For
+/// reports ("blocked by what and where") and tests: O(voxels crossed x log occupied).
+std::optional<density::VoxelIndex> first_occupied_voxel(const density::OccupancyMap& map,
+                                                        const Segment& segment);
 
 enum class EmbreeGeometry {
   kExposedQuads,  ///< the voxel faces that have no occupied neighbour, as quads

@@ -2,8 +2,11 @@
 // Viewpoints: from where the POIs can be seen. Candidate positions are the cells of the
 // NavigabilityGrid where the vehicle can stand; the sensor sits `sensor_height` above their
 // ground. A POI is seen from a position when it lies within the sensor's range (and vertical
-// field of view, when set) and the segment from the sensor to the POI, stopped `end_margin`
-// short of the POI, is not occluded.
+// field of view, when set) and a sight line from the sensor reaches the POI's voxel (see
+// sight_line): a POI in free space is seen when the segment to it is clear; a POI on a surface
+// (in an occupied voxel, as a point taken from the scan is) when a segment from the sensor to
+// the POI's voxel (to its point nearest the sensor, or along the line to the POI up to the
+// voxel) meets no other occupied voxel.
 //
 // Direct viewpoints (one per POI): among the reachable positions that see the POI from within
 // `direct_radius`, the most open one (largest clearance, so the vehicle can manoeuvre there);
@@ -28,9 +31,6 @@ struct ViewpointOptions {
   double sensor_height = 1.2;
   double max_range = 30.0;
   std::optional<double> min_elevation, max_elevation;  ///< rad from horizontal
-  /// How far short of a POI the sight line stops (m), so that a POI on a surface can be seen.
-  /// Negative: one voxel of the map.
-  double end_margin = -1.0;
   /// Direct viewpoints are chosen among positions this close to their POI (m, sensor to POI).
   double direct_radius = 2.5;
   /// Test every n-th standable cell in x and y (1 = all).
@@ -54,6 +54,15 @@ struct Viewpoint {
   int cluster = -1;         ///< indirect viewpoints: its cluster
 };
 
+/// Why a POI is seen from no reachable position. Exactly one, tested in this order:
+/// - kInsideObstacle: the POI is enclosed: its voxel and its six face neighbours are occupied,
+///   so a sight line could only reach the voxel through an edge or a corner (grazing).
+/// - kNotReachable: some standable position in range sees it, but none the vehicle can reach
+///   from the start (another component of the grid).
+/// - kOutOfRange: no reachable standable position lies within the sensor's range (and field of
+///   view).
+/// - kOccluded: reachable standable positions lie within range, and every sight line from them
+///   meets an occupied voxel; the message names the first one met from the nearest position.
 enum class Unobservable { kInsideObstacle, kOutOfRange, kNotReachable, kOccluded };
 const char* to_string(Unobservable r);
 
@@ -61,7 +70,34 @@ struct UnobservedPoi {
   PoiId poi;
   Unobservable reason;
   std::string message;
+  /// Where one exists, the position (local frame, the sensor's) nearest the POI that would see
+  /// it (not_reachable: the nearest unreachable one that sees it) or that is nearest
+  /// (out_of_range: the nearest standable position; occluded: the nearest reachable one in
+  /// range, whose sight line `blocked_at` blocks).
+  std::optional<Vec3d> nearest_position;
+  /// occluded: the first occupied voxel on the sight line from `nearest_position` (its centre).
+  std::optional<Vec3d> blocked_at;
+  /// inside_obstacle: the centre of the nearest voxel (within 2 m) that is not enclosed.
+  std::optional<Vec3d> nudge_to;
 };
+
+/// The segments a POI is judged by from a sensor at `eye` (see the file comment), for a map of
+/// voxels of edge `resolution`; the POI is seen when one of them is clear.
+/// - POI voxel free (`poi_voxel_occupied` false): one segment, eye to POI.
+/// - POI voxel occupied: (1) eye to the point of that voxel nearest the eye, and (2) eye
+///   towards the POI up to where that line enters the POI's voxel; both stopped 1/64 of a
+///   voxel short, so that they end outside the POI's own voxel and meet only the voxels in
+///   front of it, on the side facing the eye. (1) reaches a surface voxel seen at a grazing
+///   angle, where (2) would cross the surface's neighbouring voxel; (2) is the line to the POI
+///   itself. The eye inside the POI's voxel: one zero-length segment at the eye.
+/// Returns the number of segments written to `out` (1 or 2).
+int sight_lines(const Vec3d& eye, const Vec3d& poi, double resolution, bool poi_voxel_occupied,
+                Segment out[2]);
+/// The first of sight_lines' segments.
+Segment sight_line(const Vec3d& eye, const Vec3d& poi, double resolution, bool poi_voxel_occupied);
+
+/// True when the POI's voxel and its six face neighbours are occupied.
+bool poi_enclosed(const density::OccupancyMap& map, const Vec3d& poi);
 
 struct ViewpointSet {
   std::vector<Viewpoint> viewpoints;  ///< direct ones first (in POI order), then indirect ones
