@@ -46,11 +46,17 @@ int main(int argc, char** argv) {
     }
   }
   const std::string d = std::string(SCANTOUR_SOURCE_DIR) + "/datasets/";
-  const std::vector<Scene> scenes = {
+  std::vector<Scene> scenes = {
       {"nine-rooms", d + "nine-rooms.ply", d + "nine-rooms.scenario.yaml"},
       {"cross-room", d + "cross-room.ply", d + "cross-room.scenario.yaml"},
       {"fr079 (.bt)", d + "fr079-corridor/geb079.bt", d + "fr079.scenario.yaml"},
   };
+  // The same floor from the PCD of its occupied voxels (../shared, when present): the plan and
+  // its time should match the .bt's (issue 13).
+  const std::string fr_pcd = std::string(SCANTOUR_SOURCE_DIR) +
+                             "/../shared/data/real/fr079-corridor/geb079_occupied_voxels.pcd";
+  if (std::filesystem::exists(fr_pcd))
+    scenes.push_back({"fr079 (pcd)", fr_pcd, d + "fr079.scenario.yaml"});
   const std::string tmp =
       (std::filesystem::temp_directory_path() / ("scantour-bench-plan-" + std::to_string(getpid())))
           .string();

@@ -1,8 +1,11 @@
 #include "scantour/planner/map_job.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <nlohmann/json.hpp>
+#include <span>
 
+#include "scantour/core/input_file.hpp"
 #include "scantour/io/map_io.hpp"
 
 namespace scantour::planner {
@@ -26,6 +29,19 @@ std::vector<io::CellClass> classes(const density::NavigabilityGrid& g) {
   return out;
 }
 
+/// True when every point is the centre of its voxel at resolution `res` (within a thousandth
+/// of a voxel): a cloud written from an occupancy map's voxels, such as FR-079's
+/// geb079_occupied_voxels.pcd. Such points say nothing about where in a voxel a surface lies.
+bool voxel_centres(std::span<const Vec3f> points, double res) {
+  if (points.empty()) return false;
+  for (const Vec3f& p : points)
+    for (int k = 0; k < 3; ++k) {
+      const double u = static_cast<double>(p[k]) / res;
+      if (std::abs(u - std::floor(u) - 0.5) > 1e-3) return false;
+    }
+  return true;
+}
+
 }  // namespace
 
 Result<MapJob> run_map_job(const std::string& scan, const std::optional<Scenario>& scenario,
@@ -38,6 +54,7 @@ Result<MapJob> run_map_job(const std::string& scan, const std::optional<Scenario
   }
   const double res = opt.resolution.value_or(job.scenario.map.resolution);
   auto t0 = std::chrono::steady_clock::now();
+  if (auto s = check_input_file(scan, "scan (point cloud or OctoMap .bt)"); !s.ok()) return s;
   if (cloud::is_octomap_file(scan)) {
     auto t1 = std::chrono::steady_clock::now();
     auto m = density::OccupancyMap::read_bt(scan);
@@ -70,8 +87,12 @@ Result<MapJob> run_map_job(const std::string& scan, const std::optional<Scenario
   auto nav_opt = density::NavigabilityOptions::from_scenario(job.scenario, job.origin);
   if (opt.fill_radius) nav_opt.fill_radius = *opt.fill_radius;
   static const std::vector<Vec3f> kNoPoints;
-  auto grid = density::NavigabilityGrid::build(*job.map, job.cloud ? job.cloud->points : kNoPoints,
-                                               nav_opt);
+  // The points refine the ground's height inside its voxel. Points that are only the voxels'
+  // centres carry no such height (the map of an octree's voxels): the grid is then built from
+  // the voxels alone, as for the .bt file they came from, so that both plan the same.
+  const bool refine = job.cloud && !voxel_centres(job.cloud->points, job.map->resolution());
+  auto grid =
+      density::NavigabilityGrid::build(*job.map, refine ? job.cloud->points : kNoPoints, nav_opt);
   if (!grid.ok()) return grid.status().with_context(scan);
   job.times.navigability = seconds_since(t2);
   job.grid.emplace(std::move(grid).value());
