@@ -114,6 +114,7 @@ Result<MapJob> run_map_job(const std::string& scan, const std::optional<Scenario
   auto vo = visibility::ViewpointOptions::from_scenario(job.scenario);
   vo.threads = opt.threads;
   vo.stride = opt.stride;
+  vo.message_origin = job.origin;
   auto t4 = std::chrono::steady_clock::now();
   auto vs = visibility::compute_viewpoints(
       *job.grid, *job.map, **occ, pois,
@@ -160,10 +161,20 @@ std::string viewpoints_json(const MapJob& job) {
   }
   j["pois"] = pois;
   json un = json::array();
-  for (const auto& u : vs.unobserved)
-    un.push_back({{"id", job.scenario.pois[u.poi.index()].id},
-                  {"reason", visibility::to_string(u.reason)},
-                  {"message", u.message}});
+  auto scan_frame = [&](const Vec3d& local) {
+    const Vec3d p = local + job.origin;
+    return json::array({p.x(), p.y(), p.z()});
+  };
+  for (const auto& u : vs.unobserved) {
+    json e = {{"id", job.scenario.pois[u.poi.index()].id},
+              {"reason", visibility::to_string(u.reason)},
+              {"message", u.message}};
+    // Scan frame, as the POIs: where it would be seen from, what blocks it, where to move it.
+    if (u.nearest_position) e["nearest_position"] = scan_frame(*u.nearest_position);
+    if (u.blocked_at) e["blocked_at"] = scan_frame(*u.blocked_at);
+    if (u.nudge_to) e["nudge_to"] = scan_frame(*u.nudge_to);
+    un.push_back(std::move(e));
+  }
   j["unobserved"] = un;
   j["weights"] = vs.matrix.weights();
   j["stats"] = {

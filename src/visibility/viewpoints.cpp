@@ -85,6 +85,8 @@ const char* to_string(Unobservable r) {
       return "not_reachable";
     case Unobservable::kOccluded:
       return "occluded";
+    case Unobservable::kNoStandingRoom:
+      return "no_standing_room";
   }
   return "?";
 }
@@ -105,6 +107,8 @@ Status ViewpointOptions::validate() const {
     return Status::Invalid("viewpoints: max range must be > 0");
   if (stride < 1) return Status::Invalid("viewpoints: stride must be >= 1");
   if (threads < 1 || threads > 256) return Status::Invalid("viewpoints: threads must be 1 to 256");
+  if (!message_origin.allFinite())
+    return Status::Invalid("viewpoints: the message origin must be finite");
   if (!(direct_radius >= 0.0) || !std::isfinite(direct_radius))
     return Status::Invalid("viewpoints: direct radius must be >= 0");
   return Status::Ok();
@@ -143,7 +147,9 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
   struct PerPoi {
     std::vector<std::uint32_t> seen_by;
     std::int64_t nearest_standable = -1, nearest_reachable = -1, nearest_unreachable_seen = -1;
+    std::int64_t nearest_reachable_ground = -1;  // passable, not standable
     double d_standable = INFINITY, d_reachable = INFINITY, d_unreachable_seen = INFINITY;
+    double d_reachable_ground = INFINITY;
     bool occupied_voxel = false;
     std::size_t rays = 0;
   };
@@ -178,7 +184,9 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
         const double dy = geo.y0 + (j + 0.5) * geo.resolution - q.y();
         if (dy * dy > r2) continue;
         for (int i = (i0 + st - 1) / st * st; i <= i1; i += st) {
-          if (!grid.standable(i, j)) continue;
+          const bool standable = grid.standable(i, j);
+          // Reachable ground where the vehicle cannot stand: only for the reason of a POI.
+          if (!standable && grid.component(i, j) != start_comp) continue;
           const Vec2d c = geo.center(i, j);
           const Vec3d eye(c.x(), c.y(), grid.ground(i, j) + opt.sensor_height);
           const Vec3d d = q - eye;
@@ -189,6 +197,13 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
               (opt.max_elevation && elev > *opt.max_elevation))
             continue;
           const auto cell = static_cast<std::uint32_t>(geo.index(i, j));
+          if (!standable) {
+            if (dist < pp.d_reachable_ground) {
+              pp.d_reachable_ground = dist;
+              pp.nearest_reachable_ground = cell;
+            }
+            continue;
+          }
           if (dist < pp.d_standable) {
             pp.d_standable = dist;
             pp.nearest_standable = cell;
@@ -281,6 +296,7 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
     return Vec3d(c.x(), c.y(), grid.ground(ci, cj) + opt.sensor_height);
   };
   // The reason of a POI no reachable position sees (the order of Unobservable's comment).
+  auto xyzo = [&](const Vec3d& local) { return xyz(local + opt.message_origin); };
   auto explain = [&](std::size_t p) {
     const PerPoi& pp = per[p];
     const Vec3d& q = pois[p];
@@ -313,7 +329,7 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
           }
       if (u.nudge_to)
         u.message += "; the nearest voxel that is not enclosed is " + f2((*u.nudge_to - q).norm()) +
-                     " m away, at " + xyz(*u.nudge_to);
+                     " m away, at " + xyzo(*u.nudge_to);
       return u;
     }
     if (pp.nearest_unreachable_seen >= 0) {
@@ -322,7 +338,16 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
       u.message =
           "it is visible only from ground the vehicle cannot reach from the start; the "
           "nearest such position is " +
-          xyz(*u.nearest_position) + ", " + f2(pp.d_unreachable_seen) + " m from it";
+          xyzo(*u.nearest_position) + ", " + f2(pp.d_unreachable_seen) + " m from it";
+      return u;
+    }
+    if (pp.nearest_reachable < 0 && pp.nearest_reachable_ground >= 0) {
+      u.reason = Unobservable::kNoStandingRoom;
+      u.nearest_position = sensor_of(pp.nearest_reachable_ground);
+      u.message = "the vehicle can reach ground within the sensor's range (the nearest at " +
+                  xyzo(*u.nearest_position) + ", " + f2(pp.d_reachable_ground) +
+                  " m from it) but cannot stand on any of it: a viewpoint needs " +
+                  f2(grid.options().stand_radius) + " m of clearance all round";
       return u;
     }
     if (pp.nearest_reachable < 0) {
@@ -332,7 +357,8 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
                   (opt.min_elevation || opt.max_elevation ? " and field of view" : "") + ")";
       if (pp.nearest_standable >= 0) {
         u.nearest_position = sensor_of(pp.nearest_standable);
-        u.message += "; the standable positions in range (the nearest " + xyz(*u.nearest_position) +
+        u.message += "; the standable positions in range (the nearest " +
+                     xyzo(*u.nearest_position) +
                      ") cannot be reached from the start and do not see it";
       }
       return u;
@@ -344,8 +370,8 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
     const int n = sight_lines(*u.nearest_position, q, res, pp.occupied_voxel, segs_near);
     if (const auto hit = first_occupied_voxel(map, segs_near[n - 1])) {
       u.blocked_at = map.center_of(*hit);
-      u.message += "; from the nearest, " + xyz(*u.nearest_position) +
-                   ", by the occupied voxel at " + xyz(*u.blocked_at) + ", " +
+      u.message += "; from the nearest, " + xyzo(*u.nearest_position) +
+                   ", by the occupied voxel at " + xyzo(*u.blocked_at) + ", " +
                    f2((q - *u.blocked_at).norm()) + " m in front of it";
     }
     return u;

@@ -198,6 +198,34 @@ TEST(Unobservable, OutOfRangeIsTrue) {
   EXPECT_TRUE(observe(s, poi, kStart, 10.0).observed);
 }
 
+TEST(Unobservable, NoStandingRoomIsTrue) {
+  // A dead-end corridor 1.2 m wide between solid blocks: the vehicle (0.8 m wide) passes, but
+  // a viewpoint needs 0.72 m of clearance all round. The POI at its end is 3 m from anything
+  // else.
+  auto corridor = [](double width) {
+    SceneBuilder b;
+    b.box({5.0, 0.0, 0.1}, {12.0, 4.1 - width / 2, 2.5});
+    b.box({5.0, 4.1 + width / 2, 0.1}, {12.0, 8.0, 2.5});
+    return build(b);
+  };
+  const Vec3d poi(11.5, 4.1, 1.0);
+  const Scene narrow = corridor(1.2);
+  const Outcome r = observe(narrow, poi, kStart, 3.0);
+  ASSERT_FALSE(r.observed);
+  EXPECT_EQ(r.why->reason, Unobservable::kNoStandingRoom) << r.why->message;
+  ASSERT_TRUE(r.why->nearest_position);
+  // True: no reachable standable cell in range, reachable ground in range.
+  const Census c = census(narrow, poi, kStart, 3.0);
+  EXPECT_EQ(c.in_range_reachable, 0);
+  const auto& geo = narrow.grid.geometry();
+  const auto cell = geo.cell_of(r.why->nearest_position->x(), r.why->nearest_position->y());
+  ASSERT_TRUE(cell);
+  EXPECT_TRUE(narrow.grid.passable(cell->first, cell->second));
+  EXPECT_FALSE(narrow.grid.standable(cell->first, cell->second));
+  // A corridor 2 m wide leaves room to stand: then it is observed.
+  EXPECT_TRUE(observe(corridor(2.0), poi, kStart, 3.0).observed);
+}
+
 TEST(Unobservable, NotReachableIsTrue) {
   SceneBuilder b;
   b.box({6.0, 0.0, 0.1}, {6.3, 8.0, 2.5});  // a wall across the room: two components

@@ -36,6 +36,9 @@ struct ViewpointOptions {
   /// Test every n-th standable cell in x and y (1 = all).
   int stride = 1;
   int threads = 2;
+  /// Added to the positions the messages of unobserved POIs name, so that they are in the
+  /// user's (scan) frame: the local origin. The positions in UnobservedPoi stay local.
+  Vec3d message_origin = Vec3d::Zero();
 
   static ViewpointOptions from_scenario(const Scenario& s);
   Status validate() const;
@@ -59,11 +62,13 @@ struct Viewpoint {
 ///   so a sight line could only reach the voxel through an edge or a corner (grazing).
 /// - kNotReachable: some standable position in range sees it, but none the vehicle can reach
 ///   from the start (another component of the grid).
+/// - kNoStandingRoom: ground the vehicle can reach lies within range, but none of it is
+///   standable (the vehicle fits there in no heading with the clearance `stand_radius`).
 /// - kOutOfRange: no reachable standable position lies within the sensor's range (and field of
-///   view).
+///   view), and no reachable ground either.
 /// - kOccluded: reachable standable positions lie within range, and every sight line from them
 ///   meets an occupied voxel; the message names the first one met from the nearest position.
-enum class Unobservable { kInsideObstacle, kOutOfRange, kNotReachable, kOccluded };
+enum class Unobservable { kInsideObstacle, kOutOfRange, kNotReachable, kOccluded, kNoStandingRoom };
 const char* to_string(Unobservable r);
 
 struct UnobservedPoi {
@@ -72,8 +77,9 @@ struct UnobservedPoi {
   std::string message;
   /// Where one exists, the position (local frame, the sensor's) nearest the POI that would see
   /// it (not_reachable: the nearest unreachable one that sees it) or that is nearest
-  /// (out_of_range: the nearest standable position; occluded: the nearest reachable one in
-  /// range, whose sight line `blocked_at` blocks).
+  /// (out_of_range: the nearest standable position; no_standing_room: the nearest reachable
+  /// ground in range; occluded: the nearest reachable one in range, whose sight line
+  /// `blocked_at` blocks).
   std::optional<Vec3d> nearest_position;
   /// occluded: the first occupied voxel on the sight line from `nearest_position` (its centre).
   std::optional<Vec3d> blocked_at;
