@@ -1,10 +1,15 @@
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <set>
 
 #include "scantour/core/geometry.hpp"
+#include "scantour/core/input_file.hpp"
 #include "scantour/core/random.hpp"
 #include "scantour/core/status.hpp"
 
@@ -125,6 +130,41 @@ TEST(CoverageState, PaperUpdateSubtractsSeenColumnsAgain) {
   s.choose(ViewpointId(0));
   EXPECT_EQ(s.weights(), (std::vector<int>{0, 0, 0, 1}));
   EXPECT_FALSE(s.observed(PoiId(2)));
+}
+
+}  // namespace
+}  // namespace scantour
+
+namespace scantour {
+namespace {
+
+TEST(InputFile, OnlyARegularFileIsAccepted) {
+  namespace fs = std::filesystem;
+  const fs::path dir =
+      fs::temp_directory_path() / ("scantour-input-file-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "x.pcd");
+  std::ofstream(dir / "ok.yaml") << "format: x\n";
+  ASSERT_EQ(::mkfifo((dir / "f.pcd").c_str(), 0600), 0);
+  auto msg = [](const fs::path& p) { return check_input_file(p.string(), "scan").message(); };
+  EXPECT_TRUE(check_input_file((dir / "ok.yaml").string()).ok());
+  auto bytes = read_input_file((dir / "ok.yaml").string());
+  ASSERT_TRUE(bytes.ok());
+  EXPECT_EQ(*bytes, "format: x\n");
+  EXPECT_NE(msg(dir / "x.pcd").find("is a folder"), std::string::npos) << msg(dir / "x.pcd");
+  EXPECT_NE(msg(dir / "f.pcd").find("FIFO"), std::string::npos) << msg(dir / "f.pcd");
+  EXPECT_NE(msg(dir / "missing.pcd").find("no such file"), std::string::npos);
+  EXPECT_NE(msg(dir / "ok.yaml" / "x").find("cannot open"), std::string::npos)
+      << msg(dir / "ok.yaml" / "x");
+  EXPECT_FALSE(check_input_file("").ok());
+  // Each message starts with the path, and each is an I/O error.
+  for (const char* n : {"x.pcd", "f.pcd", "missing.pcd"}) {
+    const Status s = check_input_file((dir / n).string());
+    EXPECT_EQ(s.code(), StatusCode::kIoError);
+    EXPECT_EQ(s.message().rfind((dir / n).string() + ": ", 0), 0u) << s.message();
+  }
+  EXPECT_FALSE(read_input_file((dir / "f.pcd").string()).ok());  // and no hang
+  fs::remove_all(dir);
 }
 
 }  // namespace
