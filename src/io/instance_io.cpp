@@ -531,7 +531,7 @@ Result<MatrixInstance> parse_coverage_json(const std::string& text, const std::s
 }
 
 Result<MatrixInstance> read_instance(const std::string& path, const InstanceReadOptions& o) {
-  auto read = read_input_file(path, "instance file");
+  auto read = read_input_file(path, "tour instance file");
   if (!read.ok()) return read.status();
   const std::string text = std::move(read).value();
   const auto first = text.find_first_not_of(" \t\r\n");
