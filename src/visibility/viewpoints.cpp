@@ -1,10 +1,12 @@
 #include "scantour/visibility/viewpoints.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 namespace scantour::visibility {
 namespace {
@@ -297,6 +299,87 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
   };
   // The reason of a POI no reachable position sees (the order of Unobservable's comment).
   auto xyzo = [&](const Vec3d& local) { return xyz(local + opt.message_origin); };
+  // The nearest voxel centre within a metre (two voxels at least) of an unobserved POI that
+  // one of the reachable standable positions nearest the POI sees (in range and field of
+  // view, by the rule of sight_lines): where the POI could be moved to be observed. Checks up
+  // to kNudgeCandidates voxels, nearest first, against the kNudgeEyes nearest positions.
+  constexpr std::size_t kNudgeEyes = 128, kNudgeCandidates = 1000;
+  auto nudge = [&](const Vec3d& q) -> std::optional<std::pair<Vec3d, Vec3d>> {
+    const double reach_m = std::max(1.0, 2.0 * res);
+    std::vector<std::pair<double, Vec3d>> eyes;
+    const double rr = R + reach_m;
+    const int i0 =
+        std::max(0, static_cast<int>(std::floor((q.x() - rr - geo.x0) / geo.resolution)));
+    const int i1 = std::min(geo.width - 1,
+                            static_cast<int>(std::floor((q.x() + rr - geo.x0) / geo.resolution)));
+    const int j0 =
+        std::max(0, static_cast<int>(std::floor((q.y() - rr - geo.y0) / geo.resolution)));
+    const int j1 = std::min(geo.height - 1,
+                            static_cast<int>(std::floor((q.y() + rr - geo.y0) / geo.resolution)));
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
+        if (!grid.standable(i, j) || grid.component(i, j) != start_comp) continue;
+        const Vec2d c = geo.center(i, j);
+        const Vec3d eye(c.x(), c.y(), grid.ground(i, j) + opt.sensor_height);
+        const double d = (eye - q).norm();
+        if (d <= rr) eyes.emplace_back(d, eye);
+      }
+    if (eyes.empty()) return std::nullopt;
+    std::sort(eyes.begin(), eyes.end(), [](const auto& a, const auto& b) {
+      return a.first < b.first || (a.first == b.first && std::tie(a.second.x(), a.second.y()) <
+                                                             std::tie(b.second.x(), b.second.y()));
+    });
+    if (eyes.size() > kNudgeEyes) eyes.resize(kNudgeEyes);
+    const density::VoxelIndex v = map.voxel_of(q);
+    const int reach = static_cast<int>(std::ceil(reach_m / res));
+    std::vector<std::array<int, 4>> offsets;  // d2, dz, dy, dx
+    for (int dz = -reach; dz <= reach; ++dz)
+      for (int dy = -reach; dy <= reach; ++dy)
+        for (int dx = -reach; dx <= reach; ++dx) {
+          const int d2 = dx * dx + dy * dy + dz * dz;
+          if (d2 > 0 && d2 * res * res <= reach_m * reach_m) offsets.push_back({d2, dz, dy, dx});
+        }
+    std::sort(offsets.begin(), offsets.end());
+    if (offsets.size() > kNudgeCandidates) offsets.resize(kNudgeCandidates);
+    std::vector<Segment> segs;
+    std::vector<std::size_t> eye_of;
+    std::vector<std::uint8_t> blocked;
+    for (const auto& o : offsets) {
+      const Vec3d c = map.center_of({v.x + o[3], v.y + o[2], v.z + o[1]});
+      if (poi_enclosed(map, c)) continue;
+      const bool occ = map.is_occupied(map.voxel_of(c));
+      segs.clear();
+      eye_of.clear();
+      for (std::size_t e = 0; e < eyes.size(); ++e) {
+        const Vec3d d = c - eyes[e].second;
+        if (d.norm() > R) continue;
+        const double elev = std::atan2(d.z(), d.head<2>().norm());
+        if ((opt.min_elevation && elev < *opt.min_elevation) ||
+            (opt.max_elevation && elev > *opt.max_elevation))
+          continue;
+        Segment two[2];
+        const int n = sight_lines(eyes[e].second, c, res, occ, two);
+        for (int k = 0; k < n; ++k) {
+          segs.push_back(two[k]);
+          eye_of.push_back(e);
+        }
+      }
+      if (segs.empty()) continue;
+      blocked.assign(segs.size(), 1);
+      occlusion.occluded(segs, blocked);
+      for (std::size_t k = 0; k < segs.size(); ++k)
+        if (!blocked[k]) return std::make_pair(c, eyes[eye_of[k]].second);
+    }
+    return std::nullopt;
+  };
+  auto add_nudge = [&](UnobservedPoi& u, const Vec3d& q) {
+    if (const auto n = nudge(q)) {
+      u.nudge_to = n->first;
+      u.message += "; moved " + f2((n->first - q).norm()) + " m, to " + xyzo(n->first) +
+                   ", it would be seen from " + xyzo(n->second);
+    }
+  };
+
   auto explain = [&](std::size_t p) {
     const PerPoi& pp = per[p];
     const Vec3d& q = pois[p];
@@ -312,24 +395,7 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
       u.message =
           "it is enclosed by occupied voxels (its voxel and the six around it), so no sight "
           "line can reach it";
-      // The nearest voxel within 2 m that is not enclosed: where the POI could be moved.
-      const density::VoxelIndex v = map.voxel_of(q);
-      const int reach = std::max(1, static_cast<int>(std::ceil(2.0 / res)));
-      double best = INFINITY;
-      for (int dz = -reach; dz <= reach; ++dz)
-        for (int dy = -reach; dy <= reach; ++dy)
-          for (int dx = -reach; dx <= reach; ++dx) {
-            const double d2 = static_cast<double>(dx * dx + dy * dy + dz * dz);
-            if (d2 >= best || d2 * res * res > 4.0) continue;
-            const Vec3d c = map.center_of({v.x + dx, v.y + dy, v.z + dz});
-            if (!poi_enclosed(map, c)) {
-              best = d2;
-              u.nudge_to = c;
-            }
-          }
-      if (u.nudge_to)
-        u.message += "; the nearest voxel that is not enclosed is " + f2((*u.nudge_to - q).norm()) +
-                     " m away, at " + xyzo(*u.nudge_to);
+      add_nudge(u, q);
       return u;
     }
     if (pp.nearest_unreachable_seen >= 0) {
@@ -374,6 +440,7 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
                    ", by the occupied voxel at " + xyzo(*u.blocked_at) + ", " +
                    f2((q - *u.blocked_at).norm()) + " m in front of it";
     }
+    add_nudge(u, q);
     return u;
   };
 

@@ -261,6 +261,10 @@ TEST(Unobservable, OccludedIsTrueAndNamesTheOccluder) {
     const Census c = census(s, poi, kStart);
     EXPECT_GT(c.in_range_reachable, 0);
     EXPECT_EQ(c.clear_reachable + c.clear_unreachable, 0);
+    // The nudge it is given (to the crate's outside, within a metre) is observed.
+    ASSERT_TRUE(r.why->nudge_to);
+    EXPECT_LE((*r.why->nudge_to - poi).norm(), 1.0 + 1e-9);
+    EXPECT_TRUE(observe(s, *r.why->nudge_to, kStart).observed);
   }
   // Without the crate the same point is observed: the crate was the cause.
   const Scene open = build(SceneBuilder{});

@@ -83,7 +83,9 @@ struct UnobservedPoi {
   std::optional<Vec3d> nearest_position;
   /// occluded: the first occupied voxel on the sight line from `nearest_position` (its centre).
   std::optional<Vec3d> blocked_at;
-  /// inside_obstacle: the centre of the nearest voxel (within 2 m) that is not enclosed.
+  /// inside_obstacle and occluded: the centre of the nearest voxel within 1 m (2 voxels at
+  /// least) that a reachable standable position sees (one of the 128 nearest the POI, checked
+  /// by the same rule): where the POI could be moved to be observed. Unset: none found.
   std::optional<Vec3d> nudge_to;
 };
 
