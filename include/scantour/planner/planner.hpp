@@ -65,7 +65,8 @@ struct PlanLeg {
 
 struct UnobservedPoi {
   std::string id;
-  std::string reason;  ///< inside_obstacle, out_of_range, not_reachable, no_standing_room, occluded, no_drive, ...
+  std::string reason;  ///< inside_obstacle, out_of_range, not_reachable, no_standing_room,
+                       ///< occluded, no_drive, ...
   std::string message;
 };
 
