@@ -47,6 +47,7 @@ target_include_directories(scantour_density SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIR
 target_link_libraries(scantour_density PRIVATE ${OCTOMAP_LIBRARIES})
 
 scantour_library(scantour_visibility SOURCES
+  visibility/drive_observation.cpp
   visibility/embree_occlusion.cpp
   visibility/viewpoints.cpp
   visibility/voxel_march.cpp)
@@ -97,6 +98,7 @@ target_link_libraries(scantour_io PUBLIC scantour_core
                       PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::CAIRO PkgConfig::PROJ)
 
 scantour_library(scantour_planner SOURCES
+  planner/drive_credit.cpp
   planner/map_job.cpp
   planner/paper_bench.cpp
   planner/planner.cpp

@@ -40,6 +40,9 @@ Status VehicleParams::validate() const {
   if (min_turning_radius > 1000.0)
     return Status::Invalid("vehicle.min_turning_radius must be at most 1000 m (got " +
                            num(min_turning_radius) + ")");
+  if (auto s = need_positive("vehicle.speed", speed); !s.ok()) return s;
+  if (speed > 50.0)
+    return Status::Invalid("vehicle.speed must be at most 50 m/s (got " + num(speed) + ")");
   return Status::Ok();
 }
 
@@ -54,7 +57,26 @@ Status SensorParams::validate() const {
                            num(*max_elevation) + ")");
   if (min_elevation && max_elevation && *min_elevation >= *max_elevation)
     return Status::Invalid("sensor.min_elevation must be below sensor.max_elevation");
+  if (auto s = need_positive("sensor.sample_spacing", sample_spacing); !s.ok()) return s;
+  if (sample_spacing < 0.01 || sample_spacing > 100.0)
+    return Status::Invalid("sensor.sample_spacing must be within [0.01, 100] m (got " +
+                           num(sample_spacing) + ")");
+  if (max_incidence &&
+      (!std::isfinite(*max_incidence) || *max_incidence <= 0.0 || *max_incidence > 1.5708))
+    return Status::Invalid("sensor.max_incidence must be within (0, pi/2] rad (got " +
+                           num(*max_incidence) + ")");
+  if (max_point_spacing)
+    if (auto s = need_positive("sensor.max_point_spacing", *max_point_spacing); !s.ok()) return s;
+  if (auto s = need_positive("sensor.angular_resolution", angular_resolution); !s.ok()) return s;
+  if (angular_resolution > 0.5)
+    return Status::Invalid("sensor.angular_resolution must be at most 0.5 rad (got " +
+                           num(angular_resolution) + ")");
+  if (auto s = need_positive("sensor.line_rate", line_rate); !s.ok()) return s;
   return Status::Ok();
+}
+
+const char* to_string(ObserveMode m) {
+  return m == ObserveMode::kDrive ? "drive" : "stops";
 }
 
 Status MapParams::validate() const {
@@ -101,6 +123,8 @@ Status Scenario::validate() const {
     for (int a = 0; a < 3; ++a) {
       if (auto s = need_finite(key + "." + "xyz"[a], p.position[a]); !s.ok()) return s;
     }
+    if (p.normal && (!p.normal->allFinite() || !(p.normal->norm() > 1e-9)))
+      return Status::Invalid(key + ".normal must be a non-zero finite vector [nx, ny, nz]");
   }
   for (std::size_t i = 0; i < zones.size(); ++i) {
     const Zone& z = zones[i];

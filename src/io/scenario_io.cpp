@@ -94,14 +94,25 @@ class Reader {
 Scenario parse(const YAML::Node& root, const Reader& r) {
   Scenario s;
   if (!root.IsDefined() || root.IsNull()) r.fail(root, "(file)", "is empty");
-  r.only_keys(root, "",
-              {"format", "name", "epsg", "start", "vehicle", "sensor", "map", "pois", "zones"});
+  r.only_keys(
+      root, "",
+      {"format", "name", "epsg", "start", "vehicle", "sensor", "map", "pois", "zones", "observe"});
   if (root["format"].IsDefined()) {
     const std::string f = r.text(root, "format", "format");
     if (f != "scantour-scenario/1")
       r.fail(root["format"], "format", "'" + f + "' is not 'scantour-scenario/1'");
   }
   if (root["name"].IsDefined()) s.name = r.text(root, "name", "name");
+  if (root["observe"].IsDefined()) {
+    const std::string m = r.text(root, "observe", "observe");
+    if (m == "stops") {
+      s.observe = ObserveMode::kStops;
+    } else if (m == "drive") {
+      s.observe = ObserveMode::kDrive;
+    } else {
+      r.fail(root["observe"], "observe", "'" + m + "' is not 'stops' or 'drive'");
+    }
+  }
   if (root["epsg"].IsDefined() && !root["epsg"].IsNull()) {
     const double e = r.number(root, "", "epsg", std::nullopt);
     if (e != std::floor(e)) r.fail(root["epsg"], "epsg", "must be an integer EPSG code");
@@ -113,7 +124,8 @@ Scenario parse(const YAML::Node& root, const Reader& r) {
   s.start = {r.number(start, "start", "x", std::nullopt),
              r.number(start, "start", "y", std::nullopt), r.number(start, "start", "yaw", 0.0)};
   if (const YAML::Node v = root["vehicle"]; v.IsDefined()) {
-    r.only_keys(v, "vehicle", {"length", "width", "height", "min_turning_radius", "can_reverse"});
+    r.only_keys(v, "vehicle",
+                {"length", "width", "height", "min_turning_radius", "can_reverse", "speed"});
     VehicleParams d;
     s.vehicle.length = r.number(v, "vehicle", "length", d.length);
     s.vehicle.width = r.number(v, "vehicle", "width", d.width);
@@ -121,9 +133,12 @@ Scenario parse(const YAML::Node& root, const Reader& r) {
     s.vehicle.min_turning_radius =
         r.number(v, "vehicle", "min_turning_radius", d.min_turning_radius);
     s.vehicle.can_reverse = r.boolean(v, "vehicle", "can_reverse", d.can_reverse);
+    s.vehicle.speed = r.number(v, "vehicle", "speed", d.speed);
   }
   if (const YAML::Node v = root["sensor"]; v.IsDefined()) {
-    r.only_keys(v, "sensor", {"height", "max_range", "min_elevation", "max_elevation"});
+    r.only_keys(v, "sensor",
+                {"height", "max_range", "min_elevation", "max_elevation", "sample_spacing",
+                 "max_incidence", "max_point_spacing", "angular_resolution", "line_rate"});
     SensorParams d;
     s.sensor.height = r.number(v, "sensor", "height", d.height);
     s.sensor.max_range = r.number(v, "sensor", "max_range", d.max_range);
@@ -131,6 +146,13 @@ Scenario parse(const YAML::Node& root, const Reader& r) {
       s.sensor.min_elevation = r.number(v, "sensor", "min_elevation", std::nullopt);
     if (v["max_elevation"].IsDefined())
       s.sensor.max_elevation = r.number(v, "sensor", "max_elevation", std::nullopt);
+    s.sensor.sample_spacing = r.number(v, "sensor", "sample_spacing", d.sample_spacing);
+    if (v["max_incidence"].IsDefined())
+      s.sensor.max_incidence = r.number(v, "sensor", "max_incidence", std::nullopt);
+    if (v["max_point_spacing"].IsDefined())
+      s.sensor.max_point_spacing = r.number(v, "sensor", "max_point_spacing", std::nullopt);
+    s.sensor.angular_resolution = r.number(v, "sensor", "angular_resolution", d.angular_resolution);
+    s.sensor.line_rate = r.number(v, "sensor", "line_rate", d.line_rate);
   }
   if (const YAML::Node v = root["map"]; v.IsDefined()) {
     r.only_keys(v, "map", {"resolution", "max_ground_slope", "max_step", "fill_radius"});
@@ -146,10 +168,24 @@ Scenario parse(const YAML::Node& root, const Reader& r) {
   for (std::size_t i = 0; i < pois.size(); ++i) {
     const std::string key = "pois[" + std::to_string(i) + "]";
     const YAML::Node p = pois[i];
-    r.only_keys(p, key, {"id", "x", "y", "z"});
-    s.pois.push_back({r.text(p, key + ".id", "id"), Vec3d(r.number(p, key, "x", std::nullopt),
-                                                          r.number(p, key, "y", std::nullopt),
-                                                          r.number(p, key, "z", std::nullopt))});
+    r.only_keys(p, key, {"id", "x", "y", "z", "normal"});
+    s.pois.push_back(
+        {r.text(p, key + ".id", "id"),
+         Vec3d(r.number(p, key, "x", std::nullopt), r.number(p, key, "y", std::nullopt),
+               r.number(p, key, "z", std::nullopt)),
+         std::nullopt});
+    if (const YAML::Node nrm = p["normal"]; nrm.IsDefined()) {
+      if (!nrm.IsSequence() || nrm.size() != 3)
+        r.fail(nrm, key + ".normal", "must be [nx, ny, nz]");
+      YAML::Node m;
+      m["x"] = nrm[0];
+      m["y"] = nrm[1];
+      m["z"] = nrm[2];
+      const std::string nk = key + ".normal";
+      s.pois.back().normal =
+          Vec3d(r.number(m, nk, "x", std::nullopt), r.number(m, nk, "y", std::nullopt),
+                r.number(m, nk, "z", std::nullopt));
+    }
   }
   if (const YAML::Node zones = root["zones"]; zones.IsDefined()) {
     if (!zones.IsSequence()) r.fail(zones, "zones", "must be a list");
@@ -208,24 +244,40 @@ std::string format_scenario(const Scenario& s, const std::string& comment) {
   o << "format: scantour-scenario/1\n";
   if (!s.name.empty()) o << "name: " << s.name << "\n";
   if (s.epsg) o << "epsg: " << *s.epsg << "\n";
+  if (s.observe != ObserveMode::kStops) o << "observe: " << to_string(s.observe) << "\n";
   o << "start: {x: " << d(s.start.x) << ", y: " << d(s.start.y) << ", yaw: " << d(s.start.yaw)
     << "}\n";
   o << "vehicle: {length: " << d(s.vehicle.length) << ", width: " << d(s.vehicle.width)
     << ", height: " << d(s.vehicle.height)
     << ", min_turning_radius: " << d(s.vehicle.min_turning_radius)
-    << ", can_reverse: " << (s.vehicle.can_reverse ? "true" : "false") << "}\n";
+    << ", can_reverse: " << (s.vehicle.can_reverse ? "true" : "false");
+  if (s.vehicle.speed != VehicleParams{}.speed) o << ", speed: " << d(s.vehicle.speed);
+  o << "}\n";
   o << "sensor: {height: " << d(s.sensor.height) << ", max_range: " << d(s.sensor.max_range);
   if (s.sensor.min_elevation) o << ", min_elevation: " << d(*s.sensor.min_elevation);
   if (s.sensor.max_elevation) o << ", max_elevation: " << d(*s.sensor.max_elevation);
+  const SensorParams ds;
+  if (s.sensor.sample_spacing != ds.sample_spacing)
+    o << ", sample_spacing: " << d(s.sensor.sample_spacing);
+  if (s.sensor.max_incidence) o << ", max_incidence: " << d(*s.sensor.max_incidence);
+  if (s.sensor.max_point_spacing) o << ", max_point_spacing: " << d(*s.sensor.max_point_spacing);
+  if (s.sensor.angular_resolution != ds.angular_resolution)
+    o << ", angular_resolution: " << d(s.sensor.angular_resolution);
+  if (s.sensor.line_rate != ds.line_rate) o << ", line_rate: " << d(s.sensor.line_rate);
   o << "}\n";
   o << "map: {resolution: " << d(s.map.resolution)
     << ", max_ground_slope: " << d(s.map.max_ground_slope) << ", max_step: " << d(s.map.max_step);
   if (s.map.fill_radius != MapParams{}.fill_radius) o << ", fill_radius: " << d(s.map.fill_radius);
   o << "}\n";
   o << "pois:\n";
-  for (const Poi& p : s.pois)
+  for (const Poi& p : s.pois) {
     o << "  - {id: " << p.id << ", x: " << d(p.position.x()) << ", y: " << d(p.position.y())
-      << ", z: " << d(p.position.z()) << "}\n";
+      << ", z: " << d(p.position.z());
+    if (p.normal)
+      o << ", normal: [" << d(p.normal->x()) << ", " << d(p.normal->y()) << ", " << d(p.normal->z())
+        << "]";
+    o << "}\n";
+  }
   if (!s.zones.empty()) {
     o << "zones:\n";
     for (const Zone& z : s.zones) {

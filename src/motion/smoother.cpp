@@ -51,6 +51,8 @@ Status SmootherOptions::validate() const {
   if (rounds < 1 || rounds > 10000) return Status::Invalid("smoother: rounds must be 1 to 10000");
   if (!(smooth_step > 0.0 && smooth_step <= 1.0))
     return Status::Invalid("smoother: smooth step must be in (0, 1]");
+  if (!(min_step > 0.0) || !std::isfinite(min_step))
+    return Status::Invalid("smoother: min step must be > 0 m");
   if (!(pull_back >= 0.0 && pull_back < 0.5))
     return Status::Invalid("smoother: pull back must be in [0, 0.5)");
   if (!(max_shift >= 0.0) || !std::isfinite(max_shift))
@@ -183,7 +185,7 @@ SmoothingStats smooth_path(std::vector<PathPose>& path, const FootprintChecker& 
         const double dy = 0.5 * (path[i - h].y + path[i + h].y) - path[i].y;
         const double gx = opt.smooth_step * dx + opt.pull_back * (orig[i].x - path[i].x);
         const double gy = opt.smooth_step * dy + opt.pull_back * (orig[i].y - path[i].y);
-        if (std::hypot(gx, gy) < 1e-4) continue;
+        if (std::hypot(gx, gy) < opt.min_step) continue;
         keep.assign(path.begin() + static_cast<std::ptrdiff_t>(lo - 1),
                     path.begin() + static_cast<std::ptrdiff_t>(hi + 2));
         auto turning = [&] {  // summed |heading change| over the segments the move touches

@@ -122,6 +122,7 @@ Result<MapJob> run_map_job(const std::string& scan, const std::optional<Scenario
   if (!vs.ok()) return vs.status().with_context(scan);
   job.times.viewpoints = seconds_since(t4);
   job.viewpoints.emplace(std::move(vs).value());
+  job.occlusion = std::move(occ).value();
   return job;
 }
 

@@ -8,11 +8,14 @@
 #include <numbers>
 #include <optional>
 #include <sstream>
+#include <unordered_map>
 
+#include "drive_credit.hpp"
 #include "scantour/core/version.hpp"
 #include "scantour/io/georef.hpp"
 #include "scantour/motion/hybrid_astar.hpp"
 #include "scantour/tour/search.hpp"
+#include "scantour/visibility/drive_observation.hpp"
 
 namespace scantour {
 namespace {
@@ -238,11 +241,82 @@ Result<Plan> Planner::plan(const std::string& scan) {
   // The drive: the cached arcs of the tour, leg by leg with the arrival headings.
   const auto t_drive = std::chrono::steady_clock::now();
   const auto* hybrid = dynamic_cast<const motion::HybridAStar*>(arcs_.get());
+  // Each arc's smoothed poses, once (the drive-by credit and the drive share them).
+  std::unordered_map<const ArcResult*, std::pair<std::vector<PathPose>, motion::SmoothingStats>>
+      smooth_memo;
+  auto smooth_of = [&](const ArcResult& a) -> const auto& {
+    auto it = smooth_memo.find(&a);
+    if (it != smooth_memo.end()) return it->second;
+    std::vector<PathPose> p = a.path;
+    motion::SmoothingStats st;
+    if (hybrid) st = motion::smooth_path(p, hybrid->checker(), options_.smoothing);
+    return smooth_memo.emplace(&a, std::make_pair(std::move(p), st)).first->second;
+  };
+  auto smoothed = [&](const ArcResult& a) { return smooth_of(a).first; };
+  // Drive-by credit: which viewpoints stay stops, which the drive passes through, which go.
+  plan.observe = options_.observe.value_or(scenario_.observe);
+  std::vector<int> route = t.nodes;
+  std::vector<char> stop_here(route.size(), 1);
+  std::vector<std::vector<visibility::Observation>> leg_obs;
+  std::vector<char> drive_covered(scenario_.pois.size(), 0);
+  std::optional<visibility::DriveObserver> observer;
+  if (plan.observe == ObserveMode::kDrive && job_->occlusion) {
+    if (!report("drive-by credit", 0.85)) return Status::Invalid("cancelled");
+    std::vector<Vec3d> pois;
+    std::vector<std::optional<Vec3d>> normals;
+    for (const Poi& p : scenario_.pois) {
+      pois.push_back(p.position - job_->origin);
+      normals.push_back(p.normal);
+    }
+    observer.emplace(*job_->grid, *job_->map, *job_->occlusion, pois, normals,
+                     visibility::DriveObservationOptions::from_scenario(scenario_));
+    std::vector<std::vector<PoiId>> sees;
+    for (const auto& v : vs.viewpoints) sees.push_back(v.sees);
+    std::vector<char> needed(scenario_.pois.size(), 0);
+    for (int node : t.nodes)
+      for (PoiId q : sees[static_cast<std::size_t>(node - 1)]) needed[q.index()] = 1;
+    const auto credit = planner::detail::credit_drive(
+        t.nodes, scenario_.start.yaw, sees, needed,
+        [&](int from, double y, int to) { return oracle_->full_arc(from, y, to); }, smoothed,
+        [&](double a, double b) { return cache_->bin_heading(a) == cache_->bin_heading(b); },
+        planner::detail::CreditLimits{
+            [&] { return cache_->planned(); }, std::max<std::size_t>(10, cache_->planned() / 10),
+            [&](int a, int b) {
+              return a == b ? 0.0
+                            : cache_->lower_bound(static_cast<NodeIndex>(a),
+                                                  static_cast<NodeIndex>(b));
+            }},
+        *observer,
+        StopCondition::after_seconds(std::max(1.0, 0.25 * options_.tour_seconds))
+            .with_cancel(&cancel_));
+    if (cancel_.load()) return Status::Invalid("cancelled");
+    if (credit.arcs.size() == credit.route.size() + 1) {
+      route = credit.route;
+      stop_here = credit.stop;
+      leg_obs = credit.observations;
+      drive_covered = credit.drive_covered;
+      plan.drive_credit_drops = credit.drops;
+    }
+    plan.arcs_planned = cache_->planned();
+    plan.stop_and_go_stops = t.nodes.size();
+    int at = 0;
+    double y = scenario_.start.yaw;
+    for (std::size_t k = 0; k <= t.nodes.size(); ++k) {
+      const int to = k < t.nodes.size() ? t.nodes[k] : 0;
+      const auto arc = oracle_->full_arc(at, y, to);
+      plan.stop_and_go_length += arc->length;
+      y = arc->arrival.yaw;
+      at = to;
+    }
+  }
+
   std::vector<char> observed(scenario_.pois.size(), 0);
+  std::vector<char> reported(scenario_.pois.size(), 0);
   int at = 0;
   double yaw = scenario_.start.yaw;
-  std::vector<int> seq = t.nodes;
+  std::vector<int> seq = route;
   seq.push_back(0);
+  double along = 0.0;  // m along the drive's poses
   for (std::size_t k = 0; k < seq.size(); ++k) {
     const int to = seq[k];
     const auto arc = oracle_->full_arc(at, yaw, to);
@@ -251,15 +325,27 @@ Result<Plan> Planner::plan(const std::string& scan) {
     leg.cost = arc->cost;
     leg.gear_changes = arc->gear_changes;
     leg.first_pose = plan.drive.size();
-    std::vector<PathPose> path = arc->path;
-    if (hybrid) plan.smoothing += motion::smooth_path(path, hybrid->checker(), options_.smoothing);
+    const auto& [path, smoothing] = smooth_of(*arc);
+    plan.smoothing += smoothing;
     for (std::size_t i = plan.drive.empty() ? 0 : 1; i < path.size(); ++i)
       plan.drive.push_back(path[i]);
     leg.last_pose = plan.drive.empty() ? 0 : plan.drive.size() - 1;
+    if (k < leg_obs.size())
+      for (const auto& o : leg_obs[k]) {
+        if (reported[o.poi.index()]) continue;
+        reported[o.poi.index()] = observed[o.poi.index()] = 1;
+        plan.observations.push_back({scenario_.pois[o.poi.index()].id, true, -1,
+                                     static_cast<int>(k), along + o.along, o.eye + job_->origin,
+                                     o.yaw, o.range, o.incidence});
+      }
+    along += motion::path_length(path);
     plan.legs.push_back(leg);
     plan.length += leg.length;
     plan.cost += leg.cost;
-    if (to != 0) {
+    if (to != 0 && !stop_here[k]) {
+      plan.pass_by.push_back(
+          {to - 1, vs.viewpoints[static_cast<std::size_t>(to - 1)].sensor + job_->origin});
+    } else if (to != 0) {
       PlanStop stop;
       stop.viewpoint = to - 1;
       const auto& v = vs.viewpoints[static_cast<std::size_t>(to - 1)];
@@ -267,9 +353,19 @@ Result<Plan> Planner::plan(const std::string& scan) {
       stop.arrival_yaw = arc->arrival.yaw;
       for (PoiId q : v.sees) {
         stop.sees.push_back(scenario_.pois[q.index()].id);
-        if (!observed[q.index()]) {
+        if (!observed[q.index()] && !drive_covered[q.index()]) {
           observed[q.index()] = 1;
           stop.observes.push_back(scenario_.pois[q.index()].id);
+          if (observer) {
+            const Vec3d d = scenario_.pois[q.index()].position - stop.sensor;
+            const auto& nrm = observer->normal(q);
+            const double inc =
+                nrm ? std::acos(std::min(1.0, std::abs(nrm->dot(d)) / std::max(d.norm(), 1e-12)))
+                    : -1.0;
+            plan.observations.push_back({scenario_.pois[q.index()].id, false,
+                                         static_cast<int>(plan.stops.size()), -1, along,
+                                         stop.sensor, stop.arrival_yaw, d.norm(), inc});
+          }
         }
       }
       plan.stops.push_back(std::move(stop));
@@ -354,6 +450,31 @@ std::string plan_json(const Plan& plan, const planner::MapJob& job) {
       {"drive", drive},
       {"unobserved", un},
       {"timings", "timings.json"}};
+  if (plan.observe == ObserveMode::kDrive) {
+    // Drive-by plans only, so that a stop-and-go plan's file stays as it was.
+    json obs = json::array();
+    for (const auto& x : plan.observations)
+      obs.push_back({{"poi", x.poi},
+                     {"how", x.while_driving ? "drive" : "stop"},
+                     {"stop", x.stop >= 0 ? json(x.stop + 1) : json()},
+                     {"leg", x.leg >= 0 ? json(x.leg) : json()},
+                     {"along_m", x.along},
+                     {"x", x.eye.x()},
+                     {"y", x.eye.y()},
+                     {"sensor_z", x.eye.z()},
+                     {"yaw", x.yaw},
+                     {"range_m", x.range},
+                     {"incidence_rad", x.incidence >= 0.0 ? json(x.incidence) : json()}});
+    json pass = json::array();
+    for (const auto& p : plan.pass_by)
+      pass.push_back({{"viewpoint", p.viewpoint}, {"x", p.sensor.x()}, {"y", p.sensor.y()}});
+    j["observe"] = "drive";
+    j["observations"] = obs;
+    j["pass_by"] = pass;
+    j["stop_and_go"] = {{"stops", plan.stop_and_go_stops},
+                        {"length", plan.stop_and_go_length},
+                        {"viewpoints_dropped", plan.drive_credit_drops}};
+  }
   return j.dump(1) + "\n";
 }
 
@@ -383,9 +504,11 @@ Status write_plan(const Plan& plan, const planner::MapJob& job, const std::strin
   }
   files.emplace_back(dir + "/waypoints.csv", csv.str());
   // The drive and the stops in the scan's frame; in WGS 84 when the scenario names its CRS.
-  std::vector<Vec2d> drive_xy, stop_xy;
+  std::vector<Vec2d> drive_xy, stop_xy, seen_xy;
   for (const auto& p : plan.drive) drive_xy.emplace_back(p.x + o.x(), p.y + o.y());
   for (const auto& st : plan.stops) stop_xy.push_back(st.sensor.head<2>());
+  for (const auto& x : plan.observations)
+    if (x.while_driving) seen_xy.push_back(x.eye.head<2>());
   std::optional<io::Georeference> geo_ref;
   if (job.scenario.epsg) {
     auto g = io::Georeference::from_epsg(*job.scenario.epsg);
@@ -394,8 +517,11 @@ Status write_plan(const Plan& plan, const planner::MapJob& job, const std::strin
     if (!d.ok()) return d.status().with_context("the drive");
     auto st = g->to_lon_lat(stop_xy);
     if (!st.ok()) return st.status().with_context("the stops");
+    auto se = g->to_lon_lat(seen_xy);
+    if (!se.ok()) return se.status().with_context("the observation points");
     drive_xy = std::move(d).value();
     stop_xy = std::move(st).value();
+    seen_xy = std::move(se).value();
     geo_ref.emplace(std::move(g).value());
   }
   nlohmann::json coords = nlohmann::json::array();
@@ -409,6 +535,17 @@ Status write_plan(const Plan& plan, const planner::MapJob& job, const std::strin
         {{"type", "Feature"},
          {"properties", {{"kind", "stop"}, {"order", k + 1}, {"observes", plan.stops[k].observes}}},
          {"geometry", {{"type", "Point"}, {"coordinates", {stop_xy[k].x(), stop_xy[k].y()}}}}});
+  // Drive-by plans: where along the drive each POI seen while driving is observed.
+  for (std::size_t k = 0, m = 0; k < plan.observations.size(); ++k) {
+    const auto& x = plan.observations[k];
+    if (!x.while_driving) continue;
+    const Vec2d& p = seen_xy[m++];
+    feats.push_back(
+        {{"type", "Feature"},
+         {"properties",
+          {{"kind", "observation"}, {"poi", x.poi}, {"along_m", x.along}, {"range_m", x.range}}},
+         {"geometry", {{"type", "Point"}, {"coordinates", {p.x(), p.y()}}}}});
+  }
   nlohmann::json geo = {{"type", "FeatureCollection"}, {"features", feats}};
   if (geo_ref) {
     // RFC 7946: WGS 84 longitude and latitude, no "crs" member; where they came from, aside.

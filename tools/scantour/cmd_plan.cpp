@@ -19,6 +19,7 @@ struct PlanOptions {
   double time_limit = 60.0;
   bool overwrite = false;
   bool no_smooth = false;
+  std::string observe;  ///< empty: the scenario's
 };
 
 std::string fixed2(double x) {
@@ -39,6 +40,8 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
   po.threads = o.threads;
   po.tour_seconds = o.time_limit;
   po.smoothing.enabled = !o.no_smooth;
+  if (o.observe == "drive") po.observe = ObserveMode::kDrive;
+  if (o.observe == "stops") po.observe = ObserveMode::kStops;
   if (o.resolution > 0) po.resolution = o.resolution;
   Planner planner(*sc, po);
   if (!g.quiet && !g.json) {
@@ -75,6 +78,11 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
                                 {"arcs_planned", p.arcs_planned},
                                 {"arcs_full_graph", p.arcs_full_graph},
                                 {"unobserved", p.unobserved.size()},
+                                {"observe", to_string(p.observe)},
+                                {"observed_while_driving",
+                                 std::count_if(
+                                     p.observations.begin(), p.observations.end(),
+                                     [](const PlanObservation& x) { return x.while_driving; })},
                                 {"seconds", p.seconds.total},
                                 {"output", o.out_dir}}
                      .dump(2)
@@ -89,6 +97,15 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
                             fixed2(p.bound) + " (gap " + fixed2(100.0 * p.gap) + "%)")
               << "; " << p.arcs_planned << " arcs planned (" << p.arcs_full_graph
               << " node pairs); " << std::setprecision(3) << p.seconds.total << " s\n";
+    if (p.observe == ObserveMode::kDrive) {
+      std::size_t driving = 0;
+      for (const auto& x : p.observations) driving += x.while_driving ? 1 : 0;
+      std::cout << std::setprecision(2) << "  stop and go: " << p.stop_and_go_stops << " stops, "
+                << p.stop_and_go_length << " m, " << p.observations.size()
+                << " POIs observed; drive-by: " << p.stops.size() << " stops, " << p.length
+                << " m, " << p.observations.size() << " POIs observed (" << driving
+                << " while driving, " << p.pass_by.size() << " viewpoints passed through)\n";
+    }
     for (std::size_t k = 0; k < p.stops.size(); ++k) {
       std::cout << "  " << k + 1 << ". (" << std::setprecision(2) << p.stops[k].sensor.x() << ", "
                 << p.stops[k].sensor.y() << ") observes";
@@ -121,6 +138,10 @@ Runner add_plan(CLI::App& app, const GlobalOptions& g) {
   app.add_option("--resolution", o->resolution, "Map resolution in m (default: the scenario's)");
   app.add_flag("--overwrite", o->overwrite, "Replace files of the same name in the folder");
   app.add_flag("--no-smooth", o->no_smooth, "Keep the hybrid A*'s poses (no smoothing)");
+  app.add_option("--observe", o->observe,
+                 "stops (POIs count only at stops) or drive (also while driving); default: the "
+                 "scenario's observe key")
+      ->check(CLI::IsMember({"stops", "drive"}));
   return [o, &g] { return run(*o, g); };
 }
 

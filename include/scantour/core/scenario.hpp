@@ -15,6 +15,9 @@ namespace scantour {
 struct Poi {
   std::string id;
   Vec3d position = Vec3d::Zero();
+  /// The surface's normal at the POI (any length > 0), for the incidence angle; unset: estimated
+  /// from the occupied voxels around the POI where they form a surface.
+  std::optional<Vec3d> normal = std::nullopt;
 };
 
 /// A car-like vehicle. The defaults describe a small survey platform (a sturdy research
@@ -25,6 +28,7 @@ struct VehicleParams {
   double height = 1.6;              ///< m, with the sensor mast; free space needed above ground
   double min_turning_radius = 1.5;  ///< m, of the rear-axle centre
   bool can_reverse = true;
+  double speed = 3.0;  ///< m/s while scanning on the move (drive-by observation)
 
   /// Empty if the numbers describe a vehicle that can exist; else names the bad field.
   Status validate() const;
@@ -36,9 +40,23 @@ struct SensorParams {
   /// Optional vertical field of view (radians, relative to horizontal). Unset: unlimited.
   std::optional<double> min_elevation;
   std::optional<double> max_elevation;
+  /// Drive-by observation (`observe: drive`): the drive is sampled every `sample_spacing` m.
+  double sample_spacing = 1.0;
+  /// Optional limits of a good observation: the angle between the sight line and the POI's
+  /// surface normal (rad), and the expected point spacing on the surface (m; see
+  /// visibility/drive_observation.hpp for the formula).
+  std::optional<double> max_incidence;
+  std::optional<double> max_point_spacing;
+  double angular_resolution = 0.0035;  ///< rad between neighbouring beams or scan points
+  double line_rate = 10.0;             ///< Hz: scan lines (or rotations) per second
 
   Status validate() const;
 };
+
+/// How POIs count as observed: only at the plan's stops (the paper's model), or also from the
+/// drive between them, the scanner recording while the vehicle moves.
+enum class ObserveMode { kStops, kDrive };
+const char* to_string(ObserveMode m);
 
 /// Parameters of the maps built from the scan.
 struct MapParams {
@@ -70,6 +88,7 @@ struct Scenario {
   MapParams map;
   std::vector<Poi> pois;
   std::vector<Zone> zones;
+  ObserveMode observe = ObserveMode::kStops;
 
   /// Checks the scenario on its own: every number finite and in range, POI ids unique.
   Status validate() const;

@@ -34,7 +34,9 @@ namespace scantour::motion {
 
 struct SmootherOptions {
   bool enabled = true;
-  int rounds = 40;           ///< passes per window size (each ends early once nothing moves)
+  int rounds = 20;  ///< passes per window size (each ends early once nothing moves)
+  /// m: a move shorter than this is not tried (a pass with none left ends the window size).
+  double min_step = 0.001;
   double smooth_step = 0.5;  ///< in (0, 1]: the share of the way to the neighbours' midpoint
   double pull_back = 0.0;    ///< in [0, 0.5): the share of the way back to the search's pose
   double max_shift = 1.0;    ///< m a pose may move from where the search put it

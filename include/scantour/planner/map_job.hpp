@@ -2,6 +2,7 @@
 // The map job: scan -> occupancy -> navigability -> viewpoints and visibility matrix, and the
 // files that show them. The first half of the pipeline; `scantour map` is a thin shell over it.
 
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -45,6 +46,8 @@ struct MapJob {
   Scenario scenario;
   bool has_scenario = false;
   std::optional<visibility::ViewpointSet> viewpoints;  ///< computed when a scenario is given
+  /// The occlusion query the viewpoints were found with (Embree), kept for drive-by observation.
+  std::shared_ptr<const visibility::OcclusionQuery> occlusion;
   StageTimes times;
 };
 

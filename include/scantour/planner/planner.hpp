@@ -48,6 +48,8 @@ struct PlannerOptions {
   /// Smoothing of the final drive (motion/smoother.hpp); the tour's lengths and costs, its
   /// bound and gap stay those of the planned arcs, and plan.json reports both.
   motion::SmootherOptions smoothing;
+  /// Overrides the scenario's `observe` (stops: the paper's model; drive: drive-by credit).
+  std::optional<ObserveMode> observe;
 
   Status validate() const;
 };
@@ -59,6 +61,25 @@ struct PlanStop {
   double arrival_yaw = 0.0;
   std::vector<std::string> observes;  ///< POI ids first observed here
   std::vector<std::string> sees;      ///< every POI visible from here
+};
+
+/// How a POI is observed in a drive-by plan (`observe: drive`).
+struct PlanObservation {
+  std::string poi;
+  bool while_driving = false;
+  int stop = -1;              ///< index into Plan::stops when observed at a stop
+  int leg = -1;               ///< index into Plan::legs when observed while driving
+  double along = 0.0;         ///< m along the drive (its poses) from the start
+  Vec3d eye = Vec3d::Zero();  ///< the sensor, scan frame
+  double yaw = 0.0;
+  double range = 0.0;       ///< m
+  double incidence = -1.0;  ///< rad; negative when the POI's surface normal is not known
+};
+
+/// A viewpoint the drive passes through without stopping (drive-by plans).
+struct PlanPassBy {
+  int viewpoint = -1;
+  Vec3d sensor = Vec3d::Zero();  ///< scan frame
 };
 
 struct PlanLeg {
@@ -84,6 +105,14 @@ struct Plan {
   std::vector<PathPose> drive;  ///< local frame, smoothed
   /// The drive's smoothing, summed over the legs (before = the planned arcs).
   motion::SmoothingStats smoothing;
+  /// Drive-by observation: the mode, how each observed POI is observed, the viewpoints passed
+  /// through without a stop, and the stop-and-go plan it started from (its stops and length).
+  ObserveMode observe = ObserveMode::kStops;
+  std::vector<PlanObservation> observations;
+  std::vector<PlanPassBy> pass_by;
+  std::size_t stop_and_go_stops = 0;
+  double stop_and_go_length = 0.0;
+  std::size_t drive_credit_drops = 0;
   double length = 0.0, cost = 0.0;
   std::size_t arcs_planned = 0;
   std::size_t arcs_full_graph =

@@ -1,0 +1,114 @@
+#pragma once
+// Drive-by observation: what the scanner records while the vehicle drives. The drive is sampled
+// every `sample_spacing` metres of its length; from each sampled pose the sensor sits
+// `sensor_height` above the ground under it. A POI is observed from a pose when
+//   - it lies within the sensor's range and vertical field of view (as at a stop),
+//   - a sight line reaches its voxel (visibility::sight_lines, the rule of the viewpoints), and
+//   - if the scenario sets them: the incidence angle (between the sight line and the POI's
+//     surface normal) is at most `max_incidence`, and the expected point spacing on the surface
+//     is at most `max_point_spacing`.
+// A POI is credited to the drive when it is observed so from `min_samples` (2) samples in a
+// row: a stretch of the drive, not a single place (a POI in view from one spot needs a stop).
+// The expected point spacing at range r and incidence angle a is the larger of the spacing
+// across the scan lines, r * angular_resolution / cos(a) (neighbouring beams, stretched on a
+// surface seen at a slant), and the spacing along the drive, speed / line_rate (the distance
+// driven between two scan lines); at a stop only the first counts. A POI without a known normal
+// (none given and no surface around it in the map) has no incidence limit, and its spacing is
+// taken at a = 0.
+//
+// Time: O(samples x POIs within range of a sample) sight lines, found through a grid of POIs
+// with cells of the sensor's range; memory O(POIs) plus the observations.
+
+#include <cstddef>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "scantour/core/arc_planner.hpp"
+#include "scantour/core/ids.hpp"
+#include "scantour/core/scenario.hpp"
+#include "scantour/core/status.hpp"
+#include "scantour/density/navigability.hpp"
+#include "scantour/density/occupancy_map.hpp"
+#include "scantour/visibility/occlusion.hpp"
+
+namespace scantour::visibility {
+
+struct DriveObservationOptions {
+  double sensor_height = 1.2;
+  double max_range = 30.0;
+  std::optional<double> min_elevation, max_elevation;
+  double sample_spacing = 1.0;
+  std::optional<double> max_incidence;
+  std::optional<double> max_point_spacing;
+  double angular_resolution = 0.0035;
+  double line_rate = 10.0;
+  double speed = 3.0;  ///< m/s while driving
+  /// A POI must be in view from this many samples in a row (a stretch of the drive at least
+  /// (min_samples - 1) x sample_spacing long) to be credited: a POI seen from one place only is
+  /// not scanned in passing, it needs a stop.
+  int min_samples = 2;
+
+  static DriveObservationOptions from_scenario(const Scenario& s);
+  Status validate() const;
+};
+
+/// One POI observed from one pose.
+struct Observation {
+  PoiId poi;
+  Vec3d eye = Vec3d::Zero();  ///< the sensor (local frame)
+  double yaw = 0.0;           ///< the vehicle's heading there
+  double along = 0.0;         ///< m along the path it was sampled on
+  double range = 0.0;         ///< m
+  double incidence = -1.0;    ///< rad; negative when the POI's normal is not known
+  double spacing = 0.0;       ///< expected point spacing on the surface (m)
+};
+
+class DriveObserver {
+ public:
+  /// `pois` (local frame) and their normals (unset: estimated from the map) in POI order.
+  DriveObserver(const density::NavigabilityGrid& grid, const density::OccupancyMap& map,
+                const OcclusionQuery& occlusion, std::span<const Vec3d> pois,
+                std::span<const std::optional<Vec3d>> normals,
+                const DriveObservationOptions& options);
+
+  /// The first observation of each POI seen along `path` (sampled from its start every
+  /// sample_spacing m, its last pose included), the vehicle moving; `only` (if not empty, one
+  /// flag per POI) limits the POIs looked at. Sorted by `along`, then by POI.
+  std::vector<Observation> along_path(std::span<const PathPose> path,
+                                      std::span<const char> only = {}) const;
+  /// Whether POI `poi` is observed from a pose, moving (`moving`) or standing; fills `out`.
+  bool observes(const Vec2d& at, double yaw, PoiId poi, bool moving, Observation* out) const;
+
+  /// The normal used for a POI (unit; unset when none is known).
+  const std::optional<Vec3d>& normal(PoiId poi) const { return normals_[poi.index()]; }
+  std::size_t sight_lines_cast() const { return rays_; }
+  const DriveObservationOptions& options() const { return opt_; }
+
+ private:
+  std::optional<Vec3d> eye_at(const Vec2d& at) const;
+  /// Range, field of view, incidence and spacing (no occlusion): fills o; false if one fails.
+  bool geometry_ok(const Vec3d& eye, std::size_t poi, bool moving, Observation& o) const;
+  void candidates(const Vec2d& at, std::vector<std::size_t>& out) const;
+
+  const density::NavigabilityGrid* grid_;
+  const density::OccupancyMap* map_;
+  const OcclusionQuery* occlusion_;
+  std::vector<Vec3d> pois_;
+  std::vector<char> poi_occupied_;
+  std::vector<std::optional<Vec3d>> normals_;
+  DriveObservationOptions opt_;
+  // POIs bucketed on a grid of cells max_range wide.
+  double cell_ = 1.0, x0_ = 0.0, y0_ = 0.0;
+  int nx_ = 1, ny_ = 1;
+  std::vector<std::vector<std::size_t>> buckets_;
+  mutable std::size_t rays_ = 0;
+};
+
+/// The normal of the surface around a point: the direction of least spread of the occupied
+/// voxel centres within `radius` (m) of it, when at least 6 voxels are there and they form a
+/// surface (least spread below a fifth of the middle one); unset otherwise. Unit length.
+std::optional<Vec3d> estimate_normal(const density::OccupancyMap& map, const Vec3d& point,
+                                     double radius);
+
+}  // namespace scantour::visibility

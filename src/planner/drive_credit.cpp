@@ -1,0 +1,221 @@
+#include "drive_credit.hpp"
+
+#include <algorithm>
+#include <optional>
+#include <set>
+#include <unordered_map>
+
+namespace scantour::planner::detail {
+namespace {
+
+struct Evaluation {
+  bool feasible = false;
+  std::vector<std::shared_ptr<const ArcResult>> arcs;
+  double length = 0.0, cost = 0.0;
+};
+
+class Crediter {
+ public:
+  Crediter(const std::vector<std::vector<PoiId>>& sees, const std::vector<char>& needed,
+           const ArcFn& arc, const PathFn& path, const visibility::DriveObserver& observer)
+      : sees_(sees), needed_(needed), arc_(arc), path_(path), observer_(observer) {}
+
+  Evaluation evaluate(const std::vector<int>& route, double start_yaw) {
+    Evaluation e;
+    int at = 0;
+    double yaw = start_yaw;
+    for (std::size_t k = 0; k <= route.size(); ++k) {
+      const int to = k < route.size() ? route[k] : 0;
+      auto a = arc_(at, yaw, to);
+      if (!a || !a->found()) return e;
+      e.length += a->length;
+      e.cost += a->cost;
+      yaw = a->arrival.yaw;
+      at = to;
+      e.arcs.push_back(std::move(a));
+    }
+    e.feasible = true;
+    return e;
+  }
+
+  /// `cur` (the chain of `route`) with route[k] removed: the new leg route[k-1] -> route[k+1],
+  /// then the legs after it planned anew until one starts in the same heading bin as before
+  /// (from there on the chain is the old one, arc for arc). Infeasible when an arc fails or the
+  /// chain does not come back within `max_new` legs.
+  Evaluation without(const std::vector<int>& route, const Evaluation& cur, std::size_t k,
+                     double start_yaw, const std::function<bool(double, double)>& same_bin,
+                     int max_new) {
+    Evaluation e;
+    e.arcs.reserve(cur.arcs.size() - 1);
+    for (std::size_t j = 0; j < k; ++j) e.arcs.push_back(cur.arcs[j]);
+    int at = k == 0 ? 0 : route[k - 1];
+    double yaw = k == 0 ? start_yaw : cur.arcs[k - 1]->arrival.yaw;
+    // Old leg j (0-based over cur.arcs) starts at node before route[j]; after removing k, old
+    // legs k + 2 ... follow the new leg (route[k-1] -> route[k+1]).
+    std::size_t j = k + 1;  // old leg index whose destination comes next
+    int planned = 0;
+    while (j < cur.arcs.size()) {
+      const int to = j < route.size() ? route[j] : 0;
+      if (j > k + 1 && same_bin(yaw, cur.arcs[j - 1]->arrival.yaw)) {
+        for (; j < cur.arcs.size(); ++j) e.arcs.push_back(cur.arcs[j]);
+        break;
+      }
+      if (planned++ >= max_new) return e;
+      auto a = arc_(at, yaw, to);
+      if (!a || !a->found()) return e;
+      yaw = a->arrival.yaw;
+      at = to;
+      e.arcs.push_back(std::move(a));
+      ++j;
+    }
+    for (const auto& a : e.arcs) {
+      e.length += a->length;
+      e.cost += a->cost;
+    }
+    e.feasible = e.arcs.size() + 1 == cur.arcs.size();
+    return e;
+  }
+
+  /// The leg's smoothed poses and credited observations, once per arc.
+  struct Leg {
+    std::vector<PathPose> path;
+    std::vector<visibility::Observation> obs;
+  };
+  const Leg& leg(const std::shared_ptr<const ArcResult>& a) {
+    auto it = legs_.find(a.get());
+    if (it != legs_.end()) return it->second;
+    Leg l;
+    l.path = path_(*a);
+    l.obs = observer_.along_path(l.path, needed_);
+    keep_.push_back(a);  // the key stays valid while it is cached here
+    return legs_.emplace(a.get(), std::move(l)).first->second;
+  }
+
+  std::vector<char> drive_covered(const Evaluation& e) {
+    std::vector<char> c(needed_.size(), 0);
+    for (const auto& a : e.arcs)
+      for (const auto& o : leg(a).obs) c[o.poi.index()] = 1;
+    return c;
+  }
+
+  /// Greedy set cover over the route's nodes of the needed POIs the drive does not see; empty
+  /// optional when some needed POI stays uncovered.
+  std::optional<std::vector<char>> stops(const std::vector<int>& route,
+                                         const std::vector<char>& covered) {
+    std::vector<char> left(needed_.size(), 0);
+    std::size_t remaining = 0;
+    for (std::size_t q = 0; q < needed_.size(); ++q)
+      if (needed_[q] && !covered[q]) left[q] = 1, ++remaining;
+    std::vector<char> stop(route.size(), 0);
+    while (remaining > 0) {
+      std::size_t best = route.size(), best_gain = 0;
+      for (std::size_t k = 0; k < route.size(); ++k) {
+        if (stop[k]) continue;
+        std::size_t gain = 0;
+        for (PoiId q : sees_[static_cast<std::size_t>(route[k] - 1)]) gain += left[q.index()];
+        if (gain > best_gain) best = k, best_gain = gain;
+      }
+      if (best == route.size()) return std::nullopt;
+      stop[best] = 1;
+      for (PoiId q : sees_[static_cast<std::size_t>(route[best] - 1)])
+        if (left[q.index()]) left[q.index()] = 0, --remaining;
+    }
+    return stop;
+  }
+
+ private:
+  const std::vector<std::vector<PoiId>>& sees_;
+  const std::vector<char>& needed_;
+  const ArcFn& arc_;
+  const PathFn& path_;
+  const visibility::DriveObserver& observer_;
+  std::unordered_map<const ArcResult*, Leg> legs_;
+  std::vector<std::shared_ptr<const ArcResult>> keep_;
+};
+
+}  // namespace
+
+DriveCredit credit_drive(const std::vector<int>& tour, double start_yaw,
+                         const std::vector<std::vector<PoiId>>& sees,
+                         const std::vector<char>& needed, const ArcFn& arc, const PathFn& path,
+                         const std::function<bool(double, double)>& same_bin,
+                         const CreditLimits& limits, const visibility::DriveObserver& observer,
+                         const StopCondition& stop) {
+  Crediter c(sees, needed, arc, path, observer);
+  DriveCredit r;
+  r.route = tour;
+  Evaluation cur = c.evaluate(r.route, start_yaw);
+  std::vector<char> covered =
+      cur.feasible ? c.drive_covered(cur) : std::vector<char>(needed.size(), 0);
+  auto st = cur.feasible ? c.stops(r.route, covered) : std::nullopt;
+  if (!st) {
+    // The stop tour's own arcs failed (cannot happen for a tour the search returned): stop
+    // everywhere, as the stop model does.
+    r.stop.assign(r.route.size(), 1);
+  } else {
+    r.stop = *st;
+    // Drop pass-by viewpoints whose removal keeps every POI observed and the drive no longer,
+    // the most promising first: by the length of the two legs through the viewpoint less the
+    // lower bound of the leg that would replace them. A try is not repeated once refused.
+    std::set<std::pair<int, int>> refused;  // (node before, node removed)
+    const std::size_t arcs0 = limits.arcs_planned();
+    while (!r.stopped_early) {
+      std::vector<std::pair<double, std::size_t>> order;
+      for (std::size_t k = 0; k < r.route.size(); ++k) {
+        if (r.stop[k]) continue;
+        const int before = k == 0 ? 0 : r.route[k - 1];
+        const int after = k + 1 < r.route.size() ? r.route[k + 1] : 0;
+        if (refused.count({before, r.route[k]})) continue;
+        const double saving =
+            cur.arcs[k]->length + cur.arcs[k + 1]->length - limits.lower_bound(before, after);
+        if (saving > -1e-9) order.emplace_back(-saving, k);
+      }
+      if (order.empty()) break;
+      std::sort(order.begin(), order.end());
+      bool dropped = false;
+      for (const auto& [neg_saving, k] : order) {
+        if (stop.expired() || limits.arcs_planned() - arcs0 >= limits.max_new_arcs) {
+          r.stopped_early = true;
+          break;
+        }
+        const int before = k == 0 ? 0 : r.route[k - 1];
+        ++r.tries;
+        Evaluation e = c.without(r.route, cur, k, start_yaw, same_bin, 3);
+        std::vector<int> cand = r.route;
+        cand.erase(cand.begin() + static_cast<std::ptrdiff_t>(k));
+        bool take = e.feasible && e.length <= cur.length + 1e-9;
+        std::vector<char> cov;
+        std::optional<std::vector<char>> s;
+        if (take) {
+          cov = c.drive_covered(e);
+          s = c.stops(cand, cov);
+          take = s.has_value();
+        }
+        if (!take) {
+          refused.insert({before, r.route[k]});
+          continue;
+        }
+        r.route = std::move(cand);
+        r.stop = std::move(*s);
+        cur = std::move(e);
+        covered = std::move(cov);
+        ++r.drops;
+        dropped = true;
+        break;  // the route changed: rank the rest again
+      }
+      if (!dropped) break;
+    }
+  }
+  r.length = cur.length;
+  r.cost = cur.cost;
+  r.drive_covered = covered;
+  for (const auto& a : cur.arcs) {
+    const auto& l = c.leg(a);
+    r.arcs.push_back(a);
+    r.paths.push_back(l.path);
+    r.observations.push_back(l.obs);
+  }
+  return r;
+}
+
+}  // namespace scantour::planner::detail

@@ -1,0 +1,187 @@
+// Drive-by observation (visibility/drive_observation.hpp) on small built scenes: every limit
+// excludes a pose that passes the others, and every credited observation is re-checked by the
+// reference voxel march.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "scantour/density/navigability.hpp"
+#include "scantour/visibility/drive_observation.hpp"
+#include "scantour/visibility/occlusion.hpp"
+#include "scantour/visibility/viewpoints.hpp"
+
+namespace scantour {
+namespace {
+
+using visibility::DriveObservationOptions;
+using visibility::DriveObserver;
+
+/// A street: ground [0, 60] x [0, 12] at z = 0, a facade along y = 12 (4 m high, its face at
+/// y = 12), and optionally a box (x0..x1, y0..y1, up to 3 m) standing on the street.
+std::vector<Vec3f> street(std::optional<Box3d> box = std::nullopt) {
+  std::vector<Vec3f> pts;
+  const double s = 0.05;
+  auto in_box = [&](double x, double y) {
+    return box && x >= box->min.x() && x <= box->max.x() && y >= box->min.y() && y <= box->max.y();
+  };
+  for (double y = s / 2; y < 12; y += s)
+    for (double x = s / 2; x < 60; x += s)
+      if (!in_box(x, y)) pts.emplace_back(static_cast<float>(x), static_cast<float>(y), 0.0f);
+  for (double x = 0; x < 60; x += s)
+    for (double z = 0; z <= 4.0; z += s)
+      pts.emplace_back(static_cast<float>(x), 12.05f, static_cast<float>(z));
+  if (box)
+    for (double x = box->min.x(); x <= box->max.x(); x += s)
+      for (double y = box->min.y(); y <= box->max.y(); y += s)
+        for (double z = 0; z <= 3.0; z += s)
+          if (x - box->min.x() < s || box->max.x() - x < s || y - box->min.y() < s ||
+              box->max.y() - y < s || 3.0 - z < s)
+            pts.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
+  return pts;
+}
+
+struct World {
+  std::optional<density::OccupancyMap> map;
+  std::optional<density::NavigabilityGrid> grid;
+  std::unique_ptr<visibility::OcclusionQuery> march;
+};
+
+World make_world(const std::vector<Vec3f>& pts) {
+  World w;
+  auto m = density::OccupancyMap::from_points(pts, 0.1);
+  EXPECT_TRUE(m.ok()) << m.status().message();
+  w.map.emplace(std::move(m).value());
+  density::NavigabilityOptions no;
+  auto g = density::NavigabilityGrid::build(*w.map, pts, no);
+  EXPECT_TRUE(g.ok()) << g.status().message();
+  w.grid.emplace(std::move(g).value());
+  w.march = visibility::make_voxel_march(*w.map);
+  return w;
+}
+
+/// A straight drive along y = 3 from x0 to x1, a pose every 0.1 m.
+std::vector<PathPose> drive(double x0, double x1, double y = 3.0) {
+  std::vector<PathPose> p;
+  const double dir = x1 >= x0 ? 0.0 : std::numbers::pi;
+  const int n = static_cast<int>(std::lround(std::abs(x1 - x0) / 0.1));
+  for (int k = 0; k <= n; ++k) p.push_back({x0 + (x1 - x0) * k / n, y, dir, false});
+  return p;
+}
+
+/// Re-checks an observation with the reference voxel march, from its own eye.
+bool march_clear(const World& w, const visibility::Observation& o, const Vec3d& poi) {
+  visibility::Segment segs[2];
+  const bool occ = w.map->is_occupied(w.map->voxel_of(poi));
+  const int n = visibility::sight_lines(o.eye, poi, w.map->resolution(), occ, segs);
+  std::uint8_t out[2] = {1, 1};
+  w.march->occluded(std::span<const visibility::Segment>(segs, static_cast<std::size_t>(n)),
+                    std::span<std::uint8_t>(out, static_cast<std::size_t>(n)));
+  return out[0] == 0 || (n > 1 && out[1] == 0);
+}
+
+// A POI on the facade (a point of the scan, in an occupied voxel), one in free space beyond the
+// range of the drive, and one behind a box.
+const std::vector<Vec3d> kPois = {{20.0, 12.05, 2.0}, {55.0, 11.0, 1.0}, {40.0, 11.9, 1.0}};
+
+TEST(DriveObserver, CreditsWhatTheDriveSeesAndReChecksItWithTheVoxelMarch) {
+  World w = make_world(street(Box3d{{38, 9, 0}, {42, 11, 3}}));
+  DriveObservationOptions o;
+  o.max_range = 12.0;
+  std::vector<std::optional<Vec3d>> normals(kPois.size());
+  DriveObserver obs(*w.grid, *w.map, *w.march, kPois, normals, o);
+  const auto path = drive(2.0, 45.0);
+  const auto seen = obs.along_path(path);
+  std::vector<char> got(kPois.size(), 0);
+  for (const auto& ob : seen) {
+    got[ob.poi.index()] = 1;
+    EXPECT_LE(ob.range, o.max_range + 1e-9);
+    EXPECT_TRUE(march_clear(w, ob, kPois[ob.poi.index()])) << "POI " << ob.poi.index();
+    EXPECT_GE(ob.along, 0.0);
+    EXPECT_LE(ob.along, 43.0 + 1e-9);
+  }
+  EXPECT_TRUE(got[0]) << "the facade POI beside the drive";
+  EXPECT_FALSE(got[1]) << "the POI 10 m beyond the drive's end and its range";
+  EXPECT_FALSE(got[2]) << "the POI behind the box";
+  // The facade POI's normal comes from the wall's voxels: across the street.
+  ASSERT_TRUE(obs.normal(PoiId(0)).has_value());
+  EXPECT_GT(std::abs(obs.normal(PoiId(0))->y()), 0.95);
+  // Driving on to x = 58 brings the far POI into range.
+  const auto longer = obs.along_path(drive(2.0, 58.0));
+  bool far = false;
+  for (const auto& ob : longer) far = far || ob.poi.index() == 1;
+  EXPECT_TRUE(far);
+  // The box's POI is in range and field of view from (40, 3): only the box hides it.
+  visibility::Observation one;
+  EXPECT_FALSE(obs.observes({40.0, 3.0}, 0.0, PoiId(2), true, &one));
+  World open = make_world(street());
+  DriveObserver clear(*open.grid, *open.map, *open.march, kPois, normals, o);
+  EXPECT_TRUE(clear.observes({40.0, 3.0}, 0.0, PoiId(2), true, &one));
+}
+
+TEST(DriveObserver, IncidenceLimitExcludesASlantedView) {
+  World w = make_world(street());
+  DriveObservationOptions o;
+  o.max_range = 30.0;
+  std::vector<std::optional<Vec3d>> normals = {Vec3d(0, -1, 0), std::nullopt, std::nullopt};
+  const std::vector<Vec3d> pois = {kPois[0]};
+  normals.resize(1);
+  DriveObserver free_angle(*w.grid, *w.map, *w.march, pois, normals, o);
+  // From (5, 3) the sight line meets the facade at about atan(15 / 9) = 59 degrees.
+  visibility::Observation ob;
+  ASSERT_TRUE(free_angle.observes({5.0, 3.0}, 0.0, PoiId(0), true, &ob));
+  EXPECT_NEAR(ob.incidence, std::atan2(15.0, std::hypot(9.05, 0.8)), 0.02);
+  o.max_incidence = 45.0 * std::numbers::pi / 180.0;
+  DriveObserver limited(*w.grid, *w.map, *w.march, pois, normals, o);
+  EXPECT_FALSE(limited.observes({5.0, 3.0}, 0.0, PoiId(0), true, &ob));
+  EXPECT_TRUE(limited.observes({19.0, 3.0}, 0.0, PoiId(0), true, &ob));
+  EXPECT_LE(ob.incidence, *o.max_incidence);
+  for (const auto& c : limited.along_path(drive(2.0, 40.0))) {
+    EXPECT_LE(c.incidence, *o.max_incidence + 1e-12);
+    EXPECT_TRUE(march_clear(w, c, pois[0]));
+  }
+}
+
+TEST(DriveObserver, PointSpacingLimitNeedsAStopWhereDrivingIsTooCoarse) {
+  World w = make_world(street());
+  DriveObservationOptions o;
+  o.max_range = 30.0;
+  o.speed = 3.0;
+  o.line_rate = 10.0;  // 0.3 m between scan lines while driving
+  o.max_point_spacing = 0.2;
+  const std::vector<Vec3d> pois = {kPois[0]};
+  std::vector<std::optional<Vec3d>> normals(1);
+  DriveObserver obs(*w.grid, *w.map, *w.march, pois, normals, o);
+  visibility::Observation ob;
+  EXPECT_FALSE(obs.observes({20.0, 3.0}, 0.0, PoiId(0), true, &ob));
+  ASSERT_TRUE(obs.observes({20.0, 3.0}, 0.0, PoiId(0), false, &ob));  // standing still
+  EXPECT_NEAR(ob.spacing, ob.range * o.angular_resolution / std::cos(ob.incidence), 1e-9);
+  EXPECT_TRUE(obs.along_path(drive(2.0, 40.0)).empty());
+  // Slower: 0.15 m between lines, and the drive credits it.
+  o.speed = 1.5;
+  DriveObserver slow(*w.grid, *w.map, *w.march, pois, normals, o);
+  const auto seen = slow.along_path(drive(2.0, 40.0));
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_LE(seen[0].spacing, 0.2);
+  // The range part of the spacing: far enough away, even standing still is too coarse.
+  EXPECT_FALSE(slow.observes({55.0, 3.0}, 0.0, PoiId(0), false, &ob));
+}
+
+TEST(DriveObserver, ASinglePlaceInViewIsNotAScanInPassing) {
+  World w = make_world(street());
+  DriveObservationOptions o;
+  o.max_range = 10.0;
+  const std::vector<Vec3d> pois = {kPois[0]};
+  std::vector<std::optional<Vec3d>> normals(1);
+  DriveObserver obs(*w.grid, *w.map, *w.march, pois, normals, o);
+  // A drive that ends where the POI just comes into range: in view from its last sample only.
+  const double reach = std::sqrt(10.0 * 10.0 - 9.05 * 9.05 - 0.8 * 0.8);
+  auto path = drive(2.0, 20.0 - reach + 0.05);
+  EXPECT_TRUE(obs.along_path(path).empty());
+  path = drive(2.0, 20.0 - reach + 1.5);  // a stretch of 1.5 m in view
+  EXPECT_EQ(obs.along_path(path).size(), 1u);
+}
+
+}  // namespace
+}  // namespace scantour
