@@ -321,6 +321,9 @@ struct RealCase {
   std::string name, file;
   double resolution;
 };
+void PrintTo(const RealCase& c, std::ostream* os) {
+  *os << c.name;
+}
 
 /// Points of the cloud on vertical structures (walls, poles, kerb faces) around `start`: the
 /// point's voxel has an occupied voxel above or below it and a free horizontal neighbour (a
