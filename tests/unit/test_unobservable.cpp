@@ -581,6 +581,23 @@ TEST(Fr079, BtAndPcdGiveTheSameVoxelsAndTheSameObservablePois) {
     unobserved.push_back(ids);
   }
   EXPECT_EQ(unobserved[0], unobserved[1]);
+
+  // The car of issue 13 (2.0 x 1.6 m) in the corridor: the same answers from either file (with
+  // today's stand rule it passes but cannot stand: no_standing_room, not out_of_range).
+  Scenario car = *sc;
+  car.vehicle.length = 2.0;
+  car.vehicle.width = 1.6;
+  auto ca = planner::run_map_job(bt, car, {});
+  auto cb = planner::run_map_job(pcd, car, {});
+  ASSERT_EQ(ca.ok(), cb.ok()) << (ca.ok() ? cb.status().message() : ca.status().message());
+  if (ca.ok()) {
+    ASSERT_EQ(ca->viewpoints->viewpoints.size(), cb->viewpoints->viewpoints.size());
+    ASSERT_EQ(ca->viewpoints->unobserved.size(), cb->viewpoints->unobserved.size());
+    for (std::size_t k = 0; k < ca->viewpoints->unobserved.size(); ++k) {
+      EXPECT_EQ(ca->viewpoints->unobserved[k].poi, cb->viewpoints->unobserved[k].poi);
+      EXPECT_EQ(ca->viewpoints->unobserved[k].reason, cb->viewpoints->unobserved[k].reason);
+    }
+  }
   std::cout << "FR-079 surface POIs: " << pois.size() << ", unobserved from the .bt "
             << unobserved[0].size() << ", from the PCD " << unobserved[1].size() << "\n";
 }
