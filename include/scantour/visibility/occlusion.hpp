@@ -23,14 +23,15 @@ struct Segment {
 
 /// Contract, for every implementation:
 /// - out[i] = 1 when some occupied voxel (a closed axis-aligned cube of the map's resolution)
-///   meets segment i between `from` and `to` (the voxel holding `from` counts); else 0.
+///   meets segment i between `from` and `to` (the voxels holding `from` and `to` count); else 0.
 ///   Segments that touch a voxel only at a face, edge or corner may go either way: two exact
 ///   implementations can differ on such grazing segments.
 /// - A segment with a non-finite end is never traced; it is reported occluded (1), so that a
 ///   bad input can never make something look visible. A zero-length segment is occluded only
 ///   when its point lies in an occupied voxel.
 /// - What it does not do: no range limit, no field of view, no shortening of the segment: the
-///   caller decides where a segment ends (stop short of a target on a surface).
+///   caller decides where a segment ends (visibility::sight_lines ends it outside the voxel of
+///   a POI on a surface).
 /// - out.size() must equal segments.size().
 /// - Thread safety: occluded() may be called from several threads at once.
 class OcclusionQuery {
