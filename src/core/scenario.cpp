@@ -67,7 +67,29 @@ Status MapParams::validate() const {
                            num(max_ground_slope) + ")");
   if (!std::isfinite(max_step) || max_step < 0.0 || max_step > 1.0)
     return Status::Invalid("map.max_step must be within [0, 1] m (got " + num(max_step) + ")");
+  if (!std::isfinite(fill_radius) || fill_radius < 0.0 || fill_radius > 10.0)
+    return Status::Invalid("map.fill_radius must be within [0, 10] m (got " + num(fill_radius) +
+                           ")");
+  if (sensor_origin && !sensor_origin->allFinite())
+    return Status::Invalid("map.sensor_origin must be finite");
+  if (!std::isfinite(beam_spacing) || beam_spacing <= 0.0 || beam_spacing > 0.2)
+    return Status::Invalid("map.beam_spacing must be within (0, 0.2] rad (got " +
+                           num(beam_spacing) + ")");
+  if (!std::isfinite(max_gap) || max_gap < 0.0 || max_gap > 50.0)
+    return Status::Invalid("map.max_gap must be within [0, 50] m (got " + num(max_gap) + ")");
   return Status::Ok();
+}
+
+const char* to_string(MapParams::Ground g) {
+  switch (g) {
+    case MapParams::Ground::kScan:
+      return "scan";
+    case MapParams::Ground::kSweep:
+      return "sweep";
+    case MapParams::Ground::kAuto:
+      break;
+  }
+  return "auto";
 }
 
 bool inside_polygon(const std::vector<Vec2d>& poly, const Vec2d& p) {

@@ -1,5 +1,6 @@
 #include "scantour/density/navigability.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -49,6 +50,41 @@ void edt_1d(const float* f, int n, float* d, std::vector<int>& v, std::vector<fl
   }
 }
 
+/// Walks the grid from point p in direction u (unit) through the cells the ray crosses
+/// (Amanatides and Woo), starting with the cell after p's. Returns the first cell whose state is
+/// not unknown and the ray parameter at which the ray enters it, or -1 when none is met within
+/// `limit` metres or the ray leaves the grid.
+std::pair<std::ptrdiff_t, double> march(const Grid2D<Traversability>& state, const Vec2d& p,
+                                        const Vec2d& u, double limit) {
+  const GridGeometry& g = state.geometry();
+  const double r = g.resolution;
+  auto c = g.cell_of(p.x(), p.y());
+  if (!c) return {-1, 0.0};
+  int i = c->first, j = c->second;
+  const int si = u.x() > 0 ? 1 : -1, sj = u.y() > 0 ? 1 : -1;
+  const double inf = std::numeric_limits<double>::infinity();
+  const double dx = std::abs(u.x()) > 1e-12 ? r / std::abs(u.x()) : inf;
+  const double dy = std::abs(u.y()) > 1e-12 ? r / std::abs(u.y()) : inf;
+  const double bx = g.x0 + (i + (si > 0 ? 1 : 0)) * r, by = g.y0 + (j + (sj > 0 ? 1 : 0)) * r;
+  double tx = dx == inf ? inf : (bx - p.x()) / u.x();
+  double ty = dy == inf ? inf : (by - p.y()) / u.y();
+  while (true) {
+    double t;
+    if (tx < ty) {
+      t = tx;
+      tx += dx;
+      i += si;
+    } else {
+      t = ty;
+      ty += dy;
+      j += sj;
+    }
+    if (t > limit || !g.contains(i, j)) return {-1, 0.0};
+    if (state(i, j) != Traversability::kUnknown)
+      return {static_cast<std::ptrdiff_t>(g.index(i, j)), t};
+  }
+}
+
 }  // namespace
 
 std::vector<float> distance_transform(const std::vector<char>& site, int w, int h) {
@@ -80,6 +116,13 @@ NavigabilityOptions NavigabilityOptions::from_scenario(const Scenario& s, const 
   o.fill_radius = s.map.fill_radius;
   o.pass_radius = 0.5 * s.vehicle.width;
   o.stand_radius = 0.5 * std::hypot(s.vehicle.length, s.vehicle.width);
+  o.vehicle_length = s.vehicle.length;
+  o.vehicle_width = s.vehicle.width;
+  o.beam_spacing = s.map.beam_spacing;
+  o.max_gap = s.map.max_gap;
+  // The sensor for a sweep; kAuto is decided by the caller, who knows the input's kind.
+  if (s.map.ground == MapParams::Ground::kSweep)
+    o.sensor = s.map.sensor_origin.value_or(Vec3d::Zero()) - origin;
   for (Zone z : s.zones) {
     for (Vec2d& c : z.polygon) c -= origin.head<2>();
     o.zones.push_back(std::move(z));
@@ -98,11 +141,219 @@ Status NavigabilityOptions::validate() const {
     return Status::Invalid("navigability: need 0 < pass radius <= stand radius");
   if (!(fill_radius >= 0.0 && fill_radius <= 10.0))
     return Status::Invalid("navigability: fill radius must be in [0, 10] m");
+  if (!(vehicle_length >= 0.0 && vehicle_width >= 0.0) || !std::isfinite(vehicle_length) ||
+      !std::isfinite(vehicle_width) || ((vehicle_length > 0.0) != (vehicle_width > 0.0)))
+    return Status::Invalid("navigability: the footprint needs both length and width, or neither");
+  if (sensor && !sensor->allFinite())
+    return Status::Invalid("navigability: the sensor position must be finite");
+  if (!(beam_spacing > 0.0 && beam_spacing <= 0.2))
+    return Status::Invalid("navigability: beam spacing must be in (0, 0.2] rad");
+  if (!(max_gap >= 0.0 && max_gap <= 50.0))
+    return Status::Invalid("navigability: max gap must be in [0, 50] m");
+  if (!(blind_radius >= 0.0 && blind_radius <= 100.0))
+    return Status::Invalid("navigability: blind radius must be in [0, 100] m");
   return Status::Ok();
 }
 
 std::size_t NavigabilityGrid::count(Traversability t) const {
   return static_cast<std::size_t>(std::count(state_.data().begin(), state_.data().end(), t));
+}
+
+void NavigabilityGrid::sweep_fill(NavigabilityGrid& g, const NavigabilityOptions& opt,
+                                  double quantum) {
+  const GridGeometry& geo = g.state_.geometry();
+  const double r = geo.resolution;
+  const Vec2d s = opt.sensor->head<2>();
+  const double step_tol = opt.max_step + quantum + 1e-6;
+  const double max_grad = std::tan(opt.max_slope);
+
+  // The sensor's height above the ground it saw within 20 m (the median height there).
+  {
+    std::vector<float> near, all;
+    for (int j = 0; j < geo.height; ++j)
+      for (int i = 0; i < geo.width; ++i) {
+        if (g.state_(i, j) != Traversability::kFree) continue;
+        all.push_back(g.ground_(i, j));
+        if ((geo.center(i, j) - s).norm() <= 20.0) near.push_back(g.ground_(i, j));
+      }
+    std::vector<float>& v = near.size() >= 20 ? near : all;
+    if (v.empty()) return;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    g.sensor_height_ = opt.sensor->z() - v[v.size() / 2];
+  }
+  const double h = std::clamp(g.sensor_height_, 0.3, 100.0);
+  // The ring spacing of the model at range d (flat ground, beams beam_spacing apart).
+  auto allowed = [&](double d) {
+    return std::min(opt.max_gap, (d * d + h * h) * opt.beam_spacing / h);
+  };
+
+  // The farthest scanned column per azimuth sector: beyond it no ray meets ground again.
+  // (Sectors of 0.35 degrees, widened by two on each side: a cell's centre and the ray through
+  // it may fall in neighbouring sectors.)
+  constexpr int kSectors = 1024;
+  std::vector<double> reach(kSectors, 0.0);
+  auto sector = [&](const Vec2d& v) {
+    const int k = static_cast<int>((std::atan2(v.y(), v.x()) + M_PI) / (2.0 * M_PI) * kSectors);
+    return std::clamp(k, 0, kSectors - 1);
+  };
+  for (int j = 0; j < geo.height; ++j)
+    for (int i = 0; i < geo.width; ++i)
+      if (g.state_(i, j) != Traversability::kUnknown) {
+        const Vec2d v = geo.center(i, j) - s;
+        double& m = reach[static_cast<std::size_t>(sector(v))];
+        m = std::max(m, v.norm());
+      }
+  {
+    std::vector<double> wide(reach);
+    for (int k = 0; k < kSectors; ++k)
+      for (int q = -2; q <= 2; ++q)
+        wide[static_cast<std::size_t>(k)] =
+            std::max(wide[static_cast<std::size_t>(k)],
+                     reach[static_cast<std::size_t>((k + q + kSectors) % kSectors)]);
+    reach.swap(wide);
+  }
+
+  // Ring gaps: along the ray from the sensor, ground on both sides, no occupied column between,
+  // heights a step plus the slope limit apart. First every such gap up to max_gap, then only
+  // those the sensor's rings explain: no wider than the model's ring spacing, or than twice the
+  // median gap of the gap cells whose far side lies at that range (1 m bins, +-1): a ring may
+  // miss a stretch, but a hole of several rings is not a ring gap.
+  struct Candidate {
+    std::size_t cell;
+    float gap, far, z;
+  };
+  std::vector<Candidate> cands;
+  const int gap_bins = static_cast<int>(std::ceil(opt.max_gap / r)) + 1;
+  double max_reach = 0.0;
+  for (double m : reach) max_reach = std::max(max_reach, m);
+  const int range_bins = static_cast<int>(std::ceil(max_reach + opt.max_gap)) + 2;
+  std::vector<std::uint32_t> hist(static_cast<std::size_t>(range_bins) * gap_bins, 0);
+  for (int j = 0; j < geo.height; ++j)
+    for (int i = 0; i < geo.width; ++i) {
+      if (g.state_(i, j) != Traversability::kUnknown) continue;
+      const Vec2d p = geo.center(i, j);
+      const Vec2d v = p - s;
+      const double d = v.norm();
+      if (d < r || d > reach[static_cast<std::size_t>(sector(v))] + r) continue;
+      const Vec2d u = v / d;
+      const double lim = std::min(opt.max_gap, d - r);
+      const auto [in, t_in] = march(g.state_, p, -u, lim);
+      if (in < 0 || g.state_[static_cast<std::size_t>(in)] != Traversability::kFree) continue;
+      const auto [out, t_out] = march(g.state_, p, u, opt.max_gap - t_in);
+      if (out < 0 || g.state_[static_cast<std::size_t>(out)] != Traversability::kFree) continue;
+      const double gap = t_in + t_out;
+      const float z_in = g.ground_[static_cast<std::size_t>(in)];
+      const float z_out = g.ground_[static_cast<std::size_t>(out)];
+      if (std::abs(z_out - z_in) > step_tol + max_grad * gap) continue;
+      const double w = (t_in + 0.5 * r) / (gap + r);
+      const double far = d + t_out;
+      cands.push_back({geo.index(i, j), static_cast<float>(gap), static_cast<float>(far),
+                       static_cast<float>(z_in + w * (z_out - z_in))});
+      const int rb = std::min(range_bins - 1, static_cast<int>(far));
+      const int gb = std::min(gap_bins - 1, static_cast<int>(gap / r));
+      ++hist[static_cast<std::size_t>(rb) * gap_bins + gb];
+    }
+  std::vector<double> seen_gap(static_cast<std::size_t>(range_bins), 0.0);
+  for (int rb = 0; rb < range_bins; ++rb) {
+    std::vector<std::uint64_t> sum(static_cast<std::size_t>(gap_bins), 0);
+    std::uint64_t total = 0;
+    for (int q = std::max(0, rb - 1); q <= std::min(range_bins - 1, rb + 1); ++q)
+      for (int gb = 0; gb < gap_bins; ++gb) {
+        sum[static_cast<std::size_t>(gb)] += hist[static_cast<std::size_t>(q) * gap_bins + gb];
+        total += hist[static_cast<std::size_t>(q) * gap_bins + gb];
+      }
+    if (total < 20) continue;  // too few to say
+    std::uint64_t acc = 0;
+    for (int gb = 0; gb < gap_bins; ++gb) {
+      acc += sum[static_cast<std::size_t>(gb)];
+      if (2 * acc >= total) {
+        seen_gap[static_cast<std::size_t>(rb)] = (gb + 1) * r;
+        break;
+      }
+    }
+  }
+  std::vector<std::pair<std::size_t, float>> fills;
+  for (const Candidate& c : cands) {
+    const int rb = std::min(range_bins - 1, static_cast<int>(c.far));
+    if (c.gap <= std::max(allowed(c.far), 2.0 * seen_gap[static_cast<std::size_t>(rb)]))
+      fills.emplace_back(c.cell, c.z);
+  }
+  for (auto [k, z] : fills) {
+    g.state_[k] = Traversability::kFree;
+    g.ground_[k] = z;
+  }
+  g.gap_filled_ = fills.size();
+  g.filled_ += fills.size();
+
+  // The blind circle: the empty columns 4-connected to the sensor's within blind_radius, when
+  // most of what borders them is ground; they get the plane fitted to that ground.
+  const auto sc = geo.cell_of(s.x(), s.y());
+  if (!sc || g.state_(sc->first, sc->second) != Traversability::kUnknown) return;
+  std::vector<char> mark(geo.size(), 0);  // 1 flooded, 2 border
+  std::vector<std::pair<int, int>> stack{*sc}, flooded;
+  mark[geo.index(sc->first, sc->second)] = 1;
+  std::size_t n_ground = 0, n_obstacle = 0, n_open = 0;
+  std::vector<Vec3d> ring;
+  while (!stack.empty()) {
+    auto [ci, cj] = stack.back();
+    stack.pop_back();
+    flooded.emplace_back(ci, cj);
+    constexpr int kDi[4] = {1, -1, 0, 0}, kDj[4] = {0, 0, 1, -1};
+    for (int q = 0; q < 4; ++q) {
+      const int ni = ci + kDi[q], nj = cj + kDj[q];
+      if (!geo.contains(ni, nj)) {
+        ++n_open;
+        continue;
+      }
+      char& m = mark[geo.index(ni, nj)];
+      if (m) continue;
+      const auto st = g.state_(ni, nj);
+      if (st == Traversability::kUnknown) {
+        if ((geo.center(ni, nj) - s).norm() > opt.blind_radius) {
+          ++n_open;
+          continue;
+        }
+        m = 1;
+        stack.emplace_back(ni, nj);
+      } else {
+        m = 2;
+        if (st == Traversability::kFree) {
+          ++n_ground;
+          const Vec2d c = geo.center(ni, nj);
+          ring.emplace_back(c.x(), c.y(), g.ground_(ni, nj));
+        } else {
+          ++n_obstacle;
+        }
+      }
+    }
+  }
+  if (n_ground < 8 || 2 * n_ground < n_ground + n_obstacle + n_open) return;
+  // Least squares plane z = a + b x + c y, then once more without the ring's outliers.
+  Eigen::Vector3d plane = Eigen::Vector3d::Zero();
+  const double tol = std::max(opt.max_step, r);
+  for (int round = 0; round < 2; ++round) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    std::size_t used = 0;
+    for (const Vec3d& q : ring) {
+      const Eigen::Vector3d x(1.0, q.x() - s.x(), q.y() - s.y());
+      if (round > 0 && std::abs(x.dot(plane) - q.z()) > tol) continue;
+      A += x * x.transpose();
+      b += x * q.z();
+      ++used;
+    }
+    if (used < 8) return;
+    plane = A.ldlt().solve(b);
+    if (!plane.allFinite()) return;
+  }
+  if (std::hypot(plane[1], plane[2]) > max_grad) return;
+  for (auto [ci, cj] : flooded) {
+    const Vec2d c = geo.center(ci, cj) - s;
+    g.state_(ci, cj) = Traversability::kFree;
+    g.ground_(ci, cj) = static_cast<float>(plane[0] + plane[1] * c.x() + plane[2] * c.y());
+  }
+  g.blind_filled_ = flooded.size();
+  g.filled_ += flooded.size();
 }
 
 Result<NavigabilityGrid> NavigabilityGrid::build(const OccupancyMap& map,
@@ -214,6 +465,8 @@ Result<NavigabilityGrid> NavigabilityGrid::build(const OccupancyMap& map,
     g.filled_ = fills.size();
   }
 
+  if (opt.sensor) sweep_fill(g, opt, points.empty() ? r : 0.0);
+
   // Ground must be a surface, not a line: a cell keeps its ground only if at least
   // `min_ground_neighbours` of its 8 neighbours have ground at a height a step away. This drops
   // the tops of thin walls and stray voxels beside them.
@@ -296,6 +549,42 @@ Result<NavigabilityGrid> NavigabilityGrid::build(const OccupancyMap& map,
       // From centre to centre less half a cell: the distance to the blocked cell's face.
       g.clearance_(i, j) = site[geo.index(i, j)] ? 0.0f : static_cast<float>((d - 0.5f) * r);
     }
+
+  // Standing: the footprint fits in some heading (see the header).
+  g.standable_ = Grid2D<std::uint8_t>(geo, 0);
+  {
+    const bool footprint = opt.vehicle_length > 0.0;
+    const int discs =
+        footprint ? std::max(1, static_cast<int>(std::ceil(opt.vehicle_length / opt.vehicle_width)))
+                  : 0;
+    const double spacing = footprint ? opt.vehicle_length / discs : 0.0;
+    const double disc_radius = std::hypot(0.5 * opt.vehicle_width, 0.5 * spacing);
+    // Clearance at a point: the cell's, less the point's offset from the cell's centre.
+    auto clearance_at = [&](const Vec2d& q) {
+      const auto c = geo.cell_of(q.x(), q.y());
+      if (!c || g.state_(c->first, c->second) != Traversability::kFree) return -1.0;
+      return g.clearance_(c->first, c->second) - (q - geo.center(c->first, c->second)).norm();
+    };
+    constexpr int kHeadings = 12;  // every 15 degrees; the footprint is symmetric
+    for (int j = 0; j < geo.height; ++j)
+      for (int i = 0; i < geo.width; ++i) {
+        if (g.state_(i, j) != Traversability::kFree) continue;
+        const double c = g.clearance_(i, j);
+        bool stand = c >= opt.stand_radius;
+        if (!stand && footprint && c >= opt.pass_radius - 1e-9) {
+          const Vec2d centre = geo.center(i, j);
+          for (int h = 0; h < kHeadings && !stand; ++h) {
+            const double yaw = h * M_PI / kHeadings;
+            const Vec2d u(std::cos(yaw), std::sin(yaw));
+            stand = true;
+            for (int k = 0; k < discs && stand; ++k)
+              stand = clearance_at(centre + (-0.5 * opt.vehicle_length + (k + 0.5) * spacing) *
+                                                u) >= disc_radius;
+          }
+        }
+        g.standable_(i, j) = stand;
+      }
+  }
 
   // Connected components (8-neighbour) of the passable cells.
   g.component_ = Grid2D<int>(geo, -1);

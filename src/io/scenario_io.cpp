@@ -132,12 +132,37 @@ Scenario parse(const YAML::Node& root, const Reader& r) {
       s.sensor.max_elevation = r.number(v, "sensor", "max_elevation", std::nullopt);
   }
   if (const YAML::Node v = root["map"]; v.IsDefined()) {
-    r.only_keys(v, "map", {"resolution", "max_ground_slope", "max_step", "fill_radius"});
+    r.only_keys(v, "map",
+                {"resolution", "max_ground_slope", "max_step", "fill_radius", "ground",
+                 "sensor_origin", "beam_spacing", "max_gap"});
     MapParams d;
     s.map.resolution = r.number(v, "map", "resolution", d.resolution);
     s.map.max_ground_slope = r.number(v, "map", "max_ground_slope", d.max_ground_slope);
     s.map.max_step = r.number(v, "map", "max_step", d.max_step);
     s.map.fill_radius = r.number(v, "map", "fill_radius", d.fill_radius);
+    if (v["ground"].IsDefined()) {
+      const std::string g = r.text(v, "map.ground", "ground");
+      if (g == "auto")
+        s.map.ground = MapParams::Ground::kAuto;
+      else if (g == "scan")
+        s.map.ground = MapParams::Ground::kScan;
+      else if (g == "sweep")
+        s.map.ground = MapParams::Ground::kSweep;
+      else
+        r.fail(v["ground"], "map.ground", "'" + g + "' is not auto, scan or sweep");
+    }
+    if (const YAML::Node o = v["sensor_origin"]; o.IsDefined()) {
+      if (!o.IsSequence() || o.size() != 3) r.fail(o, "map.sensor_origin", "must be [x, y, z]");
+      YAML::Node m;
+      m["x"] = o[0];
+      m["y"] = o[1];
+      m["z"] = o[2];
+      s.map.sensor_origin = Vec3d(r.number(m, "map.sensor_origin", "x", std::nullopt),
+                                  r.number(m, "map.sensor_origin", "y", std::nullopt),
+                                  r.number(m, "map.sensor_origin", "z", std::nullopt));
+    }
+    s.map.beam_spacing = r.number(v, "map", "beam_spacing", d.beam_spacing);
+    s.map.max_gap = r.number(v, "map", "max_gap", d.max_gap);
   }
   const YAML::Node pois = root["pois"];
   if (!pois.IsDefined()) r.fail(root, "pois", "is required (a list of {id, x, y, z})");
@@ -222,6 +247,13 @@ std::string format_scenario(const Scenario& s, const std::string& comment) {
   o << "map: {resolution: " << d(s.map.resolution)
     << ", max_ground_slope: " << d(s.map.max_ground_slope) << ", max_step: " << d(s.map.max_step);
   if (s.map.fill_radius != MapParams{}.fill_radius) o << ", fill_radius: " << d(s.map.fill_radius);
+  if (s.map.ground != MapParams::Ground::kAuto) o << ", ground: " << to_string(s.map.ground);
+  if (s.map.sensor_origin)
+    o << ", sensor_origin: [" << d(s.map.sensor_origin->x()) << ", " << d(s.map.sensor_origin->y())
+      << ", " << d(s.map.sensor_origin->z()) << "]";
+  if (s.map.beam_spacing != MapParams{}.beam_spacing)
+    o << ", beam_spacing: " << d(s.map.beam_spacing);
+  if (s.map.max_gap != MapParams{}.max_gap) o << ", max_gap: " << d(s.map.max_gap);
   o << "}\n";
   o << "pois:\n";
   for (const Poi& p : s.pois)

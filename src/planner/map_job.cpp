@@ -69,6 +69,11 @@ Result<MapJob> run_map_job(const std::string& scan, const std::optional<Scenario
   auto t2 = std::chrono::steady_clock::now();
   auto nav_opt = density::NavigabilityOptions::from_scenario(job.scenario, job.origin);
   if (opt.fill_radius) nav_opt.fill_radius = *opt.fill_radius;
+  // map.ground auto: a point cloud is taken for one sweep from map.sensor_origin (default the
+  // scan frame's origin); an OctoMap file only when map.sensor_origin says where its sensor was.
+  const MapParams& mp = job.scenario.map;
+  if (mp.ground == MapParams::Ground::kAuto && (job.cloud || mp.sensor_origin))
+    nav_opt.sensor = mp.sensor_origin.value_or(Vec3d::Zero()) - job.origin;
   static const std::vector<Vec3f> kNoPoints;
   auto grid = density::NavigabilityGrid::build(*job.map, job.cloud ? job.cloud->points : kNoPoints,
                                                nav_opt);

@@ -46,9 +46,26 @@ struct MapParams {
   double max_ground_slope = 0.26;  ///< rad (15 degrees): steeper surfaces are not drivable
   double max_step = 0.1;           ///< m, the largest height step the vehicle climbs
   double fill_radius = 0.25;       ///< m, gaps in the scanned ground filled up to this radius
+  /// How ground is found between scanned columns (docs/algorithms.md, "Ground on sparse
+  /// sweeps"). kSweep: the scan is one sweep of a spinning LiDAR from `sensor_origin`: the gaps
+  /// between its rings and its blind circle are filled. kScan: only `fill_radius` fills (merged
+  /// scans, voxel maps). kAuto: kSweep for point clouds (the sensor at `sensor_origin`, default
+  /// the scan frame's origin), kScan for OctoMap files unless `sensor_origin` is given.
+  enum class Ground { kAuto, kScan, kSweep };
+  Ground ground = Ground::kAuto;
+  /// The sensor's position in the scan frame; unset: (0, 0, 0), where PCD and KITTI sweeps
+  /// have it.
+  std::optional<Vec3d> sensor_origin;
+  /// rad, the largest angle between neighbouring beams of the LiDAR that reach the ground (1
+  /// degree: a 64-beam sensor's lower block; a 16-beam one has 2 degrees).
+  double beam_spacing = 0.01745;
+  /// m, the widest unscanned gap between rings that is filled, whatever the range.
+  double max_gap = 6.0;
 
   Status validate() const;
 };
+
+const char* to_string(MapParams::Ground g);
 
 /// A region of the ground with a utility in [0, 1] (the paper's utility density): 0 keeps the
 /// vehicle out, values below 1 make driving there more expensive. Polygon in the scan frame.

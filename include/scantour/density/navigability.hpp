@@ -4,11 +4,31 @@
 //
 // A column with occupied voxels but no ground is an obstacle; a column with none is unknown.
 // A cell is free when its column holds ground (the top of a thin run of occupied voxels with
-// `vehicle_height` of empty space above it), the ground is flat (slope under `max_slope`, steps
-// to neighbours under `max_step`), and no keep-out zone covers it. Cells without observed
-// ground are unknown, and unknown is not free. Clearance is the Euclidean distance from a cell
-// centre to the nearest cell that is not free (or the grid's edge).
+// `vehicle_height` of empty space above it) or is an empty column that a fill gave ground (see
+// below), the ground is flat (slope under `max_slope`, steps to neighbours under `max_step`),
+// and no keep-out zone covers it. Cells without ground are unknown, and unknown is not free.
+// Clearance is the Euclidean distance from a cell centre to the nearest cell that is not free
+// (or the grid's edge).
+//
+// Fills (only empty columns, never across an occupied one): `fill_radius` fills a column that
+// ground surrounds in all four quadrants. With a `sensor` (one sweep of a spinning LiDAR, see
+// docs/algorithms.md, "Ground on sparse sweeps"), an empty column also gets ground when the
+// ray from the sensor through it meets ground on both sides (no obstacle column between) and
+// the gap is no wider than the ring spacing at that range allows, the height interpolated
+// along the ray; and the blind circle around the sensor (the empty columns connected to the
+// sensor's column) gets the plane of the ground ring around it.
+//
+// Standing: a vehicle stands on a free cell when its oriented footprint (covered by discs along
+// its long axis, as motion::FootprintChecker does) fits on free cells in at least one of 12
+// headings (every 15 degrees); the heading is left to the drive, which checks the footprint
+// exactly at its goal. Without a footprint (`vehicle_length` 0) it needs `stand_radius` of
+// clearance (any heading).
+//
+// Time O(cells + voxels + points) plus, with a sensor, the ray marches across gaps: each empty
+// column within the scanned range marches at most `max_gap` (m) each way, O(cells * max_gap /
+// resolution) at worst, in practice the gaps' widths. Memory: about 30 bytes per cell.
 
+#include <limits>
 #include <optional>
 #include <span>
 #include <vector>
@@ -31,15 +51,28 @@ struct NavigabilityOptions {
   double max_ground_thickness = 0.3;
   /// Clearance a vehicle centre needs to pass in some heading (m): half the vehicle's width.
   double pass_radius = 0.4;
-  /// Clearance a viewpoint needs so that the vehicle can stand there in any heading (m): half
-  /// the vehicle's diagonal.
+  /// Clearance with which the vehicle stands in any heading (m): half the vehicle's diagonal.
+  /// Without a footprint (vehicle_length 0) a viewpoint needs it.
   double stand_radius = 0.72;
+  /// The vehicle's footprint (m) for the stand rule: it stands where it fits in some heading.
+  /// 0: no footprint, the stand rule is `stand_radius` in every heading.
+  double vehicle_length = 0.0, vehicle_width = 0.0;
   /// An empty column (no voxel at all) is given ground when ground lies within this radius (m)
   /// in all four quadrants around it, at heights within a step: sparse floors and the gaps
   /// between a spinning LiDAR's rings. 0 turns filling off.
   double fill_radius = 0.25;
   /// Ground needs this many of 8 neighbours with ground a step away (a surface, not a line).
   int min_ground_neighbours = 4;
+  /// One sweep of a spinning LiDAR: the sensor's position (local frame). Unset: no sweep fills
+  /// (merged scans, voxel maps: today's ground).
+  std::optional<Vec3d> sensor;
+  /// rad, the largest angle between neighbouring beams that reach the ground. A ring gap on
+  /// flat ground at range d from a sensor h above it is about (d^2 + h^2) beam_spacing / h; a gap
+  /// up to twice that (a ring may miss a stretch) and at most `max_gap` is filled.
+  double beam_spacing = 0.01745;
+  double max_gap = 6.0;  ///< m
+  /// m, how far from the sensor its blind circle may reach.
+  double blind_radius = 8.0;
   /// Zones in the local frame (the caller shifts them by the origin); utility 0 = keep out.
   std::vector<Zone> zones;
 
@@ -60,14 +93,19 @@ class NavigabilityGrid {
   int component(int i, int j) const { return component_(i, j); }
   /// A vehicle can pass through the cell in some heading.
   bool passable(int i, int j) const { return component_(i, j) >= 0; }
-  /// A vehicle can stand on the cell in any heading (candidate viewpoint).
-  bool standable(int i, int j) const {
-    return state_(i, j) == Traversability::kFree && clearance_(i, j) >= options_.stand_radius;
-  }
+  /// The vehicle can stand on the cell in some heading (candidate viewpoint): see the header's
+  /// comment.
+  bool standable(int i, int j) const { return standable_(i, j) != 0; }
   const NavigabilityOptions& options() const { return options_; }
 
   std::size_t count(Traversability t) const;
+  /// Empty columns given ground: by `fill_radius`, by the ring-gap fill, in the blind circle.
   std::size_t num_filled() const { return filled_; }
+  std::size_t num_gap_filled() const { return gap_filled_; }
+  std::size_t num_blind_filled() const { return blind_filled_; }
+  /// With a sensor: its height above the ground it saw nearby (m), as the gap rule used it;
+  /// NaN without.
+  double sensor_height() const { return sensor_height_; }
 
   const Grid2D<Traversability>& state_grid() const { return state_; }
   const Grid2D<float>& clearance_grid() const { return clearance_; }
@@ -78,13 +116,17 @@ class NavigabilityGrid {
                                         const NavigabilityOptions& options);
 
  private:
+  /// The fills of a sweep (ring gaps, blind circle); `quantum`: r without points, else 0.
+  static void sweep_fill(NavigabilityGrid& g, const NavigabilityOptions& opt, double quantum);
   NavigabilityOptions options_;
   Grid2D<Traversability> state_;
   Grid2D<float> ground_;
   Grid2D<float> clearance_;
   Grid2D<float> utility_;
   Grid2D<int> component_;
-  std::size_t filled_ = 0;
+  Grid2D<std::uint8_t> standable_;
+  std::size_t filled_ = 0, gap_filled_ = 0, blind_filled_ = 0;
+  double sensor_height_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Exact Euclidean distance transform (Felzenszwalb and Huttenlocher): for every cell, the
