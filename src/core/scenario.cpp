@@ -75,6 +75,9 @@ Status MapParams::validate() const {
   if (!std::isfinite(beam_spacing) || beam_spacing <= 0.0 || beam_spacing > 0.2)
     return Status::Invalid("map.beam_spacing must be within (0, 0.2] rad (got " +
                            num(beam_spacing) + ")");
+  if (self_radius && (!std::isfinite(*self_radius) || *self_radius < 0.0 || *self_radius > 20.0))
+    return Status::Invalid("map.self_radius must be within [0, 20] m (got " + num(*self_radius) +
+                           ")");
   if (!std::isfinite(max_gap) || max_gap < 0.0 || max_gap > 50.0)
     return Status::Invalid("map.max_gap must be within [0, 50] m (got " + num(max_gap) + ")");
   return Status::Ok();

@@ -118,6 +118,7 @@ NavigabilityOptions NavigabilityOptions::from_scenario(const Scenario& s, const 
   o.stand_radius = 0.5 * std::hypot(s.vehicle.length, s.vehicle.width);
   o.vehicle_length = s.vehicle.length;
   o.vehicle_width = s.vehicle.width;
+  o.self_radius = s.map.self_radius.value_or(o.stand_radius + 0.5);
   o.beam_spacing = s.map.beam_spacing;
   o.max_gap = s.map.max_gap;
   // The sensor for a sweep; kAuto is decided by the caller, who knows the input's kind.
@@ -150,6 +151,8 @@ Status NavigabilityOptions::validate() const {
     return Status::Invalid("navigability: beam spacing must be in (0, 0.2] rad");
   if (!(max_gap >= 0.0 && max_gap <= 50.0))
     return Status::Invalid("navigability: max gap must be in [0, 50] m");
+  if (!(self_radius >= 0.0 && self_radius <= 20.0))
+    return Status::Invalid("navigability: self radius must be in [0, 20] m");
   if (!(blind_radius >= 0.0 && blind_radius <= 100.0))
     return Status::Invalid("navigability: blind radius must be in [0, 100] m");
   return Status::Ok();
@@ -160,12 +163,96 @@ std::size_t NavigabilityGrid::count(Traversability t) const {
 }
 
 void NavigabilityGrid::sweep_fill(NavigabilityGrid& g, const NavigabilityOptions& opt,
-                                  double quantum) {
+                                  double quantum, const std::vector<std::size_t>& self_columns) {
   const GridGeometry& geo = g.state_.geometry();
   const double r = geo.resolution;
   const Vec2d s = opt.sensor->head<2>();
   const double step_tol = opt.max_step + quantum + 1e-6;
   const double max_grad = std::tan(opt.max_slope);
+
+  // The blind circle: the empty columns 4-connected to the sensor's within blind_radius, when
+  // most of what borders them is ground; they get the plane fitted to that ground (least
+  // squares, once more without the ring's outliers, no steeper than max_slope). Returns whether
+  // there is one; fills it when `apply`.
+  auto blind = [&](bool apply) -> bool {
+    const auto sc = geo.cell_of(s.x(), s.y());
+    if (!sc || g.state_(sc->first, sc->second) != Traversability::kUnknown) return false;
+    std::vector<char> mark(geo.size(), 0);  // 1 flooded, 2 border
+    std::vector<std::pair<int, int>> stack{*sc}, flooded;
+    mark[geo.index(sc->first, sc->second)] = 1;
+    std::size_t n_ground = 0, n_obstacle = 0, n_open = 0;
+    std::vector<Vec3d> ring;
+    while (!stack.empty()) {
+      auto [ci, cj] = stack.back();
+      stack.pop_back();
+      flooded.emplace_back(ci, cj);
+      constexpr int kDi[4] = {1, -1, 0, 0}, kDj[4] = {0, 0, 1, -1};
+      for (int q = 0; q < 4; ++q) {
+        const int ni = ci + kDi[q], nj = cj + kDj[q];
+        if (!geo.contains(ni, nj)) {
+          ++n_open;
+          continue;
+        }
+        char& m = mark[geo.index(ni, nj)];
+        if (m) continue;
+        const auto st = g.state_(ni, nj);
+        if (st == Traversability::kUnknown) {
+          if ((geo.center(ni, nj) - s).norm() > opt.blind_radius) {
+            ++n_open;
+            continue;
+          }
+          m = 1;
+          stack.emplace_back(ni, nj);
+        } else {
+          m = 2;
+          if (st == Traversability::kFree) {
+            ++n_ground;
+            const Vec2d c = geo.center(ni, nj);
+            ring.emplace_back(c.x(), c.y(), g.ground_(ni, nj));
+          } else {
+            ++n_obstacle;
+          }
+        }
+      }
+    }
+    if (n_ground < 8 || 2 * n_ground < n_ground + n_obstacle + n_open) return false;
+    Eigen::Vector3d plane = Eigen::Vector3d::Zero();
+    const double tol = std::max(opt.max_step, r);
+    for (int round = 0; round < 2; ++round) {
+      Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d b = Eigen::Vector3d::Zero();
+      std::size_t used = 0;
+      for (const Vec3d& q : ring) {
+        const Eigen::Vector3d x(1.0, q.x() - s.x(), q.y() - s.y());
+        if (round > 0 && std::abs(x.dot(plane) - q.z()) > tol) continue;
+        A += x * x.transpose();
+        b += x * q.z();
+        ++used;
+      }
+      if (used < 8) return false;
+      plane = A.ldlt().solve(b);
+      if (!plane.allFinite()) return false;
+    }
+    if (std::hypot(plane[1], plane[2]) > max_grad) return false;
+    if (!apply) return true;
+    for (auto [ci, cj] : flooded) {
+      const Vec2d c = geo.center(ci, cj) - s;
+      g.state_(ci, cj) = Traversability::kFree;
+      g.ground_(ci, cj) = static_cast<float>(plane[0] + plane[1] * c.x() + plane[2] * c.y());
+    }
+    g.blind_filled_ = flooded.size();
+    g.filled_ += flooded.size();
+    return true;
+  };
+  // map.ground auto: a sweep only if the sensor's column is empty and ringed by ground.
+  if (opt.require_blind_circle && !blind(false)) return;
+  g.swept_ = true;
+  // The vehicle carrying the sensor: its returns (below the sensor, within self_radius) go.
+  for (std::size_t k : self_columns) {
+    g.state_[k] = Traversability::kUnknown;
+    g.ground_[k] = std::numeric_limits<float>::quiet_NaN();
+  }
+  g.self_cleared_ = self_columns.size();
 
   // The sensor's height above the ground it saw within 20 m (the median height there).
   {
@@ -285,75 +372,7 @@ void NavigabilityGrid::sweep_fill(NavigabilityGrid& g, const NavigabilityOptions
   g.gap_filled_ = fills.size();
   g.filled_ += fills.size();
 
-  // The blind circle: the empty columns 4-connected to the sensor's within blind_radius, when
-  // most of what borders them is ground; they get the plane fitted to that ground.
-  const auto sc = geo.cell_of(s.x(), s.y());
-  if (!sc || g.state_(sc->first, sc->second) != Traversability::kUnknown) return;
-  std::vector<char> mark(geo.size(), 0);  // 1 flooded, 2 border
-  std::vector<std::pair<int, int>> stack{*sc}, flooded;
-  mark[geo.index(sc->first, sc->second)] = 1;
-  std::size_t n_ground = 0, n_obstacle = 0, n_open = 0;
-  std::vector<Vec3d> ring;
-  while (!stack.empty()) {
-    auto [ci, cj] = stack.back();
-    stack.pop_back();
-    flooded.emplace_back(ci, cj);
-    constexpr int kDi[4] = {1, -1, 0, 0}, kDj[4] = {0, 0, 1, -1};
-    for (int q = 0; q < 4; ++q) {
-      const int ni = ci + kDi[q], nj = cj + kDj[q];
-      if (!geo.contains(ni, nj)) {
-        ++n_open;
-        continue;
-      }
-      char& m = mark[geo.index(ni, nj)];
-      if (m) continue;
-      const auto st = g.state_(ni, nj);
-      if (st == Traversability::kUnknown) {
-        if ((geo.center(ni, nj) - s).norm() > opt.blind_radius) {
-          ++n_open;
-          continue;
-        }
-        m = 1;
-        stack.emplace_back(ni, nj);
-      } else {
-        m = 2;
-        if (st == Traversability::kFree) {
-          ++n_ground;
-          const Vec2d c = geo.center(ni, nj);
-          ring.emplace_back(c.x(), c.y(), g.ground_(ni, nj));
-        } else {
-          ++n_obstacle;
-        }
-      }
-    }
-  }
-  if (n_ground < 8 || 2 * n_ground < n_ground + n_obstacle + n_open) return;
-  // Least squares plane z = a + b x + c y, then once more without the ring's outliers.
-  Eigen::Vector3d plane = Eigen::Vector3d::Zero();
-  const double tol = std::max(opt.max_step, r);
-  for (int round = 0; round < 2; ++round) {
-    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d b = Eigen::Vector3d::Zero();
-    std::size_t used = 0;
-    for (const Vec3d& q : ring) {
-      const Eigen::Vector3d x(1.0, q.x() - s.x(), q.y() - s.y());
-      if (round > 0 && std::abs(x.dot(plane) - q.z()) > tol) continue;
-      A += x * x.transpose();
-      b += x * q.z();
-      ++used;
-    }
-    if (used < 8) return;
-    plane = A.ldlt().solve(b);
-    if (!plane.allFinite()) return;
-  }
-  if (std::hypot(plane[1], plane[2]) > max_grad) return;
-  for (auto [ci, cj] : flooded) {
-    const Vec2d c = geo.center(ci, cj) - s;
-    g.state_(ci, cj) = Traversability::kFree;
-    g.ground_(ci, cj) = static_cast<float>(plane[0] + plane[1] * c.x() + plane[2] * c.y());
-  }
-  g.blind_filled_ = flooded.size();
-  g.filled_ += flooded.size();
+  blind(true);
 }
 
 Result<NavigabilityGrid> NavigabilityGrid::build(const OccupancyMap& map,
@@ -389,12 +408,20 @@ Result<NavigabilityGrid> NavigabilityGrid::build(const OccupancyMap& map,
   // Ground is a thin horizontal layer; a thick run of voxels is a wall or a solid seen from
   // the side, and its top is not where the vehicle drives.
   const int max_run = std::max(2, static_cast<int>(std::ceil(opt.max_ground_thickness / r)));
+  const double self_reach = opt.sensor ? opt.self_radius : 0.0;
+  std::vector<std::size_t> self_columns;
   // Columns are contiguous in the sorted keys; inside a column z rises.
   for (std::size_t a = 0; a < occ.size();) {
     const VoxelIndex first = unpack(occ[a]);
     std::size_t e = a;
     while (e < occ.size() && (occ[e] >> 21) == (occ[a] >> 21)) ++e;
     const int i = first.x - v0.x, j = first.y - v0.y;
+    // A column near the sensor with nothing at or above the sensor's height may be the vehicle
+    // that carries it (cleared if the scan proves to be a sweep).
+    if (self_reach > 0.0 && geo.contains(i, j) &&
+        (geo.center(i, j) - opt.sensor->head<2>()).norm() < self_reach &&
+        map.center_of(unpack(occ[e - 1])).z() < opt.sensor->z())
+      self_columns.push_back(geo.index(i, j));
     if (geo.contains(i, j)) {
       // Runs of contiguous voxels; the ground is the top of the lowest run with `body` empty
       // voxels above it.
@@ -465,7 +492,7 @@ Result<NavigabilityGrid> NavigabilityGrid::build(const OccupancyMap& map,
     g.filled_ = fills.size();
   }
 
-  if (opt.sensor) sweep_fill(g, opt, points.empty() ? r : 0.0);
+  if (opt.sensor) sweep_fill(g, opt, points.empty() ? r : 0.0, self_columns);
 
   // Ground must be a surface, not a line: a cell keeps its ground only if at least
   // `min_ground_neighbours` of its 8 neighbours have ground at a height a step away. This drops

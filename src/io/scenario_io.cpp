@@ -134,7 +134,7 @@ Scenario parse(const YAML::Node& root, const Reader& r) {
   if (const YAML::Node v = root["map"]; v.IsDefined()) {
     r.only_keys(v, "map",
                 {"resolution", "max_ground_slope", "max_step", "fill_radius", "ground",
-                 "sensor_origin", "beam_spacing", "max_gap"});
+                 "sensor_origin", "beam_spacing", "max_gap", "self_radius"});
     MapParams d;
     s.map.resolution = r.number(v, "map", "resolution", d.resolution);
     s.map.max_ground_slope = r.number(v, "map", "max_ground_slope", d.max_ground_slope);
@@ -163,6 +163,8 @@ Scenario parse(const YAML::Node& root, const Reader& r) {
     }
     s.map.beam_spacing = r.number(v, "map", "beam_spacing", d.beam_spacing);
     s.map.max_gap = r.number(v, "map", "max_gap", d.max_gap);
+    if (v["self_radius"].IsDefined())
+      s.map.self_radius = r.number(v, "map", "self_radius", std::nullopt);
   }
   const YAML::Node pois = root["pois"];
   if (!pois.IsDefined()) r.fail(root, "pois", "is required (a list of {id, x, y, z})");
@@ -254,6 +256,7 @@ std::string format_scenario(const Scenario& s, const std::string& comment) {
   if (s.map.beam_spacing != MapParams{}.beam_spacing)
     o << ", beam_spacing: " << d(s.map.beam_spacing);
   if (s.map.max_gap != MapParams{}.max_gap) o << ", max_gap: " << d(s.map.max_gap);
+  if (s.map.self_radius) o << ", self_radius: " << d(*s.map.self_radius);
   o << "}\n";
   o << "pois:\n";
   for (const Poi& p : s.pois)

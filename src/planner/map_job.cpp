@@ -70,10 +70,13 @@ Result<MapJob> run_map_job(const std::string& scan, const std::optional<Scenario
   auto nav_opt = density::NavigabilityOptions::from_scenario(job.scenario, job.origin);
   if (opt.fill_radius) nav_opt.fill_radius = *opt.fill_radius;
   // map.ground auto: a point cloud is taken for one sweep from map.sensor_origin (default the
-  // scan frame's origin); an OctoMap file only when map.sensor_origin says where its sensor was.
+  // scan frame's origin) when the sensor's column is empty and ringed by ground (its blind
+  // circle; merged scans have ground there); an OctoMap file only with map.sensor_origin.
   const MapParams& mp = job.scenario.map;
-  if (mp.ground == MapParams::Ground::kAuto && (job.cloud || mp.sensor_origin))
+  if (mp.ground == MapParams::Ground::kAuto && (job.cloud || mp.sensor_origin)) {
     nav_opt.sensor = mp.sensor_origin.value_or(Vec3d::Zero()) - job.origin;
+    nav_opt.require_blind_circle = true;
+  }
   static const std::vector<Vec3f> kNoPoints;
   auto grid = density::NavigabilityGrid::build(*job.map, job.cloud ? job.cloud->points : kNoPoints,
                                                nav_opt);

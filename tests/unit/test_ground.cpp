@@ -285,6 +285,10 @@ std::string real(const std::string& rel) {
 
 struct Sweep {
   std::string name, file;
+  /// The car (4.5 x 1.8 m, 5 m turning radius) or, where the scanner stood too tight for it
+  /// (smrt-velodyne: returns up to 0.5 m above the sensor 2 to 3.5 m from it over two thirds
+  /// of the circle), the default survey robot (1.2 x 0.8 m).
+  bool car = true;
 };
 void PrintTo(const Sweep& s, std::ostream* os) {
   *os << s.name;
@@ -292,13 +296,15 @@ void PrintTo(const Sweep& s, std::ostream* os) {
 
 class RealSweep : public ::testing::TestWithParam<Sweep> {};
 
-Scenario car_scenario() {
+Scenario sweep_scenario(bool car) {
   Scenario s;
   s.start = {0.0, 0.0, 0.0};
-  s.vehicle.length = 4.5;
-  s.vehicle.width = 1.8;
-  s.vehicle.height = 1.6;
-  s.vehicle.min_turning_radius = 5.0;
+  if (car) {
+    s.vehicle.length = 4.5;
+    s.vehicle.width = 1.8;
+    s.vehicle.height = 1.6;
+    s.vehicle.min_turning_radius = 5.0;
+  }
   s.sensor.height = 1.8;
   s.sensor.max_range = 30.0;
   s.map.resolution = 0.2;
@@ -306,16 +312,16 @@ Scenario car_scenario() {
   return s;
 }
 
-/// POIs from the cloud's own points: points 0.5 to 2.5 m above the ground near them (walls,
-/// poles, kerbs, trunks), 6 to 25 m from the sensor, spread over the azimuth (the first
-/// such point, in file order, of each of `n` sectors).
+/// POIs from the cloud's own points: points 0.15 to 2.5 m above the ground near them (kerbs,
+/// walls, poles, trunks), 5 to 25 m from the sensor, spread over the azimuth (the first such
+/// point, in file order, of each of `n` sectors).
 std::vector<Poi> pois_from_cloud(const cloud::PointCloud& c, const NavigabilityGrid& g, int n) {
   std::vector<Poi> out;
   std::vector<char> taken(static_cast<std::size_t>(n), 0);
   const auto& geo = g.geometry();
   for (const Vec3f& p : c.points) {
     const double d = p.head<2>().norm();
-    if (d < 6.0 || d > 25.0) continue;
+    if (d < 5.0 || d > 25.0) continue;
     const auto cell = geo.cell_of(p.x(), p.y());
     if (!cell) continue;
     // The ground within 1 m (any free cell).
@@ -325,12 +331,15 @@ std::vector<Poi> pois_from_cloud(const cloud::PointCloud& c, const NavigabilityG
         if (geo.contains(cell->first + di, cell->second + dj) &&
             g.state(cell->first + di, cell->second + dj) == Traversability::kFree)
           ground = g.ground(cell->first + di, cell->second + dj);
-    if (std::isnan(ground) || p.z() - ground < 0.5 || p.z() - ground > 2.5) continue;
+    if (std::isnan(ground) || p.z() - ground < 0.15 || p.z() - ground > 2.5) continue;
     const int k =
         std::clamp(static_cast<int>((std::atan2(p.y(), p.x()) + M_PI) / (2 * M_PI) * n), 0, n - 1);
     if (taken[static_cast<std::size_t>(k)]) continue;
     taken[static_cast<std::size_t>(k)] = 1;
-    const Vec3d q = p.cast<double>() + c.origin;
+    // 0.3 m toward the sensor, off the surface (a POI in an occupied voxel is another part of
+    // issue 13).
+    const Vec3f off = -p.normalized() * 0.3f;
+    const Vec3d q = (p + Vec3f(off.x(), off.y(), 0.0f)).cast<double>() + c.origin;
     out.push_back({"P" + std::to_string(out.size()), q});
   }
   return out;
@@ -339,7 +348,7 @@ std::vector<Poi> pois_from_cloud(const cloud::PointCloud& c, const NavigabilityG
 TEST_P(RealSweep, TheScannersPieceCoversMostOfTheGroundAndACarGetsAPlan) {
   const Sweep& sw = GetParam();
   if (!std::filesystem::exists(sw.file)) GTEST_SKIP() << sw.file << " is absent (../shared)";
-  Scenario sc = car_scenario();
+  Scenario sc = sweep_scenario(sw.car);
   planner::MapJobOptions mo;
   mo.viewpoints = false;
   // Today's ground (map.ground: scan) against the sweep's.
@@ -361,7 +370,8 @@ TEST_P(RealSweep, TheScannersPieceCoversMostOfTheGroundAndACarGetsAPlan) {
             << " m2 = " << a.share() * 100 << "% of the free, " << a.passable_share() * 100
             << "% of the passable area; sensor " << g.sensor_height()
             << " m above the ground; filled " << g.num_gap_filled() << " gap + "
-            << g.num_blind_filled() << " blind cells in " << job->times.navigability << " s\n";
+            << g.num_blind_filled() << " blind cells, " << g.num_self_cleared()
+            << " cleared as the scanning vehicle, in " << job->times.navigability << " s\n";
   RecordProperty("free_share_in_scanner_piece", std::to_string(a.share()));
   RecordProperty("passable_share_in_scanner_piece", std::to_string(a.passable_share()));
   ASSERT_TRUE(a.sensor_passable) << "the scanner's own position must be drivable";
@@ -384,6 +394,9 @@ TEST_P(RealSweep, TheScannersPieceCoversMostOfTheGroundAndACarGetsAPlan) {
   std::cout << sw.name << ": " << plan->stops.size() << " stops, "
             << sc.pois.size() - plan->unobserved.size() << " of " << sc.pois.size()
             << " POIs observed, " << plan->length << " m\n";
+  for (std::size_t k = 0; k < std::min<std::size_t>(3, plan->unobserved.size()); ++k)
+    std::cout << "  " << plan->unobserved[k].id << ": " << plan->unobserved[k].reason << ": "
+              << plan->unobserved[k].message << "\n";
   EXPECT_GE(plan->stops.size(), 1u);
   EXPECT_FALSE(plan->drive.empty());
 }
@@ -393,7 +406,7 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(Sweep{"pjlab_street", real("pjlab-street/lidar2camera_manual_calib_0.pcd")},
                       Sweep{"pjlab_open_area",
                             real("pjlab-street/top_center_lidar_2021-10-26-16-21-29-468.pcd")},
-                      Sweep{"smrt_velodyne", real("smrt-velodyne/251370668.pcd")},
+                      Sweep{"smrt_velodyne_robot", real("smrt-velodyne/251370668.pcd"), false},
                       Sweep{"kitti00_frame0", real("kitti00/000000.bin")}),
     [](const auto& param_info) { return param_info.param.name; });
 

@@ -61,6 +61,10 @@ struct MapParams {
   double beam_spacing = 0.01745;
   /// m, the widest unscanned gap between rings that is filled, whatever the range.
   double max_gap = 6.0;
+  /// m: in a sweep, returns this close to the sensor (horizontally) in columns with nothing at
+  /// or above the sensor are the vehicle carrying it and are dropped (0 keeps them). Unset:
+  /// half the vehicle's diagonal plus 0.5 m. A parked car that close is dropped too.
+  std::optional<double> self_radius;
 
   Status validate() const;
 };

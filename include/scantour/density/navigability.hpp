@@ -73,6 +73,13 @@ struct NavigabilityOptions {
   double max_gap = 6.0;  ///< m
   /// m, how far from the sensor its blind circle may reach.
   double blind_radius = 8.0;
+  /// Take the scan for a sweep only if the sensor's column is empty and ringed by ground (its
+  /// blind circle): merged scans have ground there and keep today's ground (map.ground auto).
+  bool require_blind_circle = false;
+  /// m: in a sweep, the columns this close to the sensor (horizontally) with nothing at or above
+  /// its height are the vehicle that carries it and are cleared before the fills. A parked car
+  /// that close would be cleared too. from_scenario: map.self_radius.
+  double self_radius = 0.0;
   /// Zones in the local frame (the caller shifts them by the origin); utility 0 = keep out.
   std::vector<Zone> zones;
 
@@ -106,6 +113,10 @@ class NavigabilityGrid {
   /// With a sensor: its height above the ground it saw nearby (m), as the gap rule used it;
   /// NaN without.
   double sensor_height() const { return sensor_height_; }
+  /// The sweep fills ran (a sensor was given and, if required, its blind circle was found).
+  bool swept() const { return swept_; }
+  /// Columns cleared as the sensor's own vehicle.
+  std::size_t num_self_cleared() const { return self_cleared_; }
 
   const Grid2D<Traversability>& state_grid() const { return state_; }
   const Grid2D<float>& clearance_grid() const { return clearance_; }
@@ -117,7 +128,9 @@ class NavigabilityGrid {
 
  private:
   /// The fills of a sweep (ring gaps, blind circle); `quantum`: r without points, else 0.
-  static void sweep_fill(NavigabilityGrid& g, const NavigabilityOptions& opt, double quantum);
+  /// `self_columns`: the columns within self_radius with nothing at or above the sensor.
+  static void sweep_fill(NavigabilityGrid& g, const NavigabilityOptions& opt, double quantum,
+                         const std::vector<std::size_t>& self_columns);
   NavigabilityOptions options_;
   Grid2D<Traversability> state_;
   Grid2D<float> ground_;
@@ -127,6 +140,8 @@ class NavigabilityGrid {
   Grid2D<std::uint8_t> standable_;
   std::size_t filled_ = 0, gap_filled_ = 0, blind_filled_ = 0;
   double sensor_height_ = std::numeric_limits<double>::quiet_NaN();
+  bool swept_ = false;
+  std::size_t self_cleared_ = 0;
 };
 
 /// Exact Euclidean distance transform (Felzenszwalb and Huttenlocher): for every cell, the
