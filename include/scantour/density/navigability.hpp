@@ -14,9 +14,11 @@
 // ground surrounds in all four quadrants. With a `sensor` (one sweep of a spinning LiDAR, see
 // docs/algorithms.md, "Ground on sparse sweeps"), an empty column also gets ground when the
 // ray from the sensor through it meets ground on both sides (no obstacle column between) and
-// the gap is no wider than the ring spacing at that range allows, the height interpolated
-// along the ray; and the blind circle around the sensor (the empty columns connected to the
-// sensor's column) gets the plane of the ground ring around it.
+// the gap is no wider than the rings explain (the beam model's spacing at that range, or twice
+// the median gap seen there), the height interpolated along the ray; and the blind circle
+// around the sensor (the empty columns connected to the sensor's column) gets the plane of the
+// ground ring around it. The sensor's own vehicle (columns within `self_radius` with nothing at
+// or above the sensor) is cleared first.
 //
 // Standing: a vehicle stands on a free cell when its oriented footprint (covered by discs along
 // its long axis, as motion::FootprintChecker does) fits on free cells in at least one of 12
@@ -66,9 +68,9 @@ struct NavigabilityOptions {
   /// One sweep of a spinning LiDAR: the sensor's position (local frame). Unset: no sweep fills
   /// (merged scans, voxel maps: today's ground).
   std::optional<Vec3d> sensor;
-  /// rad, the largest angle between neighbouring beams that reach the ground. A ring gap on
-  /// flat ground at range d from a sensor h above it is about (d^2 + h^2) beam_spacing / h; a gap
-  /// up to twice that (a ring may miss a stretch) and at most `max_gap` is filled.
+  /// rad, the angle between neighbouring beams that reach the ground. A ring gap on flat
+  /// ground at range d from a sensor h above it is about (d^2 + h^2) beam_spacing / h; a gap up
+  /// to that, or up to twice the median gap seen at that range, and at most `max_gap`, is filled.
   double beam_spacing = 0.01745;
   double max_gap = 6.0;  ///< m
   /// m, how far from the sensor its blind circle may reach.
