@@ -171,7 +171,8 @@ void NavigabilityGrid::sweep_fill(NavigabilityGrid& g, const NavigabilityOptions
   const double max_grad = std::tan(opt.max_slope);
 
   // The blind circle: the empty columns 4-connected to the sensor's within blind_radius, when
-  // most of what borders them is ground; they get the plane fitted to that ground (least
+  // scanned columns enclose them, a fifth of them ground; they get the plane fitted to that
+  // ground (least
   // squares, once more without the ring's outliers, no steeper than max_slope). Returns whether
   // there is one; fills it when `apply`.
   auto blind = [&](bool apply) -> bool {
@@ -215,7 +216,10 @@ void NavigabilityGrid::sweep_fill(NavigabilityGrid& g, const NavigabilityOptions
         }
       }
     }
-    if (n_ground < 8 || 2 * n_ground < n_ground + n_obstacle + n_open) return false;
+    // Enclosed (at most half of the border open, the 8 m limit or the grid's edge) and at
+    // least a fifth of the border ground (the rest obstacles: a wall, a parked car, targets).
+    const std::size_t border = n_ground + n_obstacle + n_open;
+    if (n_ground < 8 || 5 * n_ground < border || 2 * n_open > border) return false;
     Eigen::Vector3d plane = Eigen::Vector3d::Zero();
     const double tol = std::max(opt.max_step, r);
     for (int round = 0; round < 2; ++round) {
@@ -519,9 +523,12 @@ Result<NavigabilityGrid> NavigabilityGrid::build(const OccupancyMap& map,
   }
 
   // Steps and slopes. Without points the ground is quantised to voxel faces: allow one voxel
-  // more per step and measure slopes over a longer base.
+  // more per step and measure slopes over a longer base (4 cells each side).
   const double step_tol = support_tol;
-  const int base = points.empty() ? 4 : 1;
+  // In a sweep, the ring cells' heights carry the sensor's range noise (a few cm), which over
+  // one cell is a slope: measure over at least 0.3 m each side there.
+  int base = points.empty() ? 4 : 1;
+  if (g.swept_) base = std::max(base, static_cast<int>(std::ceil(0.3 / r - 1e-9)));
   const double max_grad = std::tan(opt.max_slope);
   std::vector<char> obstacle(geo.size(), 0);
   for (int j = 0; j < geo.height; ++j)

@@ -327,9 +327,11 @@ struct Sweep {
   /// (smrt-velodyne: returns up to 0.5 m above the sensor 2 to 3.5 m from it over two thirds
   /// of the circle), the default survey robot (1.2 x 0.8 m).
   bool car = true;
-  /// The least share of the passable area in the scanner's piece. On smrt-velodyne those
-  /// returns ring the scanner at 2.5 m with narrow openings: its piece is the blind circle and
-  /// a little more (about 22%), so only a plan is asked for there.
+  /// The least share of the passable area in the scanner's piece. On the pjlab street the
+  /// road (about 13 m wide, filled over 60 m) lies between kerbs (steps over 0.15 m) and tree
+  /// rows; the fields beyond them are separate pieces of about the same area (the road is 48%
+  /// at 0.2 m). On smrt-velodyne returns ring the scanner at 2.5 m with narrow openings: its
+  /// piece is the blind circle and a little more (about 21%), so only a plan is asked for there.
   double min_share = 0.6;
 };
 void PrintTo(const Sweep& s, std::ostream* os) {
@@ -449,11 +451,11 @@ TEST_P(RealSweep, TheScannersPieceCoversMostOfTheGroundAndACarGetsAPlan) {
 
 INSTANTIATE_TEST_SUITE_P(
     Shared, RealSweep,
-    ::testing::Values(Sweep{"pjlab_street", real("pjlab-street/lidar2camera_manual_calib_0.pcd")},
-                      Sweep{"pjlab_open_area",
-                            real("pjlab-street/top_center_lidar_2021-10-26-16-21-29-468.pcd")},
-                      Sweep{"smrt_velodyne_robot", real("smrt-velodyne/251370668.pcd"), false, 0.0},
-                      Sweep{"kitti00_frame0", real("kitti00/000000.bin")}),
+    ::testing::Values(
+        Sweep{"pjlab_street", real("pjlab-street/lidar2camera_manual_calib_0.pcd"), true, 0.4},
+        Sweep{"pjlab_open_area", real("pjlab-street/top_center_lidar_2021-10-26-16-21-29-468.pcd")},
+        Sweep{"smrt_velodyne_robot", real("smrt-velodyne/251370668.pcd"), false, 0.0},
+        Sweep{"kitti00_frame0", real("kitti00/000000.bin")}),
     [](const auto& param_info) { return param_info.param.name; });
 
 }  // namespace
