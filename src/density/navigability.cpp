@@ -171,9 +171,10 @@ void NavigabilityGrid::sweep_fill(NavigabilityGrid& g, const NavigabilityOptions
   const double max_grad = std::tan(opt.max_slope);
 
   // The blind circle: the empty columns 4-connected to the sensor's within blind_radius, when
-  // scanned columns enclose them, a fifth of them ground; they get the plane fitted to that
-  // ground (least
-  // squares, once more without the ring's outliers, no steeper than max_slope). Returns whether
+  // scanned columns enclose them, a fifth of them ground at least 0.3 m below the sensor; they
+  // get the plane fitted to that
+  // ground (least squares from the median height, outliers over a step off dropped, no
+  // steeper than max_slope). Returns whether
   // there is one; fills it when `apply`.
   auto blind = [&](bool apply) -> bool {
     const auto sc = geo.cell_of(s.x(), s.y());
@@ -206,7 +207,8 @@ void NavigabilityGrid::sweep_fill(NavigabilityGrid& g, const NavigabilityOptions
           stack.emplace_back(ni, nj);
         } else {
           m = 2;
-          if (st == Traversability::kFree) {
+          // Ground the sensor looks down on (tops of objects at its height are not).
+          if (st == Traversability::kFree && g.ground_(ni, nj) < opt.sensor->z() - 0.3) {
             ++n_ground;
             const Vec2d c = geo.center(ni, nj);
             ring.emplace_back(c.x(), c.y(), g.ground_(ni, nj));
@@ -220,7 +222,12 @@ void NavigabilityGrid::sweep_fill(NavigabilityGrid& g, const NavigabilityOptions
     // least a fifth of the border ground (the rest obstacles: a wall, a parked car, targets).
     const std::size_t border = n_ground + n_obstacle + n_open;
     if (n_ground < 8 || 5 * n_ground < border || 2 * n_open > border) return false;
-    Eigen::Vector3d plane = Eigen::Vector3d::Zero();
+    // Robustly: start flat at the median height (tops of objects in the ring are outliers),
+    // then fit to the ring within a step of the current plane, twice.
+    std::vector<double> zs;
+    for (const Vec3d& q : ring) zs.push_back(q.z());
+    std::nth_element(zs.begin(), zs.begin() + static_cast<std::ptrdiff_t>(zs.size() / 2), zs.end());
+    Eigen::Vector3d plane(zs[zs.size() / 2], 0.0, 0.0);
     const double tol = std::max(opt.max_step, r);
     for (int round = 0; round < 2; ++round) {
       Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
@@ -228,7 +235,7 @@ void NavigabilityGrid::sweep_fill(NavigabilityGrid& g, const NavigabilityOptions
       std::size_t used = 0;
       for (const Vec3d& q : ring) {
         const Eigen::Vector3d x(1.0, q.x() - s.x(), q.y() - s.y());
-        if (round > 0 && std::abs(x.dot(plane) - q.z()) > tol) continue;
+        if (std::abs(x.dot(plane) - q.z()) > tol) continue;
         A += x * x.transpose();
         b += x * q.z();
         ++used;
