@@ -18,7 +18,8 @@
 // the median gap seen there), the height interpolated along the ray; and the blind circle
 // around the sensor (the empty columns connected to the sensor's column) gets the plane of the
 // ground ring around it. The sensor's own vehicle (columns within `self_radius` with nothing at
-// or above the sensor) is cleared first.
+// or above the sensor) is cleared first. In a sweep, slopes are measured over at least 0.3 m
+// each side (the rings' heights carry the sensor's range noise).
 //
 // Standing: a vehicle stands on a free cell when its oriented footprint (covered by discs along
 // its long axis, as motion::FootprintChecker does) fits on free cells in at least one of 12
