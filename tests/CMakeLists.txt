@@ -44,4 +44,4 @@ scantour_test(test_revisit SOURCES unit/test_revisit.cpp LIBS scantour::scantour
 add_dependencies(test_revisit scantour_cli)
 scantour_test(test_district SOURCES unit/test_district.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)
 add_dependencies(test_district scantour_cli)
-scantour_test(test_ground SOURCES unit/test_ground.cpp LIBS scantour::scantour)
+scantour_test(test_ground SOURCES unit/test_ground.cpp LIBS scantour::scantour scantour::scantour_synthetic)

@@ -17,6 +17,9 @@
 #include "scantour/motion/vehicle.hpp"
 #include "scantour/planner/map_job.hpp"
 #include "scantour/planner/planner.hpp"
+#include "scantour/synthetic/district.hpp"
+#include "scantour/visibility/occlusion.hpp"
+#include "scantour/visibility/viewpoints.hpp"
 
 namespace scantour {
 namespace {
@@ -313,6 +316,64 @@ TEST(Ground, ScenarioKeys) {
       EXPECT_NE(b.status().message().find("map."), std::string::npos) << b.status().message();
     }
   }
+}
+
+TEST(Stand, ACarGetsViewpointsInTheSixMetreAlleysOfASyntheticDistrict) {
+  synthetic::DistrictParams dp;
+  dp.blocks = 2;
+  dp.pois = 30;
+  dp.seed = 1;
+  dp.alley_min = dp.alley_max = 6.0;
+  auto d = synthetic::make_district(dp);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  Scenario sc = d->scenario;
+  sc.vehicle.length = 4.5;
+  sc.vehicle.width = 1.8;
+  sc.vehicle.min_turning_radius = 5.0;
+  const auto pts = synthetic::sample_district(*d);
+  auto map = density::OccupancyMap::from_points(pts, sc.map.resolution);
+  ASSERT_TRUE(map.ok());
+  const auto opt = NavigabilityOptions::from_scenario(sc, Vec3d::Zero());
+  auto grid = NavigabilityGrid::build(*map, pts, opt);
+  ASSERT_TRUE(grid.ok()) << grid.status().message();
+  NavigabilityOptions any_heading = opt;
+  any_heading.vehicle_length = any_heading.vehicle_width = 0.0;
+  auto old = NavigabilityGrid::build(*map, pts, any_heading);
+  ASSERT_TRUE(old.ok());
+  const auto& geo = grid->geometry();
+  std::size_t alleys = 0;
+  for (const auto& b : d->blocks) {
+    if (!b.has_alley) continue;
+    ++alleys;
+    std::size_t stand = 0, stand_old = 0;
+    for (int j = 0; j < geo.height; ++j)
+      for (int i = 0; i < geo.width; ++i) {
+        const Vec2d c = geo.center(i, j);
+        if (c.x() < b.alley.min.x() || c.x() > b.alley.max.x() || c.y() < b.alley.min.y() ||
+            c.y() > b.alley.max.y())
+          continue;
+        stand += grid->standable(i, j);
+        stand_old += old->standable(i, j);
+      }
+    std::cout << "alley of block " << b.bx << "," << b.by << ": " << stand
+              << " standable cells for the car (" << stand_old << " in any heading)\n";
+    EXPECT_GT(stand, 10u) << "alley of block " << b.bx << "," << b.by;
+    EXPECT_GE(stand, stand_old);
+  }
+  ASSERT_GT(alleys, 0u);
+  // And the POIs are seen from stands the car can take: none is out of range.
+  std::vector<Vec3d> pois;
+  for (const Poi& p : sc.pois) pois.push_back(p.position);
+  auto occ = visibility::make_embree_occlusion(*map);
+  ASSERT_TRUE(occ.ok());
+  auto vs = visibility::compute_viewpoints(*grid, *map, **occ, pois, {sc.start.x, sc.start.y},
+                                           visibility::ViewpointOptions::from_scenario(sc));
+  ASSERT_TRUE(vs.ok()) << vs.status().message();
+  EXPECT_FALSE(vs->viewpoints.empty());
+  for (const auto& u : vs->unobserved)
+    EXPECT_NE(u.reason, visibility::Unobservable::kOutOfRange) << sc.pois[u.poi.index()].id;
+  std::cout << "district: " << vs->viewpoints.size() << " viewpoints, " << vs->unobserved.size()
+            << " of " << pois.size() << " POIs unobserved\n";
 }
 
 // ---- Real single sweeps -------------------------------------------------------------------
