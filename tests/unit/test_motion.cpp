@@ -129,12 +129,14 @@ std::vector<float> full_dijkstra(const density::NavigabilityGrid& grid, int gi, 
   return dist;
 }
 
-/// A random standable cell's centre.
+/// A random cell's centre where the vehicle stands in any heading (the queries below start
+/// there at random headings; standable() alone asks for some heading).
 Vec2d random_standable(const density::NavigabilityGrid& g, Rng& rng) {
   while (true) {
     const int i = static_cast<int>(rng.below(static_cast<std::uint64_t>(g.geometry().width)));
     const int j = static_cast<int>(rng.below(static_cast<std::uint64_t>(g.geometry().height)));
-    if (g.standable(i, j)) return g.geometry().center(i, j);
+    if (g.standable(i, j) && g.clearance(i, j) >= g.options().stand_radius)
+      return g.geometry().center(i, j);
   }
 }
 
@@ -272,7 +274,8 @@ TEST_P(HybridAStarScene, LowerBoundsHoldOnRandomQueries) {
       while (true) {
         const int i = static_cast<int>(rng.below(static_cast<std::uint64_t>(g.geometry().width)));
         const int j = static_cast<int>(rng.below(static_cast<std::uint64_t>(g.geometry().height)));
-        if (g.standable(i, j)) return g.geometry().center(i, j);
+        if (g.standable(i, j) && g.clearance(i, j) >= g.options().stand_radius)
+          return g.geometry().center(i, j);
       }
     };
     const Vec2d a = pick(), b = pick();
