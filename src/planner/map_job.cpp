@@ -86,6 +86,14 @@ Result<MapJob> run_map_job(const std::string& scan, const std::optional<Scenario
   auto t2 = std::chrono::steady_clock::now();
   auto nav_opt = density::NavigabilityOptions::from_scenario(job.scenario, job.origin);
   if (opt.fill_radius) nav_opt.fill_radius = *opt.fill_radius;
+  // map.ground auto: a point cloud is taken for one sweep from map.sensor_origin (default the
+  // scan frame's origin) when the sensor's column is empty and ringed by ground (its blind
+  // circle; merged scans have ground there); an OctoMap file only with map.sensor_origin.
+  const MapParams& mp = job.scenario.map;
+  if (mp.ground == MapParams::Ground::kAuto && (job.cloud || mp.sensor_origin)) {
+    nav_opt.sensor = mp.sensor_origin.value_or(Vec3d::Zero()) - job.origin;
+    nav_opt.require_blind_circle = true;
+  }
   static const std::vector<Vec3f> kNoPoints;
   // The points refine the ground's height inside its voxel. Points that are only the voxels'
   // centres carry no such height (the map of an octree's voxels): the grid is then built from
