@@ -52,6 +52,7 @@ int main(int argc, char** argv) {
                         work = (fs::temp_directory_path() / "scantour-bench-district").string();
   std::uint64_t seed = 1;
   double time_limit = 60, mem_mib = 8192;
+  std::vector<std::string> modes = {"stops"};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -86,9 +87,21 @@ int main(int argc, char** argv) {
       work = next();
     } else if (a == "--mem-limit-mib") {
       mem_mib = std::stod(next());
+    } else if (a == "--observe") {
+      modes.clear();
+      std::stringstream ss(next());
+      std::string item;
+      while (std::getline(ss, item, ',')) {
+        if (item != "stops" && item != "drive") {
+          std::cerr << "bench_district: --observe wants stops, drive or stops,drive\n";
+          return 2;
+        }
+        modes.push_back(item);
+      }
     } else {
       std::cerr << "usage: bench_district [--sizes 2:30,4:100,10:1000] [--seed S] [--time-limit T] "
-                   "[--out FILE] [--scantour PATH] [--work DIR] [--mem-limit-mib M]\n";
+                   "[--out FILE] [--scantour PATH] [--work DIR] [--mem-limit-mib M] "
+                   "[--observe stops,drive]\n";
       return 2;
     }
   }
@@ -99,9 +112,10 @@ int main(int argc, char** argv) {
                  {"command",
                   "scantour --json plan DIR/district.ply --scenario "
                   "DIR/district.scenario.yaml -o DIR/plan --overwrite --time-limit T"}};
-  std::printf("%-9s %5s | %6s %6s %9s %9s %9s %7s | %8s %8s | %7s %7s %7s %7s %7s | %8s %8s %s\n",
-              "district", "POIs", "cands", "stops", "length", "cost", "bound", "gap%", "arcs",
-              "pairs", "map", "visib", "tour", "write+", "wall", "peakMiB", "goal_s", "status");
+  std::printf(
+      "%-9s %5s %-5s | %6s %6s %9s %9s %9s %7s | %8s %8s | %7s %7s %7s %7s %7s | %8s %8s %s\n",
+      "district", "POIs", "mode", "cands", "stops", "length", "cost", "bound", "gap%", "arcs",
+      "pairs", "map", "visib", "tour", "write+", "wall", "peakMiB", "goal_s", "status");
   int failures = 0;
   for (const Size& z : sizes) {
     const std::string dir = work + "/d" + std::to_string(z.blocks) + "x" + std::to_string(z.pois);
@@ -118,59 +132,76 @@ int main(int argc, char** argv) {
     }
     std::ostringstream tl;
     tl << time_limit;
-    const auto run = run_child({scantour, "--json", "plan", dir + "/district.ply", "--scenario",
-                                dir + "/district.scenario.yaml", "-o", dir + "/plan", "--overwrite",
-                                "--time-limit", tl.str()},
-                               mem_mib, 3 * time_limit + 120);
-    const json plan = read_json(dir + "/plan/plan.json");
-    const json times = read_json(dir + "/plan/timings.json");
-    const bool ok = (run.exit_code == 0 || run.exit_code == 3) && plan.is_object();
-    if (!ok) {
-      std::fprintf(stderr, "plan %d x %d failed (exit %d, signal %d%s): %s\n", z.blocks, z.blocks,
-                   run.exit_code, run.signal, run.killed ? ", killed" : "", run.err.c_str());
-      ++failures;
+    double stops_wall = -1;
+    for (const std::string& mode : modes) {
+      const std::string out = dir + "/plan-" + mode;
+      const auto run = run_child({scantour, "--json", "plan", dir + "/district.ply", "--scenario",
+                                  dir + "/district.scenario.yaml", "-o", out, "--overwrite",
+                                  "--time-limit", tl.str(), "--observe", mode},
+                                 mem_mib, 3 * time_limit + 120);
+      const json plan = read_json(out + "/plan.json");
+      const json times = read_json(out + "/timings.json");
+      if (mode == "stops") stops_wall = run.wall;
+      const bool ok = (run.exit_code == 0 || run.exit_code == 3) && plan.is_object();
+      if (!ok) {
+        std::fprintf(stderr, "plan %d x %d failed (exit %d, signal %d%s): %s\n", z.blocks, z.blocks,
+                     run.exit_code, run.signal, run.killed ? ", killed" : "", run.err.c_str());
+        ++failures;
+      }
+      auto num = [](const json& j, const char* k) {
+        return j.is_object() && j.contains(k) && j[k].is_number() ? j[k].get<double>() : -1.0;
+      };
+      const double map_s = num(times, "load") + num(times, "octree") + num(times, "navigability");
+      const std::size_t stops = plan.is_object() ? plan["stops"].size() : 0;
+      const std::size_t unobserved = plan.is_object() ? plan["unobserved"].size() : 0;
+      const double candidates = num(plan, "arcs_full_graph") >= 0
+                                    ? (1 + std::sqrt(1 + 8 * num(plan, "arcs_full_graph"))) / 2 - 1
+                                    : -1;
+      const std::string status =
+          plan.is_object() ? plan.value("status", "?") + "/" + plan.value("tour_status", "?")
+                           : "failed";
+      std::size_t while_driving = 0;
+      if (plan.is_object() && plan.contains("observations"))
+        for (const auto& o : plan["observations"]) while_driving += o.value("how", "") == "drive";
+      std::printf(
+          "%2d x %-4d %5d %-5s | %6.0f %6zu %9.1f %9.1f %9.1f %7.2f | %8.0f %8.0f | %7.2f %7.2f "
+          "%7.2f "
+          "%7.2f %7.2f | %8.0f %8.0f %s%s\n",
+          z.blocks, z.blocks, z.pois, mode.c_str(), candidates, stops, num(plan, "length"),
+          num(plan, "cost"), num(plan, "bound"), 100.0 * num(plan, "gap"),
+          num(plan, "arcs_planned"), num(plan, "arcs_full_graph"), map_s, num(times, "visibility"),
+          num(times, "tour"), run.wall - num(times, "total"), run.wall, run.peak_mib,
+          z.goal_seconds, status.c_str(),
+          unobserved ? (" (" + std::to_string(unobserved) + " unobserved)").c_str() : "");
+      std::fflush(stdout);
+      result["rows"].push_back(
+          {{"blocks", z.blocks},
+           {"pois", z.pois},
+           {"candidates", candidates},
+           {"stops", stops},
+           {"unobserved", unobserved},
+           {"length", num(plan, "length")},
+           {"cost", num(plan, "cost")},
+           {"bound", num(plan, "bound")},
+           {"gap", num(plan, "gap")},
+           {"bound_method", plan.is_object() ? plan.value("bound_method", "") : ""},
+           {"status", status},
+           {"arcs_planned", num(plan, "arcs_planned")},
+           {"node_pairs", num(plan, "arcs_full_graph")},
+           {"stages", times},
+           {"wall_seconds", run.wall},
+           {"peak_mib", run.peak_mib},
+           {"goal_seconds", z.goal_seconds},
+           {"exit_code", run.exit_code},
+           {"dataset_seconds", gen.wall},
+           {"observe", mode},
+           {"observed_while_driving", while_driving},
+           {"wall_over_stops", stops_wall > 0 ? run.wall / stops_wall : -1.0}});
+      if (mode == "drive" && stops_wall > 0)
+        std::printf(
+            "   drive-by: %zu POIs seen while driving; wall %.2f x the stop-and-go plan's\n",
+            while_driving, run.wall / stops_wall);
     }
-    auto num = [](const json& j, const char* k) {
-      return j.is_object() && j.contains(k) && j[k].is_number() ? j[k].get<double>() : -1.0;
-    };
-    const double map_s = num(times, "load") + num(times, "octree") + num(times, "navigability");
-    const std::size_t stops = plan.is_object() ? plan["stops"].size() : 0;
-    const std::size_t unobserved = plan.is_object() ? plan["unobserved"].size() : 0;
-    const double candidates = num(plan, "arcs_full_graph") >= 0
-                                  ? (1 + std::sqrt(1 + 8 * num(plan, "arcs_full_graph"))) / 2 - 1
-                                  : -1;
-    const std::string status =
-        plan.is_object() ? plan.value("status", "?") + "/" + plan.value("tour_status", "?")
-                         : "failed";
-    std::printf(
-        "%2d x %-4d %5d | %6.0f %6zu %9.1f %9.1f %9.1f %7.2f | %8.0f %8.0f | %7.2f %7.2f %7.2f "
-        "%7.2f %7.2f | %8.0f %8.0f %s%s\n",
-        z.blocks, z.blocks, z.pois, candidates, stops, num(plan, "length"), num(plan, "cost"),
-        num(plan, "bound"), 100.0 * num(plan, "gap"), num(plan, "arcs_planned"),
-        num(plan, "arcs_full_graph"), map_s, num(times, "visibility"), num(times, "tour"),
-        run.wall - num(times, "total"), run.wall, run.peak_mib, z.goal_seconds, status.c_str(),
-        unobserved ? (" (" + std::to_string(unobserved) + " unobserved)").c_str() : "");
-    std::fflush(stdout);
-    result["rows"].push_back(
-        {{"blocks", z.blocks},
-         {"pois", z.pois},
-         {"candidates", candidates},
-         {"stops", stops},
-         {"unobserved", unobserved},
-         {"length", num(plan, "length")},
-         {"cost", num(plan, "cost")},
-         {"bound", num(plan, "bound")},
-         {"gap", num(plan, "gap")},
-         {"bound_method", plan.is_object() ? plan.value("bound_method", "") : ""},
-         {"status", status},
-         {"arcs_planned", num(plan, "arcs_planned")},
-         {"node_pairs", num(plan, "arcs_full_graph")},
-         {"stages", times},
-         {"wall_seconds", run.wall},
-         {"peak_mib", run.peak_mib},
-         {"goal_seconds", z.goal_seconds},
-         {"exit_code", run.exit_code},
-         {"dataset_seconds", gen.wall}});
   }
   if (!out_path.empty()) {
     std::ofstream(out_path) << result.dump(2) << "\n";

@@ -5,9 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <numbers>
+#include <set>
 
 #include "scantour/density/navigability.hpp"
+#include "scantour/io/scenario_io.hpp"
+#include "scantour/planner/planner.hpp"
 #include "scantour/visibility/drive_observation.hpp"
 #include "scantour/visibility/occlusion.hpp"
 #include "scantour/visibility/viewpoints.hpp"
@@ -182,6 +186,81 @@ TEST(DriveObserver, ASinglePlaceInViewIsNotAScanInPassing) {
   path = drive(2.0, 20.0 - reach + 1.5);  // a stretch of 1.5 m in view
   EXPECT_EQ(obs.along_path(path).size(), 1u);
 }
+
+// ---- The planner in drive mode on the bundled scenes ----
+
+std::set<std::string> observed_at_stops(const Plan& p) {
+  std::set<std::string> s;
+  for (const auto& st : p.stops) s.insert(st.observes.begin(), st.observes.end());
+  return s;
+}
+
+class DrivePlanScene : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(DrivePlanScene, ObservesWhatStopsObserveWithFewerStopsAndNoLongerDrive) {
+  const std::string base = std::string(SCANTOUR_SOURCE_DIR) + "/datasets/" + GetParam();
+  auto sc = io::read_scenario(base + ".scenario.yaml");
+  ASSERT_TRUE(sc.ok()) << sc.status().message();
+  ASSERT_EQ(sc->observe, ObserveMode::kStops) << "the bundled scenes keep the paper's model";
+
+  Planner by_default(*sc, PlannerOptions{});
+  auto d = by_default.plan(base + ".ply");
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  PlannerOptions so;
+  so.observe = ObserveMode::kStops;
+  Planner stops(*sc, so);
+  auto a = stops.plan(base + ".ply");
+  ASSERT_TRUE(a.ok()) << a.status().message();
+  // The stop model, asked for by name, is the default plan to the byte (no drive-by keys).
+  const std::string ja = plan_json(*a, *stops.job());
+  EXPECT_EQ(ja, plan_json(*d, *by_default.job()));
+  EXPECT_EQ(ja.find("\"observations\""), std::string::npos);
+  EXPECT_TRUE(a->observations.empty());
+
+  PlannerOptions dopt;
+  dopt.observe = ObserveMode::kDrive;
+  Planner drive(*sc, dopt);
+  auto b = drive.plan(base + ".ply");
+  ASSERT_TRUE(b.ok()) << b.status().message();
+  std::set<std::string> seen_b;
+  for (const auto& o : b->observations) EXPECT_TRUE(seen_b.insert(o.poi).second) << o.poi;
+  for (const auto& id : observed_at_stops(*a))
+    EXPECT_TRUE(seen_b.count(id)) << GetParam() << ": " << id << " is observed at a stop only";
+  EXPECT_LT(b->stops.size(), a->stops.size());
+  EXPECT_LE(b->length, a->length + 1e-9);
+  EXPECT_EQ(b->stop_and_go_stops, a->stops.size());
+  EXPECT_NEAR(b->stop_and_go_length, a->length, 1e-9);
+  EXPECT_EQ(b->unobserved.size(), a->unobserved.size());
+
+  // Every observation re-checked: range, and a clear sight line by the reference voxel march.
+  const auto& job = *drive.job();
+  auto march = visibility::make_voxel_march(*job.map);
+  std::map<std::string, Vec3d> poi_at;
+  for (const auto& p : sc->pois) poi_at[p.id] = p.position - job.origin;
+  for (const auto& o : b->observations) {
+    const Vec3d eye = o.eye - job.origin;
+    const Vec3d q = poi_at.at(o.poi);
+    EXPECT_LE((q - eye).norm(), sc->sensor.max_range + 1e-6) << o.poi;
+    EXPECT_NEAR((q - eye).norm(), o.range, 1e-6) << o.poi;
+    visibility::Segment segs[2];
+    const int n = visibility::sight_lines(eye, q, job.map->resolution(),
+                                          job.map->is_occupied(job.map->voxel_of(q)), segs);
+    std::uint8_t out[2] = {1, 1};
+    march->occluded(std::span<const visibility::Segment>(segs, static_cast<std::size_t>(n)),
+                    std::span<std::uint8_t>(out, static_cast<std::size_t>(n)));
+    EXPECT_TRUE(out[0] == 0 || (n > 1 && out[1] == 0))
+        << o.poi << (o.while_driving ? " (drive)" : " (stop)");
+    if (o.while_driving) {
+      ASSERT_GE(o.leg, 0);
+      ASSERT_LT(static_cast<std::size_t>(o.leg), b->legs.size());
+    } else {
+      ASSERT_GE(o.stop, 0);
+      ASSERT_LT(static_cast<std::size_t>(o.stop), b->stops.size());
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Bundled, DrivePlanScene, ::testing::Values("nine-rooms", "cross-room"));
 
 }  // namespace
 }  // namespace scantour
