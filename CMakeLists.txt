@@ -67,5 +67,9 @@ configure_package_config_file(cmake/scantourConfig.cmake.in
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/scantour)
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/scantourConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
+# The bundled scenes (clouds and scenarios), for trying the command after an install.
+install(FILES datasets/README.md datasets/cross-room.ply datasets/cross-room.scenario.yaml
+              datasets/nine-rooms.ply datasets/nine-rooms.scenario.yaml
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/scantour/datasets)
 install(FILES ${CMAKE_BINARY_DIR}/scantourConfig.cmake ${CMAKE_BINARY_DIR}/scantourConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/scantour)

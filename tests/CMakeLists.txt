@@ -42,5 +42,6 @@ scantour_test(test_plan SOURCES unit/test_plan.cpp LIBS scantour::scantour nlohm
 add_dependencies(test_plan scantour_cli)
 scantour_test(test_revisit SOURCES unit/test_revisit.cpp LIBS scantour::scantour_revisit scantour::scantour_tour)
 add_dependencies(test_revisit scantour_cli)
+scantour_test(test_render SOURCES unit/test_render.cpp LIBS scantour::scantour PkgConfig::CAIRO)
 scantour_test(test_district SOURCES unit/test_district.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)
 add_dependencies(test_district scantour_cli)

@@ -1,5 +1,6 @@
 add_executable(scantour_cli
   scantour/main.cpp
+  scantour/cli.cpp
   scantour/cmd_bench.cpp
   scantour/cmd_dataset.cpp
   scantour/cmd_info.cpp

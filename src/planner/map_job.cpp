@@ -1,7 +1,10 @@
 #include "scantour/planner/map_job.hpp"
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
+#include <unordered_map>
 
 #include "scantour/io/map_io.hpp"
 
@@ -28,65 +31,119 @@ std::vector<io::CellClass> classes(const density::NavigabilityGrid& g) {
 
 }  // namespace
 
-Result<MapJob> run_map_job(const std::string& scan, const std::optional<Scenario>& scenario,
-                           const MapJobOptions& opt) {
-  MapJob job;
-  job.source = scan;
-  if (scenario) {
-    job.scenario = *scenario;
-    job.has_scenario = true;
+namespace {
+
+std::string f2(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", v);
+  return b;
+}
+
+/// The standable cells nearest `start` (local frame), and the nearest one in the largest
+/// passable component when that is another; empty when no cell is standable.
+std::vector<Vec2d> nearest_standable(const density::NavigabilityGrid& g, const Vec2d& start) {
+  const GridGeometry& geo = g.geometry();
+  std::unordered_map<int, std::size_t> size;
+  for (int j = 0; j < geo.height; ++j)
+    for (int i = 0; i < geo.width; ++i)
+      if (g.component(i, j) >= 0) ++size[g.component(i, j)];
+  int largest = -1;
+  std::size_t largest_size = 0;
+  for (const auto& [c, n] : size)
+    if (n > largest_size || (n == largest_size && c < largest)) {
+      largest = c;
+      largest_size = n;
+    }
+  double best = INFINITY, best_large = INFINITY;
+  Vec2d at = Vec2d::Zero(), at_large = Vec2d::Zero();
+  for (int j = 0; j < geo.height; ++j)
+    for (int i = 0; i < geo.width; ++i) {
+      if (!g.standable(i, j) || g.component(i, j) < 0) continue;
+      const Vec2d c = geo.center(i, j);
+      const double d = (c - start).squaredNorm();
+      if (d < best) {
+        best = d;
+        at = c;
+      }
+      if (g.component(i, j) == largest && d < best_large) {
+        best_large = d;
+        at_large = c;
+      }
+    }
+  std::vector<Vec2d> out;
+  if (std::isfinite(best)) out.push_back(at);
+  if (std::isfinite(best_large) && (at_large - at).norm() > 1e-9) out.push_back(at_large);
+  return out;
+}
+
+/// Whether the vehicle can start at `start` (local frame) by the grid's passability.
+bool start_navigable(const density::NavigabilityGrid& g, const Vec2d& start) {
+  const auto cell = g.geometry().cell_of(start.x(), start.y());
+  return cell && g.passable(cell->first, cell->second);
+}
+
+/// The names of the suggestions for an error message (scan frame).
+std::string suggestion_text(const MapJob& job, const Vec2d& start) {
+  if (job.start_suggestions.empty()) return "; no cell of the map is navigable for this vehicle";
+  std::string s = "; the nearest navigable cells (scan frame): ";
+  for (std::size_t k = 0; k < job.start_suggestions.size(); ++k) {
+    const Vec2d& p = job.start_suggestions[k];
+    s += (k ? "; " : "") + std::string("(") + f2(p.x() + job.origin.x()) + ", " +
+         f2(p.y() + job.origin.y()) + "), " + f2((p - start).norm()) + " m away";
+    if (k + 1 == job.start_suggestions.size() && k > 0) s += ", in the largest drivable area";
   }
-  const double res = opt.resolution.value_or(job.scenario.map.resolution);
-  auto t0 = std::chrono::steady_clock::now();
-  if (cloud::is_octomap_file(scan)) {
-    auto t1 = std::chrono::steady_clock::now();
-    auto m = density::OccupancyMap::read_bt(scan);
-    if (!m.ok()) return m.status();
-    job.times.octree = seconds_since(t1);
-    job.map.emplace(std::move(m).value());
-  } else {
-    auto c = cloud::load_cloud(scan, opt.clean);
-    if (!c.ok()) return c.status();
-    job.times.load = seconds_since(t0);
-    job.origin = c->origin;
-    auto t1 = std::chrono::steady_clock::now();
-    auto m = opt.ray_origin ? density::OccupancyMap::from_rays(
-                                  c->points, (*opt.ray_origin - c->origin).cast<float>(), res)
-                            : density::OccupancyMap::from_points(c->points, res);
-    if (!m.ok()) return m.status().with_context(scan);
-    job.times.octree = seconds_since(t1);
-    job.map.emplace(std::move(m).value());
-    job.cloud.emplace(std::move(c).value());
-  }
+  return s + " (map.png rings them)";
+}
+
+MapJobRun fail(Status s) {
+  MapJobRun r;
+  r.status = std::move(s);
+  return r;
+}
+
+/// From the occupancy map on: navigability, the start check and the viewpoints.
+MapJobRun finish_job(MapJob job, const MapJobOptions& opt) {
+  const std::string& scan = job.source;
   if (job.has_scenario) {
     Box3d scan_bounds = job.map->occupied_bounds();
     scan_bounds.min += job.origin;
     scan_bounds.max += job.origin;
     if (auto s = job.scenario.validate_against(scan_bounds, 0.5 * job.scenario.sensor.max_range);
         !s.ok())
-      return s;
+      return fail(s);
   }
+  if (opt.on_step) opt.on_step("navigability");
   auto t2 = std::chrono::steady_clock::now();
   auto nav_opt = density::NavigabilityOptions::from_scenario(job.scenario, job.origin);
   if (opt.fill_radius) nav_opt.fill_radius = *opt.fill_radius;
   static const std::vector<Vec3f> kNoPoints;
   auto grid = density::NavigabilityGrid::build(*job.map, job.cloud ? job.cloud->points : kNoPoints,
                                                nav_opt);
-  if (!grid.ok()) return grid.status().with_context(scan);
+  if (!grid.ok()) return fail(grid.status().with_context(scan));
   job.times.navigability = seconds_since(t2);
   job.grid.emplace(std::move(grid).value());
-  if (job.grid->count(density::Traversability::kFree) == 0)
-    return Status::Invalid(scan + ": no drivable ground found (no horizontal surface with " +
-                           std::to_string(job.scenario.vehicle.height) +
-                           " m of free space above it)");
-  if (!job.has_scenario || !opt.viewpoints) return job;
+  MapJobRun run;
+  const Vec2d start = Vec2d(job.scenario.start.x, job.scenario.start.y) - job.origin.head<2>();
+  if (job.has_scenario && !start_navigable(*job.grid, start))
+    job.start_suggestions = nearest_standable(*job.grid, start);
+  if (job.grid->count(density::Traversability::kFree) == 0) {
+    run.status = Status::Invalid(scan + ": no drivable ground found (no horizontal surface with " +
+                                 f2(job.scenario.vehicle.height) + " m of free space above it)");
+    run.job.emplace(std::move(job));
+    return run;
+  }
+  if (!job.has_scenario || !opt.viewpoints) {
+    run.job.emplace(std::move(job));
+    return run;
+  }
 
+  if (opt.on_step) opt.on_step("visibility");
   auto t3 = std::chrono::steady_clock::now();
   visibility::EmbreeOptions eo;
   eo.geometry = opt.geometry;
   eo.build_threads = opt.threads;
   auto occ = visibility::make_embree_occlusion(*job.map, eo);
-  if (!occ.ok()) return occ.status();
+  if (!occ.ok()) return fail(occ.status());
   job.times.occlusion_build = seconds_since(t3);
   std::vector<Vec3d> pois;
   for (const Poi& p : job.scenario.pois) pois.push_back(p.position - job.origin);
@@ -94,13 +151,77 @@ Result<MapJob> run_map_job(const std::string& scan, const std::optional<Scenario
   vo.threads = opt.threads;
   vo.stride = opt.stride;
   auto t4 = std::chrono::steady_clock::now();
-  auto vs = visibility::compute_viewpoints(
-      *job.grid, *job.map, **occ, pois,
-      Vec2d(job.scenario.start.x, job.scenario.start.y) - job.origin.head<2>(), vo);
-  if (!vs.ok()) return vs.status().with_context(scan);
+  auto vs = visibility::compute_viewpoints(*job.grid, *job.map, **occ, pois, start, vo);
+  if (!vs.ok()) {
+    // Most often the start is off navigable ground: name where the vehicle could start.
+    std::string msg = vs.status().message();
+    if (!start_navigable(*job.grid, start)) msg += suggestion_text(job, start);
+    run.status = Status(vs.status().code(), msg).with_context(scan);
+    run.job.emplace(std::move(job));
+    return run;
+  }
   job.times.viewpoints = seconds_since(t4);
   job.viewpoints.emplace(std::move(vs).value());
-  return job;
+  run.job.emplace(std::move(job));
+  return run;
+}
+
+}  // namespace
+
+MapJobRun run_map_job_partial(const std::string& scan, const std::optional<Scenario>& scenario,
+                              const MapJobOptions& opt) {
+  if (!cloud::is_octomap_file(scan)) {
+    if (opt.on_step) opt.on_step("load");
+    auto t0 = std::chrono::steady_clock::now();
+    auto c = cloud::load_cloud(scan, opt.clean);
+    if (!c.ok()) return fail(c.status());
+    const double load = seconds_since(t0);
+    auto run = run_map_job_partial(std::move(c).value(), scenario, opt);
+    if (run.job) run.job->times.load = load;
+    return run;
+  }
+  MapJob job;
+  job.source = scan;
+  if (scenario) {
+    job.scenario = *scenario;
+    job.has_scenario = true;
+  }
+  if (opt.on_step) opt.on_step("octree");
+  auto t1 = std::chrono::steady_clock::now();
+  auto m = density::OccupancyMap::read_bt(scan);
+  if (!m.ok()) return fail(m.status());
+  job.times.octree = seconds_since(t1);
+  job.map.emplace(std::move(m).value());
+  return finish_job(std::move(job), opt);
+}
+
+MapJobRun run_map_job_partial(cloud::PointCloud cloud, const std::optional<Scenario>& scenario,
+                              const MapJobOptions& opt) {
+  MapJob job;
+  job.source = cloud.source;
+  if (scenario) {
+    job.scenario = *scenario;
+    job.has_scenario = true;
+  }
+  const double res = opt.resolution.value_or(job.scenario.map.resolution);
+  job.origin = cloud.origin;
+  if (opt.on_step) opt.on_step("octree");
+  auto t1 = std::chrono::steady_clock::now();
+  auto m = opt.ray_origin ? density::OccupancyMap::from_rays(
+                                cloud.points, (*opt.ray_origin - cloud.origin).cast<float>(), res)
+                          : density::OccupancyMap::from_points(cloud.points, res);
+  if (!m.ok()) return fail(m.status().with_context(job.source));
+  job.times.octree = seconds_since(t1);
+  job.map.emplace(std::move(m).value());
+  job.cloud.emplace(std::move(cloud));
+  return finish_job(std::move(job), opt);
+}
+
+Result<MapJob> run_map_job(const std::string& scan, const std::optional<Scenario>& scenario,
+                           const MapJobOptions& opt) {
+  auto run = run_map_job_partial(scan, scenario, opt);
+  if (!run.status.ok()) return run.status;
+  return std::move(*run.job);
 }
 
 std::string viewpoints_json(const MapJob& job) {
@@ -151,20 +272,30 @@ std::string viewpoints_json(const MapJob& job) {
 }
 
 io::MapDrawing map_drawing(const MapJob& job, const std::vector<PathPose>& drive,
-                           const std::vector<Vec2d>& stops) {
-  const auto cells = classes(*job.grid);
+                           const std::vector<Vec2d>& stops, const PictureOptions& pictures) {
+  const auto& grid = *job.grid;
   io::MapDrawing d;
   d.title = job.source.substr(job.source.find_last_of('/') + 1);
-  d.geo = job.grid->geometry();
-  d.cells = cells;
-  const double extent = std::max(d.geo.width, d.geo.height) * d.geo.resolution;
-  d.pixels_per_metre = std::clamp(1400.0 / std::max(extent, 1.0), 2.0, 60.0);
+  d.geo = grid.geometry();
+  d.cells = classes(grid);
   if (job.has_scenario) {
     d.start = Pose2{job.scenario.start.x - job.origin.x(), job.scenario.start.y - job.origin.y(),
                     job.scenario.start.yaw};
     for (const Poi& p : job.scenario.pois)
       d.pois.push_back(
           {Vec2d(p.position.x() - job.origin.x(), p.position.y() - job.origin.y()), p.id, true});
+    // The reachable area: the start's component of passable cells.
+    if (const auto cell = d.geo.cell_of(d.start->x, d.start->y)) {
+      const int comp = grid.component(cell->first, cell->second);
+      if (comp >= 0) {
+        d.reachable.assign(d.geo.size(), 0);
+        for (int j = 0; j < d.geo.height; ++j)
+          for (int i = 0; i < d.geo.width; ++i)
+            d.reachable[d.geo.index(i, j)] = grid.component(i, j) == comp ? 1 : 0;
+      }
+    }
+    d.marks = job.start_suggestions;
+    d.marks_label = "nearest navigable start";
   }
   if (job.viewpoints) {
     for (const auto& u : job.viewpoints->unobserved) d.pois[u.poi.index()].observed = false;
@@ -174,21 +305,47 @@ io::MapDrawing map_drawing(const MapJob& job, const std::vector<PathPose>& drive
       for (PoiId p : v.sees) view.sees.push_back(p.value);
       d.views.push_back(std::move(view));
     }
-    d.title += ": " + std::to_string(job.viewpoints->viewpoints.size()) + " viewpoints, " +
-               std::to_string(job.scenario.pois.size() - job.viewpoints->unobserved.size()) +
-               " of " + std::to_string(job.scenario.pois.size()) + " POIs observable";
+    d.subtitle = std::to_string(job.viewpoints->viewpoints.size()) + " viewpoints, " +
+                 std::to_string(job.scenario.pois.size() - job.viewpoints->unobserved.size()) +
+                 " of " + std::to_string(job.scenario.pois.size()) + " POIs observable";
+  } else if (job.has_scenario && !job.start_suggestions.empty()) {
+    d.subtitle = "the start is not on navigable ground: no viewpoints";
   }
   d.drive = drive;
   d.stops = stops;
+  // The work area: what the scenario and the drive touch, with a margin.
+  if (job.has_scenario && !pictures.whole_map) {
+    Vec2d lo = Vec2d::Constant(INFINITY), hi = Vec2d::Constant(-INFINITY);
+    auto add = [&](const Vec2d& p) {
+      if (!p.allFinite()) return;
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    };
+    add({d.start->x, d.start->y});
+    for (const auto& p : d.pois) add(p.position);
+    for (const auto& p : drive) add({p.x, p.y});
+    for (const auto& p : stops) add(p);
+    for (const auto& p : d.marks) add(p);
+    if (drive.empty())
+      for (const auto& v : d.views) add(v.position);
+    const double margin = std::max(4.0, 0.1 * std::max(hi.x() - lo.x(), hi.y() - lo.y()));
+    d.view = io::Rect{lo - Vec2d::Constant(margin), hi + Vec2d::Constant(margin)};
+  }
+  const double gw = d.geo.width * d.geo.resolution, gh = d.geo.height * d.geo.resolution;
+  const double extent =
+      d.view ? std::max(std::min(d.view->width(), gw), std::min(d.view->height(), gh))
+             : std::max(gw, gh);
+  d.pixels_per_metre = std::clamp(1400.0 / std::max(extent, 1.0), 2.0, 60.0);
   return d;
 }
 
 Result<std::string> map_picture(const MapJob& job, const std::vector<PathPose>& drive,
-                                const std::vector<Vec2d>& stops) {
-  return io::render_map_png(map_drawing(job, drive, stops));
+                                const std::vector<Vec2d>& stops, const PictureOptions& pictures) {
+  return io::render_map_png(map_drawing(job, drive, stops, pictures));
 }
 
-Status write_map_outputs(const MapJob& job, const std::string& dir, io::Overwrite ow) {
+Status write_map_outputs(const MapJob& job, const std::string& dir, io::Overwrite ow,
+                         const PictureOptions& pictures) {
   if (auto s = io::ensure_directory(dir); !s.ok()) return s;
   const auto& grid = *job.grid;
   const auto cells = classes(grid);
@@ -198,7 +355,7 @@ Status write_map_outputs(const MapJob& job, const std::string& dir, io::Overwrit
   files.emplace_back(dir + "/navigability.yaml",
                      io::encode_map_yaml("navigability.pgm", grid.geometry(), job.origin));
   if (job.viewpoints) files.emplace_back(dir + "/viewpoints.json", viewpoints_json(job));
-  auto png = map_picture(job);
+  auto png = map_picture(job, {}, {}, pictures);
   if (!png.ok()) return png.status().with_context(dir + "/map.png");
   files.emplace_back(dir + "/map.png", std::move(png).value());
   for (const auto& [path, bytes] : files)

@@ -12,6 +12,7 @@
 #include "scantour/io/files.hpp"
 #include "scantour/io/scenario_io.hpp"
 #include "scantour/planner/planner.hpp"
+#include "scantour/synthetic/scenes.hpp"
 
 namespace scantour::planner {
 namespace {
@@ -86,32 +87,60 @@ Status run_paper_bench(const PaperBenchOptions& opt) {
   const Paper ref[] = {{"cross-room", 47.73, 43.49, 3, 71, 4},
                        {"nine-rooms", 151.67, 151.67, 27, 208 * 60, 6}};
   nlohmann::json out = {{"benchmark", "paper"}, {"version", kVersion}};
-  if (!opt.out_dir.empty())
+  const auto ow = opt.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo;
+  if (!opt.out_dir.empty()) {
     if (auto s = io::ensure_directory(opt.out_dir); !s.ok()) return s;
+    // Refuse before the work, not after it: every file this run may write.
+    std::vector<std::string> targets = {"paper_bench.json"};
+    for (const Paper& pr : ref)
+      for (const char* suffix : {"-ours.png", "-optimum.png", "-tour-costs.png"})
+        targets.push_back(std::string(pr.scene) + suffix);
+    for (const auto& t : targets)
+      if (auto s = io::check_target(opt.out_dir + "/" + t, std::string(), ow); !s.ok()) return s;
+  }
+  out["scenes_from"] = opt.datasets_dir.empty() ? "generated in memory" : opt.datasets_dir;
   std::printf("Table 1: tour length (m) and stops\n%-11s | %-18s | %-18s | %-18s | %-22s\n",
               "scene", "ours", "paper's method", "exhaustive optimum", "paper (ours / truth)");
   std::vector<std::string> table2;
   for (const Paper& pr : ref) {
     const std::string scene = pr.scene;
-    auto sc = io::read_scenario(opt.datasets_dir + "/" + scene + ".scenario.yaml");
-    if (!sc.ok()) return sc.status();
+    // The scene: from the folder, or generated (the cloud as the bundled file holds it).
+    std::optional<Scenario> sc;
+    std::optional<cloud::PointCloud> generated;
     const std::string scan = opt.datasets_dir + "/" + scene + ".ply";
+    if (opt.datasets_dir.empty()) {
+      auto s = synthetic::scene_by_name(scene);
+      if (!s.ok()) return s.status();
+      cloud::PointCloud c;
+      c.source = scene + ".ply";
+      c.format = cloud::Format::kPly;
+      c.points = synthetic::sample_surfaces(*s);
+      for (const Vec3f& p : c.points) c.bounds.extend(p.cast<double>());
+      c.stats.points_read = c.stats.kept = c.points.size();
+      generated.emplace(std::move(c));
+      sc = s->scenario;
+    } else {
+      auto r = io::read_scenario(opt.datasets_dir + "/" + scene + ".scenario.yaml");
+      if (!r.ok()) return r.status();
+      sc = std::move(r).value();
+    }
+    auto plan_on = [&](Planner& pl) { return generated ? pl.plan(*generated) : pl.plan(scan); };
     PlannerOptions po;
     po.method = PlannerOptions::Method::kOurs;
     Planner ours(*sc, po);
     auto t0 = std::chrono::steady_clock::now();
-    auto p_ours = ours.plan(scan);
+    auto p_ours = plan_on(ours);
     const double s_ours = since(t0);
     if (!p_ours.ok()) return p_ours.status();
     po.method = PlannerOptions::Method::kPaper;
     Planner paper(*sc, po);
     t0 = std::chrono::steady_clock::now();
-    auto p_paper = paper.plan(scan);
+    auto p_paper = plan_on(paper);
     const double s_paper = since(t0);
     if (!p_paper.ok()) return p_paper.status();
     // Ground truth on a fresh planner (its own arc cache, so the arc counts stay apart).
     Planner truth(*sc, po);
-    auto p_truth0 = truth.plan(scan);
+    auto p_truth0 = plan_on(truth);
     if (!p_truth0.ok()) return p_truth0.status();
     tour::CoverageProblem& prob = *truth.problem();
     t0 = std::chrono::steady_clock::now();
@@ -205,24 +234,21 @@ Status run_paper_bench(const PaperBenchOptions& opt) {
       }
       auto png_best = map_picture(*truth.job(), best_drive);
       if (png_ours.ok())
-        (void)io::write_file_atomic(opt.out_dir + "/" + scene + "-ours.png", *png_ours,
-                                    io::Overwrite::kYes);
+        (void)io::write_file_atomic(opt.out_dir + "/" + scene + "-ours.png", *png_ours, ow);
       if (png_best.ok())
-        (void)io::write_file_atomic(opt.out_dir + "/" + scene + "-optimum.png", *png_best,
-                                    io::Overwrite::kYes);
+        (void)io::write_file_atomic(opt.out_dir + "/" + scene + "-optimum.png", *png_best, ow);
       if (!all.empty())
         (void)io::write_file_atomic(
             opt.out_dir + "/" + scene + "-tour-costs.png",
             histogram_png(all, p_ours->cost, p_paper->cost,
                           scene + ": costs of " + std::to_string(all.size()) + " valid tours"),
-            io::Overwrite::kYes);
+            ow);
     }
   }
   std::printf("\nTable 2: runtimes\n");
   for (const auto& r : table2) std::printf("%s\n", r.c_str());
   if (!opt.out_dir.empty())
-    if (auto s = io::write_file_atomic(opt.out_dir + "/paper_bench.json", out.dump(2) + "\n",
-                                       io::Overwrite::kYes);
+    if (auto s = io::write_file_atomic(opt.out_dir + "/paper_bench.json", out.dump(2) + "\n", ow);
         !s.ok())
       return s;
   return Status::Ok();

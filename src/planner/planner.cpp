@@ -98,30 +98,90 @@ Status PlannerOptions::validate() const {
   if (prove_max_nodes < 0) return Status::Invalid("planner: prove_max_nodes must be >= 0");
   if (resolution && (!(*resolution > 0.0) || !std::isfinite(*resolution)))
     return Status::Invalid("planner: resolution must be > 0");
+  if (auto s = clean.validate(); !s.ok()) return s.with_context("planner: clean");
   return Status::Ok();
 }
 
 Planner::Planner(Scenario scenario, PlannerOptions options)
     : scenario_(std::move(scenario)), options_(options) {}
 
-Result<Plan> Planner::plan(const std::string& scan) {
+bool Planner::report(const ProgressReport& r0) {
+  ProgressReport r = r0;
+  r.fraction = std::clamp(std::max(r.fraction, reported_), 0.0, 1.0);
+  reported_ = r.fraction;
+  bool go = true;
+  if (progress_) go = progress_(r.stage, r.fraction) && go;
+  if (reporter_) go = reporter_(r) && go;
+  if (!go) cancel_.store(true);
+  return go;
+}
+
+Status Planner::check_inputs() {
   if (auto s = options_.validate(); !s.ok()) return s;
   if (auto s = scenario_.validate(); !s.ok()) return s;
-  const auto t0 = std::chrono::steady_clock::now();
-  Plan plan;
-  plan.method = options_.method == PlannerOptions::Method::kPaper ? "paper" : "ours";
-  plan.seed = options_.seed;
-  if (!report("map", 0.0)) return Status::Invalid("cancelled");
   if (scenario_.epsg) {  // fail before the work, not when the files are written
     auto g = io::Georeference::from_epsg(*scenario_.epsg);
     if (!g.ok()) return g.status().with_context(scenario_.name + ": epsg");
   }
+  return Status::Ok();
+}
+
+namespace {
+
+planner::MapJobOptions map_options(const PlannerOptions& o,
+                                   std::function<void(const char*)> on_step) {
   planner::MapJobOptions mo;
-  mo.resolution = options_.resolution;
-  mo.threads = options_.threads;
-  auto job = planner::run_map_job(scan, scenario_, mo);
-  if (!job.ok()) return job.status();
-  job_.emplace(std::move(job).value());
+  mo.resolution = o.resolution;
+  mo.threads = o.threads;
+  mo.clean = o.clean;
+  mo.on_step = std::move(on_step);
+  return mo;
+}
+
+}  // namespace
+
+Result<Plan> Planner::plan(const std::string& scan) {
+  reported_ = 0.0;
+  if (auto s = check_inputs(); !s.ok()) return s;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!report("load", 0.0)) return Status::Invalid("cancelled");
+  auto run = planner::run_map_job_partial(
+      scan, scenario_, map_options(options_, [this](const char* step) { on_map_step(step); }));
+  return plan_job(std::move(run), t0);
+}
+
+Result<Plan> Planner::plan(cloud::PointCloud cloud) {
+  reported_ = 0.0;
+  if (auto s = check_inputs(); !s.ok()) return s;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!report("map", 0.0)) return Status::Invalid("cancelled");
+  auto run = planner::run_map_job_partial(
+      std::move(cloud), scenario_,
+      map_options(options_, [this](const char* step) { on_map_step(step); }));
+  return plan_job(std::move(run), t0);
+}
+
+void Planner::on_map_step(const char* step) {
+  const std::string s = step;
+  if (s == "load") {
+    report("load", 0.0);
+  } else if (s == "octree") {
+    report("map", 0.08);
+  } else if (s == "navigability") {
+    report("map", 0.15);
+  } else {
+    report("visibility", 0.2);
+  }
+}
+
+Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock::time_point t0) {
+  job_.reset();
+  if (run.job) job_.emplace(std::move(*run.job));
+  if (!run.status.ok()) return run.status;
+  if (cancel_.load()) return Status::Invalid("cancelled");
+  Plan plan;
+  plan.method = options_.method == PlannerOptions::Method::kPaper ? "paper" : "ours";
+  plan.seed = options_.seed;
   plan.seconds.load = job_->times.load;
   plan.seconds.octree = job_->times.octree;
   plan.seconds.navigability = job_->times.navigability;
@@ -134,6 +194,7 @@ Result<Plan> Planner::plan(const std::string& scan) {
 
   // The tour problem: node 0 is the start, nodes 1..n the viewpoints.
   const auto t_tour = std::chrono::steady_clock::now();
+  std::optional<std::chrono::steady_clock::time_point> t_proof;
   std::vector<Vec2d> nodes = {Vec2d(scenario_.start.x, scenario_.start.y) - job_->origin.head<2>()};
   for (const auto& v : vs.viewpoints) nodes.push_back(v.sensor.head<2>());
   arcs_ = std::make_shared<motion::HybridAStar>(*job_->grid, scenario_.vehicle);
@@ -172,19 +233,72 @@ Result<Plan> Planner::plan(const std::string& scan) {
     so.turn_weight = options_.turn_weight >= 0.0
                          ? options_.turn_weight
                          : std::numbers::pi * scenario_.vehicle.min_turning_radius;
+    // Progress within the stage, at most ten reports a second: the phase's share mapped onto
+    // the stage (descent, rounds to 55%, refinement with real arcs to 100%).
+    auto last = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+    so.progress = [&](const tour::SearchProgress& sp) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last < std::chrono::milliseconds(100)) return;
+      last = now;
+      const std::string phase = sp.phase;
+      const double f = phase == "descent"  ? 0.0
+                       : phase == "rounds" ? 0.05 + 0.5 * sp.fraction
+                                           : 0.55 + 0.45 * sp.fraction;
+      ProgressReport r;
+      r.stage = "tour";
+      r.stage_fraction = f;
+      r.fraction = 0.3 + 0.45 * f;
+      const double elapsed = since(t_tour);
+      const double budget_left = std::max(0.0, options_.tour_seconds - elapsed);
+      r.seconds_left = f > 0.02 ? std::min(budget_left, elapsed * (1.0 - f) / f) : budget_left;
+      std::ostringstream d;
+      d << std::fixed << std::setprecision(1);
+      if (phase == "rounds") {
+        d << "round " << sp.round;
+        if (so.iterations) d << "/" << so.iterations;
+        d << ", best " << sp.best_cost;
+      } else if (phase == "refine") {
+        d << "real arcs, best " << sp.best_cost;
+      } else {
+        d << "first tour";
+      }
+      r.detail = d.str();
+      report(r);
+    };
     t = tour::search(*problem_, so, tour_stop);
+    so.progress = nullptr;
     if (t.feasible()) plan.local_search_cost = t.cost;
     if (t.feasible() && t.status != tour::TourStatus::kOptimal &&
         tour::covers(*problem_, t.nodes) && options_.prove_steps > 0 &&
         static_cast<int>(vs.viewpoints.size()) <= options_.prove_max_nodes &&
         !tour_stop.expired()) {
-      if (!report("proof", 0.6)) return Status::Invalid("cancelled");
+      if (!report("proof", 0.75)) return Status::Invalid("cancelled");
+      t_proof = std::chrono::steady_clock::now();
       tour::ExhaustiveOptions eo;
+      auto last_proof = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+      eo.progress = [&](std::size_t steps, std::size_t tours) {
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last_proof < std::chrono::milliseconds(100)) return;
+        last_proof = now;
+        ProgressReport r;
+        r.stage = "proof";
+        r.stage_fraction =
+            std::min(1.0, static_cast<double>(steps) /
+                              static_cast<double>(std::max<std::size_t>(1, options_.prove_steps)));
+        r.fraction = 0.75 + 0.13 * r.stage_fraction;
+        const double elapsed = since(*t_proof);
+        const double left = tour_stop.remaining_seconds().value_or(INFINITY);
+        const double f = r.stage_fraction;
+        r.seconds_left = f > 0.02 ? std::min(left, elapsed * (1.0 - f) / f) : left;
+        r.detail = std::to_string(steps) + " steps, " + std::to_string(tours) + " tours checked";
+        report(r);
+      };
       eo.incumbent = t.nodes;
       eo.max_new_arcs = options_.prove_arcs;
       const std::size_t arcs_before = cache_->planned();
       const tour::Tour proof =
           tour::exhaustive(*problem_, eo, tour_stop.with_iterations(options_.prove_steps));
+      plan.seconds.proof = since(*t_proof);
       plan.proof_ran = true;
       plan.proved = proof.status == tour::TourStatus::kOptimal;
       plan.proof_tours_checked = proof.tours_checked;
@@ -207,7 +321,7 @@ Result<Plan> Planner::plan(const std::string& scan) {
   }
   oracle_->clear_stop();
   if (cancel_.load()) return Status::Invalid("cancelled");
-  plan.seconds.tour = since(t_tour);
+  plan.seconds.tour = since(t_tour) - plan.seconds.proof;
   plan.tour_status = t.status;
   plan.bound = t.feasible() ? t.bound : 0.0;
   plan.gap = t.gap();
@@ -232,7 +346,7 @@ Result<Plan> Planner::plan(const std::string& scan) {
         {scenario_.pois[q.index()].id, "no_drive",
          "the viewpoints that see it cannot be reached by a drive from the start"});
   }
-  if (!report("drive", 0.8)) return Status::Invalid("cancelled");
+  if (!report("drive", 0.9)) return Status::Invalid("cancelled");
 
   // The drive: the cached arcs of the tour, leg by leg with the arrival headings.
   const auto t_drive = std::chrono::steady_clock::now();
@@ -342,8 +456,30 @@ std::string plan_json(const Plan& plan, const planner::MapJob& job) {
   return j.dump(1) + "\n";
 }
 
+io::MapDrawing plan_drawing(const Plan& plan, const planner::MapJob& job,
+                            const planner::PictureOptions& pictures) {
+  const Vec3d& o = job.origin;
+  std::vector<Vec2d> stops;
+  for (const auto& st : plan.stops) stops.push_back((st.sensor - o).head<2>());
+  io::MapDrawing d = planner::map_drawing(job, plan.drive, stops, pictures);
+  std::ostringstream title, sub;
+  title << std::fixed << std::setprecision(1) << d.title << ": "
+        << (plan.complete() ? "complete" : "partial") << " plan, " << plan.stops.size()
+        << (plan.stops.size() == 1 ? " stop, " : " stops, ") << plan.length << " m";
+  const std::size_t n = job.scenario.pois.size();
+  sub << std::fixed << std::setprecision(1) << "tour " << tour::to_string(plan.tour_status);
+  if (plan.tour_status != tour::TourStatus::kInfeasible)
+    sub << (plan.tour_status == tour::TourStatus::kOptimal && plan.proved ? " (proved)" : "")
+        << ", bound " << plan.bound << ", gap " << 100.0 * plan.gap << "%";
+  sub << "; " << n - std::min(n, plan.unobserved.size()) << " of " << n << " POIs observed; "
+      << plan.method << ", seed " << plan.seed;
+  d.title = title.str();
+  d.subtitle = sub.str();
+  return d;
+}
+
 Status write_plan(const Plan& plan, const planner::MapJob& job, const std::string& dir,
-                  io::Overwrite ow) {
+                  io::Overwrite ow, const planner::PictureOptions& pictures) {
   if (auto s = io::ensure_directory(dir); !s.ok()) return s;
   const Vec3d& o = job.origin;
   std::vector<std::pair<std::string, std::string>> files;
@@ -354,6 +490,7 @@ Status write_plan(const Plan& plan, const planner::MapJob& job, const std::strin
                                   {"navigability", plan.seconds.navigability},
                                   {"visibility", plan.seconds.visibility},
                                   {"tour", plan.seconds.tour},
+                                  {"proof", plan.seconds.proof},
                                   {"drive", plan.seconds.drive},
                                   {"total", plan.seconds.total}};
   files.emplace_back(dir + "/timings.json", timings.dump(1) + "\n");
@@ -406,9 +543,7 @@ Status write_plan(const Plan& plan, const planner::MapJob& job, const std::strin
   files.emplace_back(dir + "/route.geojson", geo.dump(1) + "\n");
   if (geo_ref)
     files.emplace_back(dir + "/route.gpx", plan_gpx(plan, job.scenario.name, drive_xy, stop_xy));
-  std::vector<Vec2d> stops;
-  for (const auto& st : plan.stops) stops.push_back((st.sensor - o).head<2>());
-  const io::MapDrawing drawing = planner::map_drawing(job, plan.drive, stops);
+  const io::MapDrawing drawing = plan_drawing(plan, job, pictures);
   auto png = io::render_map_png(drawing);
   if (!png.ok()) return png.status().with_context(dir + "/plan.png");
   files.emplace_back(dir + "/plan.png", std::move(png).value());

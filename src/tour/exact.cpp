@@ -80,6 +80,7 @@ Tour exhaustive(CoverageProblem& p, const ExhaustiveOptions& opt, const StopCond
       stopped = true;
       return;
     }
+    if (opt.progress && (steps & 16383u) == 0) opt.progress(steps, tours);
     if (cov == target) {
       const Arc back = p.arcs->arc(at, yaw, 0);
       if (!back.exists()) return;

@@ -192,6 +192,11 @@ class Refiner {
         via_(via),
         K_(static_cast<std::size_t>(neighbours)) {}
 
+  /// Told the share of the arc budget spent before each batch of real arcs (may be empty).
+  void set_progress(const std::function<void(const SearchProgress&)>* progress) {
+    progress_ = progress;
+  }
+
   /// Descends from `nodes` with real arcs until no screened move improves, the arc budget is
   /// spent or `stop`. `finished` tells whether it ended at a local optimum.
   Tour run(const std::vector<int>& nodes, std::size_t arc_budget, const StopCondition& stop,
@@ -235,6 +240,15 @@ class Refiner {
         for (std::size_t c0 = 0; c0 < tries_here && !improved; c0 += kBatch) {
           if (stop.expired() || p_.arcs->planned() - arcs0 >= arc_budget)
             return done(std::move(best), false);
+          if (progress_ && *progress_) {
+            SearchProgress sp;
+            sp.phase = "refine";
+            sp.fraction =
+                std::min(1.0, static_cast<double>(p_.arcs->planned() - arcs0) /
+                                  static_cast<double>(std::max<std::size_t>(1, arc_budget)));
+            sp.best_cost = best.cost;
+            (*progress_)(sp);
+          }
           const std::size_t c1 = std::min(tries_here, c0 + kBatch);
           const double bound = best.cost < kNoArc ? best.cost - eps : kNoArc;
           std::vector<Tour> got(c1 - c0);
@@ -494,6 +508,7 @@ class Refiner {
   Moves moves_;
   bool subset_, via_;
   std::size_t K_;
+  const std::function<void(const SearchProgress&)>* progress_ = nullptr;
   std::vector<int> seq_, pos_, cnt_;
   std::vector<double> real_;
 };
@@ -559,6 +574,16 @@ Tour search(CoverageProblem& p, const SearchOptions& opt, const StopCondition& s
       eo.positions.push_back(p.arcs->position(static_cast<int>(v)));
   }
   detail::Engine e(work, p.visibility, s.eligible, s.need, s.symmetric, eo);
+  auto tell = [&](const char* phase, double fraction, std::size_t round, double cost) {
+    if (!opt.progress) return;
+    SearchProgress sp;
+    sp.phase = phase;
+    sp.fraction = std::clamp(fraction, 0.0, 1.0);
+    sp.round = round;
+    sp.best_cost = cost;
+    opt.progress(sp);
+  };
+  tell("descent", 0.0, 0, 0.0);
   e.set_tour(start ? start->nodes : std::vector<int>{});
   bool local = e.descend_all(stop);
   std::vector<int> best_seq;
@@ -628,6 +653,10 @@ Tour search(CoverageProblem& p, const SearchOptions& opt, const StopCondition& s
     } else {
       e.restore(cur_seq);
     }
+    tell("rounds",
+         std::max(rounds ? static_cast<double>(it) / static_cast<double>(rounds) : 0.0,
+                  lns_seconds > 0 ? since(lns0) / lns_seconds : 0.0),
+         it, best);
     if (!done) break;
   }
   e.restore(best_seq);
@@ -650,6 +679,7 @@ Tour search(CoverageProblem& p, const SearchOptions& opt, const StopCondition& s
     // Real arcs: refine, and take out nodes whose arcs cannot be driven.
     const std::size_t budget = opt.refine_arcs ? opt.refine_arcs : 8 * (nodes.size() + 1) + 200;
     Refiner r(p, e, s.cost, Moves::kAll, true, opt.insert_moves, opt.neighbours, opt.threads);
+    r.set_progress(&opt.progress);
     for (int round = 0; round < 50; ++round) {
       t = r.run(nodes, budget, stop, refined_local);
       if (t.feasible() || stop.expired()) break;

@@ -31,6 +31,36 @@ message(STATUS "survey_plan: ${out}")
 if(rc OR NOT EXISTS "${WORK_DIR}/plan/plan.json" OR NOT out MATCHES "stops")
   message(FATAL_ERROR "the embedding example failed: ${rc}")
 endif()
+# The installed command, run from a folder outside the repository: the paper's benchmark (its
+# scenes generated in memory) and a plan on a scene the package bundles.
+set(bin "${WORK_DIR}/prefix/bin/scantour")
+set(elsewhere "${WORK_DIR}/elsewhere")
+file(MAKE_DIRECTORY "${elsewhere}")
+execute_process(COMMAND "${bin}" -q bench paper -o bench --no-histogram --exhaustive-seconds 20
+                WORKING_DIRECTORY "${elsewhere}" RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                ERROR_VARIABLE err)
+if(rc OR NOT EXISTS "${elsewhere}/bench/paper_bench.json" OR NOT out MATCHES "nine-rooms")
+  message(FATAL_ERROR "the installed 'scantour bench paper' failed outside the repository: ${rc}\n${out}\n${err}")
+endif()
+execute_process(COMMAND "${bin}" -q bench paper -o bench --no-histogram --exhaustive-seconds 20
+                        --overwrite
+                WORKING_DIRECTORY "${elsewhere}" RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(rc)
+  message(FATAL_ERROR "'scantour bench paper --overwrite' failed: ${rc}\n${err}")
+endif()
+set(bundled "${WORK_DIR}/prefix/share/scantour/datasets")
+if(NOT EXISTS "${bundled}/cross-room.ply" OR NOT EXISTS "${bundled}/nine-rooms.scenario.yaml")
+  message(FATAL_ERROR "the package does not bundle the scenes in ${bundled}")
+endif()
+execute_process(COMMAND "${bin}" plan "${bundled}/cross-room.ply"
+                        --scenario "${bundled}/cross-room.scenario.yaml" -o plan-cross-room
+                WORKING_DIRECTORY "${elsewhere}" RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                ERROR_VARIABLE err)
+message(STATUS "scantour plan: ${out}")
+if(rc OR NOT EXISTS "${elsewhere}/plan-cross-room/plan.json"
+   OR NOT EXISTS "${elsewhere}/plan-cross-room/plan.png")
+  message(FATAL_ERROR "the installed 'scantour plan' failed outside the repository: ${rc}\n${err}")
+endif()
 # The installed tree must not carry the heavy libraries' headers into public ones.
 file(GLOB_RECURSE headers "${WORK_DIR}/prefix/include/scantour/*.hpp")
 foreach(h IN LISTS headers)

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "test_helpers.hpp"
 
@@ -125,6 +127,115 @@ TEST(Cli, PathWritesTheDriveAndFailsClearly) {
   EXPECT_NE(bad.err.find("goal_in_collision"), std::string::npos) << bad.err;
   EXPECT_EQ(run("path x.ply --scenario y.yaml --from 1,2 --to 3,4 -o " + tmp.file("z"), tmp).code,
             2);
+}
+
+}  // namespace
+}  // namespace scantour
+
+namespace scantour {
+namespace {
+
+const std::string kDs = std::string(SCANTOUR_SOURCE_DIR) + "/datasets/";
+
+TEST(Cli, UsageErrorsCarryThePrefixAndAHint) {
+  test::TempDir tmp;
+  for (const std::string args :
+       {std::string("plan"), "map " + kDs + "cross-room.ply -o " + tmp.file("m") + " --voxel -1",
+        "plan " + kDs + "cross-room.ply --scenario " + kDs + "cross-room.scenario.yaml -o " +
+            tmp.file("p") + " --crop 1,2,3",
+        "info --no-such-flag x.pcd"}) {
+    auto r = run(args, tmp);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_EQ(r.err.rfind("scantour: error: ", 0), 0u) << args << ": " << r.err;
+    EXPECT_NE(r.err.find("hint: 'scantour "), std::string::npos) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(" --help'"), std::string::npos) << args << ": " << r.err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(tmp.file("m")));  // refused before any work
+}
+
+/// The first "(x, y)" after `after` in `text`.
+std::optional<std::pair<double, double>> position_after(const std::string& text,
+                                                        const std::string& after) {
+  const auto at = text.find(after);
+  if (at == std::string::npos) return std::nullopt;
+  double x = 0, y = 0;
+  if (std::sscanf(text.c_str() + at + after.size(), " (%lf, %lf)", &x, &y) != 2)
+    return std::nullopt;
+  return std::pair{x, y};
+}
+
+TEST(Cli, AStartOffNavigableGroundStillWritesTheMapsAndNamesWhereToStart) {
+  test::TempDir tmp;
+  // The cross room with its start moved into the crossing of the two walls.
+  std::string yaml = test::read_bytes(kDs + "cross-room.scenario.yaml");
+  const auto at = yaml.find("start: {x: 0.0, y: -8.5");
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, std::string("start: {x: 0.0, y: -8.5").size(), "start: {x: 0.0, y: 0.0");
+  test::write_bytes(tmp.file("wall.yaml"), yaml);
+  const std::string scan = kDs + "cross-room.ply";
+  for (const std::string cmd : {"map", "plan"}) {
+    const std::string out = tmp.file(cmd);
+    auto r = run(cmd + " " + scan + " --scenario " + tmp.file("wall.yaml") + " -o " + out, tmp);
+    EXPECT_EQ(r.code, 1) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("scantour: error: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("not on navigable ground"), std::string::npos) << r.err;
+    for (const char* f : {"map.png", "navigability.pgm", "navigability.yaml", "occupancy.bt"})
+      EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << cmd << ": " << f;
+    EXPECT_FALSE(std::filesystem::exists(out + "/plan.json"));
+    // The suggested start is one: a scenario starting there gets its viewpoints.
+    const auto p = position_after(r.err, "nearest navigable cells (scan frame):");
+    ASSERT_TRUE(p) << r.err;
+    EXPECT_GT(std::hypot(p->first, p->second), 0.1);
+    std::string moved = test::read_bytes(kDs + "cross-room.scenario.yaml");
+    moved.replace(at, std::string("start: {x: 0.0, y: -8.5").size(),
+                  "start: {x: " + std::to_string(p->first) + ", y: " + std::to_string(p->second));
+    test::write_bytes(tmp.file("moved.yaml"), moved);
+    auto ok = run(
+        "map " + scan + " --scenario " + tmp.file("moved.yaml") + " -o " + tmp.file(cmd + "-moved"),
+        tmp);
+    EXPECT_TRUE(ok.code == 0 || ok.code == 3) << ok.err;
+  }
+}
+
+TEST(Cli, MapTakesCropRangeAndVoxelLikeInfo) {
+  test::TempDir tmp;
+  const std::string scan = kDs + "cross-room.ply";
+  auto json_of = [&](const std::string& name, const std::string& flags) {
+    auto r = run("--json map " + scan + " -o " + tmp.file(name) + " " + flags, tmp);
+    EXPECT_EQ(r.code, 0) << flags << ": " << r.err;
+    return r.code == 0 ? nlohmann::json::parse(r.out) : nlohmann::json();
+  };
+  const auto all = json_of("all", "");
+  const auto crop = json_of("crop", "--crop -20,-20,-1,20,-4,5");
+  const auto range = json_of("range", "--max-range 4 --range-origin 0,-8.5,1");
+  const auto voxel = json_of("voxel", "--voxel 0.3");
+  ASSERT_FALSE(all.is_null() || crop.is_null() || range.is_null() || voxel.is_null());
+  EXPECT_LT(crop["grid"]["height"].get<int>(), all["grid"]["height"].get<int>());
+  EXPECT_EQ(crop["grid"]["width"], all["grid"]["width"]);
+  EXPECT_LT(range["grid"]["width"].get<int>(), all["grid"]["width"].get<int>());
+  EXPECT_LT(range["grid"]["height"].get<int>(), all["grid"]["height"].get<int>());
+  EXPECT_LT(voxel["occupied_voxels"].get<int>(), all["occupied_voxels"].get<int>());
+}
+
+TEST(Cli, PlanTakesTheFiltersAndReportsProgressAndTheProofStage) {
+  test::TempDir tmp;
+  const std::string base = "plan " + kDs + "cross-room.ply --scenario " + kDs +
+                           "cross-room.scenario.yaml --time-limit 30 -o ";
+  // A crop that leaves the POIs out of the scan is refused, naming them.
+  auto out = run(base + tmp.file("crop") + " --crop -20,-20,-1,20,-4,5", tmp);
+  EXPECT_EQ(out.code, 1) << out.err;
+  EXPECT_NE(out.err.find("A1"), std::string::npos) << out.err;
+  auto r = run(base + tmp.file("p") + " --voxel 0.05", tmp);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("tour"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("s left"), std::string::npos) << r.err;
+  const auto t = nlohmann::json::parse(test::read_bytes(tmp.file("p/timings.json")));
+  for (const char* k : {"load", "octree", "navigability", "visibility", "tour", "proof", "drive"})
+    EXPECT_TRUE(t.contains(k)) << k;
+  const auto plan = nlohmann::json::parse(test::read_bytes(tmp.file("p/plan.json")));
+  if (plan["proof"]["ran"].get<bool>()) EXPECT_GT(t["proof"].get<double>(), 0.0);
+  EXPECT_LE(t["tour"].get<double>() + t["proof"].get<double>(), t["total"].get<double>() + 1e-9);
+  EXPECT_TRUE(std::filesystem::exists(tmp.file("p/plan.png")));
 }
 
 }  // namespace

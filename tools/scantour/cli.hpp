@@ -2,10 +2,13 @@
 // Shared by the subcommands of the scantour command.
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
+#include "scantour/cloud/cloud.hpp"
 #include "scantour/core/status.hpp"
 
 namespace scantour::cli {
@@ -27,6 +30,41 @@ inline void report_error(const GlobalOptions& g, const Status& s) {
   }
   std::cerr << "scantour: error: " << s.message() << "\n";
 }
+
+/// Prints the error as report_error does, then a hint on how to call `command` right; returns
+/// kExitUsage. For bad combinations of options that the parser cannot see.
+inline int usage_error(const GlobalOptions& g, const Status& s, const std::string& command) {
+  report_error(g, s);
+  std::cerr << "hint: 'scantour " << command << " --help' lists the options and their forms\n";
+  return kExitUsage;
+}
+
+/// The cleaning flags of info, map, plan and path: --crop, --range-origin, --min-range,
+/// --max-range, --voxel.
+struct CleanFlags {
+  std::vector<double> crop;          ///< xmin ymin zmin xmax ymax zmax
+  std::vector<double> range_origin;  ///< x y z
+  double min_range = 0.0;
+  double max_range = INFINITY;
+  double voxel = 0.0;
+};
+void add_clean_flags(CLI::App& app, CleanFlags& f);
+/// The cleaning options the flags ask for; a range limit without --range-origin measures from
+/// the scan frame's origin (where a single sweep's sensor sits). Not validated.
+cloud::CleanOptions clean_options(const CleanFlags& f);
+
+/// What map, plan and path share: the scan, the scenario, the output folder, the cleaning
+/// flags, the resolution, --overwrite and the pictures' extent.
+struct ScanArgs {
+  std::string scan, scenario, out_dir;
+  CleanFlags clean;
+  double resolution = 0.0;
+  bool overwrite = false;
+  bool whole_map = false;
+};
+/// Registers them on `app`; the scenario is required when `scenario_required`.
+void add_scan_args(CLI::App& app, ScanArgs& a, bool scenario_required,
+                   const std::string& scenario_help, const std::string& output_help);
 
 /// A subcommand registers its options on `app` and returns the function that runs it.
 using Runner = std::function<int()>;

@@ -8,10 +8,11 @@ namespace {
 
 struct BenchOptions {
   std::string which = "paper";
-  std::string datasets = "datasets";
+  std::string datasets;
   std::string out_dir;
   double exhaustive_seconds = 120.0;
   bool no_histogram = false;
+  bool overwrite = false;
 };
 
 int run(const BenchOptions& o, const GlobalOptions& g) {
@@ -20,6 +21,7 @@ int run(const BenchOptions& o, const GlobalOptions& g) {
   po.out_dir = o.out_dir;
   po.exhaustive_seconds = o.exhaustive_seconds;
   po.histogram = !o.no_histogram;
+  po.overwrite = o.overwrite;
   if (auto s = planner::run_paper_bench(po); !s.ok()) {
     report_error(g, s);
     return kExitError;
@@ -33,10 +35,14 @@ Runner add_bench(CLI::App& app, const GlobalOptions& g) {
   auto o = std::make_shared<BenchOptions>();
   app.add_option("which", o->which, "paper: the cross-room and nine-rooms study")
       ->check(CLI::IsMember({"paper"}));
-  app.add_option("--datasets", o->datasets, "Folder with the scenes (default: datasets)");
+  app.add_option("--datasets", o->datasets,
+                 "Folder with NAME.ply and NAME.scenario.yaml of the scenes (default: the scenes "
+                 "generated in memory, as 'scantour dataset' makes them)");
   app.add_option("-o,--output", o->out_dir, "Folder for paper_bench.json and the pictures");
-  app.add_option("--exhaustive-seconds", o->exhaustive_seconds, "Budget of each exhaustive search");
+  app.add_option("--exhaustive-seconds", o->exhaustive_seconds, "Budget of each exhaustive search")
+      ->check(CLI::Range(0.001, 86400.0));
   app.add_flag("--no-histogram", o->no_histogram, "Skip the enumeration of every valid tour");
+  app.add_flag("--overwrite", o->overwrite, "Replace files of the same name in the folder");
   return [o, &g] { return run(*o, g); };
 }
 

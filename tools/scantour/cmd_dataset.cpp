@@ -55,8 +55,7 @@ int run_district(const DatasetOptions& o, const GlobalOptions& g) {
   params.seed = o.seed;
   auto district = synthetic::make_district(params);
   if (!district.ok()) {
-    report_error(g, district.status());
-    return kExitUsage;
+    return usage_error(g, district.status(), "dataset");
   }
   if (auto s = io::ensure_directory(o.out_dir); !s.ok()) {
     report_error(g, s);
@@ -125,15 +124,15 @@ int run(const DatasetOptions& o, const GlobalOptions& g) {
   if (o.scene == "district") return run_district(o, g);
   for (const CLI::Option* opt : o.district_only) {
     if (opt->count() == 0) continue;
-    report_error(g,
-                 Status::Invalid(opt->get_name() + " applies to 'dataset district' only, not to '" +
-                                 o.scene + "'"));
-    return kExitUsage;
+    return usage_error(
+        g,
+        Status::Invalid(opt->get_name() + " applies to 'dataset district' only, not to '" +
+                        o.scene + "'"),
+        "dataset");
   }
   auto scene = synthetic::scene_by_name(o.scene);
   if (!scene.ok()) {
-    report_error(g, scene.status());
-    return kExitUsage;
+    return usage_error(g, scene.status(), "dataset");
   }
   if (auto s = io::ensure_directory(o.out_dir); !s.ok()) {
     report_error(g, s);

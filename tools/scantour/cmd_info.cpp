@@ -13,11 +13,7 @@ namespace {
 
 struct InfoOptions {
   std::vector<std::string> files;
-  std::vector<double> crop;          // xmin ymin zmin xmax ymax zmax
-  std::vector<double> range_origin;  // x y z
-  double min_range = 0.0;
-  double max_range = INFINITY;
-  double voxel = 0.0;
+  CleanFlags clean;
   std::vector<double> origin;
   std::string scenario;
 };
@@ -78,25 +74,9 @@ void print_text(const cloud::PointCloud& c) {
 }
 
 int run(const InfoOptions& o, const GlobalOptions& g) {
-  cloud::CleanOptions opt;
-  if (!o.crop.empty()) {
-    Box3d b;
-    b.min = Vec3d(o.crop[0], o.crop[1], o.crop[2]);
-    b.max = Vec3d(o.crop[3], o.crop[4], o.crop[5]);
-    opt.crop = b;
-  }
-  if (!o.range_origin.empty())
-    opt.range_origin = Vec3d(o.range_origin[0], o.range_origin[1], o.range_origin[2]);
-  if (o.range_origin.empty() && (o.min_range > 0.0 || std::isfinite(o.max_range)))
-    opt.range_origin = Vec3d::Zero();  // a single sweep: the sensor sits at the file's origin
-  opt.min_range = o.min_range;
-  opt.max_range = o.max_range;
-  opt.voxel_size = o.voxel;
+  cloud::CleanOptions opt = clean_options(o.clean);
   if (!o.origin.empty()) opt.origin = Vec3d(o.origin[0], o.origin[1], o.origin[2]);
-  if (auto s = opt.validate(); !s.ok()) {
-    report_error(g, s.with_context("options"));
-    return kExitUsage;
-  }
+  if (auto s = opt.validate(); !s.ok()) return usage_error(g, s.with_context("options"), "info");
   std::optional<Scenario> scenario;
   if (!o.scenario.empty()) {
     auto sc = io::read_scenario(o.scenario);
@@ -165,17 +145,7 @@ Runner add_info(CLI::App& app, const GlobalOptions& g) {
   auto o = std::make_shared<InfoOptions>();
   app.add_option("files", o->files, "Point-cloud files (.pcd .ply .las .bin .xyz .csv .txt .pts)")
       ->required();
-  app.add_option("--crop", o->crop, "Keep points inside xmin,ymin,zmin,xmax,ymax,zmax (scan frame)")
-      ->delimiter(',')
-      ->expected(6);
-  app.add_option("--range-origin", o->range_origin, "Sensor position x,y,z for the range filter")
-      ->delimiter(',')
-      ->expected(3);
-  app.add_option("--min-range", o->min_range,
-                 "Drop points nearer than this to the range origin (m)");
-  app.add_option("--max-range", o->max_range,
-                 "Drop points further than this from the range origin (m)");
-  app.add_option("--voxel", o->voxel, "Downsample to one centroid per voxel of this edge (m)");
+  add_clean_flags(app, o->clean);
   app.add_option("--origin", o->origin, "Local origin x,y,z (default: automatic)")
       ->delimiter(',')
       ->expected(3);

@@ -10,20 +10,18 @@
 namespace scantour::cli {
 namespace {
 
-struct MapOptions {
-  std::string scan;
-  std::string scenario;
-  std::string out_dir;
-  double resolution = 0.0;
-  double voxel = 0.0;
+struct MapOptions : ScanArgs {
   double fill_radius = -1.0;
   std::vector<double> ray_origin;
   std::string geometry = "quads";
   int threads = 2;
-  bool overwrite = false;
 };
 
 int run(const MapOptions& o, const GlobalOptions& g) {
+  planner::MapJobOptions opt;
+  opt.clean = clean_options(o.clean);
+  if (auto s = opt.clean.validate(); !s.ok())
+    return usage_error(g, s.with_context("options"), "map");
   std::optional<Scenario> scenario;
   if (!o.scenario.empty()) {
     auto sc = io::read_scenario(o.scenario);
@@ -33,24 +31,35 @@ int run(const MapOptions& o, const GlobalOptions& g) {
     }
     scenario = std::move(sc).value();
   }
-  planner::MapJobOptions opt;
   if (o.fill_radius >= 0.0) opt.fill_radius = o.fill_radius;
   if (o.resolution > 0) opt.resolution = o.resolution;
-  opt.clean.voxel_size = o.voxel;
   if (!o.ray_origin.empty())
     opt.ray_origin = Vec3d(o.ray_origin[0], o.ray_origin[1], o.ray_origin[2]);
   opt.geometry = o.geometry == "boxes" ? visibility::EmbreeGeometry::kUserBoxes
                                        : visibility::EmbreeGeometry::kExposedQuads;
   opt.threads = o.threads;
-  auto job = planner::run_map_job(o.scan, scenario, opt);
-  if (!job.ok()) {
-    report_error(g, job.status());
+  auto run = planner::run_map_job_partial(o.scan, scenario, opt);
+  const auto ow = o.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo;
+  planner::PictureOptions pictures;
+  pictures.whole_map = o.whole_map;
+  if (!run.status.ok()) {
+    // The grid was built: write the maps all the same, so that the user can see where the
+    // vehicle can drive (and pick a start there).
+    if (run.job && run.job->grid) {
+      if (auto s = planner::write_map_outputs(*run.job, o.out_dir, ow, pictures); s.ok()) {
+        if (!g.quiet && !g.json)
+          std::cerr << "scantour: wrote the maps to " << o.out_dir
+                    << "/{occupancy.bt, navigability.pgm, navigability.yaml, map.png}\n";
+      } else {
+        report_error(g, s);
+      }
+    }
+    report_error(g, run.status);
     return kExitError;
   }
+  auto job = &*run.job;
   const auto t_write = std::chrono::steady_clock::now();
-  if (auto s = planner::write_map_outputs(*job, o.out_dir,
-                                          o.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo);
-      !s.ok()) {
+  if (auto s = planner::write_map_outputs(*job, o.out_dir, ow, pictures); !s.ok()) {
     report_error(g, s);
     return kExitError;
   }
@@ -111,13 +120,8 @@ int run(const MapOptions& o, const GlobalOptions& g) {
 
 Runner add_map(CLI::App& app, const GlobalOptions& g) {
   auto o = std::make_shared<MapOptions>();
-  app.add_option("scan", o->scan, "Point cloud or OctoMap .bt file")->required();
-  app.add_option("--scenario", o->scenario,
-                 "Scenario (POIs, start, vehicle, sensor): adds viewpoints");
-  app.add_option("-o,--output", o->out_dir, "Output folder")->required();
-  app.add_option("--resolution", o->resolution,
-                 "Octree and grid resolution in m (default: the scenario's)");
-  app.add_option("--voxel", o->voxel, "Downsample the scan first (m)");
+  add_scan_args(app, *o, false, "Scenario (POIs, start, vehicle, sensor): adds viewpoints",
+                "Output folder");
   app.add_option("--fill-radius", o->fill_radius,
                  "Fill gaps in the scanned ground up to this radius (m)");
   app.add_option("--ray-origin", o->ray_origin,
@@ -127,7 +131,6 @@ Runner add_map(CLI::App& app, const GlobalOptions& g) {
   app.add_option("--geometry", o->geometry, "Embree geometry: quads (exposed voxel faces) or boxes")
       ->check(CLI::IsMember({"quads", "boxes"}));
   app.add_option("--threads", o->threads, "Threads for ray casting")->check(CLI::Range(1, 64));
-  app.add_flag("--overwrite", o->overwrite, "Replace files of the same name in the folder");
   return [o, &g] { return run(*o, g); };
 }
 

@@ -11,25 +11,23 @@
 namespace scantour::cli {
 namespace {
 
-struct PathOptions {
-  std::string scan, scenario, out_dir;
+struct PathOptions : ScanArgs {
   std::vector<double> from, to;
   double time_limit = 10.0;
-  double resolution = 0.0;
-  bool overwrite = false;
 };
 
 int run(const PathOptions& o, const GlobalOptions& g) {
+  if (o.to.size() != 2 && o.to.size() != 3)
+    return usage_error(g, Status::Invalid("--to takes x,y or x,y,yaw"), "path");
+  planner::MapJobOptions mo;
+  mo.clean = clean_options(o.clean);
+  if (auto s = mo.clean.validate(); !s.ok())
+    return usage_error(g, s.with_context("options"), "path");
   auto sc = io::read_scenario(o.scenario);
   if (!sc.ok()) {
     report_error(g, sc.status());
     return kExitError;
   }
-  if (o.to.size() != 2 && o.to.size() != 3) {
-    report_error(g, Status::Invalid("--to takes x,y or x,y,yaw"));
-    return kExitUsage;
-  }
-  planner::MapJobOptions mo;
   mo.viewpoints = false;
   if (o.resolution > 0) mo.resolution = o.resolution;
   auto job = planner::run_map_job(o.scan, *sc, mo);
@@ -62,7 +60,16 @@ int run(const PathOptions& o, const GlobalOptions& g) {
       {"local_origin", {origin.x(), origin.y(), origin.z()}},
       {"planner", planner.name()},
       {"poses", poses}};
-  auto png = planner::map_picture(*job, r.path);
+  planner::PictureOptions pictures;
+  pictures.whole_map = o.whole_map;
+  io::MapDrawing drawing = planner::map_drawing(*job, r.path, {}, pictures);
+  if (drawing.view)  // the work area also holds both ends of the drive asked for
+    for (const Vec2d& p : {Vec2d(q.from.x, q.from.y), q.to}) {
+      drawing.view->min = drawing.view->min.cwiseMin(p - Vec2d(4, 4));
+      drawing.view->max = drawing.view->max.cwiseMax(p + Vec2d(4, 4));
+    }
+  drawing.subtitle = std::string("drive: ") + to_string(r.status);
+  auto png = io::render_map_png(drawing);
   if (!png.ok()) {
     report_error(g, png.status());
     return kExitError;
@@ -101,18 +108,15 @@ int run(const PathOptions& o, const GlobalOptions& g) {
 
 Runner add_path(CLI::App& app, const GlobalOptions& g) {
   auto o = std::make_shared<PathOptions>();
-  app.add_option("scan", o->scan, "Point cloud or OctoMap .bt file")->required();
-  app.add_option("--scenario", o->scenario, "Scenario (vehicle and map parameters)")->required();
+  add_scan_args(app, *o, true, "Scenario (vehicle and map parameters)",
+                "Output folder (path.json, path.png)");
   app.add_option("--from", o->from, "Start pose x,y,yaw (scan frame, radians)")
       ->delimiter(',')
       ->expected(3)
       ->required();
   app.add_option("--to", o->to, "Goal x,y or x,y,yaw")->delimiter(',')->expected(2, 3)->required();
-  app.add_option("-o,--output", o->out_dir, "Output folder (path.json, path.png)")->required();
   app.add_option("--time-limit", o->time_limit, "Seconds the search may take")
       ->check(CLI::Range(0.001, 3600.0));
-  app.add_option("--resolution", o->resolution, "Grid resolution in m (default: the scenario's)");
-  app.add_flag("--overwrite", o->overwrite, "Replace files of the same name in the folder");
   return [o, &g] { return run(*o, g); };
 }
 

@@ -1,5 +1,7 @@
 // scantour plan SCAN --scenario S -o DIR: from a scan to a drive.
 
+#include <algorithm>
+#include <cmath>
 #include <iomanip>
 #include <sstream>
 
@@ -10,14 +12,11 @@
 namespace scantour::cli {
 namespace {
 
-struct PlanOptions {
-  std::string scan, scenario, out_dir;
+struct PlanOptions : ScanArgs {
   std::string method = "ours";
   std::uint64_t seed = 1;
   int threads = 2;
-  double resolution = 0.0;
   double time_limit = 60.0;
-  bool overwrite = false;
 };
 
 std::string fixed2(double x) {
@@ -27,12 +26,15 @@ std::string fixed2(double x) {
 }
 
 int run(const PlanOptions& o, const GlobalOptions& g) {
+  PlannerOptions po;
+  po.clean = clean_options(o.clean);
+  if (auto s = po.clean.validate(); !s.ok())
+    return usage_error(g, s.with_context("options"), "plan");
   auto sc = io::read_scenario(o.scenario);
   if (!sc.ok()) {
     report_error(g, sc.status());
     return kExitError;
   }
-  PlannerOptions po;
   po.method = o.method == "paper" ? PlannerOptions::Method::kPaper : PlannerOptions::Method::kOurs;
   po.seed = o.seed;
   po.threads = o.threads;
@@ -40,23 +42,49 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
   if (o.resolution > 0) po.resolution = o.resolution;
   Planner planner(*sc, po);
   if (!g.quiet && !g.json) {
-    planner.set_progress([](const std::string& stage, double f) {
-      std::cerr << "\r[" << std::string(static_cast<std::size_t>(f * 20), '#')
-                << std::string(20 - static_cast<std::size_t>(f * 20), ' ') << "] " << std::left
-                << std::setw(8) << stage << std::flush;
-      if (f >= 1.0) std::cerr << "\n";
+    planner.set_progress_report([](const ProgressReport& r) {
+      const auto filled = static_cast<std::size_t>(std::clamp(r.fraction, 0.0, 1.0) * 20);
+      std::ostringstream line;
+      line << "[" << std::string(filled, '#') << std::string(20 - filled, ' ') << "] " << std::left
+           << std::setw(10) << r.stage;
+      std::string sep = " ";
+      if (r.stage_fraction > 0.0) {
+        line << sep << std::lround(100.0 * r.stage_fraction) << "%";
+        sep = ", ";
+      }
+      if (r.seconds_left) {
+        line << sep << "about " << std::lround(*r.seconds_left) << " s left";
+        sep = ", ";
+      }
+      if (!r.detail.empty()) line << sep << "(" << r.detail << ")";
+      std::string text = line.str();
+      if (text.size() > 78) text.resize(78);
+      std::cerr << "\r" << std::left << std::setw(78) << text << std::flush;
+      if (r.fraction >= 1.0) std::cerr << "\n";
       return true;
     });
   }
+  const auto ow = o.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo;
+  planner::PictureOptions pictures;
+  pictures.whole_map = o.whole_map;
   auto plan = planner.plan(o.scan);
   if (!plan.ok()) {
     if (!g.quiet && !g.json) std::cerr << "\n";
+    // When the maps were built (the start is off navigable ground, say), write them all the
+    // same: map.png shows where the vehicle can drive.
+    if (const auto* job = planner.job(); job && job->grid) {
+      if (auto s = planner::write_map_outputs(*job, o.out_dir, ow, pictures); s.ok()) {
+        if (!g.quiet && !g.json)
+          std::cerr << "scantour: wrote the maps to " << o.out_dir
+                    << "/{occupancy.bt, navigability.pgm, navigability.yaml, map.png}\n";
+      } else {
+        report_error(g, s);
+      }
+    }
     report_error(g, plan.status());
     return kExitError;
   }
-  if (auto s = write_plan(*plan, *planner.job(), o.out_dir,
-                          o.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo);
-      !s.ok()) {
+  if (auto s = write_plan(*plan, *planner.job(), o.out_dir, ow, pictures); !s.ok()) {
     report_error(g, s);
     return kExitError;
   }
@@ -106,9 +134,7 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
 
 Runner add_plan(CLI::App& app, const GlobalOptions& g) {
   auto o = std::make_shared<PlanOptions>();
-  app.add_option("scan", o->scan, "Point cloud or OctoMap .bt file")->required();
-  app.add_option("--scenario", o->scenario, "Scenario: POIs, start, vehicle, sensor")->required();
-  app.add_option("-o,--output", o->out_dir, "Output folder")->required();
+  add_scan_args(app, *o, true, "Scenario: POIs, start, vehicle, sensor", "Output folder");
   app.add_option("--method", o->method, "paper (Gehrung et al. + 2-opt) or ours (default)")
       ->check(CLI::IsMember({"paper", "ours"}));
   app.add_option("--seed", o->seed, "Seed of our search");
@@ -116,8 +142,6 @@ Runner add_plan(CLI::App& app, const GlobalOptions& g) {
                  "Seconds the tour stage may take (search, refinement, bound, proof); default 60")
       ->check(CLI::Range(0.01, 86400.0));
   app.add_option("--threads", o->threads, "Threads for ray casting")->check(CLI::Range(1, 64));
-  app.add_option("--resolution", o->resolution, "Map resolution in m (default: the scenario's)");
-  app.add_flag("--overwrite", o->overwrite, "Replace files of the same name in the folder");
   return [o, &g] { return run(*o, g); };
 }
 

@@ -37,8 +37,7 @@ int run(const RevisitOptions& o, const GlobalOptions& g) {
   po.consistency_runs = o.consistency_runs;
   po.consistency_seed = o.consistency_seed;
   if (Status s = po.validate(); !s.ok()) {
-    report_error(g, s);
-    return kExitUsage;
+    return usage_error(g, s, "revisit");
   }
   auto progress = [&g](const std::string& m) {
     if (!g.quiet) std::cerr << "scantour revisit: " << m << "\n";

@@ -37,7 +37,12 @@ int main(int argc, char** argv) {
   } catch (const CLI::Success& e) {
     return app.exit(e);  // --help, --version
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    // Our own form: the error with the prefix, then where to look.
+    std::string command = "scantour";
+    for (auto& [sub, run] : runners)
+      if (sub->count() > 0) command += " " + sub->get_name();
+    report_error(g, scantour::Status::Invalid(e.what()));
+    std::cerr << "hint: '" << command << " --help' lists the options and their forms\n";
     return kExitUsage;
   }
   for (auto& [sub, run] : runners)

@@ -2,6 +2,8 @@
 // Maps as files: the navigability grid as a PGM + YAML pair in ROS map_server's convention, and
 // a top-down picture of a map with POIs and viewpoints.
 
+#include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,10 +32,22 @@ std::string encode_pgm(const GridGeometry& geo, const std::vector<CellClass>& ce
 std::string encode_map_yaml(const std::string& image_name, const GridGeometry& geo,
                             const Vec3d& origin);
 
+/// A rectangle of the ground plane (local frame).
+struct Rect {
+  Vec2d min = Vec2d::Zero(), max = Vec2d::Zero();
+  double width() const { return max.x() - min.x(); }
+  double height() const { return max.y() - min.y(); }
+};
+
 struct MapDrawing {
-  std::string title;
+  std::string title;     ///< first line of the title band (empty: no band)
+  std::string subtitle;  ///< second line of the title band (may be empty)
   GridGeometry geo;
   std::vector<CellClass> cells;
+  /// Empty, or one flag per cell (same order as `cells`): non-zero where the cell belongs to the
+  /// start's connected component of passable cells, the area the vehicle can reach. When given,
+  /// the free and standable cells outside it are shaded as "not reachable".
+  std::vector<std::uint8_t> reachable;
   struct Poi {
     Vec2d position;
     std::string id;
@@ -51,13 +65,49 @@ struct MapDrawing {
   std::vector<PathPose> drive;
   /// Stops of a plan, drawn as numbered discs in this order.
   std::vector<Vec2d> stops;
+  /// Positions to point out, drawn as rings and named `marks_label` in the legend (e.g. the
+  /// navigable cells nearest a start that is not on navigable ground).
+  std::vector<Vec2d> marks;
+  std::string marks_label = "suggested start";
+  /// The part of the map to draw (local frame); unset: the whole grid. Clipped to the grid.
+  std::optional<Rect> view;
   double pixels_per_metre = 20.0;
+  /// Draw the legend band (cell shades and markers present, and the scale bar) under the map.
+  bool legend = true;
 };
 
-/// PNG bytes: obstacles dark grey, unknown mid grey, free light grey, standable white; POIs
-/// green (red when unobserved), direct viewpoints blue, indirect ones orange, a line from each
-/// viewpoint to every POI it sees, the start as a blue arrow, and a 5 m scale bar.
-Result<std::string> render_map_png(const MapDrawing& drawing);
+/// Where things land in a picture of `render_map_png` (pixels; x to the right, y down), for
+/// callers and tests that look at the picture.
+struct MapLayout {
+  int width = 0, height = 0;                       ///< the whole picture
+  int map_top = 0, map_height = 0, map_width = 0;  ///< the map area (from x = 0)
+  int legend_top = 0;  ///< the legend band's first row (height when there is none)
+  Rect view;           ///< the ground drawn in the map area (local frame)
+  double pixels_per_metre = 0.0;
+  double scale_bar_m = 0.0;  ///< the scale bar's length in metres
+  int scale_bar_px = 0;
+  int labels_dropped = 0;  ///< labels left out because every place for them was taken
+  /// The boxes (x0, y0, x1, y1) of the labels placed: stop numbers and POI names.
+  std::vector<std::array<double, 4>> labels;
+  /// The pixel of a ground position (local frame).
+  std::pair<double, double> pixel(const Vec2d& p) const {
+    return {(p.x() - view.min.x()) * pixels_per_metre,
+            map_top + (view.max.y() - p.y()) * pixels_per_metre};
+  }
+};
+
+/// The round length (1, 2 or 5 times a power of ten, in metres) nearest a fifth of `width_m`.
+double scale_bar_length(double width_m);
+
+/// PNG bytes. Cells: obstacles dark grey, unknown mid grey; with `reachable`, reachable cells
+/// white where the vehicle can stand in any heading and light blue where it can only pass, free
+/// cells it cannot reach beige; without it, standable white and free light grey. POIs green
+/// (red when unobserved), direct viewpoints blue squares, indirect ones orange triangles, a line
+/// from each viewpoint to every POI it sees, the drive, numbered stops, the start as a blue arrow;
+/// labels placed where they overlap no other label (else left out); a title band, and a legend
+/// band with a scale bar of a round length near a fifth of the picture's width. `layout`, when
+/// given, receives where things were drawn.
+Result<std::string> render_map_png(const MapDrawing& drawing, MapLayout* layout = nullptr);
 /// The same picture as SVG bytes: the grid embedded as an image, everything else as vectors.
 Result<std::string> render_map_svg(const MapDrawing& drawing);
 

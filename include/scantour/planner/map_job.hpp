@@ -2,6 +2,7 @@
 // The map job: scan -> occupancy -> navigability -> viewpoints and visibility matrix, and the
 // files that show them. The first half of the pipeline; `scantour map` is a thin shell over it.
 
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -30,6 +31,9 @@ struct MapJobOptions {
   int stride = 1;
   /// With a scenario: also compute the viewpoints (needs the scenario's start on passable ground).
   bool viewpoints = true;
+  /// Told the name of each step as it begins: "load", "octree", "navigability", "visibility"
+  /// (may be empty).
+  std::function<void(const char* step)> on_step;
 };
 
 struct StageTimes {
@@ -45,24 +49,54 @@ struct MapJob {
   Scenario scenario;
   bool has_scenario = false;
   std::optional<visibility::ViewpointSet> viewpoints;  ///< computed when a scenario is given
+  /// When the start is not on navigable ground: the standable cells nearest it (local frame),
+  /// nearest first; the last one lies in the largest drivable area when that is another.
+  std::vector<Vec2d> start_suggestions;
   StageTimes times;
+};
+
+/// What a job got to: the job as far as it went, and why it stopped.
+struct MapJobRun {
+  /// Set once the navigability grid is built, also when a later step failed (no drivable
+  /// ground, a start off navigable ground), so that the maps can still be written.
+  std::optional<MapJob> job;
+  Status status;  ///< ok when the job ran through
 };
 
 /// Runs the job. `scan` is a point cloud or an OctoMap .bt file.
 Result<MapJob> run_map_job(const std::string& scan, const std::optional<Scenario>& scenario,
                            const MapJobOptions& options);
+/// The same, keeping what was built before a failure (see MapJobRun).
+MapJobRun run_map_job_partial(const std::string& scan, const std::optional<Scenario>& scenario,
+                              const MapJobOptions& options);
+/// The same on a cloud already in memory (`options.clean` is not applied again: the cloud is
+/// taken as it is; its `source` names it in the outputs).
+MapJobRun run_map_job_partial(cloud::PointCloud cloud, const std::optional<Scenario>& scenario,
+                              const MapJobOptions& options);
+
+/// How the map pictures are drawn.
+struct PictureOptions {
+  /// Draw the whole map. By default a job with a scenario is drawn cropped to its work area:
+  /// the POIs, the start, the drive and the stops (the viewpoints too when there is no drive),
+  /// with a margin of a tenth of the area's larger side and at least 4 m.
+  bool whole_map = false;
+};
 
 /// Writes occupancy.bt, navigability.pgm + .yaml, viewpoints.json (with a scenario) and map.png
 /// into `dir`; checks every target before it writes any.
-Status write_map_outputs(const MapJob& job, const std::string& dir, io::Overwrite overwrite);
+Status write_map_outputs(const MapJob& job, const std::string& dir, io::Overwrite overwrite,
+                         const PictureOptions& pictures = {});
 
 /// What the map picture of the job shows, with an optional drive and numbered stops (local
-/// frame).
+/// frame): the reachable area (the start's component of passable cells) shaded apart, the
+/// nearest navigable cells ringed when the start is not navigable, a legend.
 io::MapDrawing map_drawing(const MapJob& job, const std::vector<PathPose>& drive = {},
-                           const std::vector<Vec2d>& stops = {});
+                           const std::vector<Vec2d>& stops = {},
+                           const PictureOptions& pictures = {});
 /// The map picture as PNG bytes.
 Result<std::string> map_picture(const MapJob& job, const std::vector<PathPose>& drive = {},
-                                const std::vector<Vec2d>& stops = {});
+                                const std::vector<Vec2d>& stops = {},
+                                const PictureOptions& pictures = {});
 
 /// The viewpoints, POIs and visibility as JSON text (scan frame coordinates).
 std::string viewpoints_json(const MapJob& job);

@@ -9,8 +9,14 @@
 namespace scantour::planner {
 
 struct PaperBenchOptions {
-  std::string datasets_dir;  ///< where cross-room.ply and nine-rooms.ply live
-  std::string out_dir;       ///< results JSON and pictures; empty: print only
+  /// Where cross-room.ply, nine-rooms.ply and their scenarios live; empty: the scenes are
+  /// generated in memory (synthetic::cross_room, nine_rooms: the same points as the bundled
+  /// files), so that the benchmark runs from any folder.
+  std::string datasets_dir;
+  std::string out_dir;  ///< results JSON and pictures; empty: print only
+  /// Replace paper_bench.json and the pictures when they exist (else such a file is an error,
+  /// checked before any work).
+  bool overwrite = false;
   double exhaustive_seconds = 120.0;
   bool histogram = true;  ///< also enumerate every valid tour (no pruning) for Figure 3
   double histogram_seconds = 120.0;

@@ -4,6 +4,7 @@
 // that can cancel.
 
 #include <atomic>
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -44,6 +45,9 @@ struct PlannerOptions {
   std::size_t prove_steps = 2'000'000;
   std::size_t prove_arcs = 400;
   std::optional<double> resolution;  ///< overrides the scenario's map.resolution
+  /// How the scan file is cleaned when it is read: crop box, range filter, voxel downsampling
+  /// (cloud::CleanOptions); not applied to a cloud handed over in memory.
+  cloud::CleanOptions clean;
 
   Status validate() const;
 };
@@ -70,7 +74,22 @@ struct UnobservedPoi {
 };
 
 struct StageSeconds {
-  double load = 0, octree = 0, navigability = 0, visibility = 0, tour = 0, drive = 0, total = 0;
+  /// `tour`: the search, its refinement with real arcs and the bound; `proof`: the exhaustive
+  /// proof after it (ours only, 0 when it did not run).
+  double load = 0, octree = 0, navigability = 0, visibility = 0, tour = 0, proof = 0, drive = 0,
+         total = 0;
+};
+
+/// What a plan() is doing, for a progress display.
+struct ProgressReport {
+  /// "load", "map" (occupancy, navigability), "visibility", "tour", "proof", "drive" or "done".
+  std::string stage;
+  double fraction = 0.0;        ///< of the whole plan, in [0, 1]; never goes back
+  double stage_fraction = 0.0;  ///< of this stage, in [0, 1] (0 where it is not known)
+  /// An estimate of the stage's seconds left (the tour: from its progress and capped by its
+  /// time limit); unset where there is none.
+  std::optional<double> seconds_left;
+  std::string detail;  ///< e.g. "rounds 120/500, best 151.7"
 };
 
 struct Plan {
@@ -106,15 +125,25 @@ class Planner {
   /// Progress: called with a stage name and a fraction in [0, 1]; return false to cancel.
   using Progress = std::function<bool(const std::string& stage, double fraction)>;
 
+  /// The richer form: stage, fractions, an estimate of the time left; return false to cancel.
+  using ProgressReporter = std::function<bool(const ProgressReport&)>;
+
   Planner(Scenario scenario, PlannerOptions options);
+  /// Called at every stage and, within the tour and proof stages, as they go (at most about
+  /// ten times a second), on the thread that runs plan().
   void set_progress(Progress p) { progress_ = std::move(p); }
+  void set_progress_report(ProgressReporter p) { reporter_ = std::move(p); }
 
   /// Plans the drive on a scan (point cloud or OctoMap .bt). Fails on bad input or a
   /// cancellation; a plan that leaves POIs unobserved is returned with them listed.
   Result<Plan> plan(const std::string& scan);
+  /// The same on a cloud already in memory (`options.clean` is not applied to it).
+  Result<Plan> plan(cloud::PointCloud cloud);
 
   /// After plan(): the map job (occupancy, grid, viewpoints) and the tour problem's pieces,
-  /// for pictures and benchmarks.
+  /// for pictures and benchmarks. After a plan() that failed once the navigability grid was
+  /// built (no drivable ground, the start off navigable ground), job() still holds the maps,
+  /// so that they can be written (write_map_outputs) for the user to pick a start.
   const planner::MapJob* job() const { return job_ ? &*job_ : nullptr; }
   tour::CoverageProblem* problem() { return problem_ ? &*problem_ : nullptr; }
   tour::PlannerOracle* oracle() { return oracle_.get(); }
@@ -122,11 +151,22 @@ class Planner {
   void cancel() { cancel_.store(true); }
 
  private:
-  bool report(const std::string& stage, double f) { return !progress_ || progress_(stage, f); }
+  bool report(const std::string& stage, double f) {
+    ProgressReport r;
+    r.stage = stage;
+    r.fraction = f;
+    return report(r);
+  }
+  bool report(const ProgressReport& r);
+  Result<Plan> plan_job(planner::MapJobRun run, std::chrono::steady_clock::time_point t0);
+  Status check_inputs();
+  void on_map_step(const char* step);
 
   Scenario scenario_;
   PlannerOptions options_;
   Progress progress_;
+  ProgressReporter reporter_;
+  double reported_ = 0.0;
   std::optional<planner::MapJob> job_;
   std::shared_ptr<const ArcPlanner> arcs_;
   std::shared_ptr<ArcCache> cache_;
@@ -135,10 +175,14 @@ class Planner {
   std::atomic<bool> cancel_{false};
 };
 
-/// The plan's files: plan.json, waypoints.csv, route.geojson, plan.png (all deterministic: the
-/// same inputs and seed give the same bytes) and timings.json (stage timings), into `dir`.
+/// The plan's files: plan.json, waypoints.csv, route.geojson, plan.png and plan.svg (all
+/// deterministic: the same inputs and seed give the same bytes) and timings.json (stage
+/// timings), into `dir`. The pictures' title gives the stops, length, status and gap.
 Status write_plan(const Plan& plan, const planner::MapJob& job, const std::string& dir,
-                  io::Overwrite overwrite);
+                  io::Overwrite overwrite, const planner::PictureOptions& pictures = {});
+/// What plan.png shows (the map job's drawing with the drive, the stops and the plan's title).
+io::MapDrawing plan_drawing(const Plan& plan, const planner::MapJob& job,
+                            const planner::PictureOptions& pictures = {});
 std::string plan_json(const Plan& plan, const planner::MapJob& job);
 
 }  // namespace scantour

@@ -18,12 +18,25 @@
 // whole changed stretch was planned again with the headings it really gets (docs/algorithms.md).
 
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "scantour/core/status.hpp"
 #include "scantour/tour/problem.hpp"
 
 namespace scantour::tour {
+
+/// How far a search has come (SearchOptions::progress).
+struct SearchProgress {
+  /// "descent" (the first tour and its descent), "rounds" (ruin and recreate) or "refine" (the
+  /// tour planned again with real, heading-dependent arcs).
+  const char* phase = "descent";
+  /// The phase's share done, in [0, 1]: rounds of the rounds to run or time of its share of the
+  /// stop condition (whichever is further); real arcs planned of the refinement's arc budget.
+  double fraction = 0.0;
+  std::size_t round = 0;   ///< ruin-and-recreate rounds done
+  double best_cost = 0.0;  ///< the best tour's cost so far (working cost before "refine")
+};
 
 struct SearchOptions {
   std::uint64_t seed = 1;
@@ -57,6 +70,10 @@ struct SearchOptions {
   /// The share of the stop condition's time the bound may take (it runs first, so that a bound
   /// equal to the cost ends the search with a proof).
   double bound_share = 0.15;
+  /// Told how far the search has come: at the start of each phase, after every round and before
+  /// every batch of real arcs, on the calling thread. Keep it cheap; it must not call back into
+  /// the search (to stop it, cancel the stop condition). Not called when empty.
+  std::function<void(const SearchProgress&)> progress;
 
   Status validate() const;
 };

@@ -1,0 +1,212 @@
+// The map pictures: shades of the cells, the legend, the crop to the work area, the scale bar
+// and labels that do not overlap, read back from the PNG's pixels.
+
+#include <cairo.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <string>
+
+#include "scantour/io/map_io.hpp"
+#include "scantour/io/scenario_io.hpp"
+#include "scantour/planner/map_job.hpp"
+#include "test_helpers.hpp"
+
+namespace scantour {
+namespace {
+
+/// A decoded PNG: its pixels as 0xRRGGBB.
+struct Image {
+  int w = 0, h = 0;
+  std::vector<std::uint32_t> px;
+  std::uint32_t at(int x, int y) const { return px[static_cast<std::size_t>(y) * w + x]; }
+};
+
+struct Reader {
+  const std::string* bytes;
+  std::size_t pos = 0;
+};
+
+cairo_status_t read_chunk(void* closure, unsigned char* data, unsigned int length) {
+  auto* r = static_cast<Reader*>(closure);
+  if (r->pos + length > r->bytes->size()) return CAIRO_STATUS_READ_ERROR;
+  std::memcpy(data, r->bytes->data() + r->pos, length);
+  r->pos += length;
+  return CAIRO_STATUS_SUCCESS;
+}
+
+Image decode(const std::string& png) {
+  Reader r{&png};
+  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> s(
+      cairo_image_surface_create_from_png_stream(&read_chunk, &r), &cairo_surface_destroy);
+  Image im;
+  if (cairo_surface_status(s.get()) != CAIRO_STATUS_SUCCESS) return im;
+  cairo_surface_flush(s.get());
+  im.w = cairo_image_surface_get_width(s.get());
+  im.h = cairo_image_surface_get_height(s.get());
+  const int stride = cairo_image_surface_get_stride(s.get());
+  const unsigned char* data = cairo_image_surface_get_data(s.get());
+  for (int y = 0; y < im.h; ++y)
+    for (int x = 0; x < im.w; ++x)
+      im.px.push_back(reinterpret_cast<const std::uint32_t*>(data + y * stride)[x] & 0xffffff);
+  return im;
+}
+
+constexpr std::uint32_t kWhite = 0xffffff, kBeige = 0xeeddbe, kBlue = 0xbedaf4, kDark = 0x404040;
+
+/// A 40 x 20 m map at 0.1 m: obstacles along x < 2 m; west half reachable (standable, with a
+/// pass-only strip at y < 3 m); east half standable but cut off.
+io::MapDrawing two_halves() {
+  io::MapDrawing d;
+  d.geo = GridGeometry{0.0, 0.0, 0.1, 400, 200};
+  d.cells.assign(d.geo.size(), io::CellClass::kStandable);
+  d.reachable.assign(d.geo.size(), 0);
+  for (int j = 0; j < 200; ++j)
+    for (int i = 0; i < 400; ++i) {
+      const std::size_t k = d.geo.index(i, j);
+      if (i < 20) d.cells[k] = io::CellClass::kObstacle;
+      if (i >= 20 && i < 200) d.reachable[k] = 1;
+      if (i >= 20 && i < 200 && j < 30) d.cells[k] = io::CellClass::kFree;
+    }
+  d.title = "two halves";
+  d.pixels_per_metre = 20.0;
+  return d;
+}
+
+TEST(Render, ScaleBarIsARoundLengthNearAFifthOfTheWidth) {
+  for (const double w : {0.7, 3.0, 13.0, 51.0, 130.0, 255.0, 999.0, 4321.0}) {
+    const double s = io::scale_bar_length(w);
+    const double mant = s / std::pow(10.0, std::floor(std::log10(s) + 1e-9));
+    EXPECT_TRUE(std::abs(mant - 1) < 1e-9 || std::abs(mant - 2) < 1e-9 || std::abs(mant - 5) < 1e-9)
+        << w << " -> " << s;
+    EXPECT_LT(std::abs(std::log(s / (w / 5))), std::log(2.5)) << w << " -> " << s;
+  }
+}
+
+TEST(Render, ReachableFreeUnreachableAndObstacleShadesAndALegend) {
+  io::MapDrawing d = two_halves();
+  io::MapLayout L;
+  auto png = io::render_map_png(d, &L);
+  ASSERT_TRUE(png.ok()) << png.status().message();
+  const Image im = decode(*png);
+  ASSERT_EQ(im.w, L.width);
+  ASSERT_EQ(im.h, L.height);
+  auto shade = [&](double x, double y) {
+    const auto [px, py] = L.pixel({x, y});
+    return im.at(static_cast<int>(px), static_cast<int>(py));
+  };
+  EXPECT_EQ(shade(1.0, 10.0), kDark);    // obstacle
+  EXPECT_EQ(shade(10.0, 10.0), kWhite);  // reachable, room to stop
+  EXPECT_EQ(shade(10.0, 1.5), kBlue);    // reachable, pass only
+  EXPECT_EQ(shade(30.0, 10.0), kBeige);  // standable, but cut off from the start
+  // The legend band under the map holds a swatch of each shade.
+  ASSERT_GT(L.height, L.legend_top + 10);
+  int beige = 0, blue = 0, dark = 0;
+  for (int y = L.legend_top; y < L.height; ++y)
+    for (int x = 0; x < L.width; ++x) {
+      beige += im.at(x, y) == kBeige;
+      blue += im.at(x, y) == kBlue;
+      dark += im.at(x, y) == kDark;
+    }
+  EXPECT_GT(beige, 50);
+  EXPECT_GT(blue, 50);
+  EXPECT_GT(dark, 50);
+  // The title band has text in it.
+  int ink = 0;
+  for (int y = 0; y < L.map_top; ++y)
+    for (int x = 0; x < L.width; ++x) ink += (im.at(x, y) & 0xff) < 128;
+  EXPECT_GT(ink, 20);
+  // Without reachability the beige shade is nowhere: it means "not reachable".
+  d.reachable.clear();
+  io::MapLayout L2;
+  const Image plain = decode(*io::render_map_png(d, &L2));
+  int beige2 = 0;
+  for (auto p : plain.px) beige2 += p == kBeige;
+  EXPECT_EQ(beige2, 0);
+}
+
+TEST(Render, TheViewCropsThePictureAndTheScaleBarFollowsIt) {
+  io::MapDrawing d = two_halves();
+  io::MapLayout whole;
+  ASSERT_TRUE(io::render_map_png(d, &whole).ok());
+  EXPECT_NEAR(whole.view.width(), 40.0, 1e-9);
+  d.view = io::Rect{{25.0, 5.0}, {55.0, 15.0}};  // clipped to the grid: 25..40 x 5..15
+  io::MapLayout L;
+  auto png = io::render_map_png(d, &L);
+  ASSERT_TRUE(png.ok());
+  EXPECT_NEAR(L.view.min.x(), 25.0, 1e-9);
+  EXPECT_NEAR(L.view.max.x(), 40.0, 1e-9);
+  EXPECT_NEAR(L.view.height(), 10.0, 1e-9);
+  EXPECT_EQ(L.map_width, static_cast<int>(std::ceil(15.0 * L.pixels_per_metre)));
+  const Image im = decode(*png);
+  // Only the cut-off half is in view: no obstacle or reachable shade in the map area.
+  for (int y = L.map_top; y < L.map_top + L.map_height; ++y)
+    for (int x = 0; x < L.map_width; ++x) ASSERT_EQ(im.at(x, y), kBeige) << x << ", " << y;
+  EXPECT_NEAR(L.scale_bar_m, io::scale_bar_length(L.width / L.pixels_per_metre), 1e-12);
+  EXPECT_NEAR(L.scale_bar_px, L.scale_bar_m * L.pixels_per_metre, 1.0);
+}
+
+TEST(Render, LabelsOfCloseStopsAndPoisDoNotOverlap) {
+  io::MapDrawing d = two_halves();
+  for (int k = 0; k < 12; ++k) {
+    d.stops.push_back({10.0 + 0.15 * k, 10.0 + 0.1 * (k % 3)});
+    d.pois.push_back({Vec2d(10.2 + 0.2 * k, 10.4), "poi-" + std::to_string(k), k % 2 == 0});
+  }
+  io::MapLayout L;
+  ASSERT_TRUE(io::render_map_png(d, &L).ok());
+  EXPECT_EQ(static_cast<int>(L.labels.size()) + L.labels_dropped, 24);
+  EXPECT_GE(L.labels.size(), 12u);  // the stops at least find room around them
+  for (std::size_t a = 0; a < L.labels.size(); ++a)
+    for (std::size_t b = a + 1; b < L.labels.size(); ++b) {
+      const auto& p = L.labels[a];
+      const auto& q = L.labels[b];
+      const bool overlap = p[0] < q[2] && q[0] < p[2] && p[1] < q[3] && q[1] < p[3];
+      EXPECT_FALSE(overlap) << "labels " << a << " and " << b;
+    }
+}
+
+TEST(Render, MapJobPictureIsCroppedToTheWorkAreaByDefault) {
+  // A 60 x 60 m floor with a post; the start and two POIs in one corner.
+  test::TempDir tmp;
+  std::string xyz;
+  for (double x = 0; x <= 60.0; x += 0.2)
+    for (double y = 0; y <= 60.0; y += 0.2)
+      xyz += std::to_string(x) + " " + std::to_string(y) + " 0\n";
+  for (double z = 0.1; z < 2.0; z += 0.1) xyz += "8 8 " + std::to_string(z) + "\n";
+  test::write_bytes(tmp.file("floor.xyz"), xyz);
+  test::write_bytes(tmp.file("s.yaml"),
+                    "format: scantour-scenario/1\nname: corner\nstart: {x: 5, y: 5, yaw: 0}\n"
+                    "pois:\n  - {id: a, x: 10, y: 6, z: 1}\n  - {id: b, x: 7, y: 11, z: 1}\n"
+                    "map: {resolution: 0.2}\n");
+  auto sc = io::read_scenario(tmp.file("s.yaml"));
+  ASSERT_TRUE(sc.ok()) << sc.status().message();
+  planner::MapJobOptions mo;
+  mo.viewpoints = false;
+  auto job = planner::run_map_job(tmp.file("floor.xyz"), *sc, mo);
+  ASSERT_TRUE(job.ok()) << job.status().message();
+  const io::MapDrawing d = planner::map_drawing(*job);
+  ASSERT_TRUE(d.view.has_value());
+  // The work area spans x 5..10, y 5..11; with its margin it stays far inside the 60 m floor.
+  EXPECT_LE(d.view->min.x(), 5.0);
+  EXPECT_LE(d.view->min.y(), 5.0);
+  EXPECT_GE(d.view->max.x(), 10.0);
+  EXPECT_GE(d.view->max.y(), 11.0);
+  EXPECT_LT(d.view->width(), 20.0);
+  EXPECT_LT(d.view->height(), 20.0);
+  EXPECT_FALSE(d.reachable.empty());
+  io::MapLayout L;
+  ASSERT_TRUE(io::render_map_png(d, &L).ok());
+  EXPECT_LT(L.view.width(), 20.0);
+  planner::PictureOptions whole;
+  whole.whole_map = true;
+  const io::MapDrawing w = planner::map_drawing(*job, {}, {}, whole);
+  EXPECT_FALSE(w.view.has_value());
+  io::MapLayout LW;
+  ASSERT_TRUE(io::render_map_png(w, &LW).ok());
+  EXPECT_GT(LW.view.width(), 55.0);
+}
+
+}  // namespace
+}  // namespace scantour

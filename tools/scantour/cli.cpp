@@ -1,0 +1,56 @@
+// The options that several subcommands share (cli.hpp).
+
+#include "cli.hpp"
+
+namespace scantour::cli {
+
+void add_clean_flags(CLI::App& app, CleanFlags& f) {
+  app.add_option("--crop", f.crop, "Keep points inside xmin,ymin,zmin,xmax,ymax,zmax (scan frame)")
+      ->delimiter(',')
+      ->expected(6);
+  app.add_option("--range-origin", f.range_origin,
+                 "Sensor position x,y,z for --min-range and --max-range (default 0,0,0)")
+      ->delimiter(',')
+      ->expected(3);
+  app.add_option("--min-range", f.min_range,
+                 "Drop points nearer than this to the range origin (m)");
+  app.add_option("--max-range", f.max_range,
+                 "Drop points further than this from the range origin (m)");
+  app.add_option("--voxel", f.voxel, "Downsample to one centroid per voxel of this edge (m)");
+}
+
+cloud::CleanOptions clean_options(const CleanFlags& f) {
+  cloud::CleanOptions opt;
+  if (f.crop.size() == 6) {
+    Box3d b;
+    b.min = Vec3d(f.crop[0], f.crop[1], f.crop[2]);
+    b.max = Vec3d(f.crop[3], f.crop[4], f.crop[5]);
+    opt.crop = b;
+  }
+  if (f.range_origin.size() == 3)
+    opt.range_origin = Vec3d(f.range_origin[0], f.range_origin[1], f.range_origin[2]);
+  if (f.range_origin.empty() && (f.min_range > 0.0 || std::isfinite(f.max_range)))
+    opt.range_origin = Vec3d::Zero();  // a single sweep: the sensor sits at the file's origin
+  opt.min_range = f.min_range;
+  opt.max_range = f.max_range;
+  opt.voxel_size = f.voxel;
+  return opt;
+}
+
+void add_scan_args(CLI::App& app, ScanArgs& a, bool scenario_required,
+                   const std::string& scenario_help, const std::string& output_help) {
+  app.add_option("scan", a.scan, "Point cloud or OctoMap .bt file")->required();
+  auto* sc = app.add_option("--scenario", a.scenario, scenario_help);
+  if (scenario_required) sc->required();
+  app.add_option("-o,--output", a.out_dir, output_help)->required();
+  app.add_option("--resolution", a.resolution,
+                 "Octree and grid resolution in m (default: the scenario's)")
+      ->check(CLI::NonNegativeNumber);
+  add_clean_flags(app, a.clean);
+  app.add_flag("--whole-map", a.whole_map,
+               "Draw the whole map in the pictures (default: the work area, i.e. the POIs, the "
+               "start and the drive, with a margin)");
+  app.add_flag("--overwrite", a.overwrite, "Replace files of the same name in the folder");
+}
+
+}  // namespace scantour::cli
