@@ -289,6 +289,7 @@ void draw_triangle(cairo_t* c, double x, double y, double r) {
 }
 
 void draw_stop_disc(cairo_t* c, double x, double y, const std::string& label) {
+  cairo_new_path(c);  // no line from where the last text ended
   cairo_set_source_rgb(c, 0.1, 0.1, 0.1);
   cairo_arc(c, x, y, 9, 0, 2 * M_PI);
   cairo_fill(c);
@@ -300,6 +301,7 @@ void draw_stop_disc(cairo_t* c, double x, double y, const std::string& label) {
 }
 
 void draw_start(cairo_t* c, double x, double y, double yaw) {
+  cairo_new_path(c);
   cairo_set_source_rgb(c, 0.1, 0.2, 0.7);
   cairo_arc(c, x, y, 6, 0, 2 * M_PI);
   cairo_fill(c);
@@ -389,9 +391,11 @@ void overlays(cairo_t* c, const MapDrawing& d, Canvas& cv) {
   // other, else moved aside with a leader line, else a dot without its number.
   cairo_set_font_size(c, 12);
   int dropped = 0;
-  const double offsets[][2] = {{0, 0},    {22, 0},    {-22, 0}, {0, -22},  {0, 22},
-                               {16, -16}, {-16, -16}, {16, 16}, {-16, 16}, {34, 0},
-                               {-34, 0},  {0, -34},   {0, 34}};
+  // Candidate places: on the stop, then rings of 12 around it, nearest first.
+  std::vector<std::array<double, 2>> offsets = {{0.0, 0.0}};
+  for (const double r : {22.0, 34.0, 46.0, 58.0})
+    for (int k = 0; k < 12; ++k)
+      offsets.push_back({r * std::cos(k * M_PI / 6), -r * std::sin(k * M_PI / 6)});
   for (std::size_t k = 0; k < d.stops.size(); ++k) {
     const double x = px(d.stops[k]), y = py(d.stops[k]);
     bool placed = false;
@@ -415,6 +419,7 @@ void overlays(cairo_t* c, const MapDrawing& d, Canvas& cv) {
     }
     if (!placed) {
       cairo_set_source_rgb(c, 0.1, 0.1, 0.1);
+      cairo_new_path(c);
       cairo_arc(c, x, y, 4, 0, 2 * M_PI);
       cairo_fill(c);
       ++dropped;
@@ -444,8 +449,17 @@ void overlays(cairo_t* c, const MapDrawing& d, Canvas& cv) {
       } else {
         cairo_set_source_rgb(c, 0.75, 0.05, 0.05);
       }
+      // A white halo keeps the name readable over dark cells.
       cairo_move_to(c, q[0], q[1]);
-      cairo_show_text(c, p.id.c_str());
+      cairo_text_path(c, p.id.c_str());
+      cairo_pattern_t* ink = cairo_get_source(c);
+      cairo_pattern_reference(ink);
+      cairo_set_source_rgb(c, 1, 1, 1);
+      cairo_set_line_width(c, 3);
+      cairo_stroke_preserve(c);
+      cairo_set_source(c, ink);
+      cairo_pattern_destroy(ink);
+      cairo_fill(c);
       taken.push_back(box);
       L.labels.push_back({box.x0, box.y0, box.x1, box.y1});
       placed = true;
@@ -492,6 +506,7 @@ void overlays(cairo_t* c, const MapDrawing& d, Canvas& cv) {
   cairo_stroke(c);
   for (const auto& it : cv.legend) {
     const double x = it.x, y = it.y, cx = x + 9;
+    cairo_new_path(c);  // no line from where the last label ended
     switch (it.symbol) {
       case Symbol::kSwatch:
         set_rgb(c, it.rgb);

@@ -308,8 +308,11 @@ io::MapDrawing map_drawing(const MapJob& job, const std::vector<PathPose>& drive
     d.subtitle = std::to_string(job.viewpoints->viewpoints.size()) + " viewpoints, " +
                  std::to_string(job.scenario.pois.size() - job.viewpoints->unobserved.size()) +
                  " of " + std::to_string(job.scenario.pois.size()) + " POIs observable";
-  } else if (job.has_scenario && !job.start_suggestions.empty()) {
-    d.subtitle = "the start is not on navigable ground: no viewpoints";
+  } else if (job.has_scenario && d.reachable.empty()) {
+    d.subtitle = job.start_suggestions.empty()
+                     ? "the start is not on navigable ground, and no cell is for this vehicle"
+                     : "the start is not on navigable ground: the rings are the nearest cells "
+                       "that are";
   }
   d.drive = drive;
   d.stops = stops;

@@ -139,11 +139,11 @@ const std::string kDs = std::string(SCANTOUR_SOURCE_DIR) + "/datasets/";
 
 TEST(Cli, UsageErrorsCarryThePrefixAndAHint) {
   test::TempDir tmp;
-  for (const std::string args :
+  for (const std::string& args :
        {std::string("plan"), "map " + kDs + "cross-room.ply -o " + tmp.file("m") + " --voxel -1",
         "plan " + kDs + "cross-room.ply --scenario " + kDs + "cross-room.scenario.yaml -o " +
             tmp.file("p") + " --crop 1,2,3",
-        "info --no-such-flag x.pcd"}) {
+        std::string("info --no-such-flag x.pcd")}) {
     auto r = run(args, tmp);
     EXPECT_EQ(r.code, 2) << args;
     EXPECT_EQ(r.err.rfind("scantour: error: ", 0), 0u) << args << ": " << r.err;
@@ -173,7 +173,7 @@ TEST(Cli, AStartOffNavigableGroundStillWritesTheMapsAndNamesWhereToStart) {
   yaml.replace(at, std::string("start: {x: 0.0, y: -8.5").size(), "start: {x: 0.0, y: 0.0");
   test::write_bytes(tmp.file("wall.yaml"), yaml);
   const std::string scan = kDs + "cross-room.ply";
-  for (const std::string cmd : {"map", "plan"}) {
+  for (const std::string& cmd : {std::string("map"), std::string("plan")}) {
     const std::string out = tmp.file(cmd);
     auto r = run(cmd + " " + scan + " --scenario " + tmp.file("wall.yaml") + " -o " + out, tmp);
     EXPECT_EQ(r.code, 1) << cmd << ": " << r.err;
@@ -233,7 +233,9 @@ TEST(Cli, PlanTakesTheFiltersAndReportsProgressAndTheProofStage) {
   for (const char* k : {"load", "octree", "navigability", "visibility", "tour", "proof", "drive"})
     EXPECT_TRUE(t.contains(k)) << k;
   const auto plan = nlohmann::json::parse(test::read_bytes(tmp.file("p/plan.json")));
-  if (plan["proof"]["ran"].get<bool>()) EXPECT_GT(t["proof"].get<double>(), 0.0);
+  if (plan["proof"]["ran"].get<bool>()) {
+    EXPECT_GT(t["proof"].get<double>(), 0.0);
+  }
   EXPECT_LE(t["tour"].get<double>() + t["proof"].get<double>(), t["total"].get<double>() + 1e-9);
   EXPECT_TRUE(std::filesystem::exists(tmp.file("p/plan.png")));
 }

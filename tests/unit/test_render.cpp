@@ -157,7 +157,14 @@ TEST(Render, LabelsOfCloseStopsAndPoisDoNotOverlap) {
   io::MapLayout L;
   ASSERT_TRUE(io::render_map_png(d, &L).ok());
   EXPECT_EQ(static_cast<int>(L.labels.size()) + L.labels_dropped, 24);
-  EXPECT_GE(L.labels.size(), 12u);  // the stops at least find room around them
+  EXPECT_GE(L.labels.size(), 12u);  // half of them at least find room around the cluster
+  // A few close stops all keep their numbers, moved aside.
+  io::MapDrawing few = two_halves();
+  for (int k = 0; k < 3; ++k) few.stops.push_back({20.0 + 0.3 * k, 10.0});
+  io::MapLayout LF;
+  ASSERT_TRUE(io::render_map_png(few, &LF).ok());
+  EXPECT_EQ(LF.labels.size(), 3u);
+  EXPECT_EQ(LF.labels_dropped, 0);
   for (std::size_t a = 0; a < L.labels.size(); ++a)
     for (std::size_t b = a + 1; b < L.labels.size(); ++b) {
       const auto& p = L.labels[a];
@@ -171,10 +178,10 @@ TEST(Render, MapJobPictureIsCroppedToTheWorkAreaByDefault) {
   // A 60 x 60 m floor with a post; the start and two POIs in one corner.
   test::TempDir tmp;
   std::string xyz;
-  for (double x = 0; x <= 60.0; x += 0.2)
-    for (double y = 0; y <= 60.0; y += 0.2)
-      xyz += std::to_string(x) + " " + std::to_string(y) + " 0\n";
-  for (double z = 0.1; z < 2.0; z += 0.1) xyz += "8 8 " + std::to_string(z) + "\n";
+  auto at = [](int k) { return std::to_string(0.1 + 0.2 * k); };  // voxel centres
+  for (int i = 0; i < 300; ++i)
+    for (int j = 0; j < 300; ++j) xyz += at(i) + " " + at(j) + " 0.1\n";
+  for (int k = 1; k < 10; ++k) xyz += "8.1 8.1 " + at(k) + "\n";
   test::write_bytes(tmp.file("floor.xyz"), xyz);
   test::write_bytes(tmp.file("s.yaml"),
                     "format: scantour-scenario/1\nname: corner\nstart: {x: 5, y: 5, yaw: 0}\n"
