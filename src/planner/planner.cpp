@@ -470,7 +470,8 @@ io::MapDrawing plan_drawing(const Plan& plan, const planner::MapJob& job,
   sub << std::fixed << std::setprecision(1) << "tour " << tour::to_string(plan.tour_status);
   if (plan.tour_status != tour::TourStatus::kInfeasible)
     sub << (plan.tour_status == tour::TourStatus::kOptimal && plan.proved ? " (proved)" : "")
-        << ", bound " << plan.bound << ", gap " << 100.0 * plan.gap << "%";
+        << ", cost " << plan.cost << ", bound " << plan.bound << " (gap " << 100.0 * plan.gap
+        << "%)";
   sub << "; " << n - std::min(n, plan.unobserved.size()) << " of " << n << " POIs observed; "
       << plan.method << ", seed " << plan.seed;
   d.title = title.str();

@@ -242,3 +242,24 @@ TEST(Cli, PlanTakesTheFiltersAndReportsProgressAndTheProofStage) {
 
 }  // namespace
 }  // namespace scantour
+
+namespace scantour {
+namespace {
+
+TEST(Cli, BenchPaperTakesOverwriteAndKeepsAUsersFileWithoutIt) {
+  test::TempDir tmp;
+  std::filesystem::create_directories(tmp.file("out"));
+  test::write_bytes(tmp.file("out/paper_bench.json"), "mine\n");
+  // Refused before any work: the user's file stays as it was.
+  auto r = test::run_cli("bench paper -o " + tmp.file("out") + " --no-histogram", tmp);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("--overwrite"), std::string::npos) << r.err;
+  EXPECT_EQ(test::read_bytes(tmp.file("out/paper_bench.json")), "mine\n");
+  EXPECT_FALSE(std::filesystem::exists(tmp.file("out/cross-room-ours.png")));
+  auto h = test::run_cli("bench --help", tmp);
+  EXPECT_EQ(h.code, 0);
+  EXPECT_NE(h.out.find("--overwrite"), std::string::npos) << h.out;
+}
+
+}  // namespace
+}  // namespace scantour
