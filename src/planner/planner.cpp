@@ -236,21 +236,39 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
     // Progress within the stage, at most ten reports a second: the phase's share mapped onto
     // the stage (descent, rounds to 55%, refinement with real arcs to 100%).
     auto last = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+    // Each phase's share done is the larger of its own measure (rounds, real arcs of the
+    // budget) and its time of the time it may still take; the seconds left are the phase's
+    // time so far scaled by its share left, capped by the stage's time limit.
+    std::string phase_now;
+    auto phase_t0 = std::chrono::steady_clock::now();
     so.progress = [&](const tour::SearchProgress& sp) {
       const auto now = std::chrono::steady_clock::now();
-      if (now - last < std::chrono::milliseconds(100)) return;
-      last = now;
       const std::string phase = sp.phase;
+      if (phase != phase_now) {
+        phase_now = phase;
+        phase_t0 = now;
+      } else if (now - last < std::chrono::milliseconds(100)) {
+        return;
+      }
+      last = now;
+      const double in_phase = since(phase_t0);
+      const double budget_left = tour_stop.remaining_seconds().value_or(INFINITY);
+      double pf = sp.fraction;
+      if (phase == "refine" && std::isfinite(budget_left) && in_phase + budget_left > 0)
+        pf = std::max(pf, in_phase / (in_phase + budget_left));
       const double f = phase == "descent"  ? 0.0
-                       : phase == "rounds" ? 0.05 + 0.5 * sp.fraction
-                                           : 0.55 + 0.45 * sp.fraction;
+                       : phase == "rounds" ? 0.05 + 0.5 * pf
+                                           : 0.55 + 0.45 * pf;
       ProgressReport r;
       r.stage = "tour";
       r.stage_fraction = f;
       r.fraction = 0.3 + 0.45 * f;
-      const double elapsed = since(t_tour);
-      const double budget_left = std::max(0.0, options_.tour_seconds - elapsed);
-      r.seconds_left = f > 0.02 ? std::min(budget_left, elapsed * (1.0 - f) / f) : budget_left;
+      // The rounds leave the refinement at least half the time that is left.
+      const double phase_left = phase == "rounds" ? 0.5 * budget_left : budget_left;
+      if (phase != "descent")
+        r.seconds_left = pf > 0.02 && in_phase > 0.2
+                             ? std::min(phase_left, in_phase * (1.0 - pf) / pf)
+                             : phase_left;
       std::ostringstream d;
       d << std::fixed << std::setprecision(1);
       if (phase == "rounds") {
@@ -276,21 +294,27 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
       t_proof = std::chrono::steady_clock::now();
       tour::ExhaustiveOptions eo;
       auto last_proof = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+      const std::size_t proof_arcs0 = cache_->planned();
       eo.progress = [&](std::size_t steps, std::size_t tours) {
         const auto now = std::chrono::steady_clock::now();
         if (now - last_proof < std::chrono::milliseconds(100)) return;
         last_proof = now;
-        ProgressReport r;
-        r.stage = "proof";
-        r.stage_fraction =
-            std::min(1.0, static_cast<double>(steps) /
-                              static_cast<double>(std::max<std::size_t>(1, options_.prove_steps)));
-        r.fraction = 0.75 + 0.13 * r.stage_fraction;
+        // The share done: the largest of steps, new arcs and time, each of its budget.
         const double elapsed = since(*t_proof);
         const double left = tour_stop.remaining_seconds().value_or(INFINITY);
-        const double f = r.stage_fraction;
-        r.seconds_left = f > 0.02 ? std::min(left, elapsed * (1.0 - f) / f) : left;
-        r.detail = std::to_string(steps) + " steps, " + std::to_string(tours) + " tours checked";
+        auto share = [](double used, double budget) {
+          return budget > 0 ? std::min(1.0, used / budget) : 0.0;
+        };
+        double f = share(static_cast<double>(steps), static_cast<double>(options_.prove_steps));
+        f = std::max(f, share(static_cast<double>(cache_->planned() - proof_arcs0),
+                              static_cast<double>(options_.prove_arcs)));
+        if (std::isfinite(left)) f = std::max(f, share(elapsed, elapsed + left));
+        ProgressReport r;
+        r.stage = "proof";
+        r.stage_fraction = f;
+        r.fraction = 0.75 + 0.13 * f;
+        r.seconds_left = f > 0.02 && elapsed > 0.2 ? std::min(left, elapsed * (1.0 - f) / f) : left;
+        r.detail = std::to_string(steps) + " steps, " + std::to_string(tours) + " tours";
         report(r);
       };
       eo.incumbent = t.nodes;

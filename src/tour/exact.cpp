@@ -72,6 +72,7 @@ Tour exhaustive(CoverageProblem& p, const ExhaustiveOptions& opt, const StopCond
     }
     return worst;
   };
+  std::size_t arcs_told = p.arcs->planned();  // progress: told again once an arc is planned
   // Depth first over sequences; each node must observe something new.
   std::function<void(int, double, double, const Bits&)> dfs = [&](int at, double yaw, double g,
                                                                   const Bits& cov) {
@@ -80,7 +81,10 @@ Tour exhaustive(CoverageProblem& p, const ExhaustiveOptions& opt, const StopCond
       stopped = true;
       return;
     }
-    if (opt.progress && (steps & 16383u) == 0) opt.progress(steps, tours);
+    if (opt.progress && ((steps & 1023u) == 0 || p.arcs->planned() != arcs_told)) {
+      arcs_told = p.arcs->planned();
+      opt.progress(steps, tours);
+    }
     if (cov == target) {
       const Arc back = p.arcs->arc(at, yaw, 0);
       if (!back.exists()) return;

@@ -202,6 +202,11 @@ class Refiner {
   Tour run(const std::vector<int>& nodes, std::size_t arc_budget, const StopCondition& stop,
            bool& finished) {
     const std::size_t arcs0 = p_.arcs->planned();
+    if (progress_ && *progress_) {  // planning every leg of the tour first may take a while
+      SearchProgress sp;
+      sp.phase = "refine";
+      (*progress_)(sp);
+    }
     Tour best = evaluate(p_, nodes);
     finished = false;
     std::vector<char> looked(p_.arcs->size(), 0);

@@ -56,7 +56,7 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
         line << sep << "about " << std::lround(*r.seconds_left) << " s left";
         sep = ", ";
       }
-      if (!r.detail.empty()) line << sep << "(" << r.detail << ")";
+      if (!r.detail.empty()) line << " (" << r.detail << ")";
       std::string text = line.str();
       if (text.size() > 78) text.resize(78);
       std::cerr << "\r" << std::left << std::setw(78) << text << std::flush;

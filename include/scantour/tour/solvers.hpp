@@ -42,8 +42,8 @@ struct ExhaustiveOptions {
   /// Stop (as the stop condition would) once this many arcs have been planned by the search:
   /// a deterministic bound on its work where arcs are dear.
   std::size_t max_new_arcs = std::numeric_limits<std::size_t>::max();
-  /// Told the search steps taken and the complete tours checked so far, every 16,384 steps, on
-  /// the calling thread (keep it cheap). Not called when empty.
+  /// Told the search steps taken and the complete tours checked so far, every 1,024 steps and after
+  /// each new arc, on the calling thread (keep it cheap). Not called when empty.
   std::function<void(std::size_t steps, std::size_t tours)> progress;
 };
 
