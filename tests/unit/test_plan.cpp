@@ -207,7 +207,9 @@ struct RealScan {
   std::optional<double> resolution;
 };
 
-void PrintTo(const RealScan& rs, std::ostream* os) { *os << rs.name; }
+void PrintTo(const RealScan& rs, std::ostream* os) {
+  *os << rs.name;
+}
 
 class RealScanPlan : public ::testing::TestWithParam<RealScan> {};
 
@@ -282,6 +284,109 @@ TEST(Plan, OptionsAreValidated) {
   po = {};
   po.arc_seconds = -1;
   EXPECT_NE(po.validate().message().find("arc_seconds"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace scantour
+
+namespace scantour {
+namespace {
+
+TEST(Plan, ProgressReportsRiseToDoneAndCancelStopsThePlan) {
+  auto sc = io::read_scenario(ds("nine-rooms.scenario.yaml"));
+  ASSERT_TRUE(sc.ok());
+  Planner planner(*sc, PlannerOptions{});
+  std::vector<ProgressReport> seen;
+  planner.set_progress_report([&](const ProgressReport& r) {
+    seen.push_back(r);
+    return true;
+  });
+  auto plan = planner.plan(ds("nine-rooms.ply"));
+  ASSERT_TRUE(plan.ok()) << plan.status().message();
+  ASSERT_FALSE(seen.empty());
+  for (std::size_t k = 1; k < seen.size(); ++k) {
+    EXPECT_GE(seen[k].fraction, seen[k - 1].fraction) << seen[k].stage;
+    EXPECT_GE(seen[k].stage_fraction, 0.0);
+    EXPECT_LE(seen[k].stage_fraction, 1.0);
+  }
+  EXPECT_EQ(seen.back().stage, "done");
+  EXPECT_DOUBLE_EQ(seen.back().fraction, 1.0);
+  std::set<std::string> stages;
+  for (const auto& r : seen) stages.insert(r.stage);
+  for (const char* s : {"load", "map", "visibility", "tour", "drive", "done"})
+    EXPECT_TRUE(stages.count(s)) << s;
+  EXPECT_EQ(stages.count("proof") > 0, plan->proof_ran);
+  // Within the tour stage the search itself reports (a detail line, a time estimate).
+  EXPECT_TRUE(std::any_of(seen.begin(), seen.end(), [](const ProgressReport& r) {
+    return r.stage == "tour" && !r.detail.empty() && r.seconds_left.has_value();
+  }));
+  if (plan->proof_ran) {
+    EXPECT_GT(plan->seconds.proof, 0.0);
+  }
+  EXPECT_LE(plan->seconds.tour + plan->seconds.proof, plan->seconds.total);
+
+  // Returning false from inside the tour stage cancels the plan.
+  Planner stopped(*sc, PlannerOptions{});
+  stopped.set_progress_report([](const ProgressReport& r) { return r.stage != "tour"; });
+  auto none = stopped.plan(ds("nine-rooms.ply"));
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.status().message().find("cancelled"), std::string::npos);
+}
+
+TEST(Plan, ACloudInMemoryPlansAsItsFileDoes) {
+  // The bundled file is `scantour dataset`'s output: generated in memory, the same plan.
+  const auto scene = synthetic::cross_room();
+  cloud::PointCloud c;
+  c.source = "cross-room.ply";
+  c.points = synthetic::sample_surfaces(scene);
+  for (const Vec3f& p : c.points) c.bounds.extend(p.cast<double>());
+  Planner mem(scene.scenario, PlannerOptions{});
+  auto a = mem.plan(c);
+  ASSERT_TRUE(a.ok()) << a.status().message();
+  Planner file(scene.scenario, PlannerOptions{});
+  auto b = file.plan(ds("cross-room.ply"));
+  ASSERT_TRUE(b.ok()) << b.status().message();
+  auto ja = nlohmann::json::parse(plan_json(*a, *mem.job()));
+  auto jb = nlohmann::json::parse(plan_json(*b, *file.job()));
+  ja.erase("scan");
+  jb.erase("scan");
+  EXPECT_EQ(ja, jb);
+  EXPECT_GT(a->stops.size(), 0u);
+}
+
+TEST(Plan, AStartOffNavigableGroundKeepsTheMapsInTheJob) {
+  auto sc = io::read_scenario(ds("cross-room.scenario.yaml"));
+  ASSERT_TRUE(sc.ok());
+  sc->start.x = 0.0;  // the crossing of the two walls
+  sc->start.y = 0.0;
+  Planner planner(*sc, PlannerOptions{});
+  auto plan = planner.plan(ds("cross-room.ply"));
+  ASSERT_FALSE(plan.ok());
+  EXPECT_NE(plan.status().message().find("nearest navigable cells"), std::string::npos)
+      << plan.status().message();
+  ASSERT_NE(planner.job(), nullptr);
+  const auto& job = *planner.job();
+  ASSERT_TRUE(job.grid.has_value());
+  EXPECT_FALSE(job.viewpoints.has_value());
+  ASSERT_FALSE(job.start_suggestions.empty());
+  // Every suggestion is a cell the vehicle can stand on, and the first is the nearest such.
+  const auto& g = *job.grid;
+  const Vec2d start(sc->start.x, sc->start.y);
+  for (const Vec2d& p : job.start_suggestions) {
+    const auto cell = g.geometry().cell_of(p.x(), p.y());
+    ASSERT_TRUE(cell);
+    EXPECT_TRUE(g.standable(cell->first, cell->second));
+    EXPECT_TRUE(g.passable(cell->first, cell->second));
+  }
+  double nearest = INFINITY;
+  for (int j = 0; j < g.geometry().height; ++j)
+    for (int i = 0; i < g.geometry().width; ++i)
+      if (g.standable(i, j) && g.passable(i, j))
+        nearest = std::min(nearest, (g.geometry().center(i, j) - start).norm());
+  EXPECT_NEAR((job.start_suggestions[0] - start).norm(), nearest, 1e-9);
+  const io::MapDrawing d = planner::map_drawing(job);
+  EXPECT_EQ(d.marks.size(), job.start_suggestions.size());
+  EXPECT_TRUE(d.reachable.empty());
 }
 
 }  // namespace
