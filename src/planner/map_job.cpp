@@ -332,7 +332,12 @@ io::MapDrawing map_drawing(const MapJob& job, const std::vector<PathPose>& drive
     if (drive.empty())
       for (const auto& v : d.views) add(v.position);
     const double margin = std::max(4.0, 0.1 * std::max(hi.x() - lo.x(), hi.y() - lo.y()));
-    d.view = io::Rect{lo - Vec2d::Constant(margin), hi + Vec2d::Constant(margin)};
+    io::Rect v{lo - Vec2d::Constant(margin), hi + Vec2d::Constant(margin)};
+    // A crop that would keep most of the map anyway only cuts its edges off: draw it whole.
+    const Vec2d g0(d.geo.x0, d.geo.y0);
+    const Vec2d g1 = g0 + Vec2d(d.geo.width, d.geo.height) * d.geo.resolution;
+    const Vec2d kept = v.max.cwiseMin(g1) - v.min.cwiseMax(g0);
+    if (kept.x() < 0.8 * (g1.x() - g0.x()) || kept.y() < 0.8 * (g1.y() - g0.y())) d.view = v;
   }
   const double gw = d.geo.width * d.geo.resolution, gh = d.geo.height * d.geo.resolution;
   const double extent =

@@ -78,7 +78,8 @@ MapJobRun run_map_job_partial(cloud::PointCloud cloud, const std::optional<Scena
 struct PictureOptions {
   /// Draw the whole map. By default a job with a scenario is drawn cropped to its work area:
   /// the POIs, the start, the drive and the stops (the viewpoints too when there is no drive),
-  /// with a margin of a tenth of the area's larger side and at least 4 m.
+  /// with a margin of a tenth of the area's larger side and at least 4 m; a map whose work area
+  /// covers 80% of its width and of its height is drawn whole.
   bool whole_map = false;
 };
 
