@@ -143,6 +143,7 @@ TEST(Cli, UsageErrorsCarryThePrefixAndAHint) {
        {std::string("plan"), "map " + kDs + "cross-room.ply -o " + tmp.file("m") + " --voxel -1",
         "plan " + kDs + "cross-room.ply --scenario " + kDs + "cross-room.scenario.yaml -o " +
             tmp.file("p") + " --crop 1,2,3",
+        "map " + kDs + "fr079-corridor/geb079.bt -o " + tmp.file("m") + " --voxel 0.2",
         std::string("info --no-such-flag x.pcd")}) {
     auto r = run(args, tmp);
     EXPECT_EQ(r.code, 2) << args;

@@ -37,6 +37,18 @@ cloud::CleanOptions clean_options(const CleanFlags& f) {
   return opt;
 }
 
+Status filters_apply(const ScanArgs& a) {
+  const CleanFlags& f = a.clean;
+  const bool any = !f.crop.empty() || !f.range_origin.empty() || f.min_range > 0.0 ||
+                   std::isfinite(f.max_range) || f.voxel > 0.0;
+  if (any && cloud::is_octomap_file(a.scan))
+    return Status::Invalid(
+        a.scan +
+        ": --crop, --range-origin, --min-range, --max-range and --voxel filter "
+        "point clouds; this is an OctoMap file (its voxels are used as they are)");
+  return Status::Ok();
+}
+
 void add_scan_args(CLI::App& app, ScanArgs& a, bool scenario_required,
                    const std::string& scenario_help, const std::string& output_help) {
   app.add_option("scan", a.scan, "Point cloud or OctoMap .bt file")->required();

@@ -62,6 +62,9 @@ struct ScanArgs {
   bool overwrite = false;
   bool whole_map = false;
 };
+/// The filters apply to point clouds only: an error naming the scan when one is given with an
+/// OctoMap file (a usage error), else ok.
+Status filters_apply(const ScanArgs& a);
 /// Registers them on `app`; the scenario is required when `scenario_required`.
 void add_scan_args(CLI::App& app, ScanArgs& a, bool scenario_required,
                    const std::string& scenario_help, const std::string& output_help);

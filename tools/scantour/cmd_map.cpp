@@ -22,6 +22,7 @@ int run(const MapOptions& o, const GlobalOptions& g) {
   opt.clean = clean_options(o.clean);
   if (auto s = opt.clean.validate(); !s.ok())
     return usage_error(g, s.with_context("options"), "map");
+  if (auto s = filters_apply(o); !s.ok()) return usage_error(g, s, "map");
   std::optional<Scenario> scenario;
   if (!o.scenario.empty()) {
     auto sc = io::read_scenario(o.scenario);

@@ -23,6 +23,7 @@ int run(const PathOptions& o, const GlobalOptions& g) {
   mo.clean = clean_options(o.clean);
   if (auto s = mo.clean.validate(); !s.ok())
     return usage_error(g, s.with_context("options"), "path");
+  if (auto s = filters_apply(o); !s.ok()) return usage_error(g, s, "path");
   auto sc = io::read_scenario(o.scenario);
   if (!sc.ok()) {
     report_error(g, sc.status());

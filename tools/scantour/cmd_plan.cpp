@@ -30,6 +30,7 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
   po.clean = clean_options(o.clean);
   if (auto s = po.clean.validate(); !s.ok())
     return usage_error(g, s.with_context("options"), "plan");
+  if (auto s = filters_apply(o); !s.ok()) return usage_error(g, s, "plan");
   auto sc = io::read_scenario(o.scenario);
   if (!sc.ok()) {
     report_error(g, sc.status());
