@@ -324,6 +324,18 @@ TEST(Plan, ProgressReportsRiseToDoneAndCancelStopsThePlan) {
     EXPECT_GT(plan->seconds.proof, 0.0);
   }
   EXPECT_LE(plan->seconds.tour + plan->seconds.proof, plan->seconds.total);
+  // plan.png's title: stops, length, status, gap.
+  const io::MapDrawing d = plan_drawing(*plan, *planner.job());
+  EXPECT_NE(d.title.find(std::to_string(plan->stops.size()) + " stops"), std::string::npos)
+      << d.title;
+  EXPECT_NE(d.title.find(plan->complete() ? "complete" : "partial"), std::string::npos) << d.title;
+  char length[32];
+  std::snprintf(length, sizeof length, "%.1f m", plan->length);
+  EXPECT_NE(d.title.find(length), std::string::npos) << d.title;
+  EXPECT_NE(d.subtitle.find(tour::to_string(plan->tour_status)), std::string::npos) << d.subtitle;
+  EXPECT_NE(d.subtitle.find("gap "), std::string::npos) << d.subtitle;
+  EXPECT_EQ(d.stops.size(), plan->stops.size());
+  EXPECT_FALSE(d.reachable.empty());
 
   // Returning false from inside the tour stage cancels the plan.
   Planner stopped(*sc, PlannerOptions{});
