@@ -270,11 +270,54 @@ struct PixelBox {
   }
 };
 
-bool free_at(const PixelBox& b, const std::vector<PixelBox>& taken, const MapLayout& L) {
-  if (b.x0 < 0 || b.y0 < L.map_top || b.x1 > L.map_width || b.y1 > L.map_top + L.map_height)
-    return false;
-  return std::none_of(taken.begin(), taken.end(), [&](const PixelBox& t) { return t.overlaps(b); });
-}
+/// The boxes labels must not cover, bucketed by 32-pixel tiles of the map area so that a test
+/// looks only at the boxes near it (thousands of POIs stay fast).
+class Taken {
+ public:
+  explicit Taken(const MapLayout& L)
+      : L_(L),
+        nx_(L.map_width / kTile + 1),
+        ny_(L.map_height / kTile + 1),
+        tiles_(static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_)) {}
+
+  /// Inside the map area and overlapping no box so far.
+  bool free_at(const PixelBox& b) const {
+    if (b.x0 < 0 || b.y0 < L_.map_top || b.x1 > L_.map_width || b.y1 > L_.map_top + L_.map_height)
+      return false;
+    bool clear = true;
+    visit(b, [&](std::size_t t) {
+      for (const int k : tiles_[t])
+        if (boxes_[static_cast<std::size_t>(k)].overlaps(b)) clear = false;
+    });
+    return clear;
+  }
+  void add(const PixelBox& b) {
+    const int k = static_cast<int>(boxes_.size());
+    boxes_.push_back(b);
+    visit(b, [&](std::size_t t) { tiles_[t].push_back(k); });
+  }
+
+ private:
+  static constexpr int kTile = 32;
+  template <class F>
+  void visit(const PixelBox& b, F&& f) const {
+    auto tile = [](double v, int n) {
+      return std::clamp(static_cast<int>(std::floor(v / kTile)), 0, n - 1);
+    };
+    const int i0 = tile(b.x0, nx_), i1 = tile(b.x1, nx_);
+    const int j0 = tile(b.y0 - L_.map_top, ny_), j1 = tile(b.y1 - L_.map_top, ny_);
+    if (b.x1 < 0 || b.x0 > L_.map_width || b.y1 < L_.map_top || b.y0 > L_.map_top + L_.map_height)
+      return;  // off the map: no label can meet it
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i)
+        f(static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) +
+          static_cast<std::size_t>(i));
+  }
+  const MapLayout& L_;
+  int nx_, ny_;
+  std::vector<std::vector<int>> tiles_;
+  std::vector<PixelBox> boxes_;
+};
 
 void set_rgb(cairo_t* c, const Rgb& rgb) {
   cairo_set_source_rgb(c, rgb.r / 255.0, rgb.g / 255.0, rgb.b / 255.0);
@@ -366,7 +409,7 @@ void overlays(cairo_t* c, const MapDrawing& d, Canvas& cv) {
     }
   }
   // What labels must not cover: the POIs' and the start's markers, then every placed label.
-  std::vector<PixelBox> taken;
+  Taken taken(L);
   for (const auto& p : d.pois) {
     if (p.observed) {
       cairo_set_source_rgb(c, 0.1, 0.65, 0.2);
@@ -385,7 +428,7 @@ void overlays(cairo_t* c, const MapDrawing& d, Canvas& cv) {
   if (d.start) {
     const Vec2d s(d.start->x, d.start->y);
     draw_start(c, px(s), py(s), d.start->yaw);
-    taken.push_back({px(s) - 7, py(s) - 7, px(s) + 7, py(s) + 7});
+    taken.add({px(s) - 7, py(s) - 7, px(s) + 7, py(s) + 7});
   }
   // Stops, numbered in the order they are visited: on the stop where the disc overlaps no
   // other, else moved aside with a leader line, else a dot without its number.
@@ -401,7 +444,7 @@ void overlays(cairo_t* c, const MapDrawing& d, Canvas& cv) {
     bool placed = false;
     for (const auto& o : offsets) {
       const PixelBox b{x + o[0] - 10, y + o[1] - 10, x + o[0] + 10, y + o[1] + 10};
-      if (!free_at(b, taken, L)) continue;
+      if (!taken.free_at(b)) continue;
       if (o[0] != 0 || o[1] != 0) {
         cairo_set_source_rgb(c, 0.1, 0.1, 0.1);
         cairo_set_line_width(c, 1.2);
@@ -412,7 +455,7 @@ void overlays(cairo_t* c, const MapDrawing& d, Canvas& cv) {
         cairo_fill(c);
       }
       draw_stop_disc(c, x + o[0], y + o[1], std::to_string(k + 1));
-      taken.push_back(b);
+      taken.add(b);
       L.labels.push_back({b.x0, b.y0, b.x1, b.y1});
       placed = true;
       break;
@@ -428,8 +471,7 @@ void overlays(cairo_t* c, const MapDrawing& d, Canvas& cv) {
   // POI names: beside the marker where they overlap nothing placed, else left out.
   for (const auto& p : d.pois) {
     const double b = 7;  // a disc marker's radius and a pixel
-    taken.push_back(
-        {px(p.position) - b, py(p.position) - b, px(p.position) + b, py(p.position) + b});
+    taken.add({px(p.position) - b, py(p.position) - b, px(p.position) + b, py(p.position) + b});
   }
   cairo_set_font_size(c, 13);
   for (const auto& p : d.pois) {
@@ -443,7 +485,7 @@ void overlays(cairo_t* c, const MapDrawing& d, Canvas& cv) {
     bool placed = false;
     for (const auto& q : cand) {
       const PixelBox box{q[0] - 1, q[1] - h - 1, q[0] + w + 1, q[1] + 3};
-      if (!free_at(box, taken, L)) continue;
+      if (!taken.free_at(box)) continue;
       if (p.observed) {
         cairo_set_source_rgb(c, 0.05, 0.45, 0.12);
       } else {
@@ -460,7 +502,7 @@ void overlays(cairo_t* c, const MapDrawing& d, Canvas& cv) {
       cairo_set_source(c, ink);
       cairo_pattern_destroy(ink);
       cairo_fill(c);
-      taken.push_back(box);
+      taken.add(box);
       L.labels.push_back({box.x0, box.y0, box.x1, box.y1});
       placed = true;
       break;

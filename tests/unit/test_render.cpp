@@ -174,6 +174,24 @@ TEST(Render, LabelsOfCloseStopsAndPoisDoNotOverlap) {
     }
 }
 
+TEST(Render, ThousandsOfPoisKeepTheirLabelsApart) {
+  io::MapDrawing d = two_halves();
+  d.pixels_per_metre = 100.0;  // POIs 50 x 30 pixels apart: many names fit, not all
+  for (int k = 0; k < 5000; ++k)
+    d.pois.push_back(
+        {Vec2d(2.5 + 0.5 * (k % 75), 0.5 + 0.3 * (k / 75)), "P" + std::to_string(k), true});
+  io::MapLayout L;
+  ASSERT_TRUE(io::render_map_png(d, &L).ok());
+  EXPECT_EQ(static_cast<int>(L.labels.size()) + L.labels_dropped, 5000);
+  EXPECT_GT(L.labels.size(), 1000u);
+  for (std::size_t a = 0; a < L.labels.size(); ++a)
+    for (std::size_t b = a + 1; b < L.labels.size(); ++b) {
+      const auto& p = L.labels[a];
+      const auto& q = L.labels[b];
+      ASSERT_FALSE(p[0] < q[2] && q[0] < p[2] && p[1] < q[3] && q[1] < p[3]) << a << ", " << b;
+    }
+}
+
 TEST(Render, MapJobPictureIsCroppedToTheWorkAreaByDefault) {
   // A 60 x 60 m floor with a post; the start and two POIs in one corner.
   test::TempDir tmp;
