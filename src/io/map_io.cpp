@@ -301,13 +301,13 @@ class Taken {
   static constexpr int kTile = 32;
   template <class F>
   void visit(const PixelBox& b, F&& f) const {
+    if (b.x1 < 0 || b.x0 > L_.map_width || b.y1 < L_.map_top || b.y0 > L_.map_top + L_.map_height)
+      return;  // off the map: no label can meet it
     auto tile = [](double v, int n) {
       return std::clamp(static_cast<int>(std::floor(v / kTile)), 0, n - 1);
     };
     const int i0 = tile(b.x0, nx_), i1 = tile(b.x1, nx_);
     const int j0 = tile(b.y0 - L_.map_top, ny_), j1 = tile(b.y1 - L_.map_top, ny_);
-    if (b.x1 < 0 || b.x0 > L_.map_width || b.y1 < L_.map_top || b.y0 > L_.map_top + L_.map_height)
-      return;  // off the map: no label can meet it
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i)
         f(static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) +
