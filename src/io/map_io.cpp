@@ -98,6 +98,7 @@ std::string metres(double m) {
 enum class Symbol {
   kSwatch,
   kPoi,
+  kPoiDriving,
   kPoiUnobserved,
   kDirect,
   kIndirect,
@@ -174,7 +175,11 @@ Status plan_canvas(const MapDrawing& d, Canvas& cv) {
     }
     const auto observed = std::count_if(d.pois.begin(), d.pois.end(),
                                         [](const MapDrawing::Poi& p) { return p.observed; });
-    if (observed > 0) items.push_back({Symbol::kPoi, {}, "POI"});
+    const auto driving = std::count_if(d.pois.begin(), d.pois.end(), [](const MapDrawing::Poi& p) {
+      return p.observed && p.seen_driving;
+    });
+    if (observed > driving) items.push_back({Symbol::kPoi, {}, "POI"});
+    if (driving > 0) items.push_back({Symbol::kPoiDriving, {}, "POI seen while driving"});
     if (observed < static_cast<std::ptrdiff_t>(d.pois.size()))
       items.push_back({Symbol::kPoiUnobserved, {}, "POI not observable"});
     const auto direct = std::count_if(d.views.begin(), d.views.end(),
@@ -410,8 +415,20 @@ void overlays(cairo_t* c, const MapDrawing& d, Canvas& cv) {
   }
   // What labels must not cover: the POIs' and the start's markers, then every placed label.
   Taken taken(L);
+  // Drive-by sight lines under the POI markers.
+  cairo_set_source_rgba(c, 0.0, 0.6, 0.65, 0.8);
+  cairo_set_line_width(c, 1.2);
+  for (const auto& [from, to] : d.sight_lines) {
+    cairo_move_to(c, px(from), py(from));
+    cairo_line_to(c, px(to), py(to));
+    cairo_stroke(c);
+    cairo_arc(c, px(from), py(from), 2.5, 0, 2 * M_PI);
+    cairo_fill(c);
+  }
   for (const auto& p : d.pois) {
-    if (p.observed) {
+    if (p.observed && p.seen_driving) {
+      cairo_set_source_rgb(c, 0.0, 0.6, 0.65);
+    } else if (p.observed) {
       cairo_set_source_rgb(c, 0.1, 0.65, 0.2);
     } else {
       cairo_set_source_rgb(c, 0.85, 0.1, 0.1);
@@ -559,9 +576,12 @@ void overlays(cairo_t* c, const MapDrawing& d, Canvas& cv) {
         cairo_stroke(c);
         break;
       case Symbol::kPoi:
+      case Symbol::kPoiDriving:
       case Symbol::kPoiUnobserved:
         if (it.symbol == Symbol::kPoi) {
           cairo_set_source_rgb(c, 0.1, 0.65, 0.2);
+        } else if (it.symbol == Symbol::kPoiDriving) {
+          cairo_set_source_rgb(c, 0.0, 0.6, 0.65);
         } else {
           cairo_set_source_rgb(c, 0.85, 0.1, 0.1);
         }

@@ -632,8 +632,23 @@ io::MapDrawing plan_drawing(const Plan& plan, const planner::MapJob& job,
     sub << (plan.tour_status == tour::TourStatus::kOptimal && plan.proved ? " (proved)" : "")
         << ", cost " << plan.cost << ", bound " << plan.bound << " (gap " << 100.0 * plan.gap
         << "%)";
-  sub << "; " << n - std::min(n, plan.unobserved.size()) << " of " << n << " POIs observed; "
-      << plan.method << ", seed " << plan.seed;
+  sub << "; " << n - std::min(n, plan.unobserved.size()) << " of " << n << " POIs observed";
+  if (plan.observe == ObserveMode::kDrive) {
+    // Drive-by: POIs seen from the drive in their own colour, with the line they were seen on.
+    std::unordered_map<std::string, std::size_t> at;
+    for (std::size_t k = 0; k < d.pois.size(); ++k) at.emplace(d.pois[k].id, k);
+    std::size_t driving = 0;
+    for (const auto& x : plan.observations) {
+      if (!x.while_driving) continue;
+      ++driving;
+      const auto it = at.find(x.poi);
+      if (it == at.end()) continue;
+      d.pois[it->second].seen_driving = true;
+      d.sight_lines.emplace_back((x.eye - o).head<2>(), d.pois[it->second].position);
+    }
+    sub << " (" << driving << " while driving)";
+  }
+  sub << "; " << plan.method << ", seed " << plan.seed;
   d.title = title.str();
   d.subtitle = sub.str();
   return d;

@@ -327,7 +327,7 @@ void PrintTo(const RealCase& c, std::ostream* os) {
 
 /// Points of the cloud on vertical structures (walls, poles, kerb faces) around `start`: the
 /// point's voxel has an occupied voxel above or below it and a free horizontal neighbour (a
-/// surface, not inside a solid), it lies 3 to 12 m from the start horizontally and 0.1 to 2.5 m
+/// surface, not inside a solid), it lies 3 to 40 m from the start horizontally and 0.1 to 2.5 m
 /// above the start's ground. One per (azimuth bin of 10 degrees, height band), the nearest to
 /// the start: deterministic, spread around the start. At most `max_pois`.
 std::vector<Vec3d> surface_pois(const planner::MapJob& job, const Vec2d& start, double ground,
@@ -337,7 +337,7 @@ std::vector<Vec3d> surface_pois(const planner::MapJob& job, const Vec2d& start, 
   for (const Vec3f& pf : job.cloud->points) {
     const Vec3d p = pf.cast<double>();
     const double r = (p.head<2>() - start).norm(), h = p.z() - ground;
-    if (r < 3.0 || r > 12.0 || h < 0.1 || h > 2.5) continue;
+    if (r < 3.0 || r > 40.0 || h < 0.1 || h > 2.5) continue;
     const density::VoxelIndex v = map.voxel_of(p);
     const bool vertical =
         map.is_occupied({v.x, v.y, v.z + 1}) || map.is_occupied({v.x, v.y, v.z - 1});
@@ -375,7 +375,7 @@ TEST_P(RealScanSurfacePois, ObservedWhereverTheVoxelMarchReachesTheirVoxel) {
   ASSERT_TRUE(job.ok()) << job.status().message();
   const auto& grid = *job->grid;
   const auto& geo = grid.geometry();
-  // The start: the standable cell of the largest passable component nearest the scanner (the
+  // The start: the standable cell nearest the scanner in the scanner's passable component (the
   // local origin of these scans is the sensor's frame or near it).
   std::map<int, std::size_t> sizes;
   for (int j = 0; j < geo.height; ++j)
@@ -384,10 +384,17 @@ TEST_P(RealScanSurfacePois, ObservedWhereverTheVoxelMarchReachesTheirVoxel) {
   if (sizes.empty())
     GTEST_SKIP() << "the navigability grid has no passable cell on this scan (the ground model "
                     "on sparse sweeps, issue 13 item 1): nothing to observe from";
-  const int comp = std::max_element(sizes.begin(), sizes.end(), [](auto& a, auto& b) {
-                     return a.second < b.second;
-                   })->first;
+  // The scanner's own piece of passable ground (the one nearest it), where a vehicle that
+  // scanned from there stands: with the ground model on sweeps it is the street around it.
   const Vec2d scanner = -job->origin.head<2>();
+  int comp = -1;
+  double cd = INFINITY;
+  for (int j = 0; j < geo.height; ++j)
+    for (int i = 0; i < geo.width; ++i)
+      if (grid.component(i, j) >= 0 && (geo.center(i, j) - scanner).norm() < cd) {
+        cd = (geo.center(i, j) - scanner).norm();
+        comp = grid.component(i, j);
+      }
   std::optional<std::pair<int, int>> sc;
   double sd = INFINITY;
   for (int j = 0; j < geo.height; ++j)

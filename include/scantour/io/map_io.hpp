@@ -52,6 +52,7 @@ struct MapDrawing {
     Vec2d position;
     std::string id;
     bool observed = true;
+    bool seen_driving = false;  ///< observed from the drive, not at a stop (drawn teal)
   };
   struct View {
     Vec2d position;
@@ -65,6 +66,8 @@ struct MapDrawing {
   std::vector<PathPose> drive;
   /// Stops of a plan, drawn as numbered discs in this order.
   std::vector<Vec2d> stops;
+  /// Sight lines of drive-by observations, from the drive to the POI (thin teal lines).
+  std::vector<std::pair<Vec2d, Vec2d>> sight_lines;
   /// Positions to point out, drawn as rings and named `marks_label` in the legend (e.g. the
   /// navigable cells nearest a start that is not on navigable ground).
   std::vector<Vec2d> marks;
