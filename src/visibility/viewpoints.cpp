@@ -250,6 +250,18 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
           pp.nearest_unreachable_seen = cell;
         }
       }
+      // Tight cells (the vehicle fits in some headings only) see a POI only when no open cell
+      // (room to stand in any heading) does: a drive to a tight cell is a hard manoeuvre, and
+      // open cells keep the tour's arcs cheap (issue 13's narrow streets need the tight ones).
+      auto open = [&](std::uint32_t c) {
+        const int ci = static_cast<int>(c % static_cast<std::uint32_t>(geo.width));
+        const int cj = static_cast<int>(c / static_cast<std::uint32_t>(geo.width));
+        return grid.clearance(ci, cj) >= grid.options().stand_radius;
+      };
+      if (std::any_of(pp.seen_by.begin(), pp.seen_by.end(), open))
+        pp.seen_by.erase(std::remove_if(pp.seen_by.begin(), pp.seen_by.end(),
+                                        [&](std::uint32_t c) { return !open(c); }),
+                         pp.seen_by.end());
     }
   };
   const auto t0 = std::chrono::steady_clock::now();
