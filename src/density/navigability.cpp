@@ -596,8 +596,9 @@ Result<NavigabilityGrid> NavigabilityGrid::build(const OccupancyMap& map,
   {
     const bool footprint = opt.vehicle_length > 0.0;
     const int discs =
-        footprint ? std::max(1, static_cast<int>(std::ceil(opt.vehicle_length / opt.vehicle_width)))
-                  : 0;
+        footprint
+            ? std::max(1, static_cast<int>(std::ceil(4.0 * opt.vehicle_length / opt.vehicle_width)))
+            : 0;
     const double spacing = footprint ? opt.vehicle_length / discs : 0.0;
     const double disc_radius = std::hypot(0.5 * opt.vehicle_width, 0.5 * spacing);
     // Clearance at a point: the cell's, less the point's offset from the cell's centre.

@@ -424,8 +424,8 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
       u.nearest_position = sensor_of(pp.nearest_reachable_ground);
       u.message = "the vehicle can reach ground within the sensor's range (the nearest at " +
                   xyzo(*u.nearest_position) + ", " + f2(pp.d_reachable_ground) +
-                  " m from it) but cannot stand on any of it: a viewpoint needs " +
-                  f2(grid.options().stand_radius) + " m of clearance all round";
+                  " m from it) but cannot stand on any of it: the vehicle's footprint fits "
+                  "there in no heading";
       return u;
     }
     if (pp.nearest_reachable < 0) {

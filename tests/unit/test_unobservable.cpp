@@ -589,14 +589,17 @@ TEST(Fr079, BtAndPcdGiveTheSameVoxelsAndTheSameObservablePois) {
   }
   EXPECT_EQ(unobserved[0], unobserved[1]);
 
-  // The car of issue 13 (2.0 x 1.6 m) in the corridor: the same answers from either file (with
-  // today's stand rule it passes but cannot stand: no_standing_room, not out_of_range).
+  // The car of issue 13 (2.0 x 1.6 m) in the corridor: the same answers from either file, and
+  // viewpoints in the corridor (it stands where its footprint fits along the corridor).
   Scenario car = *sc;
   car.vehicle.length = 2.0;
   car.vehicle.width = 1.6;
   auto ca = planner::run_map_job(bt, car, {});
   auto cb = planner::run_map_job(pcd, car, {});
   ASSERT_EQ(ca.ok(), cb.ok()) << (ca.ok() ? cb.status().message() : ca.status().message());
+  ASSERT_TRUE(ca.ok()) << ca.status().message();
+  EXPECT_GE(ca->viewpoints->viewpoints.size(), 2u) << "no viewpoint for the car in the corridor";
+  EXPECT_LT(ca->viewpoints->unobserved.size(), sc->pois.size());
   if (ca.ok()) {
     ASSERT_EQ(ca->viewpoints->viewpoints.size(), cb->viewpoints->viewpoints.size());
     ASSERT_EQ(ca->viewpoints->unobserved.size(), cb->viewpoints->unobserved.size());

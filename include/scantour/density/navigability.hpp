@@ -21,8 +21,8 @@
 // or above the sensor) is cleared first. In a sweep, slopes are measured over at least 0.3 m
 // each side (the rings' heights carry the sensor's range noise).
 //
-// Standing: a vehicle stands on a free cell when its oriented footprint (covered by discs along
-// its long axis, as motion::FootprintChecker does) fits on free cells in at least one of 12
+// Standing: a vehicle stands on a free cell when its oriented footprint (covered by
+// ceil(4 length / width) discs along its long axis) fits on free cells in at least one of 12
 // headings (every 15 degrees); the heading is left to the drive, which checks the footprint
 // exactly at its goal. Without a footprint (`vehicle_length` 0) it needs `stand_radius` of
 // clearance (any heading).
