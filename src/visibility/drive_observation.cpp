@@ -188,7 +188,9 @@ std::vector<Observation> DriveObserver::along_path(std::span<const PathPose> pat
   if (path.empty() || pois_.empty()) return result;
   std::vector<char> seen(pois_.size(), 0);
   // The sample index at which each POI was last in view (a credit needs `min_samples` in a row).
-  std::vector<std::size_t> run(pois_.size(), 0), last(pois_.size(), SIZE_MAX);
+  std::vector<std::size_t> last(pois_.size(), SIZE_MAX);
+  std::vector<double> run_from(pois_.size(), 0.0);  // where the current run in view began (m)
+  const double stretch = (opt_.min_samples - 1) * opt_.sample_spacing - 1e-9;
   // Sample poses: every sample_spacing m along the polyline, and the last pose.
   struct Sample {
     Vec2d at;
@@ -243,9 +245,9 @@ std::vector<Observation> DriveObserver::along_path(std::span<const PathPose> pat
     for (const auto& [first, o] : pending) {
       if (occ[first] && occ[first + 1]) continue;
       const std::size_t p = o.poi.index();
-      run[p] = (last[p] != SIZE_MAX && last[p] + 1 == si) ? run[p] + 1 : 1;
+      if (last[p] == SIZE_MAX || last[p] + 1 != si) run_from[p] = o.along;
       last[p] = si;
-      if (run[p] < static_cast<std::size_t>(opt_.min_samples)) continue;
+      if (o.along - run_from[p] < stretch) continue;
       seen[p] = 1;
       result.push_back(o);
     }

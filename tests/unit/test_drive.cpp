@@ -9,6 +9,7 @@
 #include <numbers>
 #include <set>
 
+#include "scantour/cloud/cloud.hpp"
 #include "scantour/density/navigability.hpp"
 #include "scantour/io/scenario_io.hpp"
 #include "scantour/planner/planner.hpp"
@@ -261,6 +262,113 @@ TEST_P(DrivePlanScene, ObservesWhatStopsObserveWithFewerStopsAndNoLongerDrive) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Bundled, DrivePlanScene, ::testing::Values("nine-rooms", "cross-room"));
+
+// ---- The planner in drive mode on built scenes ----
+
+/// A street ([0, 40] x [0, 8], walls 3 m high along both sides) as a cloud, with extra solids.
+cloud::PointCloud street_cloud(const std::vector<Box3d>& solids, double side_gap_x0 = -1,
+                               double side_gap_x1 = -1) {
+  std::vector<Vec3f> pts;
+  const double s = 0.05;
+  for (double y = s / 2; y < 8; y += s)
+    for (double x = s / 2; x < 40; x += s)
+      pts.emplace_back(static_cast<float>(x), static_cast<float>(y), 0.0f);
+  for (double x = 0; x < 40; x += s)
+    for (double z = 0; z <= 3.0; z += s) {
+      pts.emplace_back(static_cast<float>(x), -0.05f, static_cast<float>(z));
+      if (x < side_gap_x0 || x > side_gap_x1)
+        pts.emplace_back(static_cast<float>(x), 8.05f, static_cast<float>(z));
+    }
+  for (const Box3d& b : solids)
+    for (double x = b.min.x(); x <= b.max.x(); x += s)
+      for (double y = b.min.y(); y <= b.max.y(); y += s)
+        for (double z = b.min.z(); z <= b.max.z(); z += s)
+          pts.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
+  cloud::PointCloud c;
+  c.source = "built street";
+  c.points = std::move(pts);
+  for (const Vec3f& p : c.points) c.bounds.extend(p.cast<double>());
+  return c;
+}
+
+Scenario street_scenario(std::vector<Poi> pois) {
+  Scenario sc;
+  sc.name = "street";
+  sc.start = {2.0, 4.0, 0.0};
+  sc.pois = std::move(pois);
+  sc.sensor.max_range = 12.0;
+  return sc;
+}
+
+TEST(DrivePlan, APoiSeenOnlyFromAShortStretchIsDrivenPast) {
+  // A niche behind the north wall: the wall has a 2.5 m gap at x = 24 .. 26.5, and a second
+  // wall 1.5 m behind it; the POI on that back wall is seen only through the gap, from a
+  // stretch of the street in front of it.
+  auto cloud = street_cloud(
+      {Box3d{{23.0, 9.6, 0.0}, {27.5, 9.65, 3.0}}, Box3d{{23.0, 8.05, 0.0}, {23.05, 9.6, 3.0}},
+       Box3d{{27.45, 8.05, 0.0}, {27.5, 9.6, 3.0}}},
+      24.0, 26.5);
+  Scenario sc = street_scenario({{"niche", Vec3d(25.23, 9.62, 1.03)}});
+  PlannerOptions o;
+  o.observe = ObserveMode::kDrive;
+  Planner planner(sc, o);
+  auto p = planner.plan(cloud);
+  ASSERT_TRUE(p.ok()) << p.status().message();
+  ASSERT_TRUE(p->unobserved.empty()) << p->unobserved.front().message;
+  ASSERT_EQ(p->observations.size(), 1u);
+  const auto& ob = p->observations[0];
+  // Seen from in front of the gap (the line through it), and the drive goes there.
+  const Vec3d eye = ob.eye - planner.job()->origin;
+  EXPECT_GT(eye.x(), 18.0);
+  EXPECT_LT(eye.x(), 33.0);
+  bool passes = false;
+  for (const auto& q : p->drive) passes = passes || (q.x > 23.5 && q.x < 27.0);
+  EXPECT_TRUE(passes) << "the drive never passes the niche";
+  if (ob.while_driving) {
+    EXPECT_TRUE(p->stops.empty());
+  } else {
+    EXPECT_EQ(p->stops.size(), 1u);
+  }
+  auto march = visibility::make_voxel_march(*planner.job()->map);
+  const auto& map = *planner.job()->map;
+  const Vec3d q = sc.pois[0].position - planner.job()->origin;
+  visibility::Segment segs[2];
+  const int n =
+      visibility::sight_lines(eye, q, map.resolution(), map.is_occupied(map.voxel_of(q)), segs);
+  std::uint8_t out[2] = {1, 1};
+  march->occluded(std::span<const visibility::Segment>(segs, static_cast<std::size_t>(n)),
+                  std::span<std::uint8_t>(out, static_cast<std::size_t>(n)));
+  EXPECT_TRUE(out[0] == 0 || (n > 1 && out[1] == 0));
+}
+
+TEST(DrivePlan, APoiInRangeOfOneSpotOnlyGetsAStop) {
+  // A POI 5 m above the sensor's height over the street's middle, the range just over 5 m: it
+  // is in range from a disc about 0.55 m across, less than the 1 m between two samples, so no
+  // stretch of the drive sees it and the plan must stop there.
+  const Vec3d poi(20.02, 4.02, 6.21);  // on a lamp's underside, 5.01 m above the sensor
+  const Box3d lamp{{19.9, 3.9, 6.2}, {20.1, 4.1, 6.28}};
+  auto cloud = street_cloud({lamp});
+  Scenario sc = street_scenario({{"lamp", poi}});
+  sc.sensor.max_range = std::sqrt(5.0 * 5.0 + 0.42 * 0.42);
+  sc.vehicle.speed = 0.5;
+  PlannerOptions o;
+  o.observe = ObserveMode::kDrive;
+  Planner planner(sc, o);
+  auto p = planner.plan(cloud);
+  ASSERT_TRUE(p.ok()) << p.status().message();
+  ASSERT_TRUE(p->unobserved.empty()) << p->unobserved.front().message;
+  ASSERT_EQ(p->observations.size(), 1u);
+  EXPECT_FALSE(p->observations[0].while_driving);
+  EXPECT_EQ(p->stops.size(), 1u);
+  // With a longer range the drive sees it over a stretch, and no stop is left.
+  sc.sensor.max_range = 7.0;
+  Planner longer(sc, o);
+  auto q = longer.plan(street_cloud({lamp}));
+  ASSERT_TRUE(q.ok()) << q.status().message();
+  ASSERT_EQ(q->observations.size(), 1u);
+  EXPECT_TRUE(q->observations[0].while_driving);
+  EXPECT_TRUE(q->stops.empty());
+}
 
 }  // namespace
 }  // namespace scantour

@@ -7,8 +7,9 @@
 //   - if the scenario sets them: the incidence angle (between the sight line and the POI's
 //     surface normal) is at most `max_incidence`, and the expected point spacing on the surface
 //     is at most `max_point_spacing`.
-// A POI is credited to the drive when it is observed so from `min_samples` (2) samples in a
-// row: a stretch of the drive, not a single place (a POI in view from one spot needs a stop).
+// A POI is credited to the drive when it is observed so from consecutive samples spanning at
+// least (min_samples - 1) x sample_spacing (1 m) of the drive: a stretch, not a single place (a
+// POI in view from one spot needs a stop).
 // The expected point spacing at range r and incidence angle a is the larger of the spacing
 // across the scan lines, r * angular_resolution / cos(a) (neighbouring beams, stretched on a
 // surface seen at a slant), and the spacing along the drive, speed / line_rate (the distance
@@ -44,9 +45,10 @@ struct DriveObservationOptions {
   double angular_resolution = 0.0035;
   double line_rate = 10.0;
   double speed = 3.0;  ///< m/s while driving
-  /// A POI must be in view from this many samples in a row (a stretch of the drive at least
-  /// (min_samples - 1) x sample_spacing long) to be credited: a POI seen from one place only is
-  /// not scanned in passing, it needs a stop.
+  /// A POI must be in view from consecutive samples over a stretch of the drive at least
+  /// (min_samples - 1) x sample_spacing long to be credited (the leg's last pose, a sample too,
+  /// counts only by its distance along): a POI seen from one place only is not scanned in
+  /// passing, it needs a stop.
   int min_samples = 2;
 
   static DriveObservationOptions from_scenario(const Scenario& s);
