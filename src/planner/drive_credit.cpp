@@ -76,17 +76,15 @@ class Crediter {
     return e;
   }
 
-  /// The leg's smoothed poses and credited observations, once per arc.
+  /// The leg's credited observations (on its smoothed poses), once per arc.
   struct Leg {
-    std::vector<PathPose> path;
     std::vector<visibility::Observation> obs;
   };
   const Leg& leg(const std::shared_ptr<const ArcResult>& a) {
     auto it = legs_.find(a.get());
     if (it != legs_.end()) return it->second;
     Leg l;
-    l.path = path_(*a);
-    l.obs = observer_.along_path(l.path, needed_);
+    l.obs = observer_.along_path(path_(*a), needed_);
     keep_.push_back(a);  // the key stays valid while it is cached here
     return legs_.emplace(a.get(), std::move(l)).first->second;
   }
@@ -212,7 +210,6 @@ DriveCredit credit_drive(const std::vector<int>& tour, double start_yaw,
   for (const auto& a : cur.arcs) {
     const auto& l = c.leg(a);
     r.arcs.push_back(a);
-    r.paths.push_back(l.path);
     r.observations.push_back(l.obs);
   }
   return r;

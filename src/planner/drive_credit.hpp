@@ -30,15 +30,15 @@ namespace scantour::planner::detail {
 
 /// The arc from tour node `from` (0: the start) with heading `yaw` to node `to`.
 using ArcFn = std::function<std::shared_ptr<const ArcResult>(int from, double yaw, int to)>;
-/// The poses the vehicle drives for an arc (smoothed), the same for the same arc.
-using PathFn = std::function<std::vector<PathPose>(const ArcResult& arc)>;
+/// The poses the vehicle drives for an arc (smoothed), the same for the same arc; the reference
+/// stays valid while the caller keeps the arc (the planner keeps them memoised per arc).
+using PathFn = std::function<const std::vector<PathPose>&(const ArcResult& arc)>;
 
 struct DriveCredit {
   std::vector<int> route;  ///< tour nodes (>= 1) in driving order
   std::vector<char> stop;  ///< per route entry: the vehicle stops there
-  /// Per leg (route.size() + 1, the last back to the start): the arc and its smoothed poses.
+  /// Per leg (route.size() + 1, the last back to the start): the arc.
   std::vector<std::shared_ptr<const ArcResult>> arcs;
-  std::vector<std::vector<PathPose>> paths;
   /// Per leg: the first observation of each POI credited to it (along = m from the leg's start).
   std::vector<std::vector<visibility::Observation>> observations;
   std::vector<char> drive_covered;  ///< per POI: seen along some leg

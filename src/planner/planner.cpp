@@ -390,7 +390,9 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
     if (hybrid) st = motion::smooth_path(p, hybrid->checker(), options_.smoothing);
     return smooth_memo.emplace(&a, std::make_pair(std::move(p), st)).first->second;
   };
-  auto smoothed = [&](const ArcResult& a) { return smooth_of(a).first; };
+  auto smoothed = [&](const ArcResult& a) -> const std::vector<PathPose>& {
+    return smooth_of(a).first;
+  };
   // Drive-by credit: which viewpoints stay stops, which the drive passes through, which go.
   plan.observe = options_.observe.value_or(scenario_.observe);
   std::vector<int> route = t.nodes;

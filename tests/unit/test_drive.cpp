@@ -75,15 +75,20 @@ std::vector<PathPose> drive(double x0, double x1, double y = 3.0) {
   return p;
 }
 
-/// Re-checks an observation with the reference voxel march, from its own eye.
-bool march_clear(const World& w, const visibility::Observation& o, const Vec3d& poi) {
+/// The reference voxel march's answer for a sight line from `eye` to `poi` (local frame), by
+/// the viewpoints' rule (visibility::sight_lines): true when one of its segments is clear.
+bool march_clear(const density::OccupancyMap& map, const visibility::OcclusionQuery& march,
+                 const Vec3d& eye, const Vec3d& poi) {
   visibility::Segment segs[2];
-  const bool occ = w.map->is_occupied(w.map->voxel_of(poi));
-  const int n = visibility::sight_lines(o.eye, poi, w.map->resolution(), occ, segs);
+  const int n =
+      visibility::sight_lines(eye, poi, map.resolution(), map.is_occupied(map.voxel_of(poi)), segs);
   std::uint8_t out[2] = {1, 1};
-  w.march->occluded(std::span<const visibility::Segment>(segs, static_cast<std::size_t>(n)),
-                    std::span<std::uint8_t>(out, static_cast<std::size_t>(n)));
+  march.occluded(std::span<const visibility::Segment>(segs, static_cast<std::size_t>(n)),
+                 std::span<std::uint8_t>(out, static_cast<std::size_t>(n)));
   return out[0] == 0 || (n > 1 && out[1] == 0);
+}
+bool march_clear(const World& w, const visibility::Observation& o, const Vec3d& poi) {
+  return march_clear(*w.map, *w.march, o.eye, poi);
 }
 
 // A POI on the facade (a point of the scan, in an occupied voxel), one in free space beyond the
@@ -243,13 +248,7 @@ TEST_P(DrivePlanScene, ObservesWhatStopsObserveWithFewerStopsAndNoLongerDrive) {
     const Vec3d q = poi_at.at(o.poi);
     EXPECT_LE((q - eye).norm(), sc->sensor.max_range + 1e-6) << o.poi;
     EXPECT_NEAR((q - eye).norm(), o.range, 1e-6) << o.poi;
-    visibility::Segment segs[2];
-    const int n = visibility::sight_lines(eye, q, job.map->resolution(),
-                                          job.map->is_occupied(job.map->voxel_of(q)), segs);
-    std::uint8_t out[2] = {1, 1};
-    march->occluded(std::span<const visibility::Segment>(segs, static_cast<std::size_t>(n)),
-                    std::span<std::uint8_t>(out, static_cast<std::size_t>(n)));
-    EXPECT_TRUE(out[0] == 0 || (n > 1 && out[1] == 0))
+    EXPECT_TRUE(march_clear(*job.map, *march, eye, q))
         << o.poi << (o.while_driving ? " (drive)" : " (stop)");
     if (o.while_driving) {
       ASSERT_GE(o.leg, 0);
@@ -331,14 +330,7 @@ TEST(DrivePlan, APoiSeenOnlyFromAShortStretchIsDrivenPast) {
   }
   auto march = visibility::make_voxel_march(*planner.job()->map);
   const auto& map = *planner.job()->map;
-  const Vec3d q = sc.pois[0].position - planner.job()->origin;
-  visibility::Segment segs[2];
-  const int n =
-      visibility::sight_lines(eye, q, map.resolution(), map.is_occupied(map.voxel_of(q)), segs);
-  std::uint8_t out[2] = {1, 1};
-  march->occluded(std::span<const visibility::Segment>(segs, static_cast<std::size_t>(n)),
-                  std::span<std::uint8_t>(out, static_cast<std::size_t>(n)));
-  EXPECT_TRUE(out[0] == 0 || (n > 1 && out[1] == 0));
+  EXPECT_TRUE(march_clear(map, *march, eye, sc.pois[0].position - planner.job()->origin));
 }
 
 TEST(DrivePlan, APoiInRangeOfOneSpotOnlyGetsAStop) {
