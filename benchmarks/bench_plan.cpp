@@ -5,6 +5,12 @@
 //
 // Each scene is planned `reps` times in this process (fresh Planner each time, so no arc is
 // reused); the table gives the median of each stage and the fastest and slowest total.
+//
+// Then drive-by observation (issue 14): the 100-POI district (4 x 4 blocks, seed 1, built in
+// memory) planned in both modes, `observe: stops` and `observe: drive`, alternately in this one
+// run; wall and CPU seconds (user + system of the process) of the plan, and their ratios.
+
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -15,10 +21,20 @@
 #include "bench_common.hpp"
 #include "scantour/io/scenario_io.hpp"
 #include "scantour/planner/planner.hpp"
+#include "scantour/synthetic/district.hpp"
 
 namespace {
 
 using namespace scantour;
+
+double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  auto sec = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+  };
+  return sec(u.ru_utime) + sec(u.ru_stime);
+}
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -148,11 +164,82 @@ int main(int argc, char** argv) {
       "(m) before, after | largest curvature after (1/m) | smallest clearance before, after "
       "(m) | poses moved\n");
   for (const auto& r : smoothing_rows) std::printf("%s\n", r.c_str());
-  std::filesystem::remove_all(tmp);
   std::printf(
       "seconds; median of %d runs per scene; cloud to written files (plan.json, "
       "waypoints.csv, route.geojson, plan.png, plan.svg)\n",
       reps);
+
+  // Drive-by observation on the 100-POI district, both modes in this run.
+  {
+    synthetic::DistrictParams dp;
+    dp.blocks = 4;
+    dp.pois = 100;
+    auto district = synthetic::make_district(dp);
+    if (!district.ok()) {
+      std::fprintf(stderr, "district: %s\n", district.status().message().c_str());
+      return 1;
+    }
+    cloud::PointCloud cloud;
+    cloud.source = "district 4 x 4";
+    cloud.points = synthetic::sample_district(*district);
+    for (const Vec3f& p : cloud.points) cloud.bounds.extend(p.cast<double>());
+    struct Mode {
+      const char* name;
+      ObserveMode mode;
+      std::vector<double> wall, cpu;
+      Plan last;
+    } modes[2] = {{"stops", ObserveMode::kStops, {}, {}, {}},
+                  {"drive", ObserveMode::kDrive, {}, {}, {}}};
+    for (int r = 0; r < reps; ++r)
+      for (Mode& m : modes) {
+        PlannerOptions po;
+        po.observe = m.mode;
+        const double w0 = bench::now(), c0 = cpu_seconds();
+        Planner planner(district->scenario, po);
+        auto plan = planner.plan(cloud);
+        if (!plan.ok()) {
+          std::fprintf(stderr, "district (%s): %s\n", m.name, plan.status().message().c_str());
+          return 1;
+        }
+        m.wall.push_back(bench::now() - w0);
+        m.cpu.push_back(cpu_seconds() - c0);
+        m.last = std::move(plan).value();
+      }
+    std::printf(
+        "\ndrive-by observation, district 4 x 4 blocks, 100 POIs (median of %d runs each, modes "
+        "alternating)\n%-6s | %6s %9s %8s %8s | %7s %7s | %s\n",
+        reps, "mode", "stops", "length", "observed", "driving", "wall", "cpu", "tour result");
+    nlohmann::json dj = nlohmann::json::array();
+    for (const Mode& m : modes) {
+      std::size_t driving = 0;
+      for (const auto& o : m.last.observations) driving += o.while_driving ? 1 : 0;
+      const std::size_t observed = m.last.observe == ObserveMode::kDrive
+                                       ? m.last.observations.size()
+                                       : dp.pois - m.last.unobserved.size();
+      std::printf("%-6s | %6zu %9.1f %8zu %8zu | %7.2f %7.2f | %s, %zu arcs\n", m.name,
+                  m.last.stops.size(), m.last.length, observed, driving, median(m.wall),
+                  median(m.cpu), tour::to_string(m.last.tour_status), m.last.arcs_planned);
+      dj.push_back({{"mode", m.name},
+                    {"stops", m.last.stops.size()},
+                    {"length", m.last.length},
+                    {"observed", observed},
+                    {"observed_while_driving", driving},
+                    {"pass_by_candidates", m.last.pass_by_candidates},
+                    {"arcs_planned", m.last.arcs_planned},
+                    {"tour_status", tour::to_string(m.last.tour_status)},
+                    {"wall_seconds", m.wall},
+                    {"cpu_seconds", m.cpu}});
+    }
+    const double wall_ratio = median(modes[1].wall) / median(modes[0].wall);
+    const double cpu_ratio = median(modes[1].cpu) / median(modes[0].cpu);
+    std::printf("drive / stops: wall %.2f x, cpu %.2f x (goal: at most 1.30 x)\n", wall_ratio,
+                cpu_ratio);
+    out["drive_by"] = {{"scene", "district 4 x 4, 100 POIs, seed 1"},
+                       {"modes", dj},
+                       {"wall_ratio", wall_ratio},
+                       {"cpu_ratio", cpu_ratio}};
+  }
+  std::filesystem::remove_all(tmp);
   if (!out_path.empty()) {
     std::ofstream f(out_path);
     f << out.dump(2) << "\n";

@@ -76,23 +76,22 @@ class Crediter {
     return e;
   }
 
-  /// The leg's credited observations (on its smoothed poses), once per arc.
-  struct Leg {
-    std::vector<visibility::Observation> obs;
-  };
-  const Leg& leg(const std::shared_ptr<const ArcResult>& a) {
-    auto it = legs_.find(a.get());
-    if (it != legs_.end()) return it->second;
-    Leg l;
-    l.obs = observer_.along_path(path_(*a), needed_);
+  /// The leg's credited observations, once per arc: on the planned poses (`final` false, for
+  /// the tries: no smoothing per try) or on the smoothed ones the vehicle drives (`final`).
+  const std::vector<visibility::Observation>& leg(const std::shared_ptr<const ArcResult>& a,
+                                                  bool final) {
+    auto& legs = final ? final_ : planned_;
+    auto it = legs.find(a.get());
+    if (it != legs.end()) return it->second;
     keep_.push_back(a);  // the key stays valid while it is cached here
-    return legs_.emplace(a.get(), std::move(l)).first->second;
+    return legs.emplace(a.get(), observer_.along_path(final ? path_(*a) : a->path, needed_))
+        .first->second;
   }
 
-  std::vector<char> drive_covered(const Evaluation& e) {
+  std::vector<char> drive_covered(const Evaluation& e, bool final) {
     std::vector<char> c(needed_.size(), 0);
     for (const auto& a : e.arcs)
-      for (const auto& o : leg(a).obs) c[o.poi.index()] = 1;
+      for (const auto& o : leg(a, final)) c[o.poi.index()] = 1;
     return c;
   }
 
@@ -127,7 +126,7 @@ class Crediter {
   const ArcFn& arc_;
   const PathFn& path_;
   const visibility::DriveObserver& observer_;
-  std::unordered_map<const ArcResult*, Leg> legs_;
+  std::unordered_map<const ArcResult*, std::vector<visibility::Observation>> planned_, final_;
   std::vector<std::shared_ptr<const ArcResult>> keep_;
 };
 
@@ -144,14 +143,18 @@ DriveCredit credit_drive(const std::vector<int>& tour, double start_yaw,
   r.route = tour;
   Evaluation cur = c.evaluate(r.route, start_yaw);
   std::vector<char> covered =
-      cur.feasible ? c.drive_covered(cur) : std::vector<char>(needed.size(), 0);
+      cur.feasible ? c.drive_covered(cur, false) : std::vector<char>(needed.size(), 0);
   auto st = cur.feasible ? c.stops(r.route, covered) : std::nullopt;
+  // The routes taken, first to last: the last whose smoothed drive still lets every needed POI
+  // be observed is the result (smoothing moves poses a little, so a POI credited on the planned
+  // poses may be missed on the driven ones).
+  std::vector<std::pair<std::vector<int>, Evaluation>> taken;
   if (!st) {
     // The stop tour's own arcs failed (cannot happen for a tour the search returned): stop
     // everywhere, as the stop model does.
     r.stop.assign(r.route.size(), 1);
   } else {
-    r.stop = *st;
+    taken.emplace_back(r.route, cur);
     // Drop pass-by viewpoints whose removal keeps every POI observed and the drive no longer,
     // the most promising first: by the length of the two legs through the viewpoint less the
     // lower bound of the leg that would replace them. A try is not repeated once refused.
@@ -160,7 +163,7 @@ DriveCredit credit_drive(const std::vector<int>& tour, double start_yaw,
     while (!r.stopped_early) {
       std::vector<std::pair<double, std::size_t>> order;
       for (std::size_t k = 0; k < r.route.size(); ++k) {
-        if (r.stop[k]) continue;
+        if ((*st)[k]) continue;
         const int before = k == 0 ? 0 : r.route[k - 1];
         const int after = k + 1 < r.route.size() ? r.route[k + 1] : 0;
         if (refused.count({before, r.route[k]})) continue;
@@ -182,11 +185,9 @@ DriveCredit credit_drive(const std::vector<int>& tour, double start_yaw,
         std::vector<int> cand = r.route;
         cand.erase(cand.begin() + static_cast<std::ptrdiff_t>(k));
         bool take = e.feasible && e.length <= cur.length + 1e-9;
-        std::vector<char> cov;
         std::optional<std::vector<char>> s;
         if (take) {
-          cov = c.drive_covered(e);
-          s = c.stops(cand, cov);
+          s = c.stops(cand, c.drive_covered(e, false));
           take = s.has_value();
         }
         if (!take) {
@@ -194,23 +195,37 @@ DriveCredit credit_drive(const std::vector<int>& tour, double start_yaw,
           continue;
         }
         r.route = std::move(cand);
-        r.stop = std::move(*s);
+        st = std::move(s);
         cur = std::move(e);
-        covered = std::move(cov);
+        taken.emplace_back(r.route, cur);
         ++r.drops;
         dropped = true;
         break;  // the route changed: rank the rest again
       }
       if (!dropped) break;
     }
+    // The stops from the smoothed drive; the stop tour itself always passes (every node a stop).
+    bool found = false;
+    while (!taken.empty() && !found) {
+      auto& [route, e] = taken.back();
+      covered = c.drive_covered(e, true);
+      if (auto s = c.stops(route, covered)) {
+        r.route = route;
+        r.stop = std::move(*s);
+        cur = std::move(e);
+        found = true;
+      } else {
+        taken.pop_back();
+        --r.drops;
+      }
+    }
   }
   r.length = cur.length;
   r.cost = cur.cost;
   r.drive_covered = covered;
   for (const auto& a : cur.arcs) {
-    const auto& l = c.leg(a);
     r.arcs.push_back(a);
-    r.observations.push_back(l.obs);
+    r.observations.push_back(c.leg(a, true));
   }
   return r;
 }

@@ -1,21 +1,28 @@
 #pragma once
-// Drive-by credit (`observe: drive`), internal to the planner. Given the tour of the stop model
-// (viewpoints in order, each seeing its POIs at a stop), it credits every POI the scanner sees
-// along the legs (visibility::DriveObserver on the smoothed drive), keeps as stops only the
-// viewpoints still needed for the rest (a greedy set cover over the tour's viewpoints), and then
-// drops viewpoints that are not stops from the route when the drive without them is no longer
-// and every POI stays observed. Viewpoints kept but not stopped at are pass-by points: the
-// vehicle drives through them.
+// Drive-by credit (`observe: drive`), internal to the planner. Given the tour of the search
+// (viewpoints and pass-by candidates in order, each seeing its POIs at a stop), it credits every
+// POI the scanner sees along the legs (visibility::DriveObserver), keeps as stops only the nodes
+// still needed for the rest (a greedy set cover over the tour's nodes), and then drops nodes
+// that are not stops from the route when the drive without them is no longer and every POI
+// stays observed. Nodes kept but not stopped at are pass-by points: the vehicle drives through
+// them.
 //
-// Why the result is never worse than the stop model: every step keeps each POI the stop tour
-// observes observed (by a stop that sees it, or by a leg's credited observation), and a drop is
-// taken only when the whole drive gets no longer; the start is the stop tour itself.
+// The tries judge a leg on its planned poses; the result is judged on the smoothed poses the
+// vehicle drives: the last route taken whose smoothed drive still lets a cover of stops be
+// found is returned (its stops from that drive). Smoothing each tried leg would cost more than
+// the tries themselves.
+//
+// Why the result is never worse than the tour it starts from: every step keeps each POI the
+// tour observes observed (by a stop that sees it, or by a leg's credited observation), a drop is
+// taken only when the whole drive gets no longer, and the tour itself, stopping everywhere,
+// always passes.
 //
 // Cost: the legs are the arc cache's (arcs cached by their start heading bin). A drop try plans
 // the new leg and the legs after it until one starts in the heading bin it started in before
 // (then the rest of the chain is unchanged); a try that needs more than three is not taken.
-// A leg is credited once (observations are kept per arc). Tries end at the stop condition or
-// once `max_new_arcs` arcs are new (a count, so the result does not depend on the machine).
+// A leg is credited once per pose kind (observations are kept per arc). Tries end at the stop
+// condition or once `max_new_arcs` arcs are new (a count, so the result does not depend on the
+// machine).
 
 #include <functional>
 #include <memory>

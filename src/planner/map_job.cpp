@@ -340,6 +340,8 @@ io::MapDrawing map_drawing(const MapJob& job, const std::vector<PathPose>& drive
   if (job.viewpoints) {
     for (const auto& u : job.viewpoints->unobserved) d.pois[u.poi.index()].observed = false;
     for (const auto& v : job.viewpoints->viewpoints) {
+      // Pass-by candidates are places along the drive, not views: the drive shows them.
+      if (v.kind == visibility::ViewpointKind::kPassBy) continue;
       io::MapDrawing::View view{
           v.sensor.head<2>(), v.kind == visibility::ViewpointKind::kDirect, {}};
       for (PoiId p : v.sees) view.sees.push_back(p.value);

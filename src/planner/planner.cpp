@@ -190,6 +190,40 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
   plan.seconds.octree = job_->times.octree;
   plan.seconds.navigability = job_->times.navigability;
   plan.seconds.visibility = job_->times.occlusion_build + job_->times.viewpoints;
+  // Drive-by plans: the sensor along the drive, and the pass-by candidates among the viewpoints.
+  plan.observe = options_.observe.value_or(scenario_.observe);
+  std::optional<visibility::DriveObserver> observer;
+  if (plan.observe == ObserveMode::kDrive && job_->occlusion) {
+    std::vector<Vec3d> pois;
+    std::vector<std::optional<Vec3d>> normals;
+    for (const Poi& p : scenario_.pois) {
+      pois.push_back(p.position - job_->origin);
+      normals.push_back(p.normal);
+    }
+    observer.emplace(*job_->grid, *job_->map, *job_->occlusion, pois, normals,
+                     visibility::DriveObservationOptions::from_scenario(scenario_));
+    if (options_.pass_by) {
+      const auto t_pass = std::chrono::steady_clock::now();
+      const double spacing = options_.pass_by_spacing > 0.0
+                                 ? options_.pass_by_spacing
+                                 : std::max(2.0, scenario_.sensor.max_range / 3.0);
+      auto extra = visibility::pass_by_viewpoints(
+          *job_->grid, *observer,
+          Vec2d(scenario_.start.x, scenario_.start.y) - job_->origin.head<2>(), spacing);
+      if (!extra.empty()) {
+        auto& all = *job_->viewpoints;
+        std::vector<std::vector<PoiId>> rows;
+        for (const auto& v : all.viewpoints) rows.push_back(v.sees);
+        for (auto& v : extra) {
+          rows.push_back(v.sees);
+          all.viewpoints.push_back(std::move(v));
+        }
+        all.matrix = VisibilityMatrix(scenario_.pois.size(), std::move(rows));
+        plan.pass_by_candidates = extra.size();
+      }
+      plan.seconds.visibility += since(t_pass);
+    }
+  }
   const auto& vs = *job_->viewpoints;
   for (const auto& u : vs.unobserved)
     plan.unobserved.push_back(
@@ -229,8 +263,13 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
     so.seed = options_.seed;
     so.iterations = options_.search_iterations
                         ? options_.search_iterations
-                        : std::clamp<std::size_t>(4 * vs.viewpoints.size(), 500, 20000);
+                        : std::clamp<std::size_t>(
+                              4 * (vs.viewpoints.size() - plan.pass_by_candidates), 500, 20000);
     so.refine_arcs = options_.refine_arcs;
+    // Drive-by plans: the drive-by credit re-plans legs after the search, and a tour with
+    // pass-by candidates has more near-equal choices; half the real arcs keep the stage's cost
+    // near the stop model's (measured in bench_plan).
+    if (plan.observe == ObserveMode::kDrive && observer) so.refine_share = 0.5;
     so.threads = options_.threads;
     // Turning back at a stop costs about a half circle of the turning radius (or a three-point
     // turn, which the penalties of reversing make no cheaper).
@@ -394,22 +433,12 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
     return smooth_of(a).first;
   };
   // Drive-by credit: which viewpoints stay stops, which the drive passes through, which go.
-  plan.observe = options_.observe.value_or(scenario_.observe);
   std::vector<int> route = t.nodes;
   std::vector<char> stop_here(route.size(), 1);
   std::vector<std::vector<visibility::Observation>> leg_obs;
   std::vector<char> drive_covered(scenario_.pois.size(), 0);
-  std::optional<visibility::DriveObserver> observer;
-  if (plan.observe == ObserveMode::kDrive && job_->occlusion) {
+  if (observer) {
     if (!report("drive-by credit", 0.85)) return Status::Invalid("cancelled");
-    std::vector<Vec3d> pois;
-    std::vector<std::optional<Vec3d>> normals;
-    for (const Poi& p : scenario_.pois) {
-      pois.push_back(p.position - job_->origin);
-      normals.push_back(p.normal);
-    }
-    observer.emplace(*job_->grid, *job_->map, *job_->occlusion, pois, normals,
-                     visibility::DriveObservationOptions::from_scenario(scenario_));
     std::vector<std::vector<PoiId>> sees;
     for (const auto& v : vs.viewpoints) sees.push_back(v.sees);
     std::vector<char> needed(scenario_.pois.size(), 0);
@@ -614,6 +643,7 @@ std::string plan_json(const Plan& plan, const planner::MapJob& job) {
     j["stop_and_go"] = {{"stops", plan.stop_and_go_stops},
                         {"length", plan.stop_and_go_length},
                         {"viewpoints_dropped", plan.drive_credit_drops}};
+    j["pass_by_candidates"] = plan.pass_by_candidates;
   }
   return j.dump(1) + "\n";
 }

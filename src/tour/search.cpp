@@ -24,6 +24,8 @@ Status SearchOptions::validate() const {
     return Status::Invalid("search: turn_weight must be >= 0");
   if (!(bound_share >= 0.0 && bound_share <= 1.0))
     return Status::Invalid("search: bound_share must be within [0, 1]");
+  if (!(refine_share > 0.0 && refine_share <= 1.0))
+    return Status::Invalid("search: refine_share must be within (0, 1]");
   return Status::Ok();
 }
 
@@ -682,7 +684,11 @@ Tour search(CoverageProblem& p, const SearchOptions& opt, const StopCondition& s
     t = evaluate(p, nodes);
   } else {
     // Real arcs: refine, and take out nodes whose arcs cannot be driven.
-    const std::size_t budget = opt.refine_arcs ? opt.refine_arcs : 8 * (nodes.size() + 1) + 200;
+    const std::size_t budget =
+        opt.refine_arcs
+            ? opt.refine_arcs
+            : static_cast<std::size_t>(
+                  std::ceil(opt.refine_share * static_cast<double>(8 * (nodes.size() + 1) + 200)));
     Refiner r(p, e, s.cost, Moves::kAll, true, opt.insert_moves, opt.neighbours, opt.threads);
     r.set_progress(&opt.progress);
     for (int round = 0; round < 50; ++round) {

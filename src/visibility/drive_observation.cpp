@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <numbers>
 
 #include "scantour/visibility/viewpoints.hpp"
 
@@ -256,6 +257,114 @@ std::vector<Observation> DriveObserver::along_path(std::span<const PathPose> pat
     return a.along != b.along ? a.along < b.along : a.poi.index() < b.poi.index();
   });
   return result;
+}
+
+std::vector<PoiId> DriveObserver::seen_passing(const Vec2d& at) const {
+  std::vector<PoiId> out;
+  const auto eye = eye_at(at);
+  if (!eye) return out;
+  const GridGeometry& geo = grid_->geometry();
+  const double r = std::max(1, opt_.min_samples - 1) * opt_.sample_spacing;
+  // The circle's points and whether the vehicle can pass there.
+  std::vector<Vec2d> ring;
+  char passable[8] = {};
+  for (int k = 0; k < 8; ++k) {
+    const double a = k * std::numbers::pi / 4.0;
+    const Vec2d q = at + r * Vec2d(std::cos(a), std::sin(a));
+    const auto c = geo.cell_of(q.x(), q.y());
+    passable[k] = c && grid_->passable(c->first, c->second) &&
+                  std::isfinite(grid_->ground(c->first, c->second));
+    if (passable[k]) ring.push_back(q);
+  }
+  bool through = false;
+  for (int k = 0; k < 4; ++k) through = through || (passable[k] && passable[k + 4]);
+  if (!through) return out;
+  std::vector<std::size_t> cand;
+  candidates(at, cand);
+  for (std::size_t p : cand) {
+    const PoiId q(p);
+    if (!observes(at, 0.0, q, true, nullptr)) continue;
+    bool all = true;
+    for (const Vec2d& v : ring) {
+      if (!observes(v, 0.0, q, true, nullptr)) {
+        all = false;
+        break;
+      }
+    }
+    if (all) out.push_back(q);
+  }
+  return out;
+}
+
+std::vector<Viewpoint> pass_by_viewpoints(const density::NavigabilityGrid& grid,
+                                          const DriveObserver& observer, const Vec2d& start,
+                                          double spacing) {
+  std::vector<Viewpoint> out;
+  const GridGeometry& geo = grid.geometry();
+  const auto sc = geo.cell_of(start.x(), start.y());
+  if (!sc || !grid.passable(sc->first, sc->second) || !(spacing > 0.0)) return out;
+  const int comp = grid.component(sc->first, sc->second);
+  const int b = std::max(1, static_cast<int>(std::lround(spacing / geo.resolution)));
+  const int nbx = (geo.width + b - 1) / b, nby = (geo.height + b - 1) / b;
+  // Per block: the index into `out` of its candidate, or -1.
+  std::vector<int> of_block(static_cast<std::size_t>(nbx) * static_cast<std::size_t>(nby), -1);
+  for (int bj = 0; bj < nby; ++bj)
+    for (int bi = 0; bi < nbx; ++bi) {
+      int best_i = -1, best_j = -1;
+      float best = -1.0f;
+      for (int j = bj * b; j < std::min(geo.height, (bj + 1) * b); ++j)
+        for (int i = bi * b; i < std::min(geo.width, (bi + 1) * b); ++i) {
+          if (!grid.standable(i, j) || grid.component(i, j) != comp) continue;
+          if (grid.clearance(i, j) > best) best = grid.clearance(i, j), best_i = i, best_j = j;
+        }
+      if (best_i < 0) continue;
+      const Vec2d c = geo.center(best_i, best_j);
+      std::vector<PoiId> sees = observer.seen_passing(c);
+      if (sees.empty()) continue;
+      Viewpoint v;
+      v.kind = ViewpointKind::kPassBy;
+      v.cell_i = best_i;
+      v.cell_j = best_j;
+      v.sensor =
+          Vec3d(c.x(), c.y(), grid.ground(best_i, best_j) + observer.options().sensor_height);
+      v.clearance = best;
+      v.sees = std::move(sees);
+      of_block[static_cast<std::size_t>(bj) * static_cast<std::size_t>(nbx) +
+               static_cast<std::size_t>(bi)] = static_cast<int>(out.size());
+      out.push_back(std::move(v));
+    }
+  // A candidate another one next to it does better than (sees more, or the same from a wider
+  // place) is left out.
+  std::vector<char> keep(out.size(), 1);
+  auto better = [&](const Viewpoint& a, const Viewpoint& o) {  // o makes a redundant
+    if (!std::includes(o.sees.begin(), o.sees.end(), a.sees.begin(), a.sees.end())) return false;
+    if (o.sees.size() > a.sees.size()) return true;
+    return o.clearance > a.clearance ||
+           (o.clearance == a.clearance &&
+            geo.index(o.cell_i, o.cell_j) < geo.index(a.cell_i, a.cell_j));
+  };
+  for (int bj = 0; bj < nby; ++bj)
+    for (int bi = 0; bi < nbx; ++bi) {
+      const int a = of_block[static_cast<std::size_t>(bj) * static_cast<std::size_t>(nbx) +
+                             static_cast<std::size_t>(bi)];
+      if (a < 0) continue;
+      for (int dj = -1; dj <= 1 && keep[static_cast<std::size_t>(a)]; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+          const int oi = bi + di, oj = bj + dj;
+          if ((di == 0 && dj == 0) || oi < 0 || oj < 0 || oi >= nbx || oj >= nby) continue;
+          const int o = of_block[static_cast<std::size_t>(oj) * static_cast<std::size_t>(nbx) +
+                                 static_cast<std::size_t>(oi)];
+          if (o >= 0 &&
+              better(out[static_cast<std::size_t>(a)], out[static_cast<std::size_t>(o)])) {
+            keep[static_cast<std::size_t>(a)] = 0;
+            break;
+          }
+        }
+    }
+  std::vector<Viewpoint> kept;
+  for (std::size_t k = 0; k < out.size(); ++k)
+    if (keep[k]) kept.push_back(std::move(out[k]));
+  return kept;
 }
 
 }  // namespace scantour::visibility

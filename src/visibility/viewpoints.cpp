@@ -74,7 +74,9 @@ bool poi_enclosed(const density::OccupancyMap& map, const Vec3d& poi) {
 }
 
 const char* to_string(ViewpointKind k) {
-  return k == ViewpointKind::kDirect ? "direct" : "indirect";
+  return k == ViewpointKind::kDirect     ? "direct"
+         : k == ViewpointKind::kIndirect ? "indirect"
+                                         : "pass_by";
 }
 
 const char* to_string(Unobservable r) {

@@ -13,6 +13,7 @@
 #include "scantour/density/navigability.hpp"
 #include "scantour/io/scenario_io.hpp"
 #include "scantour/planner/planner.hpp"
+#include "scantour/synthetic/district.hpp"
 #include "scantour/visibility/drive_observation.hpp"
 #include "scantour/visibility/occlusion.hpp"
 #include "scantour/visibility/viewpoints.hpp"
@@ -193,6 +194,63 @@ TEST(DriveObserver, ASinglePlaceInViewIsNotAScanInPassing) {
   EXPECT_EQ(obs.along_path(path).size(), 1u);
 }
 
+TEST(PassBy, CandidatesSeeInPassingWhatTheyClaimAndNothingBehindTheBox) {
+  World w = make_world(street(Box3d{{38, 9, 0}, {42, 11, 3}}));
+  DriveObservationOptions o;
+  o.max_range = 12.0;
+  std::vector<std::optional<Vec3d>> normals(kPois.size());
+  DriveObserver obs(*w.grid, *w.map, *w.march, kPois, normals, o);
+  const auto cands = visibility::pass_by_viewpoints(*w.grid, obs, {2.0, 3.0}, 6.0);
+  ASSERT_FALSE(cands.empty());
+  const GridGeometry& geo = w.grid->geometry();
+  const int comp = w.grid->component(geo.cell_of(2.0, 3.0)->first, geo.cell_of(2.0, 3.0)->second);
+  std::vector<char> any(kPois.size(), 0);
+  for (const auto& v : cands) {
+    EXPECT_EQ(v.kind, visibility::ViewpointKind::kPassBy);
+    EXPECT_TRUE(w.grid->standable(v.cell_i, v.cell_j));
+    EXPECT_EQ(w.grid->component(v.cell_i, v.cell_j), comp);
+    ASSERT_FALSE(v.sees.empty());
+    EXPECT_TRUE(std::is_sorted(v.sees.begin(), v.sees.end()));
+    const Vec2d at = v.sensor.head<2>();
+    for (PoiId q : v.sees) {
+      any[q.index()] = 1;
+      // In passing whichever way the drive goes: from the centre and 1 m around it, each
+      // re-checked by the voxel march; standing there sees it too (a valid stop).
+      for (int k = -1; k < 8; ++k) {
+        const double a = k * std::numbers::pi / 4.0;
+        const Vec2d p = k < 0 ? at : Vec2d(at + Vec2d(std::cos(a), std::sin(a)));
+        const auto c = geo.cell_of(p.x(), p.y());
+        if (!c || !w.grid->passable(c->first, c->second)) continue;
+        visibility::Observation ob;
+        ASSERT_TRUE(obs.observes(p, 0.0, q, true, &ob)) << "POI " << q.index();
+        EXPECT_TRUE(march_clear(w, ob, kPois[q.index()])) << "POI " << q.index();
+        EXPECT_TRUE(obs.observes(p, 0.0, q, false, &ob));
+      }
+    }
+  }
+  EXPECT_TRUE(any[0]) << "the facade POI beside the street";
+  for (const auto& v : cands)  // the POI near the street's end: only from within the range
+    if (std::binary_search(v.sees.begin(), v.sees.end(), PoiId(1))) {
+      EXPECT_LE((v.sensor - kPois[1]).norm(), o.max_range);
+    }
+  EXPECT_FALSE(any[2]) << "the POI behind the box";
+  // No candidate is made redundant by its neighbour (a proper superset next to it).
+  for (const auto& a : cands)
+    for (const auto& b : cands) {
+      if (&a == &b || std::abs(a.cell_i / 60 - b.cell_i / 60) > 1 ||
+          std::abs(a.cell_j / 60 - b.cell_j / 60) > 1)  // 6 m blocks of 0.1 m cells
+        continue;
+      if (b.sees.size() > a.sees.size() &&
+          std::includes(b.sees.begin(), b.sees.end(), a.sees.begin(), a.sees.end()))
+        ADD_FAILURE() << "candidate at (" << a.cell_i << ", " << a.cell_j
+                      << ") sees a proper subset of its neighbour's";
+    }
+  // A narrower spacing gives at least as many candidates; none where nothing is seen.
+  EXPECT_GE(visibility::pass_by_viewpoints(*w.grid, obs, {2.0, 3.0}, 3.0).size(), cands.size());
+  EXPECT_TRUE(visibility::pass_by_viewpoints(*w.grid, obs, {-50.0, 3.0}, 6.0).empty())
+      << "a start off the map";
+}
+
 // ---- The planner in drive mode on the bundled scenes ----
 
 std::set<std::string> observed_at_stops(const Plan& p) {
@@ -360,6 +418,60 @@ TEST(DrivePlan, APoiInRangeOfOneSpotOnlyGetsAStop) {
   ASSERT_EQ(q->observations.size(), 1u);
   EXPECT_TRUE(q->observations[0].while_driving);
   EXPECT_TRUE(q->stops.empty());
+}
+
+TEST(DrivePlan, ADistrictIsDrivenThroughItsStreetsWithFewerStopsAndNoLongerDrive) {
+  synthetic::DistrictParams dp;
+  dp.blocks = 2;
+  dp.pois = 30;
+  auto d = synthetic::make_district(dp);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  cloud::PointCloud cloud;
+  cloud.source = "district 2 x 2";
+  cloud.points = synthetic::sample_district(*d);
+  for (const Vec3f& p : cloud.points) cloud.bounds.extend(p.cast<double>());
+  PlannerOptions so;
+  so.observe = ObserveMode::kStops;
+  Planner stops(d->scenario, so);
+  auto a = stops.plan(cloud);
+  ASSERT_TRUE(a.ok()) << a.status().message();
+  PlannerOptions dopt;
+  dopt.observe = ObserveMode::kDrive;
+  Planner drive(d->scenario, dopt);
+  auto b = drive.plan(cloud);
+  ASSERT_TRUE(b.ok()) << b.status().message();
+  // Every POI the stop-and-go plan observes, with fewer stops and a drive no longer.
+  std::set<std::string> seen_b;
+  for (const auto& o : b->observations) seen_b.insert(o.poi);
+  for (const auto& id : observed_at_stops(*a)) EXPECT_TRUE(seen_b.count(id)) << id;
+  EXPECT_LT(b->stops.size(), a->stops.size());
+  EXPECT_LE(b->length, a->length + 1e-9);
+  // The route goes through pass-by candidates: places chosen for what is seen there in passing.
+  ASSERT_GT(b->pass_by_candidates, 0u);
+  const auto& vps = drive.job()->viewpoints->viewpoints;
+  std::size_t through = 0;
+  for (const auto& pb : b->pass_by)
+    through +=
+        vps[static_cast<std::size_t>(pb.viewpoint)].kind == visibility::ViewpointKind::kPassBy;
+  EXPECT_GT(through, 0u);
+  // Every observation in range and clear by the reference voxel march.
+  const auto& job = *drive.job();
+  auto march = visibility::make_voxel_march(*job.map);
+  std::map<std::string, Vec3d> poi_at;
+  for (const auto& p : d->scenario.pois) poi_at[p.id] = p.position - job.origin;
+  for (const auto& o : b->observations) {
+    const Vec3d eye = o.eye - job.origin;
+    EXPECT_LE((poi_at.at(o.poi) - eye).norm(), d->scenario.sensor.max_range + 1e-6) << o.poi;
+    EXPECT_TRUE(march_clear(*job.map, *march, eye, poi_at.at(o.poi))) << o.poi;
+  }
+  // Without the pass-by candidates the tour is the stop model's, stops dropped by the credit.
+  dopt.pass_by = false;
+  Planner plain(d->scenario, dopt);
+  auto c = plain.plan(cloud);
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_EQ(c->pass_by_candidates, 0u);
+  EXPECT_EQ(c->stop_and_go_stops, a->stops.size());
+  EXPECT_NEAR(c->stop_and_go_length, a->length, 1e-9);
 }
 
 }  // namespace

@@ -18,6 +18,7 @@ struct PlanOptions : ScanArgs {
   int threads = 2;
   double time_limit = 60.0;
   bool no_smooth = false;
+  bool no_pass_by = false;
   std::string observe;  ///< empty: the scenario's
 };
 
@@ -43,6 +44,7 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
   po.threads = o.threads;
   po.tour_seconds = o.time_limit;
   po.smoothing.enabled = !o.no_smooth;
+  po.pass_by = !o.no_pass_by;
   if (o.observe == "drive") po.observe = ObserveMode::kDrive;
   if (o.observe == "stops") po.observe = ObserveMode::kStops;
   if (o.resolution > 0) po.resolution = o.resolution;
@@ -167,6 +169,8 @@ Runner add_plan(CLI::App& app, const GlobalOptions& g) {
                  "stops (POIs count only at stops) or drive (also while driving); default: the "
                  "scenario's observe key")
       ->check(CLI::IsMember({"stops", "drive"}));
+  app.add_flag("--no-pass-by", o->no_pass_by,
+               "Drive-by plans: no pass-by candidates (the tour visits viewpoints only)");
   return [o, &g] { return run(*o, g); };
 }
 

@@ -51,6 +51,11 @@ struct PlannerOptions {
   motion::SmootherOptions smoothing;
   /// Overrides the scenario's `observe` (stops: the paper's model; drive: drive-by credit).
   std::optional<ObserveMode> observe;
+  /// Drive-by plans: pass-by candidates (visibility::pass_by_viewpoints) join the viewpoints,
+  /// one per block of `pass_by_spacing` m (0: a third of the sensor's range, 2 m at least), so
+  /// that the tour may go through places for what is seen there in passing.
+  bool pass_by = true;
+  double pass_by_spacing = 0.0;
   /// How the scan file is cleaned when it is read: crop box, range filter, voxel downsampling
   /// (cloud::CleanOptions); not applied to a cloud handed over in memory.
   cloud::CleanOptions clean;
@@ -132,6 +137,7 @@ struct Plan {
   std::size_t stop_and_go_stops = 0;
   double stop_and_go_length = 0.0;
   std::size_t drive_credit_drops = 0;
+  std::size_t pass_by_candidates = 0;  ///< pass-by candidates among the viewpoints
   double length = 0.0, cost = 0.0;
   std::size_t arcs_planned = 0;
   std::size_t arcs_full_graph =

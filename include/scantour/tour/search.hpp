@@ -62,6 +62,8 @@ struct SearchOptions {
   /// Heading-dependent oracles: the most real arcs the refinement may ask for (a deterministic
   /// budget on top of the stop condition); 0: 8 per stop of the tour, and 200.
   std::size_t refine_arcs = 0;
+  /// The default budget of real arcs (refine_arcs 0) scaled by this (0, 1].
+  double refine_share = 1.0;
   /// Threads that evaluate candidate moves on real arcs at once (a thread-safe oracle only);
   /// the result does not depend on it.
   int threads = 1;

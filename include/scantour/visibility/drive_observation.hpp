@@ -32,6 +32,7 @@
 #include "scantour/density/navigability.hpp"
 #include "scantour/density/occupancy_map.hpp"
 #include "scantour/visibility/occlusion.hpp"
+#include "scantour/visibility/viewpoints.hpp"
 
 namespace scantour::visibility {
 
@@ -81,6 +82,11 @@ class DriveObserver {
                                       std::span<const char> only = {}) const;
   /// Whether POI `poi` is observed from a pose, moving (`moving`) or standing; fills `out`.
   bool observes(const Vec2d& at, double yaw, PoiId poi, bool moving, Observation* out) const;
+  /// The POIs observed in passing through `at` whichever way the drive goes: from `at` and from
+  /// every passable point on the circle of radius (min_samples - 1) x sample_spacing around it
+  /// (8 directions), moving. Empty when no two opposite points of the circle are passable (the
+  /// vehicle cannot drive straight through). Sorted.
+  std::vector<PoiId> seen_passing(const Vec2d& at) const;
 
   /// The normal used for a POI (unit; unset when none is known).
   const std::optional<Vec3d>& normal(PoiId poi) const { return normals_[poi.index()]; }
@@ -106,6 +112,20 @@ class DriveObserver {
   std::vector<std::vector<std::size_t>> buckets_;
   mutable std::size_t rays_ = 0;
 };
+
+/// Pass-by candidates (`observe: drive`): places the drive may go through without stopping,
+/// chosen for what the scanner sees there in passing. The reachable standable cells (the start's
+/// component) are split into square blocks `spacing` m wide; each block's candidate is its cell
+/// of largest clearance (the middle of the street through it; ties to the lower cell index),
+/// kept when DriveObserver::seen_passing finds POIs there. A candidate whose POIs are a proper
+/// subset of a neighbouring block's candidate's (or the same set at a lower clearance) is
+/// dropped. What a candidate sees in passing it also sees standing there, so it is a valid stop
+/// too (its `sees`).
+///
+/// Time: O(blocks x POIs within range) sight lines; memory O(candidates x POIs seen).
+std::vector<Viewpoint> pass_by_viewpoints(const density::NavigabilityGrid& grid,
+                                          const DriveObserver& observer, const Vec2d& start,
+                                          double spacing);
 
 /// The normal of the surface around a point: the direction of least spread of the occupied
 /// voxel centres within `radius` (m) of it, when at least 6 voxels are there and they form a

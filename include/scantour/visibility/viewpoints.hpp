@@ -44,7 +44,8 @@ struct ViewpointOptions {
   Status validate() const;
 };
 
-enum class ViewpointKind { kDirect, kIndirect };
+/// kPassBy: a place along the drive chosen for what it sees in passing (pass_by_viewpoints).
+enum class ViewpointKind { kDirect, kIndirect, kPassBy };
 const char* to_string(ViewpointKind k);
 
 struct Viewpoint {
