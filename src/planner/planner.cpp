@@ -654,6 +654,12 @@ io::MapDrawing plan_drawing(const Plan& plan, const planner::MapJob& job,
   std::vector<Vec2d> stops;
   for (const auto& st : plan.stops) stops.push_back((st.sensor - o).head<2>());
   io::MapDrawing d = planner::map_drawing(job, plan.drive, stops, pictures);
+  // Sight lines only from the stops: those of every viewpoint hide the drive on a large map.
+  for (auto& v : d.views) {
+    bool is_stop = false;
+    for (const Vec2d& st : stops) is_stop = is_stop || (st - v.position).norm() < 1e-6;
+    if (!is_stop) v.sees.clear();
+  }
   std::ostringstream title, sub;
   title << std::fixed << std::setprecision(1) << d.title << ": "
         << (plan.complete() ? "complete" : "partial") << " plan, " << plan.stops.size()
