@@ -23,6 +23,7 @@ scantour_library(scantour_core SOURCES
   core/random.cpp
   core/scenario.cpp
   core/status.cpp
+  core/text.cpp
   core/visibility_matrix.cpp)
 target_link_libraries(scantour_core PUBLIC Eigen3::Eigen)
 

@@ -37,6 +37,8 @@ Status VehicleParams::validate() const {
   if (length > 50.0 || width > 20.0)
     return Status::Invalid("vehicle.length/width: " + num(length) + " x " + num(width) +
                            " m is not a road vehicle (limit 50 x 20 m)");
+  if (height > 10.0)
+    return Status::Invalid("vehicle.height must be at most 10 m (got " + num(height) + ")");
   if (min_turning_radius > 1000.0)
     return Status::Invalid("vehicle.min_turning_radius must be at most 1000 m (got " +
                            num(min_turning_radius) + ")");
@@ -48,7 +50,12 @@ Status VehicleParams::validate() const {
 
 Status SensorParams::validate() const {
   if (auto s = need_positive("sensor.height", height); !s.ok()) return s;
+  if (height > 20.0)
+    return Status::Invalid("sensor.height must be at most 20 m (got " + num(height) + ")");
   if (auto s = need_positive("sensor.max_range", max_range); !s.ok()) return s;
+  if (max_range > kMaxSensorRange)
+    return Status::Invalid("sensor.max_range must be at most " + num(kMaxSensorRange) + " m (got " +
+                           num(max_range) + ")");
   if (min_elevation && (!std::isfinite(*min_elevation) || std::abs(*min_elevation) > 1.5708))
     return Status::Invalid("sensor.min_elevation must be within [-pi/2, pi/2] rad (got " +
                            num(*min_elevation) + ")");
@@ -67,11 +74,17 @@ Status SensorParams::validate() const {
                            num(*max_incidence) + ")");
   if (max_point_spacing)
     if (auto s = need_positive("sensor.max_point_spacing", *max_point_spacing); !s.ok()) return s;
+  if (max_point_spacing && *max_point_spacing > 100.0)
+    return Status::Invalid("sensor.max_point_spacing must be at most 100 m (got " +
+                           num(*max_point_spacing) + ")");
   if (auto s = need_positive("sensor.angular_resolution", angular_resolution); !s.ok()) return s;
   if (angular_resolution > 0.5)
     return Status::Invalid("sensor.angular_resolution must be at most 0.5 rad (got " +
                            num(angular_resolution) + ")");
   if (auto s = need_positive("sensor.line_rate", line_rate); !s.ok()) return s;
+  if (line_rate > 1e4)
+    return Status::Invalid("sensor.line_rate must be at most 10000 Hz (got " + num(line_rate) +
+                           ")");
   return Status::Ok();
 }
 

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "../io/cairo_png.hpp"
+#include "scantour/core/text.hpp"
 #include "scantour/io/files.hpp"
 
 namespace scantour::io {
@@ -207,7 +208,7 @@ Status plan_canvas(const MapDrawing& d, Canvas& cv) {
     double x = 10.0 + L.scale_bar_px + 6.0 + ext.x_advance + 20.0;
     int row = 0;
     for (auto& it : items) {
-      cairo_text_extents(c.get(), it.label.c_str(), &ext);
+      cairo_text_extents(c.get(), safe_text(it.label).c_str(), &ext);
       const double wi = 24.0 + ext.x_advance + 16.0;
       if (x + wi > L.width - 6.0 && x > 10.0) {
         ++row;
@@ -342,10 +343,10 @@ void draw_stop_disc(cairo_t* c, double x, double y, const std::string& label) {
   cairo_arc(c, x, y, 9, 0, 2 * M_PI);
   cairo_fill(c);
   cairo_text_extents_t ext;
-  cairo_text_extents(c, label.c_str(), &ext);
+  cairo_text_extents(c, safe_text(label).c_str(), &ext);
   cairo_set_source_rgb(c, 1, 1, 1);
   cairo_move_to(c, x - ext.width / 2 - ext.x_bearing, y - ext.height / 2 - ext.y_bearing);
-  cairo_show_text(c, label.c_str());
+  cairo_show_text(c, safe_text(label).c_str());
 }
 
 void draw_start(cairo_t* c, double x, double y, double yaw) {
@@ -492,8 +493,11 @@ void overlays(cairo_t* c, const MapDrawing& d, Canvas& cv) {
   }
   cairo_set_font_size(c, 13);
   for (const auto& p : d.pois) {
+    // Cairo stops drawing at text that is not UTF-8 (a Latin-1 id): every label goes through
+    // safe_text.
+    const std::string id = safe_text(p.id);
     cairo_text_extents_t ext;
-    cairo_text_extents(c, p.id.c_str(), &ext);
+    cairo_text_extents(c, id.c_str(), &ext);
     const double x = px(p.position), y = py(p.position), w = ext.x_advance, h = -ext.y_bearing;
     // Baseline-left corners: right above, right below, left above, left below, above, below.
     const double cand[][2] = {
@@ -510,7 +514,7 @@ void overlays(cairo_t* c, const MapDrawing& d, Canvas& cv) {
       }
       // A white halo keeps the name readable over dark cells.
       cairo_move_to(c, q[0], q[1]);
-      cairo_text_path(c, p.id.c_str());
+      cairo_text_path(c, id.c_str());
       cairo_pattern_t* ink = cairo_get_source(c);
       cairo_pattern_reference(ink);
       cairo_set_source_rgb(c, 1, 1, 1);
@@ -533,12 +537,12 @@ void overlays(cairo_t* c, const MapDrawing& d, Canvas& cv) {
   if (!d.title.empty()) {
     cairo_set_font_size(c, 15);
     cairo_move_to(c, 8, 19);
-    cairo_show_text(c, d.title.c_str());
+    cairo_show_text(c, safe_text(d.title).c_str());
     if (!d.subtitle.empty()) {
       cairo_select_font_face(c, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
       cairo_set_font_size(c, 13);
       cairo_move_to(c, 8, 39);
-      cairo_show_text(c, d.subtitle.c_str());
+      cairo_show_text(c, safe_text(d.subtitle).c_str());
     }
   }
   // The scale bar: in the legend band, else over the map's lower left corner.
@@ -632,7 +636,7 @@ void overlays(cairo_t* c, const MapDrawing& d, Canvas& cv) {
     cairo_set_source_rgb(c, 0.1, 0.1, 0.1);
     cairo_set_font_size(c, 12);
     cairo_move_to(c, x + 24, y + 4.5);
-    cairo_show_text(c, it.label.c_str());
+    cairo_show_text(c, safe_text(it.label).c_str());
   }
 }
 

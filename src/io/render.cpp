@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "cairo_png.hpp"
+#include "scantour/core/text.hpp"
 
 namespace scantour::io {
 
@@ -85,7 +86,7 @@ Result<std::string> render_topdown_png(std::span<const Vec3f> points, const Vec3
     cairo_set_source_rgb(c, 0.1, 0.1, 0.1);
     cairo_set_font_size(c, 16);
     cairo_move_to(c, 8, 20);
-    cairo_show_text(c, style.title.c_str());
+    cairo_show_text(c, safe_text(style.title).c_str());
   }
   cairo_set_font_size(c, 13);
   for (const Poi& p : scenario.pois) {
@@ -93,7 +94,7 @@ Result<std::string> render_topdown_png(std::span<const Vec3f> points, const Vec3
     cairo_arc(c, px(p.position.x()), py(p.position.y()), 6, 0, 2 * M_PI);
     cairo_fill(c);
     cairo_move_to(c, px(p.position.x()) + 8, py(p.position.y()) - 6);
-    cairo_show_text(c, p.id.c_str());
+    cairo_show_text(c, safe_text(p.id).c_str());
   }
   const double sx = px(scenario.start.x), sy = py(scenario.start.y), yaw = scenario.start.yaw;
   cairo_set_source_rgb(c, 0.15, 0.35, 0.9);

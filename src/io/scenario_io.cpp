@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -34,8 +35,16 @@ class Reader {
   void only_keys(const YAML::Node& map, const std::string& key,
                  std::set<std::string> allowed) const {
     if (!map.IsMap()) fail(map, key, "must be a mapping of keys to values");
+    // yaml-cpp keeps every copy of a repeated key and finds the first: refuse the repetition,
+    // naming the key and the line of both copies.
+    std::map<std::string, int> line_of;
     for (const auto& kv : map) {
       const auto k = kv.first.as<std::string>();
+      const int line = kv.first.Mark().line + 1;
+      if (const auto [it, fresh] = line_of.emplace(k, line); !fresh)
+        fail(kv.first, key.empty() ? k : key + "." + k,
+             "is given twice (first on line " + std::to_string(it->second) +
+                 "); YAML keys must be unique");
       if (!allowed.count(k)) {
         std::string known;
         for (const auto& a : allowed) known += (known.empty() ? "" : ", ") + a;
@@ -123,6 +132,8 @@ Scenario parse(const YAML::Node& root, const Reader& r) {
   r.only_keys(start, "start", {"x", "y", "yaw"});
   s.start = {r.number(start, "start", "x", std::nullopt),
              r.number(start, "start", "y", std::nullopt), r.number(start, "start", "yaw", 0.0)};
+  // An angle: any finite value is taken, wrapped to (-pi, pi] (validate refuses NaN and inf).
+  if (std::isfinite(s.start.yaw)) s.start.yaw = wrap_angle(s.start.yaw);
   if (const YAML::Node v = root["vehicle"]; v.IsDefined()) {
     r.only_keys(v, "vehicle",
                 {"length", "width", "height", "min_turning_radius", "can_reverse", "speed"});

@@ -237,7 +237,11 @@ void HybridAStar::lower_bounds(const Vec2d& from, std::span<const Vec2d> targets
   for (std::size_t k = 0; k < targets.size(); ++k) out[k] = bound_from(*field, from, targets[k]);
 }
 
-ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const {
+ArcResult HybridAStar::plan(const ArcQuery& query, const StopCondition& stop) const {
+  // Headings within (-pi, pi], whatever the caller gave (OMPL's Reeds-Shepp asserts on others).
+  ArcQuery q = query;
+  q.from.yaw = wrap_angle(q.from.yaw);
+  if (q.to_yaw) q.to_yaw = wrap_angle(*q.to_yaw);
   const auto t0 = std::chrono::steady_clock::now();
   ArcResult res;
   auto finish = [&](ArcStatus s, std::string msg) {

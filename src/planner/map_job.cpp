@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "scantour/core/input_file.hpp"
+#include "scantour/core/text.hpp"
 #include "scantour/io/map_io.hpp"
 
 namespace scantour::planner {
@@ -308,7 +309,7 @@ std::string viewpoints_json(const MapJob& job) {
   j["weights"] = vs.matrix.weights();
   j["stats"] = {
       {"rays", vs.rays_cast}, {"ray_seconds", vs.ray_seconds}, {"clusters", vs.num_clusters}};
-  return j.dump(2) + "\n";
+  return json_text(j, 2) + "\n";
 }
 
 io::MapDrawing map_drawing(const MapJob& job, const std::vector<PathPose>& drive,

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../io/cairo_png.hpp"
+#include "scantour/core/text.hpp"
 #include "scantour/core/version.hpp"
 #include "scantour/io/files.hpp"
 #include "scantour/io/scenario_io.hpp"
@@ -248,7 +249,8 @@ Status run_paper_bench(const PaperBenchOptions& opt) {
   std::printf("\nTable 2: runtimes\n");
   for (const auto& r : table2) std::printf("%s\n", r.c_str());
   if (!opt.out_dir.empty())
-    if (auto s = io::write_file_atomic(opt.out_dir + "/paper_bench.json", out.dump(2) + "\n", ow);
+    if (auto s =
+            io::write_file_atomic(opt.out_dir + "/paper_bench.json", json_text(out, 2) + "\n", ow);
         !s.ok())
       return s;
   return Status::Ok();

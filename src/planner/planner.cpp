@@ -11,11 +11,13 @@
 #include <unordered_map>
 
 #include "drive_credit.hpp"
+#include "scantour/core/text.hpp"
 #include "scantour/core/version.hpp"
 #include "scantour/io/georef.hpp"
 #include "scantour/motion/hybrid_astar.hpp"
 #include "scantour/tour/search.hpp"
 #include "scantour/visibility/drive_observation.hpp"
+#include "timings_file.hpp"
 
 namespace scantour {
 namespace {
@@ -24,7 +26,10 @@ double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-std::string xml_escape(const std::string& s) {
+/// `s` for XML text and attributes: valid UTF-8 without control characters (safe_text), the
+/// five special characters as entities.
+std::string xml_escape(const std::string& raw) {
+  const std::string s = safe_text(raw);
   std::string out;
   for (char c : s) {
     switch (c) {
@@ -615,7 +620,7 @@ std::string plan_json(const Plan& plan, const planner::MapJob& job) {
                         {"length", plan.stop_and_go_length},
                         {"viewpoints_dropped", plan.drive_credit_drops}};
   }
-  return j.dump(1) + "\n";
+  return json_text(j, 1) + "\n";
 }
 
 io::MapDrawing plan_drawing(const Plan& plan, const planner::MapJob& job,
@@ -671,7 +676,7 @@ Status write_plan(const Plan& plan, const planner::MapJob& job, const std::strin
                                   {"proof", plan.seconds.proof},
                                   {"drive", plan.seconds.drive},
                                   {"total", plan.seconds.total}};
-  files.emplace_back(dir + "/timings.json", timings.dump(1) + "\n");
+  files.emplace_back(dir + "/timings.json", json_text(timings, 1) + "\n");
   std::ostringstream csv;
   csv << std::setprecision(10) << "order,x,y,sensor_z,arrival_yaw,observes\n";
   for (std::size_t k = 0; k < plan.stops.size(); ++k) {
@@ -734,7 +739,7 @@ Status write_plan(const Plan& plan, const planner::MapJob& job, const std::strin
     // Without an EPSG code the coordinates are the scan's own (not WGS 84 as RFC 7946 wants).
     geo["scantour_crs"] = "local scan frame, metres (not georeferenced)";
   }
-  files.emplace_back(dir + "/route.geojson", geo.dump(1) + "\n");
+  files.emplace_back(dir + "/route.geojson", json_text(geo, 1) + "\n");
   if (geo_ref)
     files.emplace_back(dir + "/route.gpx", plan_gpx(plan, job.scenario.name, drive_xy, stop_xy));
   const io::MapDrawing drawing = plan_drawing(plan, job, pictures);
@@ -744,13 +749,16 @@ Status write_plan(const Plan& plan, const planner::MapJob& job, const std::strin
   auto svg = io::render_map_svg(drawing);
   if (!svg.ok()) return svg.status().with_context(dir + "/plan.svg");
   files.emplace_back(dir + "/plan.svg", std::move(svg).value());
-  for (const auto& [path, bytes] : files)
-    if (path.find("timings.json") == std::string::npos)
-      if (auto s = io::check_target(path, bytes, ow); !s.ok()) return s;
-  for (const auto& [path, bytes] : files)
-    if (auto s = io::write_file_atomic(
-            path, bytes, path.find("timings.json") != std::string::npos ? io::Overwrite::kYes : ow);
-        !s.ok())
+  // Every file is checked before any is written; timings.json follows the same rule, except
+  // that scantour's own timings file of an earlier run may be replaced (timings_file.hpp).
+  std::vector<io::Overwrite> rules;
+  for (const auto& [path, bytes] : files) {
+    rules.push_back(path.ends_with("/timings.json") ? planner::timings_overwrite(path, bytes, ow)
+                                                    : ow);
+    if (auto s = io::check_target(path, bytes, rules.back()); !s.ok()) return s;
+  }
+  for (std::size_t k = 0; k < files.size(); ++k)
+    if (auto s = io::write_file_atomic(files[k].first, files[k].second, rules[k]); !s.ok())
       return s;
   return Status::Ok();
 }

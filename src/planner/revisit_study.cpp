@@ -12,7 +12,9 @@
 #include <tuple>
 
 #include "../io/cairo_png.hpp"
+#include "scantour/core/text.hpp"
 #include "scantour/io/files.hpp"
+#include "timings_file.hpp"
 
 namespace scantour::planner {
 
@@ -554,7 +556,7 @@ std::string revisit_summary_json(const StudyResult& r, const revisit::Consistenc
         {"min_eigenvalue", cons->min_eigenvalue},
         {"max_asymmetry", cons->max_asymmetry}};
   }
-  return j.dump(2) + "\n";
+  return json_text(j, 2) + "\n";
 }
 
 std::string revisit_timings_json(const StudyResult& r, const revisit::ConsistencyResult* cons) {
@@ -566,7 +568,7 @@ std::string revisit_timings_json(const StudyResult& r, const revisit::Consistenc
                            {"seconds_outbound", sp.seconds_outbound},
                            {"seconds_plan", sp.seconds_plan}});
   if (cons) j["consistency_seconds"] = cons->seconds;
-  return j.dump(2) + "\n";
+  return json_text(j, 2) + "\n";
 }
 
 Result<RevisitStudyReport> run_revisit_study(const RevisitStudyOptions& options,
@@ -629,16 +631,18 @@ Result<RevisitStudyReport> run_revisit_study(const RevisitStudyOptions& options,
                        map_png(sp, true));
   if (Status s = io::ensure_directory(d); !s.ok()) return s;
   const io::Overwrite ow = options.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo;
-  // timings.json is the one file that differs between identical runs: it is always replaced.
-  auto is_timings = [](const std::string& p) { return p.ends_with("/timings.json"); };
-  for (const auto& [path, bytes] : files)
-    if (!is_timings(path))
-      if (Status s = io::check_target(path, bytes, ow); !s.ok()) return s;
+  // Every file is checked before any is written; timings.json, the one file that differs
+  // between identical runs, follows the same rule, except that scantour's own timings file of
+  // an earlier run may be replaced (timings_file.hpp).
+  std::vector<io::Overwrite> rules;
   for (const auto& [path, bytes] : files) {
-    if (Status s = io::write_file_atomic(path, bytes, is_timings(path) ? io::Overwrite::kYes : ow);
-        !s.ok())
+    rules.push_back(path.ends_with("/timings.json") ? timings_overwrite(path, bytes, ow) : ow);
+    if (Status s = io::check_target(path, bytes, rules.back()); !s.ok()) return s;
+  }
+  for (std::size_t k = 0; k < files.size(); ++k) {
+    if (Status s = io::write_file_atomic(files[k].first, files[k].second, rules[k]); !s.ok())
       return s;
-    rep.files.push_back(path);
+    rep.files.push_back(files[k].first);
   }
   return rep;
 }

@@ -23,6 +23,17 @@ std::string xyz(const Vec3d& p) {
   return "(" + f2(p.x()) + ", " + f2(p.y()) + ", " + f2(p.z()) + ")";
 }
 
+/// The cells [first, last] along one axis of a grid of `n` cells from `x0` at `res` that a
+/// window [lo, hi] (m) overlaps, clamped to the grid (first > last: none). The window may be far
+/// wider than the grid (a sensor range of 10 km over a room): the cell numbers are clamped as
+/// doubles before they become int, so that no conversion overflows.
+std::pair<int, int> cell_span(double lo, double hi, double x0, double res, int n) {
+  const double last = static_cast<double>(n - 1);
+  const double a = std::clamp(std::floor((lo - x0) / res), 0.0, std::max(last, 0.0) + 1.0);
+  const double b = std::clamp(std::floor((hi - x0) / res), -1.0, last);
+  return {static_cast<int>(a), static_cast<int>(b)};
+}
+
 }  // namespace
 
 int sight_lines(const Vec3d& eye, const Vec3d& poi, double res, bool poi_voxel_occupied,
@@ -172,14 +183,8 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
       second.clear();
       if (!q.allFinite()) continue;
       pp.occupied_voxel = map.is_occupied(map.voxel_of(q));
-      const int i0 =
-          std::max(0, static_cast<int>(std::floor((q.x() - R - geo.x0) / geo.resolution)));
-      const int i1 = std::min(geo.width - 1,
-                              static_cast<int>(std::floor((q.x() + R - geo.x0) / geo.resolution)));
-      const int j0 =
-          std::max(0, static_cast<int>(std::floor((q.y() - R - geo.y0) / geo.resolution)));
-      const int j1 = std::min(geo.height - 1,
-                              static_cast<int>(std::floor((q.y() + R - geo.y0) / geo.resolution)));
+      const auto [i0, i1] = cell_span(q.x() - R, q.x() + R, geo.x0, geo.resolution, geo.width);
+      const auto [j0, j1] = cell_span(q.y() - R, q.y() + R, geo.y0, geo.resolution, geo.height);
       const int st = opt.stride;
       const double r2 = (R + geo.resolution) * (R + geo.resolution);
       for (int j = (j0 + st - 1) / st * st; j <= j1; j += st) {
@@ -320,14 +325,8 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
     const double reach_m = std::max(1.0, 2.0 * res);
     std::vector<std::pair<double, Vec3d>> eyes;
     const double rr = R + reach_m;
-    const int i0 =
-        std::max(0, static_cast<int>(std::floor((q.x() - rr - geo.x0) / geo.resolution)));
-    const int i1 = std::min(geo.width - 1,
-                            static_cast<int>(std::floor((q.x() + rr - geo.x0) / geo.resolution)));
-    const int j0 =
-        std::max(0, static_cast<int>(std::floor((q.y() - rr - geo.y0) / geo.resolution)));
-    const int j1 = std::min(geo.height - 1,
-                            static_cast<int>(std::floor((q.y() + rr - geo.y0) / geo.resolution)));
+    const auto [i0, i1] = cell_span(q.x() - rr, q.x() + rr, geo.x0, geo.resolution, geo.width);
+    const auto [j0, j1] = cell_span(q.y() - rr, q.y() + rr, geo.y0, geo.resolution, geo.height);
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i) {
         if (!grid.standable(i, j) || grid.component(i, j) != start_comp) continue;

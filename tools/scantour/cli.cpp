@@ -2,7 +2,46 @@
 
 #include "cli.hpp"
 
+#include <sstream>
+
 namespace scantour::cli {
+namespace {
+
+std::string bound_text(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+CLI::Validator finite_range(double lo, double hi) {
+  const std::string range = bound_text(lo) + " to " + bound_text(hi);
+  return CLI::Validator(
+      [lo, hi, range](std::string& input) -> std::string {
+        double v = 0.0;
+        if (!CLI::detail::lexical_cast(input, v)) return "'" + input + "' is not a number";
+        if (!std::isfinite(v)) return "'" + input + "' is not a finite number";
+        if (v < lo || v > hi) return "'" + input + "' is outside " + range;
+        return {};
+      },
+      "FINITE in [" + range + "]");
+}
+
+void refuse_non_finite_numbers(CLI::App& app) {
+  const CLI::Validator finite(
+      [](std::string& input) -> std::string {
+        double v = 0.0;
+        if (CLI::detail::lexical_cast(input, v) && !std::isfinite(v))
+          return "'" + input + "' is not a finite number";
+        return {};  // anything else is the parser's to refuse
+      },
+      "");
+  for (CLI::Option* o : app.get_options())
+    if (o->get_type_name().rfind("FLOAT", 0) == 0) o->check(finite);
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+    refuse_non_finite_numbers(*sub);
+}
 
 void add_clean_flags(CLI::App& app, CleanFlags& f) {
   app.add_option("--crop", f.crop, "Keep points inside xmin,ymin,zmin,xmax,ymax,zmax (scan frame)")
@@ -13,10 +52,14 @@ void add_clean_flags(CLI::App& app, CleanFlags& f) {
       ->delimiter(',')
       ->expected(3);
   app.add_option("--min-range", f.min_range,
-                 "Drop points nearer than this to the range origin (m)");
+                 "Drop points nearer than this to the range origin (m, 0 to 1e7)")
+      ->check(finite_range(0.0, 1e7));
   app.add_option("--max-range", f.max_range,
-                 "Drop points further than this from the range origin (m)");
-  app.add_option("--voxel", f.voxel, "Downsample to one centroid per voxel of this edge (m)");
+                 "Drop points further than this from the range origin (m, 0 to 1e7)")
+      ->check(finite_range(0.0, 1e7));
+  app.add_option("--voxel", f.voxel,
+                 "Downsample to one centroid per voxel of this edge (m, 0 to 100; 0: off)")
+      ->check(finite_range(0.0, 100.0));
 }
 
 cloud::CleanOptions clean_options(const CleanFlags& f) {
@@ -56,8 +99,8 @@ void add_scan_args(CLI::App& app, ScanArgs& a, bool scenario_required,
   if (scenario_required) sc->required();
   app.add_option("-o,--output", a.out_dir, output_help)->required();
   app.add_option("--resolution", a.resolution,
-                 "Octree and grid resolution in m (default: the scenario's)")
-      ->check(CLI::NonNegativeNumber);
+                 "Octree and grid resolution in m, 0.01 to 5 (default: the scenario's)")
+      ->check(finite_range(0.01, 5.0));
   add_clean_flags(app, a.clean);
   app.add_flag("--whole-map", a.whole_map,
                "Draw the whole map in the pictures (default: the work area, i.e. the POIs, the "

@@ -10,6 +10,7 @@
 
 #include "scantour/cloud/cloud.hpp"
 #include "scantour/core/status.hpp"
+#include "scantour/core/text.hpp"
 
 namespace scantour::cli {
 
@@ -20,15 +21,23 @@ struct GlobalOptions {
   bool json = false;
 };
 
-/// Prints "scantour: error: MESSAGE" on stderr (or a JSON object on stdout with --json).
+/// Prints "scantour: error: MESSAGE" on stderr (or a JSON object on stdout with --json), the
+/// message through safe_text (it may quote file names and file bytes that are not UTF-8).
 inline void report_error(const GlobalOptions& g, const Status& s) {
+  const std::string message = safe_text(s.message());
   if (g.json) {
-    std::cout << nlohmann::json{{"error",
-                                 {{"kind", to_string(s.code())}, {"message", s.message()}}}}
-                     .dump(2)
+    std::cout << json_text(nlohmann::json{{"error",
+                                           {{"kind", to_string(s.code())}, {"message", message}}}},
+                           2)
               << "\n";
   }
-  std::cerr << "scantour: error: " << s.message() << "\n";
+  std::cerr << "scantour: error: " << message << "\n";
+}
+
+/// "scantour: error: MESSAGE" on stderr only, through safe_text: for errors that a command's
+/// JSON result already reports.
+inline void error_line(const std::string& message) {
+  std::cerr << "scantour: error: " << safe_text(message) << "\n";
 }
 
 /// Prints the error as report_error does, then a hint on how to call `command` right; returns
@@ -38,6 +47,16 @@ inline int usage_error(const GlobalOptions& g, const Status& s, const std::strin
   std::cerr << "hint: 'scantour " << command << " --help' lists the options and their forms\n";
   return kExitUsage;
 }
+
+/// A check for an option that takes numbers: each value must be a finite number within
+/// [lo, hi] (NaN and infinities are refused; CLI::Range lets NaN through). A usage error
+/// names the option and the bounds.
+CLI::Validator finite_range(double lo, double hi);
+
+/// Adds a finiteness check to every option of `app` and its subcommands that takes floating
+/// point numbers (CLI11's type name FLOAT), so that none of them accepts nan or inf; their
+/// bounds are checked by their own finite_range checks. Call it once all options are added.
+void refuse_non_finite_numbers(CLI::App& app);
 
 /// The cleaning flags of info, map, plan and path: --crop, --range-origin, --min-range,
 /// --max-range, --voxel.

@@ -40,7 +40,7 @@ Runner add_bench(CLI::App& app, const GlobalOptions& g) {
                  "generated in memory, as 'scantour dataset' makes them)");
   app.add_option("-o,--output", o->out_dir, "Folder for paper_bench.json and the pictures");
   app.add_option("--exhaustive-seconds", o->exhaustive_seconds, "Budget of each exhaustive search")
-      ->check(CLI::Range(0.001, 86400.0));
+      ->check(finite_range(0.001, 86400.0));
   app.add_flag("--no-histogram", o->no_histogram, "Skip the enumeration of every valid tour");
   app.add_flag("--overwrite", o->overwrite, "Replace files of the same name in the folder");
   return [o, &g] { return run(*o, g); };

@@ -91,18 +91,18 @@ int run_district(const DatasetOptions& o, const GlobalOptions& g) {
   if (g.json) {
     nlohmann::json files = nlohmann::json::array();
     for (const auto& f : outs) files.push_back({{"path", f.path}, {"bytes", f.bytes.size()}});
-    std::cout << nlohmann::json{{"scene", "district"},
-                                {"blocks", o.blocks},
-                                {"pois", o.pois},
-                                {"seed", o.seed},
-                                {"extent_m", {d.extent.size().x(), d.extent.size().y()}},
-                                {"alleys", alleys},
-                                {"parked_cars", d.cars.size()},
-                                {"lamp_posts", d.posts.size() / 2},
-                                {"facades", d.facades.size()},
-                                {"points", points.size()},
-                                {"files", files}}
-                     .dump(2)
+    std::cout << json_text(nlohmann::json{{"scene", "district"},
+                                          {"blocks", o.blocks},
+                                          {"pois", o.pois},
+                                          {"seed", o.seed},
+                                          {"extent_m", {d.extent.size().x(), d.extent.size().y()}},
+                                          {"alleys", alleys},
+                                          {"parked_cars", d.cars.size()},
+                                          {"lamp_posts", d.posts.size() / 2},
+                                          {"facades", d.facades.size()},
+                                          {"points", points.size()},
+                                          {"files", files}},
+                           2)
               << "\n";
   } else if (!g.quiet) {
     auto count = [](std::size_t n, const char* one, const char* many) {
@@ -162,8 +162,10 @@ int run(const DatasetOptions& o, const GlobalOptions& g) {
   if (g.json) {
     nlohmann::json files = nlohmann::json::array();
     for (const auto& f : outs) files.push_back({{"path", f.path}, {"bytes", f.bytes.size()}});
-    std::cout << nlohmann::json{{"scene", scene->name}, {"points", points.size()}, {"files", files}}
-                     .dump(2)
+    std::cout << json_text(
+                     nlohmann::json{
+                         {"scene", scene->name}, {"points", points.size()}, {"files", files}},
+                     2)
               << "\n";
   } else if (!g.quiet) {
     std::cout << scene->name << ": " << points.size() << " points\n";

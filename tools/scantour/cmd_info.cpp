@@ -92,7 +92,7 @@ int run(const InfoOptions& o, const GlobalOptions& g) {
     if (cloud::is_octomap_file(path)) {
       auto h = cloud::read_octomap_header(path);
       if (!h.ok()) {
-        std::cerr << "scantour: error: " << h.status().message() << "\n";
+        error_line(h.status().message());
         all.push_back({{"path", path}, {"error", h.status().message()}});
         code = kExitError;
         continue;
@@ -113,7 +113,7 @@ int run(const InfoOptions& o, const GlobalOptions& g) {
     }
     auto c = cloud::load_cloud(path, opt);
     if (!c.ok()) {
-      std::cerr << "scantour: error: " << c.status().message() << "\n";
+      error_line(c.status().message());
       all.push_back({{"path", path}, {"error", c.status().message()}});
       code = kExitError;
       continue;
@@ -123,7 +123,7 @@ int run(const InfoOptions& o, const GlobalOptions& g) {
       const Status s = scenario->validate_against(c->bounds, 0.5 * scenario->sensor.max_range);
       j["scenario"] = {{"path", o.scenario}, {"fits", s.ok()}, {"message", s.message()}};
       if (!s.ok()) {
-        std::cerr << "scantour: error: " << o.scenario << ": " << s.message() << "\n";
+        error_line(o.scenario + ": " + s.message());
         code = kExitError;
       }
     }
@@ -135,7 +135,7 @@ int run(const InfoOptions& o, const GlobalOptions& g) {
         std::cout << "  scenario: " << o.scenario << " fits this scan\n";
     }
   }
-  if (g.json) std::cout << nlohmann::json{{"files", all}}.dump(2) << "\n";
+  if (g.json) std::cout << json_text(nlohmann::json{{"files", all}}, 2) << "\n";
   return code;
 }
 

@@ -4,6 +4,7 @@
 #include <iomanip>
 
 #include "cli.hpp"
+#include "scantour/core/text.hpp"
 #include "scantour/io/scenario_io.hpp"
 #include "scantour/planner/map_job.hpp"
 
@@ -87,7 +88,7 @@ int run(const MapOptions& o, const GlobalOptions& g) {
                           {"viewpoints", job->times.viewpoints},
                           {"write", write_seconds}}}};
     if (job->viewpoints) j["viewpoints"] = nlohmann::json::parse(planner::viewpoints_json(*job));
-    std::cout << j.dump(2) << "\n";
+    std::cout << json_text(j, 2) << "\n";
   } else if (!g.quiet) {
     std::cout << job->source << ": " << job->map->occupied().size() << " occupied voxels at "
               << job->map->resolution() << " m; grid " << grid.geometry().width << " x "
@@ -124,7 +125,8 @@ Runner add_map(CLI::App& app, const GlobalOptions& g) {
   add_scan_args(app, *o, false, "Scenario (POIs, start, vehicle, sensor): adds viewpoints",
                 "Output folder");
   app.add_option("--fill-radius", o->fill_radius,
-                 "Fill gaps in the scanned ground up to this radius (m)");
+                 "Fill gaps in the scanned ground up to this radius (m, 0 to 10)")
+      ->check(finite_range(0.0, 10.0));
   app.add_option("--ray-origin", o->ray_origin,
                  "Insert the scan by rays from this sensor position x,y,z")
       ->delimiter(',')

@@ -3,6 +3,7 @@
 #include <iomanip>
 
 #include "cli.hpp"
+#include "scantour/core/text.hpp"
 #include "scantour/io/files.hpp"
 #include "scantour/io/scenario_io.hpp"
 #include "scantour/motion/hybrid_astar.hpp"
@@ -38,9 +39,10 @@ int run(const PathOptions& o, const GlobalOptions& g) {
   }
   const Vec3d& origin = job->origin;
   ArcQuery q;
-  q.from = {o.from[0] - origin.x(), o.from[1] - origin.y(), o.from[2]};
+  // Headings as given, wrapped to (-pi, pi] (the parser refused non-finite numbers).
+  q.from = {o.from[0] - origin.x(), o.from[1] - origin.y(), wrap_angle(o.from[2])};
   q.to = Vec2d(o.to[0] - origin.x(), o.to[1] - origin.y());
-  if (o.to.size() == 3) q.to_yaw = o.to[2];
+  if (o.to.size() == 3) q.to_yaw = wrap_angle(o.to[2]);
   const motion::HybridAStar planner(*job->grid, sc->vehicle);
   const ArcResult r = planner.plan(q, StopCondition::after_seconds(o.time_limit));
 
@@ -78,9 +80,9 @@ int run(const PathOptions& o, const GlobalOptions& g) {
   const auto ow = o.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo;
   const std::string json_path = o.out_dir + "/path.json", png_path = o.out_dir + "/path.png";
   Status st = io::ensure_directory(o.out_dir);
-  if (st.ok()) st = io::check_target(json_path, j.dump(2) + "\n", ow);
+  if (st.ok()) st = io::check_target(json_path, json_text(j, 2) + "\n", ow);
   if (st.ok()) st = io::check_target(png_path, *png, ow);
-  if (st.ok()) st = io::write_file_atomic(json_path, j.dump(2) + "\n", ow);
+  if (st.ok()) st = io::write_file_atomic(json_path, json_text(j, 2) + "\n", ow);
   if (st.ok()) st = io::write_file_atomic(png_path, *png, ow);
   if (!st.ok()) {
     report_error(g, st);
@@ -89,7 +91,7 @@ int run(const PathOptions& o, const GlobalOptions& g) {
   if (g.json) {
     nlohmann::json brief = j;
     brief.erase("poses");
-    std::cout << brief.dump(2) << "\n";
+    std::cout << json_text(brief, 2) << "\n";
   } else if (!g.quiet) {
     std::cout << std::fixed << std::setprecision(2) << to_string(r.status) << ": " << r.length
               << " m, cost " << r.cost << ", " << r.gear_changes << " gear changes, "
@@ -117,7 +119,7 @@ Runner add_path(CLI::App& app, const GlobalOptions& g) {
       ->required();
   app.add_option("--to", o->to, "Goal x,y or x,y,yaw")->delimiter(',')->expected(2, 3)->required();
   app.add_option("--time-limit", o->time_limit, "Seconds the search may take")
-      ->check(CLI::Range(0.001, 3600.0));
+      ->check(finite_range(0.001, 3600.0));
   return [o, &g] { return run(*o, g); };
 }
 

@@ -96,25 +96,26 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
   }
   const Plan& p = *plan;
   if (g.json) {
-    std::cout << nlohmann::json{{"status", p.complete() ? "complete" : "partial"},
-                                {"length", p.length},
-                                {"cost", p.cost},
-                                {"stops", p.stops.size()},
-                                {"tour_status", tour::to_string(p.tour_status)},
-                                {"bound", p.bound},
-                                {"gap", p.gap},
-                                {"proved_optimal", p.proved},
-                                {"arcs_planned", p.arcs_planned},
-                                {"arcs_full_graph", p.arcs_full_graph},
-                                {"unobserved", p.unobserved.size()},
-                                {"observe", to_string(p.observe)},
-                                {"observed_while_driving",
-                                 std::count_if(
-                                     p.observations.begin(), p.observations.end(),
-                                     [](const PlanObservation& x) { return x.while_driving; })},
-                                {"seconds", p.seconds.total},
-                                {"output", o.out_dir}}
-                     .dump(2)
+    std::cout << json_text(
+                     nlohmann::json{
+                         {"status", p.complete() ? "complete" : "partial"},
+                         {"length", p.length},
+                         {"cost", p.cost},
+                         {"stops", p.stops.size()},
+                         {"tour_status", tour::to_string(p.tour_status)},
+                         {"bound", p.bound},
+                         {"gap", p.gap},
+                         {"proved_optimal", p.proved},
+                         {"arcs_planned", p.arcs_planned},
+                         {"arcs_full_graph", p.arcs_full_graph},
+                         {"unobserved", p.unobserved.size()},
+                         {"observe", to_string(p.observe)},
+                         {"observed_while_driving",
+                          std::count_if(p.observations.begin(), p.observations.end(),
+                                        [](const PlanObservation& x) { return x.while_driving; })},
+                         {"seconds", p.seconds.total},
+                         {"output", o.out_dir}},
+                     2)
               << "\n";
   } else if (!g.quiet) {
     std::cout << std::fixed << std::setprecision(2) << (p.complete() ? "complete" : "partial")
@@ -160,7 +161,7 @@ Runner add_plan(CLI::App& app, const GlobalOptions& g) {
   app.add_option("--seed", o->seed, "Seed of our search");
   app.add_option("--time-limit", o->time_limit,
                  "Seconds the tour stage may take (search, refinement, bound, proof); default 60")
-      ->check(CLI::Range(0.01, 86400.0));
+      ->check(finite_range(0.01, 86400.0));
   app.add_option("--threads", o->threads, "Threads for ray casting")->check(CLI::Range(1, 64));
   app.add_flag("--no-smooth", o->no_smooth, "Keep the hybrid A*'s poses (no smoothing)");
   app.add_option("--observe", o->observe,

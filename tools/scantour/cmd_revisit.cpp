@@ -73,25 +73,30 @@ Runner add_revisit(CLI::App& app, const GlobalOptions& g) {
   app.add_option("--consistency-seed", o->consistency_seed,
                  "Seed of the Monte Carlo runs of the NEES check (default 1000)");
   app.add_option("--gate", o->gate,
-                 "Association gate on the NIS (default 16; see docs/revisit.md)");
-  app.add_option("--dt", o->slam.dt, "Simulation step, s (the robot drives 1 m/s)")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--sigma-speed", o->slam.sigma_speed, "Odometry speed noise, m/s")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--sigma-turn", o->slam.sigma_turn, "Odometry turn-rate noise, rad/s")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--sigma-range", o->slam.sigma_range, "Range noise, m")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--sigma-bearing", o->slam.sigma_bearing, "Bearing noise, rad")
-      ->check(CLI::PositiveNumber);
+                 "Association gate on the NIS, 0.01 to 1e4 (default 16; see docs/revisit.md)")
+      ->check(finite_range(0.01, 1e4));
+  app.add_option("--dt", o->slam.dt, "Simulation step, s, 0.01 to 2 (the robot drives 1 m/s)")
+      ->check(finite_range(0.01, 2.0));
+  app.add_option("--sigma-speed", o->slam.sigma_speed,
+                 "Odometry speed noise, m/s (0 excluded, at most 10)")
+      ->check(finite_range(1e-9, 10.0));
+  app.add_option("--sigma-turn", o->slam.sigma_turn,
+                 "Odometry turn-rate noise, rad/s (0 excluded, at most 10)")
+      ->check(finite_range(1e-9, 10.0));
+  app.add_option("--sigma-range", o->slam.sigma_range, "Range noise, m (0 excluded, at most 10)")
+      ->check(finite_range(1e-9, 10.0));
+  app.add_option("--sigma-bearing", o->slam.sigma_bearing,
+                 "Bearing noise, rad (0 excluded, at most 3)")
+      ->check(finite_range(1e-9, 3.0));
   app.add_option("--filter-noise-scale", o->slam.filter_noise_scale,
-                 "The filter's odometry noise over the true noise (stabilising noise)")
-      ->check(CLI::PositiveNumber);
+                 "The filter's odometry noise over the true noise (stabilising noise), 0.01 to 100")
+      ->check(finite_range(0.01, 100.0));
   app.add_option("--update-iterations", o->slam.update_iterations,
                  "Iterations of each observation's update (1: EKF; more: iterated EKF)")
       ->check(CLI::Range(1, 100));
-  app.add_option("--min-range", o->slam.min_range, "No returns closer than this, m")
-      ->check(CLI::PositiveNumber);
+  app.add_option("--min-range", o->slam.min_range,
+                 "No returns closer than this, m (0 excluded; below the range)")
+      ->check(finite_range(1e-9, 1e3));
   app.add_flag("--known-association", o->known_association,
                "Associate by the true landmark identity instead of gating");
   app.add_flag("--no-controls", o->no_controls,

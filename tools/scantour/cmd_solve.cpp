@@ -178,25 +178,25 @@ int run(const SolveOptions& o, const GlobalOptions& g) {
   const bool has_bound = t.feasible() && !t.bound_method.empty() && t.bound_method != "none";
   if (g.json) {
     using nlohmann::json;
-    std::cout << json{{"file", o.file},
-                      {"name", inst->name},
-                      {"kind", inst->kind},
-                      {"method", o.method},
-                      {"status", tour::to_string(t.status)},
-                      {"complete", t.complete()},
-                      {"cost", t.feasible() ? json(t.cost) : json()},
-                      {"bound", has_bound ? json(t.bound) : json()},
-                      {"gap", has_bound ? json(t.gap()) : json()},
-                      {"bound_method", has_bound ? json(t.bound_method) : json()},
-                      {"tour", ids},
-                      {"stops", t.nodes.size()},
-                      {"iterations", t.iterations},
-                      {"seconds", secs},
-                      {"time_limit", o.time_limit},
-                      {"seed", o.seed},
-                      {"unobserved", t.unobserved.size()},
-                      {"message", t.message}}
-                     .dump(2)
+    std::cout << json_text(json{{"file", o.file},
+                                {"name", inst->name},
+                                {"kind", inst->kind},
+                                {"method", o.method},
+                                {"status", tour::to_string(t.status)},
+                                {"complete", t.complete()},
+                                {"cost", t.feasible() ? json(t.cost) : json()},
+                                {"bound", has_bound ? json(t.bound) : json()},
+                                {"gap", has_bound ? json(t.gap()) : json()},
+                                {"bound_method", has_bound ? json(t.bound_method) : json()},
+                                {"tour", ids},
+                                {"stops", t.nodes.size()},
+                                {"iterations", t.iterations},
+                                {"seconds", secs},
+                                {"time_limit", o.time_limit},
+                                {"seed", o.seed},
+                                {"unobserved", t.unobserved.size()},
+                                {"message", t.message}},
+                           2)
               << "\n";
   } else if (!g.quiet) {
     std::cout << inst->name << " (" << inst->kind << ", " << p.num_nodes() + 1 << " nodes, "
@@ -214,7 +214,7 @@ int run(const SolveOptions& o, const GlobalOptions& g) {
   }
   if (!t.feasible()) {
     // With --json the result above already says so; the message goes to stderr only.
-    std::cerr << "scantour: error: " << o.file << ": no tour: " << t.message << "\n";
+    error_line(o.file + ": no tour: " + t.message);
     return kExitError;
   }
   return t.unobserved.empty() ? kExitOk : kExitPartial;
@@ -231,7 +231,7 @@ Runner add_solve(CLI::App& app, const GlobalOptions& g) {
   app.add_option("--seed", o->seed, "Seed of our search");
   app.add_option("--time-limit", o->time_limit,
                  "Seconds the whole command may take (reading the file included); default 10")
-      ->check(CLI::Range(0.001, 86400.0));
+      ->check(finite_range(0.001, 86400.0));
   app.add_option("--iterations", o->iterations,
                  "Ours: ruin-and-recreate rounds (0: 2,000 a node); the result depends only on "
                  "the seed and the rounds unless the time limit comes first");

@@ -1,18 +1,19 @@
 // scantour: tour planning for mobile laser scanning. See docs/cli.md.
 
-#include <cstdio>
-#include <exception>
+#include <iostream>
 #include <map>
-#include <new>
 
 #include "cli.hpp"
+#include "last_handler.hpp"
 #include "scantour/core/version.hpp"
 
-int main(int argc, char** argv) {
-  using namespace scantour::cli;
+namespace {
+
+using namespace scantour::cli;
+
+int scantour_main(int argc, char** argv, GlobalOptions& g) {
   CLI::App app{"scantour: plan a survey vehicle's drive to re-scan points of interest", "scantour"};
   app.set_version_flag("--version", std::string("scantour ") + scantour::kVersion);
-  GlobalOptions g;
   app.add_flag("-q,--quiet", g.quiet, "Print nothing but errors and requested output");
   app.add_flag("--json", g.json, "Print results as JSON on stdout");
   app.require_subcommand(1);
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
   add("revisit", "Covariance-TSP revisiting for landmark EKF-SLAM: the paper's study",
       &add_revisit);
   add("dataset", "Generate a synthetic benchmark scene (point cloud + scenario)", &add_dataset);
+  refuse_non_finite_numbers(app);
 
   try {
     app.parse(argc, argv);
@@ -48,25 +50,16 @@ int main(int argc, char** argv) {
     std::cerr << "hint: '" << command << " --help' lists the options and their forms\n";
     return kExitUsage;
   }
-  // No exception leaves main: one that escapes a command is a bug of scantour (commands report
-  // bad input as a Status), so it is reported as an error with a request to report it.
-  try {
-    for (auto& [sub, run] : runners)
-      if (sub->parsed()) return run();
-  } catch (const std::bad_alloc&) {
-    std::fprintf(stderr,
-                 "scantour: error: out of memory (std::bad_alloc); if the input is small, "
-                 "please report this as a bug\n");
-    return kExitError;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "scantour: error: internal error: %s (please report this as a bug)\n",
-                 e.what());
-    return kExitError;
-  } catch (...) {
-    std::fprintf(stderr,
-                 "scantour: error: internal error: an unknown exception (please report this as "
-                 "a bug)\n");
-    return kExitError;
-  }
+  for (auto& [sub, run] : runners)
+    if (sub->parsed()) return run();
   return kExitUsage;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // No exception leaves main: one that escapes is a bug of scantour (commands report bad input
+  // as a Status); the last handler reports it, as JSON too once --json has been parsed.
+  GlobalOptions g;
+  return run_guarded([&] { return scantour_main(argc, argv, g); }, g.json, std::cout, std::cerr);
 }

@@ -34,9 +34,13 @@ struct VehicleParams {
   Status validate() const;
 };
 
+/// The longest sensor range a scenario may give (m): beyond the reach of terrestrial scanners,
+/// and small enough that every cell computation on it stays exact.
+inline constexpr double kMaxSensorRange = 10000.0;
+
 struct SensorParams {
-  double height = 1.2;      ///< m above the ground the vehicle stands on
-  double max_range = 30.0;  ///< m; a POI further away is not observed
+  double height = 1.2;      ///< m above the ground the vehicle stands on, at most 20
+  double max_range = 30.0;  ///< m, at most kMaxSensorRange; a POI further away is not observed
   /// Optional vertical field of view (radians, relative to horizontal). Unset: unlimited.
   std::optional<double> min_elevation;
   std::optional<double> max_elevation;
