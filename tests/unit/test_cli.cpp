@@ -3,11 +3,18 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
 
+#include "../../tools/scantour/last_handler.hpp"
+#include "scantour/core/text.hpp"
 #include "test_helpers.hpp"
 
 namespace scantour {
@@ -16,6 +23,64 @@ namespace {
 using test::Run;
 Run run(const std::string& args, const test::TempDir& tmp) {
   return test::run_cli(args, tmp);
+}
+
+TEST(SafeJson, EveryStringAndKeyBecomesValidUtf8AndDumpsWithoutThrowing) {
+  const std::string latin1 = "caf\xE9";
+  const nlohmann::json raw = {{"name", latin1},
+                              {"ok", "caf\xC3\xA9"},
+                              {"list", {latin1, 1, 2.5, nullptr, true}},
+                              {latin1, {{"nested", latin1}}}};
+  EXPECT_THROW((void)raw.dump(), nlohmann::json::type_error);  // what --json used to hit
+  const std::string text = json_text(raw, 2);
+  const auto back = nlohmann::json::parse(text);
+  EXPECT_EQ(back["name"], "caf\\xE9");
+  EXPECT_EQ(back["ok"], "caf\xC3\xA9");
+  EXPECT_EQ(back["list"][0], "caf\\xE9");
+  EXPECT_EQ(back["list"][1], 1);
+  EXPECT_EQ(back["list"][2], 2.5);
+  EXPECT_TRUE(back["list"][3].is_null());
+  EXPECT_EQ(back["caf\\xE9"]["nested"], "caf\\xE9");
+  // Safe values pass unchanged, to the byte.
+  const nlohmann::json clean = {{"a", "b"}, {"n", 3}};
+  EXPECT_EQ(json_text(clean, 1), clean.dump(1));
+}
+
+// The last handler of main (tools/scantour/last_handler.hpp): commands report bad input as a
+// Status, so it is reached only by a bug; the malformed suites check that no input reaches it
+// (no "internal:" in any of their runs). Here it is driven directly.
+TEST(LastHandler, ReportsAnEscapedExceptionAsInternalWithExit1) {
+  struct Case {
+    std::function<int()> command;
+    std::string what;
+  };
+  const std::vector<Case> cases = {
+      {[]() -> int { throw std::runtime_error("boom \xE9"); }, "boom \\xE9"},
+      {[]() -> int { throw std::bad_alloc(); }, "out of memory"},
+      {[]() -> int { throw 42; }, "an exception of unknown type"},
+  };
+  for (const auto& c : cases)
+    for (bool json : {false, true}) {
+      SCOPED_TRACE(c.what + (json ? " with --json" : ""));
+      std::ostringstream out, err;
+      EXPECT_EQ(cli::run_guarded(c.command, json, out, err), 1);
+      const std::string e = err.str();
+      EXPECT_EQ(e.rfind("scantour: error: internal: ", 0), 0u) << e;
+      EXPECT_NE(e.find(c.what), std::string::npos) << e;
+      EXPECT_NE(e.find("please report this as a bug"), std::string::npos) << e;
+      EXPECT_EQ(std::count(e.begin(), e.end(), '\n'), 1) << e;
+      if (json) {
+        const auto j = nlohmann::json::parse(out.str());
+        EXPECT_EQ(j["error"]["kind"], "internal");
+        EXPECT_EQ("scantour: error: " + j["error"]["message"].get<std::string>() + "\n", e);
+      } else {
+        EXPECT_EQ(out.str(), "");
+      }
+    }
+  // A command that returns is passed through, its code and output untouched.
+  std::ostringstream out, err;
+  EXPECT_EQ(cli::run_guarded([] { return 3; }, true, out, err), 3);
+  EXPECT_EQ(out.str() + err.str(), "");
 }
 
 TEST(Cli, HelpVersionAndUsageErrors) {

@@ -12,9 +12,56 @@
 #include "scantour/core/input_file.hpp"
 #include "scantour/core/random.hpp"
 #include "scantour/core/status.hpp"
+#include "scantour/core/text.hpp"
 
 namespace scantour {
 namespace {
+
+TEST(SafeText, KeepsValidUtf8AndEscapesEveryOtherByte) {
+  // Valid text of 1 to 4 bytes a character, tab and newline: kept as it is.
+  for (const std::string ok :
+       {"", "plain ascii", "caf\xC3\xA9", "\xE2\x82\xAC 5", "\xF0\x9F\x9A\x97", "tab\tand\nnewline",
+        "\xEF\xBF\xBD", "\xF4\x8F\xBF\xBF"}) {
+    EXPECT_TRUE(is_safe_text(ok)) << ok;
+    EXPECT_EQ(safe_text(ok), ok);
+  }
+  // Latin-1, a lone continuation byte, a truncated sequence, an overlong form, a surrogate,
+  // beyond U+10FFFF, bytes that never occur (C0, F5..FF), control characters and DEL.
+  const std::pair<std::string, std::string> cases[] = {
+      {"caf\xE9", "caf\\xE9"},
+      {"\x80x", "\\x80x"},
+      {"ab\xE2\x82", "ab\\xE2\\x82"},
+      {"\xC0\xAF", "\\xC0\\xAF"},
+      {"\xE0\x80\xAF", "\\xE0\\x80\\xAF"},
+      {"\xED\xA0\x80", "\\xED\\xA0\\x80"},
+      {"\xF4\x90\x80\x80", "\\xF4\\x90\\x80\\x80"},
+      {"\xFF\xFE", "\\xFF\\xFE"},
+      {std::string("nul\0byte", 8), "nul\\x00byte"},
+      {"bell\a, cr\r, esc\x1B[2J, del\x7F", "bell\\x07, cr\\x0D, esc\\x1B[2J, del\\x7F"},
+      {"\xE9\xC3\xA9", "\\xE9\xC3\xA9"},  // a bad byte before a good character
+  };
+  for (const auto& [in, want] : cases) {
+    EXPECT_FALSE(is_safe_text(in)) << want;
+    const std::string got = safe_text(in);
+    EXPECT_EQ(got, want);
+    EXPECT_TRUE(is_safe_text(got)) << got;
+  }
+}
+
+TEST(SafeText, EveryByteStringBecomesSafeText) {
+  // All 256 single bytes and all 65,536 byte pairs: the result is always safe and keeps the
+  // input whenever that was safe.
+  for (int a = 0; a < 256; ++a)
+    for (int b = -1; b < 256; ++b) {
+      std::string s(1, static_cast<char>(a));
+      if (b >= 0) s += static_cast<char>(b);
+      const std::string t = safe_text(s);
+      ASSERT_TRUE(is_safe_text(t)) << a << " " << b;
+      if (is_safe_text(s)) {
+        ASSERT_EQ(t, s);
+      }
+    }
+}
 
 TEST(Rng, SameSeedSameSequenceAndSeedsDiffer) {
   Rng a(42), b(42), c(43);

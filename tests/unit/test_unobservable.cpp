@@ -198,6 +198,22 @@ TEST(Unobservable, OutOfRangeIsTrue) {
   EXPECT_TRUE(observe(s, poi, kStart, 10.0).observed);
 }
 
+TEST(Unobservable, AHugeRangeCoversTheWholeMapWithoutOverflow) {
+  // The search window of a POI is +-range around it: 1e9 m at 0.1 m cells is 1e10 cells, more
+  // than an int holds. The window is clamped to the grid before it becomes a cell number, so
+  // the POI is observed as with any range that covers the map (it used to be out_of_range).
+  SceneBuilder b;
+  b.box({9.0, 3.9, 0.1}, {9.2, 4.1, 3.0});  // a pole
+  const Scene s = build(b);
+  const Vec3d poi(2.0, 4.0, 8.5);
+  ASSERT_TRUE(observe(s, poi, kStart, 10.0).observed);
+  for (double range : {1e4, 1e9, 1e15}) {
+    SCOPED_TRACE("range " + std::to_string(range));
+    const Outcome r = observe(s, poi, kStart, range);
+    EXPECT_TRUE(r.observed) << (r.why ? r.why->message : std::string());
+  }
+}
+
 TEST(Unobservable, NoStandingRoomIsTrue) {
   // A dead-end corridor 1.2 m wide between solid blocks: the vehicle (0.8 m wide) passes, but
   // a viewpoint needs 0.72 m of clearance all round. The POI at its end is 3 m from anything

@@ -1,0 +1,354 @@
+// The malformed-input suite for commands, options and scenarios (the second table beside
+// test_malformed's clouds): each case writes its inputs into a fresh folder, runs one scantour
+// command on them and checks the exit code (1 for a bad input, 2 for a bad option, 0 where the
+// input is odd but valid), that stderr names the input and the problem, that --json output
+// stays JSON, that nothing aborts, hangs or reaches the last handler, and that no run takes
+// more than a few seconds.
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "../unit/test_helpers.hpp"
+
+#ifndef SCANTOUR_SOURCE_DIR
+#error "SCANTOUR_SOURCE_DIR must name the source folder"
+#endif
+
+namespace scantour {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kSrc = SCANTOUR_SOURCE_DIR;
+const std::string kScan = kSrc + "/datasets/cross-room.pcd";
+const std::string kScenario = kSrc + "/datasets/cross-room.scenario.yaml";
+const std::string kLatin1 = "\xE9";  // "é" in Latin-1: not UTF-8 on its own
+
+/// The bundled cross-room scenario with `from` replaced by `to` (which must occur).
+std::string scenario_with(const std::string& from, const std::string& to) {
+  std::string s = test::read_bytes(kScenario);
+  const auto at = s.find(from);
+  if (at == std::string::npos) throw std::runtime_error("no '" + from + "' in the scenario");
+  return s.replace(at, from.size(), to);
+}
+
+struct Case {
+  std::string name;
+  /// Writes the inputs into the folder (its path is the argument).
+  std::function<void(const std::string&)> setup;
+  /// The arguments; "{d}" stands for the folder.
+  std::string args;
+  int code;
+  /// What stderr must hold (safe_text forms of the names); for codes 1 and 2 it must also hold
+  /// "scantour: error: ".
+  std::vector<std::string> err_has;
+  /// Checks afterwards on the folder and the run (optional).
+  std::function<void(const std::string&, const test::Run&)> after;
+};
+
+void add(std::vector<Case>& c, std::string name, std::function<void(const std::string&)> setup,
+         std::string args, int code, std::vector<std::string> err_has,
+         std::function<void(const std::string&, const test::Run&)> after = {}) {
+  c.push_back({std::move(name), std::move(setup), std::move(args), code, std::move(err_has),
+               std::move(after)});
+}
+
+std::string expand(std::string s, const std::string& dir) {
+  for (std::size_t at; (at = s.find("{d}")) != std::string::npos;) s.replace(at, 3, dir);
+  return s;
+}
+
+void write(const std::string& path, const std::string& bytes) {
+  test::write_bytes(path, bytes);
+  ASSERT_TRUE(fs::is_regular_file(path)) << path;
+}
+
+void fifo(const std::string& path) {
+  ASSERT_EQ(::mkfifo(path.c_str(), 0600), 0) << "mkfifo " << path;
+}
+
+nlohmann::json parse_json(const std::string& text) {
+  auto j = nlohmann::json::parse(text, nullptr, false);
+  EXPECT_FALSE(j.is_discarded()) << "not JSON:\n" << text;
+  return j;
+}
+
+const std::string kPath = "path " + kScan + " --scenario " + kScenario + " -o {d}/out";
+const std::string kPlan = "plan " + kScan + " --scenario " + kScenario + " -o {d}/out";
+
+std::vector<Case> cases() {
+  std::vector<Case> c;
+  const auto nothing = [](const std::string&) {};
+
+  // ---- defect 1: text that is not UTF-8, in messages and in JSON -----------------------------
+  add(
+      c, "json_info_non_utf8_name_and_quoted_bytes",
+      [](const std::string& d) { write(d + "/bad" + kLatin1 + ".pcd", "garbage\xE9\xFF\n"); },
+      "--json info {d}/bad" + kLatin1 + ".pcd", 1, {"bad\\xE9.pcd: ", "'garbage\\xE9\\xFF'"},
+      [](const std::string&, const test::Run& r) {
+        const auto j = parse_json(r.out);
+        EXPECT_NE(j["files"][0]["error"].get<std::string>().find("garbage\\xE9\\xFF"),
+                  std::string::npos);
+      });
+  add(
+      c, "json_info_cloud_with_a_latin1_name",
+      [](const std::string& d) { fs::copy_file(kScan, d + "/x" + kLatin1 + ".pcd"); },
+      "--json info {d}/x" + kLatin1 + ".pcd", 0, {},
+      [](const std::string&, const test::Run& r) {
+        const auto j = parse_json(r.out);
+        const std::string p = j["files"][0]["path"];
+        EXPECT_NE(p.find("x\\xE9.pcd"), std::string::npos) << p;
+      });
+  add(
+      c, "json_solve_tsplib_name_in_latin1",
+      [](const std::string& d) {
+        write(d + "/cafe.tsp",
+              "NAME : caf\xE9\nTYPE : TSP\nDIMENSION : 4\nEDGE_WEIGHT_TYPE : EXPLICIT\n"
+              "EDGE_WEIGHT_FORMAT : UPPER_ROW\nEDGE_WEIGHT_SECTION\n1 5 2\n1 5\n1\nEOF\n");
+      },
+      "--json solve {d}/cafe.tsp", 0, {},
+      [](const std::string&, const test::Run& r) {
+        EXPECT_EQ(parse_json(r.out)["name"], "caf\\xE9");
+      });
+  c.push_back({"plan_latin1_scenario_name_and_poi_id",
+               [](const std::string& d) {
+                 std::string s = scenario_with("name: cross-room", "name: caf" + kLatin1);
+                 write(d + "/s.yaml", s.replace(s.find("id: A1,"), 7,
+                                                "id: A" + kLatin1 + "\x01,"));  // and a control
+               },
+               "--json plan " + kScan + " --scenario {d}/s.yaml -o {d}/out",
+               0,
+               {},
+               [](const std::string& d, const test::Run& r) {
+                 EXPECT_EQ(parse_json(r.out)["status"], "complete");
+                 const auto plan = parse_json(test::read_bytes(d + "/out/plan.json"));
+                 EXPECT_NE(plan.dump().find("A\\\\xE9\\\\x01"), std::string::npos);
+                 parse_json(test::read_bytes(d + "/out/route.geojson"));
+                 EXPECT_GT(fs::file_size(d + "/out/plan.svg"), 1000u);
+                 EXPECT_GT(fs::file_size(d + "/out/plan.png"), 1000u);
+               }});
+  add(
+      c, "json_scenario_error_quoting_latin1",
+      [](const std::string& d) {
+        write(d + "/s.yaml", scenario_with("pois:", "observe: st" + kLatin1 + "ps\npois:"));
+      },
+      "--json info " + kScan + " --scenario {d}/s.yaml", 1, {"s.yaml:", "'st\\xE9ps'"},
+      [](const std::string&, const test::Run& r) {
+        EXPECT_NE(parse_json(r.out)["error"]["message"].get<std::string>().find("st\\xE9ps"),
+                  std::string::npos);
+      });
+  add(c, "json_usage_error_with_a_latin1_value", nothing,
+      "--json info " + kScan + " --voxel 1" + kLatin1, 2, {"--voxel"},
+      [](const std::string&, const test::Run& r) {
+        EXPECT_TRUE(parse_json(r.out).contains("error"));
+      });
+
+  // ---- defect 7: inputs that are not regular files, for the commands test_malformed skips ----
+  add(c, "solve_a_folder", [](const std::string& d) { fs::create_directory(d + "/x.tsp"); },
+      "solve {d}/x.tsp", 1, {"{d}/x.tsp: is a folder"});
+  add(
+      c, "solve_a_fifo", [](const std::string& d) { fifo(d + "/x.tsp"); }, "--json solve {d}/x.tsp",
+      1, {"{d}/x.tsp: is a FIFO"},
+      [](const std::string&, const test::Run& r) { parse_json(r.out); });
+  add(c, "solve_coverage_json_fifo", [](const std::string& d) { fifo(d + "/x.json"); },
+      "solve {d}/x.json", 1, {"{d}/x.json: is a FIFO"});
+  add(c, "solve_a_device", nothing, "solve /dev/zero", 1, {"/dev/zero: is a device"});
+  add(c, "path_scan_fifo", [](const std::string& d) { fifo(d + "/x.pcd"); },
+      "path {d}/x.pcd --scenario " + kScenario + " --from 0,-8.5,0 --to 5,-8.5 -o {d}/out", 1,
+      {"{d}/x.pcd: is a FIFO"});
+  add(c, "path_scenario_fifo", [](const std::string& d) { fifo(d + "/s.yaml"); },
+      "path " + kScan + " --scenario {d}/s.yaml --from 0,-8.5,0 --to 5,-8.5 -o {d}/out", 1,
+      {"{d}/s.yaml: is a FIFO"});
+  add(c, "path_bt_folder", [](const std::string& d) { fs::create_directory(d + "/x.bt"); },
+      "path {d}/x.bt --scenario " + kScenario + " --from 0,-8.5,0 --to 5,-8.5 -o {d}/out", 1,
+      {"{d}/x.bt: is a folder"});
+  add(c, "info_scenario_fifo", [](const std::string& d) { fifo(d + "/s.yaml"); },
+      "info " + kScan + " --scenario {d}/s.yaml", 1, {"{d}/s.yaml: is a FIFO"});
+  add(c, "info_scenario_device", nothing, "info " + kScan + " --scenario /dev/null", 1,
+      {"/dev/null: is a device"});
+  add(c, "bench_datasets_scenario_fifo",
+      [](const std::string& d) {
+        fs::create_directory(d + "/ds");
+        fs::copy_file(kSrc + "/datasets/cross-room.ply", d + "/ds/cross-room.ply");
+        fifo(d + "/ds/cross-room.scenario.yaml");
+      },
+      "bench paper --datasets {d}/ds -o {d}/out", 1,
+      {"{d}/ds/cross-room.scenario.yaml: is a FIFO"});
+
+  // ---- defect 8: angles wrapped, non-finite refused ------------------------------------------
+  add(c, "path_from_yaw_1e10", nothing, kPath + " --from 0,-8.5,1e10 --to 5,-8.5,-1e10", 0, {},
+      [](const std::string&, const test::Run& r) {
+        EXPECT_NE(r.out.find("found"), std::string::npos) << r.out;
+      });
+  add(c, "path_from_yaw_nan", nothing, kPath + " --from 0,-8.5,nan --to 5,-8.5", 2,
+      {"--from", "not a finite number"});
+  add(c, "path_to_x_inf", nothing, kPath + " --from 0,-8.5,0 --to inf,-8.5", 2,
+      {"--to", "not a finite number"});
+  add(c, "plan_scenario_start_yaw_1e10",
+      [](const std::string& d) { write(d + "/s.yaml", scenario_with("yaw: 0.0}", "yaw: 1e10}")); },
+      "plan " + kScan + " --scenario {d}/s.yaml -o {d}/out", 0, {});
+  add(c, "scenario_start_yaw_nan",
+      [](const std::string& d) { write(d + "/s.yaml", scenario_with("yaw: 0.0}", "yaw: .nan}")); },
+      "info " + kScan + " --scenario {d}/s.yaml", 1, {"s.yaml: ", "start.yaw"});
+
+  // ---- defect 10 and 12: scenario values range-checked, the key named --------------------------
+  add(c, "scenario_max_range_1e9",
+      [](const std::string& d) {
+        write(d + "/s.yaml", scenario_with("max_range: 3.5", "max_range: 1e9"));
+      },
+      "plan " + kScan + " --scenario {d}/s.yaml -o {d}/out", 1,
+      {"s.yaml: ", "sensor.max_range must be at most 10000"});
+  add(c, "scenario_sensor_height_1e6",
+      [](const std::string& d) {
+        write(d + "/s.yaml", scenario_with("height: 1.2, max_range", "height: 1e6, max_range"));
+      },
+      "info " + kScan + " --scenario {d}/s.yaml", 1, {"sensor.height must be at most"});
+  add(c, "scenario_vehicle_height_1e9",
+      [](const std::string& d) {
+        write(d + "/s.yaml", scenario_with("height: 1.6", "height: 1e9"));
+      },
+      "info " + kScan + " --scenario {d}/s.yaml", 1, {"vehicle.height must be at most"});
+  add(c, "scenario_line_rate_inf",
+      [](const std::string& d) {
+        write(d + "/s.yaml", scenario_with("max_range: 3.5", "max_range: 3.5, line_rate: .inf"));
+      },
+      "info " + kScan + " --scenario {d}/s.yaml", 1, {"sensor.line_rate"});
+  add(c, "scenario_duplicate_top_level_key",
+      [](const std::string& d) {
+        write(d + "/s.yaml", scenario_with("pois:", "start: {x: 5, y: 5}\npois:"));
+      },
+      "info " + kScan + " --scenario {d}/s.yaml", 1,
+      {"s.yaml:8: start: is given twice (first on line 4)"});
+  add(c, "scenario_duplicate_nested_key",
+      [](const std::string& d) {
+        write(d + "/s.yaml", scenario_with("max_range: 3.5", "max_range: 3.5, max_range: 50"));
+      },
+      "info " + kScan + " --scenario {d}/s.yaml", 1, {"sensor.max_range: is given twice"});
+  add(c, "scenario_duplicate_poi_key",
+      [](const std::string& d) {
+        write(d + "/s.yaml", scenario_with("x: 1.0, y: 1.0", "x: 1.0, x: 2.0, y: 1.0"));
+      },
+      "info " + kScan + " --scenario {d}/s.yaml", 1, {"pois[0].x: is given twice"});
+
+  // ---- defect 12: options range-checked (exit 2, the option named) --------------------------
+  add(c, "voxel_1e-300", nothing, "info " + kScan + " --voxel 1e-300", 1,
+      {kScan + ": a voxel size of 1e-300 m gives", "use a larger voxel"});
+  add(c, "voxel_nan", nothing, "info " + kScan + " --voxel nan", 2, {"--voxel"});
+  add(c, "resolution_negative", nothing, kPlan + " --resolution -1", 2,
+      {"--resolution", "outside 0.01 to 5"});
+  add(c, "resolution_nan", nothing, kPlan + " --resolution nan", 2, {"--resolution"});
+  add(c, "resolution_below_documented", nothing, kPlan + " --resolution 0.001", 2,
+      {"--resolution", "outside 0.01 to 5"});
+  add(c, "fill_radius_nan", nothing,
+      "map " + kScan + " --scenario " + kScenario + " -o {d}/out --fill-radius nan", 2,
+      {"--fill-radius"});
+  add(c, "time_limit_nan_plan", nothing, kPlan + " --time-limit nan", 2, {"--time-limit"});
+  add(c, "time_limit_inf_solve", nothing,
+      "solve " + kSrc + "/tests/data/tsplib/tri.tsp --time-limit inf", 2, {"--time-limit"});
+  add(c, "min_range_inf", nothing, "info " + kScan + " --min-range inf", 2, {"--min-range"});
+  add(c, "max_range_nan", nothing, "info " + kScan + " --max-range nan", 2, {"--max-range"});
+  add(c, "crop_with_nan", nothing, "info " + kScan + " --crop 0,0,0,nan,1,1", 2, {"--crop"});
+  add(c, "origin_inf", nothing, "info " + kScan + " --origin 0,-inf,0", 2, {"--origin"});
+  add(c, "ray_origin_nan", nothing, "map " + kScan + " -o {d}/out --ray-origin 0,0,nan", 2,
+      {"--ray-origin"});
+  add(c, "revisit_dt_nan", nothing, "revisit --dt nan -o {d}/out", 2, {"--dt"});
+  add(c, "revisit_dt_tiny", nothing, "revisit --dt 1e-300 -o {d}/out", 2, {"--dt"});
+  add(c, "revisit_sigma_inf", nothing, "revisit --sigma-range inf -o {d}/out", 2,
+      {"--sigma-range"});
+
+  // ---- defect 11: a user's own timings.json stays ---------------------------------------------
+  add(
+      c, "plan_keeps_a_users_timings_json",
+      [](const std::string& d) {
+        fs::create_directory(d + "/out");
+        write(d + "/out/timings.json", "my own timings\n");
+      },
+      kPlan, 1, {"{d}/out/timings.json: exists already"},
+      [](const std::string& d, const test::Run&) {
+        EXPECT_EQ(test::read_bytes(d + "/out/timings.json"), "my own timings\n");
+        EXPECT_FALSE(fs::exists(d + "/out/plan.json")) << "a refused run writes nothing";
+      });
+  add(
+      c, "plan_rerun_replaces_its_own_timings_json",
+      [](const std::string& d) {
+        // The first run, as the case's own run will be (its output beside the inputs).
+        const std::string cmd = "timeout 60 " + std::string(SCANTOUR_CLI) + " " + expand(kPlan, d) +
+                                " >/dev/null 2>" + d + "/first.err";
+        ASSERT_EQ(std::system(cmd.c_str()), 0) << test::read_bytes(d + "/first.err");
+        ASSERT_TRUE(fs::is_regular_file(d + "/out/timings.json"));
+      },
+      kPlan, 0, {},
+      [](const std::string& d, const test::Run&) {
+        EXPECT_TRUE(parse_json(test::read_bytes(d + "/out/timings.json")).contains("total"));
+      });
+  add(
+      c, "revisit_keeps_a_users_timings_json",
+      [](const std::string& d) {
+        fs::create_directory(d + "/out");
+        write(d + "/out/timings.json", "{\"mine\": 1}\n");
+      },
+      "revisit --states 1 --runs 1 --no-controls --dt 1 -o {d}/out", 1,
+      {"{d}/out/timings.json: exists already"},
+      [](const std::string& d, const test::Run&) {
+        EXPECT_EQ(test::read_bytes(d + "/out/timings.json"), "{\"mine\": 1}\n");
+        EXPECT_FALSE(fs::exists(d + "/out/summary.json"));
+      });
+  return c;
+}
+
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.name;
+}
+
+class Commands : public ::testing::TestWithParam<Case> {};
+
+TEST_P(Commands, ExitCodeMessageAndNoCrash) {
+  const Case& c = GetParam();
+  test::TempDir tmp;
+  const std::string d = tmp.file("in");
+  fs::create_directories(d);
+  c.setup(d);
+  if (HasFatalFailure()) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  const test::Run r = test::run_cli(expand(c.args, d), tmp);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  SCOPED_TRACE("scantour " + expand(c.args, d) + "\nstderr:\n" + r.err);
+  EXPECT_EQ(r.code, c.code);
+  EXPECT_LT(seconds, 10.0) << "the run took " << seconds << " s";
+  for (const char* bad : {"internal:", "Sanitizer", "runtime error", "Assertion", "terminate"})
+    EXPECT_EQ(r.err.find(bad), std::string::npos) << "stderr holds '" << bad << "'";
+  if (c.code == 1 || c.code == 2) {
+    EXPECT_NE(r.err.find("scantour: error: "), std::string::npos);
+  }
+  for (const auto& needle : c.err_has)
+    EXPECT_NE(r.err.find(expand(needle, d)), std::string::npos)
+        << "stderr does not hold '" << expand(needle, d) << "'";
+  if (c.args.rfind("--json", 0) == 0 && c.code != 0) {
+    const auto j = parse_json(r.out);
+    EXPECT_TRUE(j.contains("error") || j.contains("files")) << r.out;
+  }
+  if (c.after) c.after(d, r);
+}
+
+INSTANTIATE_TEST_SUITE_P(Malformed, Commands, ::testing::ValuesIn(cases()),
+                         [](const ::testing::TestParamInfo<Case>& i) {
+                           std::string n = i.param.name;
+                           for (char& ch : n)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return n;
+                         });
+
+TEST(CommandsTable, HoldsAtLeastFortyCases) {
+  EXPECT_GE(cases().size(), 40u);
+}
+
+}  // namespace
+}  // namespace scantour
