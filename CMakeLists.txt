@@ -14,6 +14,7 @@ option(SCANTOUR_BUILD_TESTS "Build the unit and end-to-end tests" ON)
 option(SCANTOUR_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(SCANTOUR_WERROR "Treat warnings in scantour's own code as errors" OFF)
 option(SCANTOUR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SCANTOUR_FUZZ "Build the libFuzzer harnesses (clang only; tests/fuzz, docs/fuzzing.md)" OFF)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -26,6 +27,16 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 if(SCANTOUR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(SCANTOUR_FUZZ)
+  # The library code gets coverage instrumentation and the sanitizers; the fuzz targets link
+  # libFuzzer itself (tests/fuzz/CMakeLists.txt).
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SCANTOUR_FUZZ needs clang (libFuzzer), e.g. -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -54,6 +65,9 @@ if(SCANTOUR_BUILD_TESTS)
 endif()
 if(SCANTOUR_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+if(SCANTOUR_FUZZ OR SCANTOUR_BUILD_TESTS)
+  add_subdirectory(tests/fuzz)  # libFuzzer harnesses, or their corpus replays (docs/fuzzing.md)
 endif()
 
 # ---- install and package export ---------------------------------------------
