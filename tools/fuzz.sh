@@ -90,7 +90,8 @@ for t in "${targets[@]}"; do
   last=$(grep -E '^#[0-9]+' "$d/log" | tail -1 || true)
   cov=$(sed -n 's/.* cov: \([0-9]*\).*/\1/p' <<<"$last"); cov=${cov:-0}
   corp=$(sed -n 's/.* corp: \([0-9]*\).*/\1/p' <<<"$last"); corp=${corp:-0}
-  artifacts=$(cd "$d" && ls crash-* leak-* oom-* timeout-* slow-unit-* 2>/dev/null | tr '\n' ' ' || true)
+  artifacts=$(find "$d" -maxdepth 1 -type f \( -name 'crash-*' -o -name 'leak-*' -o -name 'oom-*' \
+                 -o -name 'timeout-*' -o -name 'slow-unit-*' \) -printf '%f ')
   result=ok
   if [ "$rc" != 0 ] || [ -n "$artifacts" ]; then
     result="FAILED (exit $rc): ${artifacts:-no input saved}"
