@@ -7,10 +7,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <mutex>
 #include <sstream>
 
@@ -63,6 +65,9 @@ class QuietCerr {
   int saved_fd_ = -1;
 };
 
+/// check_bt_bytes, giving the header's resolution too.
+Status check_bt(const std::string& b, const std::string& name, double& res);
+
 }  // namespace
 
 std::uint64_t pack(const VoxelIndex& v) {
@@ -109,21 +114,42 @@ struct OccupancyMap::Impl {
     });
   }
 
-  void collect() {
+  /// The occupied voxels the tree's leaves stand for (a pruned leaf at depth d covers
+  /// 8^(16-d)), counted up to `limit` + 1 (more is not needed to refuse the tree), and the depth
+  /// of the shallowest occupied leaf. O(leaves), nothing allocated.
+  std::uint64_t count_occupied(std::uint64_t limit, int& shallowest) const {
+    std::uint64_t total = 0;
+    shallowest = kTreeDepth;
+    for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+      if (!tree.isNodeOccupied(*it)) continue;
+      const int depth = static_cast<int>(it.getDepth());
+      shallowest = std::min(shallowest, depth);
+      total += std::uint64_t{1} << (3 * (kTreeDepth - depth));  // at most 2^48: no overflow
+      if (total > limit) return limit + 1;
+    }
+    return total;
+  }
+
+  /// Expands the occupied leaves into `occupied` (sorted). Only after count_occupied has said
+  /// how many there are, which is what is reserved.
+  void collect(std::uint64_t count) {
     occupied.clear();
+    occupied.reserve(count);
     for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
       if (!tree.isNodeOccupied(*it)) continue;
       const octomap::OcTreeKey k = it.getKey();
-      const int span = 1 << (kTreeDepth - static_cast<int>(it.getDepth()));
+      const std::int64_t span = std::int64_t{1} << (kTreeDepth - static_cast<int>(it.getDepth()));
       // A pruned leaf covers span^3 voxels; its key is that of its centre, so the block starts
       // span/2 below it.
-      const int base[3] = {k[0] - span / 2 * (span > 1), k[1] - span / 2 * (span > 1),
-                           k[2] - span / 2 * (span > 1)};
-      for (int dx = 0; dx < span; ++dx)
-        for (int dy = 0; dy < span; ++dy)
-          for (int dz = 0; dz < span; ++dz)
-            occupied.push_back(pack(
-                {base[0] + dx - kKeyOffset, base[1] + dy - kKeyOffset, base[2] + dz - kKeyOffset}));
+      const std::int64_t half = span > 1 ? span / 2 : 0;
+      std::int64_t base[3];
+      for (int a = 0; a < 3; ++a) base[a] = std::int64_t{k[a]} - half - kKeyOffset;
+      for (std::int64_t dx = 0; dx < span; ++dx)
+        for (std::int64_t dy = 0; dy < span; ++dy)
+          for (std::int64_t dz = 0; dz < span; ++dz)
+            occupied.push_back(pack({static_cast<std::int32_t>(base[0] + dx),
+                                     static_cast<std::int32_t>(base[1] + dy),
+                                     static_cast<std::int32_t>(base[2] + dz)}));
     }
     std::sort(occupied.begin(), occupied.end());
   }
@@ -252,33 +278,53 @@ Result<OccupancyMap> OccupancyMap::from_rays(std::span<const Vec3f> points, cons
                               max_range,
                               /*lazy_eval=*/false, /*discretize=*/true);
   impl->free_known = true;
-  impl->collect();
+  // Every occupied voxel holds the end point of a ray: at most as many as there are points.
+  int shallowest = 0;
+  impl->collect(impl->count_occupied(cloud.size(), shallowest));
   if (impl->occupied.empty()) return Status::Invalid("ray insertion left no occupied voxel");
   return OccupancyMap(std::move(impl));
 }
 
-Result<OccupancyMap> OccupancyMap::read_bt(const std::string& path) {
+std::uint64_t bt_voxel_budget(std::uint64_t file_bytes) {
+  const std::uint64_t cap = std::numeric_limits<std::uint64_t>::max() / kBtVoxelsPerByte;
+  return std::max(kBtMinVoxels, std::min(file_bytes, cap) * kBtVoxelsPerByte);
+}
+
+Result<OccupancyMap> OccupancyMap::read_bt(const std::string& path, const BtReadOptions& opt) {
   auto read = read_input_file(path, "octree file");
   if (!read.ok()) return read.status();
   const std::string bytes = std::move(read).value();
-  if (auto s = check_bt_bytes(bytes, path); !s.ok()) return s;
-  // The header was checked; read the resolution to construct the tree, then let OctoMap parse.
   double res = 0.0;
-  {
-    std::istringstream hs(bytes.substr(0, std::min<std::size_t>(bytes.size(), 4096)));
-    std::string line;
-    while (std::getline(hs, line)) {
-      if (line.rfind("res ", 0) == 0) res = std::stod(line.substr(4));
-      if (line == "data" || line == "data\r") break;
-    }
-  }
+  if (auto s = check_bt(bytes, path, res); !s.ok()) return s;
+  if (opt.max_voxels && *opt.max_voxels == 0)
+    return Status::Invalid("map.max_voxels must be at least 1");
+  const std::uint64_t limit = opt.max_voxels.value_or(bt_voxel_budget(bytes.size()));
+  // The checked stream has at most 4 nodes per byte: OctoMap's tree is bounded by the file.
   auto impl = std::make_unique<Impl>(res);
-  std::istringstream data(bytes);
-  QuietCerr quiet;
-  if (!impl->tree.readBinary(data))
-    return Status::Invalid(path + ": OctoMap could not read the tree");
+  {
+    std::istringstream data(bytes);
+    QuietCerr quiet;
+    if (!impl->tree.readBinary(data))
+      return Status::Invalid(path + ": OctoMap could not read the tree");
+  }
   impl->free_known = true;
-  impl->collect();
+  int shallowest = kTreeDepth;
+  const std::uint64_t count = impl->count_occupied(limit, shallowest);
+  if (count > limit) {
+    const std::uint64_t leaf = std::uint64_t{1} << (3 * (kTreeDepth - shallowest));
+    const std::string why = opt.max_voxels
+                                ? "map.max_voxels"
+                                : "the budget for a file of " + std::to_string(bytes.size()) +
+                                      " bytes, max(" + std::to_string(kBtMinVoxels) + ", " +
+                                      std::to_string(kBtVoxelsPerByte) +
+                                      " per byte); map.max_voxels sets another";
+    return Status::Invalid(path + ": OctoMap .bt tree expands to more than " +
+                           std::to_string(limit) + " occupied voxels (its shallowest occupied " +
+                           "leaf, at depth " + std::to_string(shallowest) +
+                           " of 16, alone covers " + std::to_string(leaf) + "); the limit is " +
+                           std::to_string(limit) + " (" + why + ")");
+  }
+  impl->collect(count);
   if (impl->occupied.empty()) return Status::Invalid(path + ": the octree holds no occupied voxel");
   return OccupancyMap(std::move(impl));
 }
@@ -346,10 +392,18 @@ std::size_t OccupancyMap::num_octree_nodes() const {
 }
 
 Status check_bt_bytes(const std::string& b, const std::string& name) {
+  double res = 0.0;
+  return check_bt(b, name, res);
+}
+
+namespace {
+
+Status check_bt(const std::string& b, const std::string& name, double& res) {
   auto bad = [&](const std::string& what) {
     return Status::Invalid(name + ": OctoMap .bt " + what);
   };
   std::size_t pos = 0;
+  int line_no = 0;
   auto next_line = [&](std::string& line) {
     if (pos >= b.size()) return false;
     const std::size_t eol = b.find('\n', pos);
@@ -357,40 +411,64 @@ Status check_bt_bytes(const std::string& b, const std::string& name) {
     line = b.substr(pos, eol - pos);
     if (!line.empty() && line.back() == '\r') line.pop_back();
     pos = eol + 1;
+    ++line_no;
     return true;
   };
+  auto clip = [](const std::string& l) { return l.size() > 40 ? l.substr(0, 40) + "..." : l; };
   std::string line;
   if (!next_line(line) || line.rfind("# Octomap OcTree binary file", 0) != 0)
     return bad("signature '# Octomap OcTree binary file' is missing");
   std::string id;
-  double res = 0.0;
   std::uint64_t size = 0;
-  bool have_res = false, have_size = false, have_data = false;
+  // The line of each key seen (0: not yet); every key once, its one value parsed in full.
+  int id_line = 0, size_line = 0, res_line = 0;
+  bool have_data = false;
   for (int i = 0; i < 100 && !have_data; ++i) {
     if (!next_line(line)) return bad("header is truncated (no 'data' line)");
     if (line.empty() || line[0] == '#') continue;
-    std::istringstream ls(line);
-    std::string key;
-    ls >> key;
-    if (key == "id") {
-      ls >> id;
-    } else if (key == "size") {
-      ls >> size;
-      have_size = !ls.fail();
-    } else if (key == "res") {
-      ls >> res;
-      have_res = !ls.fail();
-    } else if (key == "data") {
+    std::vector<std::string> w;
+    {
+      std::istringstream ls(line);
+      for (std::string t; ls >> t;) w.push_back(t);
+    }
+    if (w.empty()) continue;
+    const std::string at = "header line " + std::to_string(line_no) + ": ";
+    if (w[0] == "data") {
+      if (w.size() != 1) return bad(at + "'" + clip(line) + "' has text after 'data'");
       have_data = true;
+      continue;
+    }
+    int* seen = w[0] == "id"     ? &id_line
+                : w[0] == "size" ? &size_line
+                : w[0] == "res"  ? &res_line
+                                 : nullptr;
+    if (!seen) return bad(at + "'" + clip(line) + "' is not id, size, res, data or a comment");
+    if (*seen)
+      return bad(at + "gives '" + w[0] + "' a second time (first at line " + std::to_string(*seen) +
+                 ")");
+    if (w.size() != 2) return bad(at + "'" + clip(line) + "': '" + w[0] + "' takes one value");
+    *seen = line_no;
+    const std::string& v = w[1];
+    const char* e = v.data() + v.size();
+    if (w[0] == "id") {
+      id = v;
+    } else if (w[0] == "size") {
+      const auto [p, ec] = std::from_chars(v.data(), e, size);
+      if (ec != std::errc() || p != e)
+        return bad(at + "size '" + clip(v) + "' is not a whole number of nodes");
     } else {
-      return bad("header has an unknown line '" + line.substr(0, 40) + "'");
+      const auto [p, ec] = std::from_chars(v.data(), e, res);
+      if (ec != std::errc() || p != e || !std::isfinite(res))
+        return bad(at + "res '" + clip(v) + "' is not a number");
     }
   }
   if (!have_data) return bad("header has no 'data' line");
+  if (!id_line) return bad("header has no 'id' line");
   if (id != "OcTree") return bad("holds a '" + id + "' tree; scantour reads OcTree (.bt) files");
-  if (!have_res || !std::isfinite(res) || res < 0.001 || res > 100.0)
-    return bad("resolution '" + fmt(res) + "' is missing or outside [0.001, 100] m");
-  if (!have_size) return bad("header has no valid 'size' line");
+  if (!res_line) return bad("header has no 'res' line");
+  if (res < 0.001 || res > 100.0)
+    return bad("resolution " + fmt(res) + " is outside [0.001, 100] m");
+  if (!size_line) return bad("header has no 'size' line");
   const std::uint64_t data = b.size() - pos;
   // Each inner node is written as 2 bytes and has at most 8 children.
   if (size == 0) return bad("size is 0: the tree is empty");
@@ -431,5 +509,7 @@ Status check_bt_bytes(const std::string& b, const std::string& name) {
     return bad(std::to_string(b.size() - pos) + " bytes follow the end of the tree");
   return Status::Ok();
 }
+
+}  // namespace
 
 }  // namespace scantour::density

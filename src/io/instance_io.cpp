@@ -461,72 +461,113 @@ Result<MatrixInstance> parse_tsplib(const std::string& text, const std::string& 
   return inst;
 }
 
-Result<MatrixInstance> parse_coverage_json(const std::string& text, const std::string& name) {
+Result<MatrixInstance> parse_coverage_json(const std::string& text, const std::string& name,
+                                           const InstanceReadOptions& opt) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     return Status::Invalid(name + ": not valid JSON (" + e.what() + ")");
   }
+  auto bad = [&](const std::string& what) { return Status::Invalid(name + ": " + what); };
+  // A whole number from 0 to `max` (JSON's -1, 1.5 and 1e13 are not).
+  auto count = [](const nlohmann::json& v, std::size_t max, std::size_t& out) {
+    if (!v.is_number_integer()) return false;
+    if (!v.is_number_unsigned() && v.get<std::int64_t>() < 0) return false;
+    const auto u = v.get<std::uint64_t>();
+    if (u > max) return false;
+    out = static_cast<std::size_t>(u);
+    return true;
+  };
   try {
+    if (!j.is_object()) return bad("a coverage file is a JSON object");
     if (j.value("format", "") != "scantour-coverage/1")
-      return Status::Invalid(name + ": format must be \"scantour-coverage/1\"");
+      return bad("format must be \"scantour-coverage/1\"");
+    // 1. Every count against the limits and against the arrays the file holds; nothing of
+    // their size is made yet.
+    if (!j.contains("nodes")) return bad("\"nodes\" is missing");
     const auto& nodes = j.at("nodes");
     if (!nodes.is_array() || nodes.size() < 2)
-      return Status::Invalid(name + ": nodes must list the start and at least one candidate");
+      return bad("nodes must list the start and at least one candidate");
+    const std::size_t n = nodes.size();
+    if (n > opt.max_nodes + 1)
+      return bad("nodes lists " + std::to_string(n) + " nodes, above the limit of " +
+                 std::to_string(opt.max_nodes) + " candidates and the start (the dense cost " +
+                 "matrix would take " +
+                 human_bytes(8.0 * static_cast<double>(n) * static_cast<double>(n)) + ")");
+    if (!j.contains("pois")) return bad("\"pois\" (the number of POIs) is missing");
+    std::size_t pois = 0;
+    if (!count(j.at("pois"), opt.max_pois, pois))
+      return bad("pois must be a whole number from 0 to " + std::to_string(opt.max_pois) +
+                 " (got " + j.at("pois").dump().substr(0, 40) + ")");
+    if (!j.contains("visibility")) return bad("\"visibility\" is missing");
+    const auto& vis = j.at("visibility");
+    if (!vis.is_array() || vis.size() != n - 1)
+      return bad("visibility must list, for each of the " + std::to_string(n - 1) +
+                 " candidates, the POIs it sees (it has " +
+                 (vis.is_array() ? std::to_string(vis.size()) + " entries" : "no list") + ")");
+    const nlohmann::json* costs = j.contains("costs") ? &j.at("costs") : nullptr;
+    if (costs) {
+      if (!costs->is_array() || costs->size() != n)
+        return bad("costs must be an " + std::to_string(n) + " x " + std::to_string(n) +
+                   " matrix (one row per node)");
+      for (std::size_t a = 0; a < n; ++a)
+        if (!(*costs)[a].is_array() || (*costs)[a].size() != n)
+          return bad("costs[" + std::to_string(a) + "] must hold " + std::to_string(n) +
+                     " numbers");
+    }
+    // 2. The values.
     MatrixInstance in;
     in.kind = "coverage";
     in.name = j.value("name", name);
-    const std::size_t n = nodes.size();
     for (std::size_t k = 0; k < n; ++k) {
-      const double x = nodes[k].at("x").get<double>(), y = nodes[k].at("y").get<double>();
+      const auto& node = nodes[k];
+      if (!node.is_object() || !node.contains("x") || !node.contains("y") ||
+          !node.at("x").is_number() || !node.at("y").is_number())
+        return bad("nodes[" + std::to_string(k) + "] must be an object with numbers x and y");
+      const double x = node.at("x").get<double>(), y = node.at("y").get<double>();
       if (!std::isfinite(x) || !std::isfinite(y))
-        return Status::Invalid(name + ": nodes[" + std::to_string(k) + "] is not finite");
+        return bad("nodes[" + std::to_string(k) + "] is not finite");
       in.positions.emplace_back(x, y);
       in.file_ids.push_back(static_cast<int>(k));
     }
+    std::vector<std::vector<PoiId>> rows(n - 1);
+    for (std::size_t v = 0; v + 1 < n; ++v) {
+      if (!vis[v].is_array())
+        return bad("visibility[" + std::to_string(v) + "] must be a list of POI numbers");
+      for (const auto& q : vis[v]) {
+        std::size_t id = 0;
+        if (!count(q, pois == 0 ? 0 : pois - 1, id) || pois == 0)
+          return bad("visibility[" + std::to_string(v) + "] names POI " + q.dump().substr(0, 40) +
+                     " (POIs are numbered 0 to pois - 1; pois is " + std::to_string(pois) + ")");
+        rows[v].push_back(PoiId(static_cast<std::int32_t>(id)));
+      }
+    }
+    // 3. The matrix, now that its size is known to be sound.
     in.cost.assign(n, std::vector<double>(n, 0.0));
-    if (j.contains("costs")) {
-      const auto& m = j.at("costs");
-      if (!m.is_array() || m.size() != n)
-        return Status::Invalid(name + ": costs must be an " + std::to_string(n) + " x " +
-                               std::to_string(n) + " matrix");
-      for (std::size_t a = 0; a < n; ++a) {
-        if (!m[a].is_array() || m[a].size() != n)
-          return Status::Invalid(name + ": costs[" + std::to_string(a) + "] must hold " +
-                                 std::to_string(n) + " numbers");
+    if (costs) {
+      for (std::size_t a = 0; a < n; ++a)
         for (std::size_t b = 0; b < n; ++b) {
-          const double v = m[a][b].is_null() ? INFINITY : m[a][b].get<double>();
+          const auto& c = (*costs)[a][b];
+          if (!c.is_null() && !c.is_number())
+            return bad("costs[" + std::to_string(a) + "][" + std::to_string(b) +
+                       "] must be a number (or null = no arc)");
+          const double v = c.is_null() ? INFINITY : c.get<double>();
           if (std::isnan(v) || v < 0)
-            return Status::Invalid(name + ": costs[" + std::to_string(a) + "][" +
-                                   std::to_string(b) + "] must be >= 0 (null = no arc)");
+            return bad("costs[" + std::to_string(a) + "][" + std::to_string(b) +
+                       "] must be >= 0 (null = no arc)");
           in.cost[a][b] = a == b ? 0.0 : v;
         }
-      }
     } else {
       for (std::size_t a = 0; a < n; ++a)
         for (std::size_t b = 0; b < n; ++b)
           in.cost[a][b] = (in.positions[a] - in.positions[b]).norm();
     }
-    const std::size_t pois = j.at("pois").get<std::size_t>();
-    const auto& vis = j.at("visibility");
-    if (!vis.is_array() || vis.size() != n - 1)
-      return Status::Invalid(name + ": visibility must list, for each of the " +
-                             std::to_string(n - 1) + " candidates, the POIs it sees");
-    std::vector<std::vector<PoiId>> rows(n - 1);
-    for (std::size_t v = 0; v + 1 < n; ++v)
-      for (const auto& q : vis[v]) {
-        const long id = q.get<long>();
-        if (id < 0 || static_cast<std::size_t>(id) >= pois)
-          return Status::Invalid(name + ": visibility[" + std::to_string(v) + "] names POI " +
-                                 std::to_string(id) + " (there are " + std::to_string(pois) + ")");
-        rows[v].push_back(PoiId(static_cast<std::int32_t>(id)));
-      }
     in.visibility = VisibilityMatrix(pois, std::move(rows));
     in.start_choices = {0};
     return in;
   } catch (const nlohmann::json::exception& e) {
-    return Status::Invalid(name + ": " + e.what());
+    return bad(e.what());
   }
 }
 
@@ -536,7 +577,7 @@ Result<MatrixInstance> read_instance(const std::string& path, const InstanceRead
   const std::string text = std::move(read).value();
   const auto first = text.find_first_not_of(" \t\r\n");
   if (first == std::string::npos) return Status::Invalid(path + ": the file is empty");
-  if (text[first] == '{') return parse_coverage_json(text, path);
+  if (text[first] == '{') return parse_coverage_json(text, path, o);
   return parse_tsplib(text, path, o);
 }
 

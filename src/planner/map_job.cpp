@@ -218,7 +218,7 @@ MapJobRun run_map_job_partial(const std::string& scan, const std::optional<Scena
   }
   if (opt.on_step) opt.on_step("octree");
   auto t1 = std::chrono::steady_clock::now();
-  auto m = density::OccupancyMap::read_bt(scan);
+  auto m = density::OccupancyMap::read_bt(scan, {job.scenario.map.max_voxels});
   if (!m.ok()) return fail(m.status());
   job.times.octree = seconds_since(t1);
   job.map.emplace(std::move(m).value());

@@ -2,6 +2,7 @@
 // The scenario: what the user asks scantour to plan. Coordinates are given in the scan's own
 // frame (the frame of the file, before scantour shifts it to a local origin).
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -83,6 +84,10 @@ struct MapParams {
   /// or above the sensor are the vehicle carrying it and are dropped (0 keeps them). Unset:
   /// half the vehicle's diagonal plus 0.5 m. A parked car that close is dropped too.
   std::optional<double> self_radius;
+  /// The most occupied voxels an OctoMap .bt scan may expand to (its pruned leaves count
+  /// 8^(16-depth) each); unset: max(4,194,304, 64 per byte of the file). Scenario key
+  /// map.max_voxels (docs/formats.md).
+  std::optional<std::uint64_t> max_voxels;
 
   Status validate() const;
 };

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -27,6 +28,23 @@ struct VoxelIndex {
 std::uint64_t pack(const VoxelIndex& v);
 VoxelIndex unpack(std::uint64_t key);
 
+/// Limits for reading an OctoMap .bt file. A pruned occupied leaf at depth d stands for
+/// 8^(16-d) voxels, so a few bytes can describe a tree of 2^48 voxels; the voxels are counted
+/// before any is made, and a tree above the limit is refused.
+struct BtReadOptions {
+  /// The most occupied voxels the tree may expand to. Unset: bt_voxel_budget(file size).
+  /// The scenario key map.max_voxels (docs/formats.md).
+  std::optional<std::uint64_t> max_voxels;
+};
+
+/// The default voxel budget of a .bt file of `file_bytes` bytes: max(kBtMinVoxels,
+/// kBtVoxelsPerByte x file_bytes). An unpruned tree holds at most 4 voxels per byte (2 bytes
+/// per node of the last inner level, 8 children); OctoMap's own maps of real scans hold about
+/// 1 (fr079: 185,673 voxels in 208,986 bytes).
+inline constexpr std::uint64_t kBtMinVoxels = std::uint64_t{1} << 22;  // 4,194,304: 32 MB
+inline constexpr std::uint64_t kBtVoxelsPerByte = 64;
+std::uint64_t bt_voxel_budget(std::uint64_t file_bytes);
+
 class OccupancyMap {
  public:
   enum class Cell : std::uint8_t { kUnknown, kFree, kOccupied };
@@ -39,8 +57,11 @@ class OccupancyMap {
   static Result<OccupancyMap> from_rays(std::span<const Vec3f> points, const Vec3f& sensor_origin,
                                         double resolution, double max_range = -1.0);
   /// Reads an OctoMap binary file (.bt) after checking its header and walking its node stream
-  /// (OctoMap's own reader trusts its input: no depth limit, late stream checks).
-  static Result<OccupancyMap> read_bt(const std::string& path);
+  /// (OctoMap's own reader trusts its input: no depth limit, late stream checks). The occupied
+  /// voxels the tree expands to are counted first and refused beyond the voxel limit (see
+  /// BtReadOptions). Memory: the OctoMap tree (about 50 bytes a node, at most 4 nodes per byte
+  /// of the file) plus 8 bytes per occupied voxel.
+  static Result<OccupancyMap> read_bt(const std::string& path, const BtReadOptions& opt = {});
 
   OccupancyMap(OccupancyMap&&) noexcept;
   OccupancyMap& operator=(OccupancyMap&&) noexcept;
@@ -71,8 +92,10 @@ class OccupancyMap {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Checks an OctoMap .bt file without OctoMap: header lines, then a walk over the node stream
-/// (depth at most 16, every byte present, node count as the header says). Exposed for tests.
+/// Checks an OctoMap .bt file without OctoMap: header lines (id, size and res exactly once
+/// each, every value a whole number or decimal, nothing else but comments), then a walk over
+/// the node stream (depth at most 16, every byte present, node count as the header says).
+/// Exposed for tests.
 Status check_bt_bytes(const std::string& bytes, const std::string& name);
 
 }  // namespace scantour::density

@@ -51,6 +51,10 @@ struct InstanceReadOptions {
   /// The largest DIMENSION accepted. The dense cost matrix takes 8 (n + 1)^2 bytes: 20000 nodes
   /// are 3.2 GB. Must be at least 2.
   std::size_t max_nodes = 20000;
+  /// The largest POI count of a coverage JSON file ("pois"). POIs no candidate sees are
+  /// allowed (the tour is then partial), so the count is not bounded by the file's own data;
+  /// each costs some 50 bytes and a little solver time.
+  std::size_t max_pois = 1'000'000;
 };
 
 /// Reads any of the three formats (TSPLIB and GTSP-LIB by their keywords, coverage JSON by its
@@ -59,7 +63,11 @@ struct InstanceReadOptions {
 Result<MatrixInstance> read_instance(const std::string& path, const InstanceReadOptions& o = {});
 Result<MatrixInstance> parse_tsplib(const std::string& text, const std::string& name,
                                     const InstanceReadOptions& o = {});
-Result<MatrixInstance> parse_coverage_json(const std::string& text, const std::string& name);
+/// Coverage JSON: "nodes" (at most max_nodes + 1, the start first), "pois" (a whole number up
+/// to max_pois), "visibility" and "costs" are checked against each other before the cost
+/// matrix is made.
+Result<MatrixInstance> parse_coverage_json(const std::string& text, const std::string& name,
+                                           const InstanceReadOptions& o = {});
 
 /// TSPLIB's distance between two points for a coordinate EDGE_WEIGHT_TYPE (EUC_2D, CEIL_2D,
 /// ATT, GEO, MAN_2D, MAX_2D; the 3-D types take z too). Points are (x, y, z) as the file gives
