@@ -1,6 +1,7 @@
 // KITTI Velodyne .bin and ASPRS LAS 1.0 to 1.4 (uncompressed). Debian has no LAS library, so
 // this is our own reader, written from the ASPRS specification.
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -70,6 +71,9 @@ Result<RawCloud> read_las(const std::string& path, const std::string& b) {
   std::uint64_t count = legacy_count;
   if (minor >= 4 && header_size >= 255) {
     const auto count64 = get<std::uint64_t>(b, 247);
+    if (count64 != 0 && legacy_count != 0 && count64 != legacy_count)
+      return bad("header's two point counts disagree: " + std::to_string(legacy_count) +
+                 " (legacy) and " + std::to_string(count64) + " (64-bit)");
     if (count64 != 0) count = count64;
   }
   if (offset < header_size || offset > b.size())
@@ -80,6 +84,26 @@ Result<RawCloud> read_las(const std::string& path, const std::string& b) {
     return bad("header promises " + std::to_string(count) + " point records of " +
                std::to_string(record_length) + " bytes, but only " + std::to_string(avail) +
                " bytes follow the header");
+  // Bytes after the records are refused unless the header puts something there (1.3's
+  // waveform data, 1.4's extended variable-length records): otherwise the count or the record
+  // length is wrong.
+  const std::uint64_t points_end = offset + count * record_length;
+  if (points_end < b.size()) {
+    std::uint64_t next = b.size();  // where the header's next structure starts
+    if (minor >= 3 && header_size >= 235) {
+      const auto waveform = get<std::uint64_t>(b, 227);
+      if (waveform != 0) next = std::min(next, waveform);
+    }
+    if (minor >= 4 && header_size >= 247 && get<std::uint32_t>(b, 243) > 0)
+      next = std::min(next, get<std::uint64_t>(b, 235));
+    if (next == b.size() || next < points_end)
+      return bad(std::to_string(b.size() - points_end) + " bytes follow the " +
+                 std::to_string(count) + " point records of " + std::to_string(record_length) +
+                 " bytes the header declares" +
+                 (next < points_end ? " (and the header's waveform data or extended records "
+                                      "start inside the points)"
+                                    : ", and the header declares nothing after them"));
+  }
   double scale[3], off[3];
   for (int a = 0; a < 3; ++a) {
     scale[a] = get<double>(b, 131 + 8 * static_cast<std::size_t>(a));

@@ -200,6 +200,18 @@ Status check_ascii_body(const std::string& path, const PcdHeader& h, const std::
   if (rows < h.points)
     return Status::Invalid(path + ": the header promises " + std::to_string(h.points) +
                            " points, the ascii data holds only " + std::to_string(rows));
+  // Rows beyond POINTS would be dropped by PCL without a word: the header and the data
+  // disagree. Blank lines (a trailing newline) are no rows.
+  for (std::size_t at = pos; at < bytes.size();) {
+    const std::size_t eol = bytes.find('\n', at);
+    const std::size_t end = eol == std::string::npos ? bytes.size() : eol;
+    if (!split_whitespace(std::string_view(bytes.data() + at, end - at)).empty())
+      return Status::Invalid(path + ": line " + std::to_string(line_no) +
+                             ": a row beyond the header's POINTS " + std::to_string(h.points) +
+                             " (the data holds more rows than the header says)");
+    ++line_no;
+    at = eol == std::string::npos ? bytes.size() : eol + 1;
+  }
   return Status::Ok();
 }
 
@@ -251,6 +263,14 @@ Status check_binary_body(const std::string& path, const PcdHeader& h, const std:
       return Status::Invalid(path + ": the header promises " + std::to_string(h.points) +
                              " points of " + std::to_string(point_size) + " bytes, but only " +
                              std::to_string(avail) + " bytes of data follow");
+    // No tolerance the other way either: extra bytes mean a wrong SIZE, COUNT or POINTS, and
+    // PCL would read shifted records without a word.
+    if (h.points * point_size != avail)
+      return Status::Invalid(path + ": " + std::to_string(avail - h.points * point_size) +
+                             " bytes follow the " + std::to_string(h.points) + " points of " +
+                             std::to_string(point_size) +
+                             " bytes the header declares (the binary data is longer than its "
+                             "header says)");
     return Status::Ok();
   }
   // binary_compressed: two uint32 size words, then the LZF stream.
@@ -267,6 +287,8 @@ Status check_binary_body(const std::string& path, const PcdHeader& h, const std:
     return Status::Invalid(path + ": binary_compressed size word says " +
                            std::to_string(compressed) + " compressed bytes, the file holds " +
                            std::to_string(avail - 8));
+  // Bytes after the stream are allowed: its size words frame it (nothing can shift), and PCL's
+  // own writer leaves a few kilobytes of padding there.
   return check_lzf(path, reinterpret_cast<const unsigned char*>(bytes.data() + h.data_offset + 8),
                    compressed, uncompressed);
 }

@@ -2,9 +2,12 @@
 // loader for the vertices.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
+#include <sstream>
 
 #include "readers.hpp"
 
@@ -144,6 +147,73 @@ RawCloud decode_vertices(const std::string& bytes, const PlyElement& vertex, std
   return raw;
 }
 
+std::string fmt_num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+/// The header lines PCL's PLYReader acts on beyond plain vertex properties, refused unless
+/// they are consistent with the vertices (PCL trusts them: an obj_info num_cols of 10^9 makes
+/// it allocate gigabytes; an alpha without red, green and blue, or a lone blue, trips its
+/// assertions). Checked: obj_info num_cols and num_rows (both or neither, their product the
+/// vertex count), a range_grid (one cell per vertex: PCL would rebuild the cloud from it), the
+/// camera element (fixed-size records, viewportx and viewporty both or neither; their values
+/// are checked once the body is read), and uchar colours of the vertex (red, green, blue one
+/// after the other, as PCL packs them into one rgb field; alpha after them). The camera's
+/// origin and orientation and obj_info echo_rgb_offset_* only set PCL's sensor origin, which
+/// scantour does not use.
+Status check_pcl_header(const std::string& path, const std::vector<PlyElement>& elements,
+                        const PlyElement& vertex, const std::optional<std::uint64_t>& cols,
+                        const std::optional<std::uint64_t>& rows) {
+  auto bad = [&](const std::string& what) { return Status::Invalid(path + ": PLY " + what); };
+  if (cols.has_value() != rows.has_value())
+    return bad(std::string("obj_info gives ") + (cols ? "num_cols" : "num_rows") +
+               " without " + (cols ? "num_rows" : "num_cols"));
+  if (cols && *cols * *rows != vertex.count)
+    return bad("obj_info num_cols " + std::to_string(*cols) + " x num_rows " +
+               std::to_string(*rows) + " does not match the " + std::to_string(vertex.count) +
+               " vertices");
+  for (const auto& e : elements) {
+    if (e.name == "range_grid" && e.count != vertex.count)
+      return bad("range_grid has " + std::to_string(e.count) + " cells for " +
+                 std::to_string(vertex.count) +
+                 " vertices (scantour reads a range grid of one cell per vertex only)");
+    if (e.name != "camera") continue;
+    bool vx = false, vy = false;
+    for (const auto& p : e.props) {
+      if (p.is_list) return bad("camera element has a list property '" + p.name + "'");
+      vx = vx || p.name == "viewportx";
+      vy = vy || p.name == "viewporty";
+    }
+    if (vx != vy)
+      return bad(std::string("camera element has ") + (vx ? "viewportx" : "viewporty") +
+                 " without " + (vx ? "viewporty" : "viewportx"));
+  }
+  // Colour roles of the uchar vertex properties: 0 red, 1 green, 2 blue, 3 alpha.
+  std::vector<std::pair<int, std::size_t>> roles;  // (role, property index)
+  for (std::size_t i = 0; i < vertex.props.size(); ++i) {
+    const auto& p = vertex.props[i];
+    if (p.is_list || p.type_name != "uint8") continue;
+    int role = -1;
+    if (p.name == "red" || p.name == "diffuse_red") role = 0;
+    if (p.name == "green" || p.name == "diffuse_green") role = 1;
+    if (p.name == "blue" || p.name == "diffuse_blue") role = 2;
+    if (p.name == "alpha") role = 3;
+    if (role >= 0) roles.emplace_back(role, i);
+  }
+  if (roles.empty()) return Status::Ok();
+  const bool alpha = roles.back().first == 3;
+  const std::size_t colours = roles.size() - (alpha ? 1 : 0);
+  bool ok = colours == 3;
+  for (std::size_t k = 0; ok && k < 3; ++k)
+    ok = roles[k].first == static_cast<int>(k) && roles[k].second == roles[0].second + k;
+  if (!ok)
+    return bad("vertex colours must be uchar red, green and blue, one after the other (then "
+               "alpha, if any): PCL packs them into one rgb field");
+  return Status::Ok();
+}
+
 }  // namespace
 
 Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
@@ -156,6 +226,7 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
   std::vector<PlyElement> elements;
   bool ended = false;
   bool saw_obj_info = false;
+  std::optional<std::uint64_t> num_cols, num_rows;  // obj_info lines PCL acts on
   while (pos < bytes.size() && !ended) {
     const std::size_t eol = bytes.find('\n', pos);
     if (eol == std::string::npos) return bad("the header has no end_header line (truncated?)");
@@ -172,6 +243,22 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
     if (w[0] == "comment") continue;
     if (w[0] == "obj_info") {
       saw_obj_info = true;
+      // PCL sizes the cloud from num_cols x num_rows (atoi, no checks) and takes an origin
+      // from echo_rgb_offset_x/y/z: those lines must say something sound.
+      const std::string key = w.size() >= 2 ? std::string(w[1]) : std::string();
+      if (key == "num_cols" || key == "num_rows") {
+        std::uint64_t v = 0;
+        if (w.size() != 3 || !parse_u64(w[2], v) ||
+            v > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max()))
+          return bad("obj_info " + key + " needs one whole number up to 2^31-1");
+        auto& slot = key == "num_cols" ? num_cols : num_rows;
+        if (slot) return bad("obj_info " + key + " is given twice");
+        slot = v;
+      } else if (key.rfind("echo_rgb_offset_", 0) == 0) {
+        double v = 0.0;
+        if (w.size() != 3 || !parse_double(w[2], v) || !std::isfinite(v))
+          return bad("obj_info " + key + " needs one finite number");
+      }
       continue;
     }
     if (w[0] == "format") {
@@ -256,6 +343,30 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
   }
   for (const auto& p : vertex->props)
     if (!p.is_list) raw.fields.push_back({p.name, p.type_name, 1});
+  if (auto s = check_pcl_header(path, elements, *vertex, num_cols, num_rows); !s.ok()) return s;
+  // The camera element's viewport, which PCL takes as the cloud's width and height: the values
+  // of each record, read below.
+  const PlyElement* camera = nullptr;
+  for (const auto& e : elements)
+    if (e.name == "camera") camera = &e;
+  int view_prop[2] = {-1, -1};  // indices of viewportx, viewporty among the camera's properties
+  if (camera)
+    for (std::size_t i = 0; i < camera->props.size(); ++i)
+      for (int a = 0; a < 2; ++a)
+        if (camera->props[i].name == (a == 0 ? "viewportx" : "viewporty"))
+          view_prop[a] = static_cast<int>(i);
+  const bool watch_viewport = camera && view_prop[0] >= 0;
+  std::vector<std::array<double, 2>> viewports;  // per camera record
+  // PCL sizes a vertex list property from the first vertex: every vertex must agree.
+  std::vector<std::uint64_t> list_len(vertex->props.size(), 0);
+  auto same_list_length = [&](std::uint64_t r, std::size_t prop, std::uint64_t n) -> Status {
+    if (r == 0) list_len[prop] = n;
+    if (n == list_len[prop]) return Status::Ok();
+    return Status::Invalid(path + ": PLY vertex " + std::to_string(r) + ": list '" +
+                           vertex->props[prop].name + "' has " + std::to_string(n) +
+                           " items, vertex 0 has " + std::to_string(list_len[prop]) +
+                           " (PCL reads vertex lists of one length only)");
+  };
 
   // Walk the body so that every count is backed by bytes (binary) or values (ascii).
   const bool big = format == "binary_big_endian";
@@ -283,11 +394,26 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
                                std::to_string(e.count) + " records, the file holds at most " +
                                std::to_string((end - off) / rec));
       if (fixed) {
+        if (&e == camera && watch_viewport) {
+          std::uint64_t at[2] = {0, 0};
+          for (int a = 0; a < 2; ++a)
+            for (int i = 0; i < view_prop[a]; ++i)
+              at[a] += static_cast<std::uint64_t>(e.props[static_cast<std::size_t>(i)].size);
+          for (std::uint64_t r = 0; r < e.count; ++r) {
+            std::array<double, 2> v{};
+            for (int a = 0; a < 2; ++a)
+              v[static_cast<std::size_t>(a)] = read_scalar(
+                  bytes.data() + off + r * rec + at[a],
+                  e.props[static_cast<std::size_t>(view_prop[a])], big);
+            viewports.push_back(v);
+          }
+        }
         off += e.count * rec;
         continue;
       }
       for (std::uint64_t r = 0; r < e.count; ++r) {
-        for (const auto& p : e.props) {
+        for (std::size_t pi = 0; pi < e.props.size(); ++pi) {
+          const auto& p = e.props[pi];
           if (!p.is_list) {
             off += static_cast<std::uint64_t>(p.size);
           } else {
@@ -302,6 +428,8 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
                                      std::to_string(r) + ": list '" + p.name + "' of " +
                                      std::to_string(n) + " items runs past the end of the file");
             off += n * static_cast<std::uint64_t>(p.size);
+            if (&e == vertex)
+              if (auto st = same_list_length(r, pi, n); !st.ok()) return st;
           }
           if (off > end) break;
         }
@@ -311,6 +439,13 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
       }
     }
     if (off > end) return Status::Invalid(path + ": PLY data is shorter than its header promises");
+    // No tolerance the other way either: bytes after the last record mean the header and the
+    // data disagree (a record size or count is wrong, and every record may be shifted).
+    if (off < end)
+      return Status::Invalid(path + ": PLY " + format + " data holds " +
+                             std::to_string(end - off) +
+                             " bytes more than its header's elements take (" +
+                             std::to_string(off - pos) + " bytes)");
   } else {
     std::size_t p = pos;
     std::uint64_t line = static_cast<std::uint64_t>(line_no);
@@ -333,13 +468,21 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
           return Status::Invalid(path + ": line " + std::to_string(line) + ": " + what);
         };
         std::size_t k = 0;
-        for (const auto& prop : e.props) {
+        std::array<double, 2> view{};
+        for (std::size_t pi = 0; pi < e.props.size(); ++pi) {
+          const auto& prop = e.props[pi];
           std::uint64_t items = 1;
           if (prop.is_list) {
             if (k >= w.size() || !parse_u64(w[k], items))
               return bad_line("list '" + prop.name + "' has no valid length");
             ++k;
+            if (&e == vertex)
+              if (auto st = same_list_length(r, pi, items); !st.ok()) return st;
           }
+          if (&e == camera && !prop.is_list && k < w.size())
+            for (int a = 0; a < 2; ++a)
+              if (static_cast<int>(pi) == view_prop[a])
+                parse_double(w[k], view[static_cast<std::size_t>(a)]);
           for (std::uint64_t i = 0; i < items; ++i, ++k) {
             double v;
             if (k >= w.size()) return bad_line("too few values for element '" + e.name + "'");
@@ -359,8 +502,18 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
         if (k != w.size())
           return bad_line("has " + std::to_string(w.size()) + " values, element '" + e.name +
                           "' needs " + std::to_string(k));
+        if (&e == camera && watch_viewport) viewports.push_back(view);
       }
     }
+  }
+  for (std::size_t r = 0; r < viewports.size(); ++r) {
+    const double cells = viewports[r][0] * viewports[r][1];
+    if (viewports[r][0] < 0 || viewports[r][1] < 0 ||
+        cells != static_cast<double>(vertex->count))
+      return Status::Invalid(path + ": PLY camera " + std::to_string(r) + ": viewport " +
+                             fmt_num(viewports[r][0]) + " x " + fmt_num(viewports[r][1]) +
+                             " does not match the " + std::to_string(vertex->count) +
+                             " vertices (PCL sizes the cloud from it)");
   }
   if (vertex->count == 0) return raw;
   if (vertex_fixed && direct_decode_matches_pcl(elements, saw_obj_info))

@@ -1,5 +1,5 @@
-// XYZ / CSV / TXT / PTS text: one point a line, columns split by spaces, tabs, commas or
-// semicolons; an optional header line naming the columns; '#', '//' and '%' start comments.
+// XYZ / CSV / TXT / PTS text: one point a line (lines end at LF, CR LF or CR), columns split
+// by spaces, tabs, commas or semicolons; an optional header line naming the columns; '#', '//' and '%' start comments.
 
 #include <algorithm>
 #include <cctype>
@@ -56,10 +56,13 @@ Result<RawCloud> read_text(const std::string& path, const std::string& bytes) {
   std::size_t pos = 0;
   std::uint64_t line_no = 0;
   while (pos < bytes.size()) {
-    const std::size_t eol = bytes.find('\n', pos);
+    // A line ends at LF, CR LF or a lone CR (old Mac files): a CR is never part of a row.
+    const std::size_t eol = bytes.find_first_of("\r\n", pos);
     const std::size_t end = eol == std::string::npos ? bytes.size() : eol;
     std::string_view line(bytes.data() + pos, end - pos);
-    pos = eol == std::string::npos ? bytes.size() : eol + 1;
+    pos = eol == std::string::npos                                        ? bytes.size()
+          : bytes[eol] == '\r' && eol + 1 < bytes.size() && bytes[eol + 1] == '\n' ? eol + 2
+                                                                                 : eol + 1;
     ++line_no;
     if (is_comment(line)) continue;
     auto bad = [&](const std::string& what) {
