@@ -159,8 +159,8 @@ std::string fmt_num(double v) {
 /// assertions). Checked: obj_info num_cols and num_rows (both or neither, their product the
 /// vertex count), a range_grid (one cell per vertex: PCL would rebuild the cloud from it), the
 /// camera element (fixed-size records, viewportx and viewporty both or neither; their values
-/// are checked once the body is read), and uchar colours of the vertex (red, green, blue one
-/// after the other, as PCL packs them into one rgb field; alpha after them). The camera's
+/// are checked once the body is read), and the order of the vertex's uchar colours, which PCL
+/// packs into one rgb field. The camera's
 /// origin and orientation and obj_info echo_rgb_offset_* only set PCL's sensor origin, which
 /// scantour does not use.
 Status check_pcl_header(const std::string& path, const std::vector<PlyElement>& elements,
@@ -168,8 +168,8 @@ Status check_pcl_header(const std::string& path, const std::vector<PlyElement>& 
                         const std::optional<std::uint64_t>& rows) {
   auto bad = [&](const std::string& what) { return Status::Invalid(path + ": PLY " + what); };
   if (cols.has_value() != rows.has_value())
-    return bad(std::string("obj_info gives ") + (cols ? "num_cols" : "num_rows") +
-               " without " + (cols ? "num_rows" : "num_cols"));
+    return bad(std::string("obj_info gives ") + (cols ? "num_cols" : "num_rows") + " without " +
+               (cols ? "num_rows" : "num_cols"));
   if (cols && *cols * *rows != vertex.count)
     return bad("obj_info num_cols " + std::to_string(*cols) + " x num_rows " +
                std::to_string(*rows) + " does not match the " + std::to_string(vertex.count) +
@@ -190,27 +190,35 @@ Status check_pcl_header(const std::string& path, const std::vector<PlyElement>& 
       return bad(std::string("camera element has ") + (vx ? "viewportx" : "viewporty") +
                  " without " + (vx ? "viewporty" : "viewportx"));
   }
-  // Colour roles of the uchar vertex properties: 0 red, 1 green, 2 blue, 3 alpha.
-  std::vector<std::pair<int, std::size_t>> roles;  // (role, property index)
+  // PCL's uchar colours: red adds a 4-byte rgb field where it stands but writes nothing;
+  // blue writes the packed rgb there and only then moves on by 4 bytes; green waits; alpha
+  // renames the rgb field (asserting that it exists) and writes into it. So a blue needs one
+  // red before it, and nothing but colours may stand between them (or after a red without
+  // blue), or every later property is written 4 bytes off.
+  int red = -1, blue = -1, reds = 0, blues = 0;
   for (std::size_t i = 0; i < vertex.props.size(); ++i) {
     const auto& p = vertex.props[i];
-    if (p.is_list || p.type_name != "uint8") continue;
-    int role = -1;
-    if (p.name == "red" || p.name == "diffuse_red") role = 0;
-    if (p.name == "green" || p.name == "diffuse_green") role = 1;
-    if (p.name == "blue" || p.name == "diffuse_blue") role = 2;
-    if (p.name == "alpha") role = 3;
-    if (role >= 0) roles.emplace_back(role, i);
+    const bool uchar = !p.is_list && p.type_name == "uint8";
+    const bool is_red = uchar && (p.name == "red" || p.name == "diffuse_red");
+    const bool is_green = uchar && (p.name == "green" || p.name == "diffuse_green");
+    const bool is_blue = uchar && (p.name == "blue" || p.name == "diffuse_blue");
+    const bool is_alpha = uchar && p.name == "alpha";
+    if (is_red) red = static_cast<int>(i), ++reds;
+    if (is_blue) blue = static_cast<int>(i), ++blues;
+    if (is_alpha && red < 0)
+      return bad(
+          "vertex property alpha comes without a uchar red before it (PCL adds alpha to "
+          "the rgb field that red makes)");
+    if (is_blue && red < 0)
+      return bad("vertex property " + p.name + " comes without a uchar red before it (PCL " +
+                 "packs red, green and blue into one rgb field that red makes)");
+    const bool colour = is_red || is_green || is_blue || is_alpha;
+    if (!colour && red >= 0 && blue < 0)
+      return bad("vertex property '" + p.name + "' stands between red and blue (PCL would " +
+                 "read it 4 bytes off: red, green and blue go together)");
   }
-  if (roles.empty()) return Status::Ok();
-  const bool alpha = roles.back().first == 3;
-  const std::size_t colours = roles.size() - (alpha ? 1 : 0);
-  bool ok = colours == 3;
-  for (std::size_t k = 0; ok && k < 3; ++k)
-    ok = roles[k].first == static_cast<int>(k) && roles[k].second == roles[0].second + k;
-  if (!ok)
-    return bad("vertex colours must be uchar red, green and blue, one after the other (then "
-               "alpha, if any): PCL packs them into one rgb field");
+  if (reds > 1 || blues > 1)
+    return bad("vertex has more than one uchar red or blue (red and diffuse_red, say)");
   return Status::Ok();
 }
 
@@ -402,9 +410,9 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
           for (std::uint64_t r = 0; r < e.count; ++r) {
             std::array<double, 2> v{};
             for (int a = 0; a < 2; ++a)
-              v[static_cast<std::size_t>(a)] = read_scalar(
-                  bytes.data() + off + r * rec + at[a],
-                  e.props[static_cast<std::size_t>(view_prop[a])], big);
+              v[static_cast<std::size_t>(a)] =
+                  read_scalar(bytes.data() + off + r * rec + at[a],
+                              e.props[static_cast<std::size_t>(view_prop[a])], big);
             viewports.push_back(v);
           }
         }
@@ -442,8 +450,7 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
     // No tolerance the other way either: bytes after the last record mean the header and the
     // data disagree (a record size or count is wrong, and every record may be shifted).
     if (off < end)
-      return Status::Invalid(path + ": PLY " + format + " data holds " +
-                             std::to_string(end - off) +
+      return Status::Invalid(path + ": PLY " + format + " data holds " + std::to_string(end - off) +
                              " bytes more than its header's elements take (" +
                              std::to_string(off - pos) + " bytes)");
   } else {
@@ -508,8 +515,7 @@ Result<RawCloud> read_ply(const std::string& path, const std::string& bytes) {
   }
   for (std::size_t r = 0; r < viewports.size(); ++r) {
     const double cells = viewports[r][0] * viewports[r][1];
-    if (viewports[r][0] < 0 || viewports[r][1] < 0 ||
-        cells != static_cast<double>(vertex->count))
+    if (viewports[r][0] < 0 || viewports[r][1] < 0 || cells != static_cast<double>(vertex->count))
       return Status::Invalid(path + ": PLY camera " + std::to_string(r) + ": viewport " +
                              fmt_num(viewports[r][0]) + " x " + fmt_num(viewports[r][1]) +
                              " does not match the " + std::to_string(vertex->count) +

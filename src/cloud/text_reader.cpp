@@ -1,5 +1,6 @@
 // XYZ / CSV / TXT / PTS text: one point a line (lines end at LF, CR LF or CR), columns split
-// by spaces, tabs, commas or semicolons; an optional header line naming the columns; '#', '//' and '%' start comments.
+// by spaces, tabs, commas or semicolons; an optional header line naming the columns; '#', '//' and
+// '%' start comments.
 
 #include <algorithm>
 #include <cctype>
@@ -60,9 +61,9 @@ Result<RawCloud> read_text(const std::string& path, const std::string& bytes) {
     const std::size_t eol = bytes.find_first_of("\r\n", pos);
     const std::size_t end = eol == std::string::npos ? bytes.size() : eol;
     std::string_view line(bytes.data() + pos, end - pos);
-    pos = eol == std::string::npos                                        ? bytes.size()
+    pos = eol == std::string::npos                                                 ? bytes.size()
           : bytes[eol] == '\r' && eol + 1 < bytes.size() && bytes[eol + 1] == '\n' ? eol + 2
-                                                                                 : eol + 1;
+                                                                                   : eol + 1;
     ++line_no;
     if (is_comment(line)) continue;
     auto bad = [&](const std::string& what) {

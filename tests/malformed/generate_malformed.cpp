@@ -1,6 +1,8 @@
-// generate_malformed OUTDIR: writes a fixed set of malformed point-cloud files, one per way a
-// reader can be fed bad input, plus OUTDIR/manifest.txt listing their names one per line.
-// Every file must make `scantour info FILE` exit with code 1 and a message naming the problem.
+// generate_malformed OUTDIR: writes a fixed set of malformed input files, one per way a reader
+// can be fed bad input, plus OUTDIR/manifest.txt listing their names one per line (followed by
+// a tab and the subcommand that reads the file when it is not `info`: `map` for OctoMap .bt
+// trees, `solve` for tour instances). Every file must make that command exit with code 1 and a
+// message naming the file and the problem.
 // The output is deterministic: the only randomness is splitmix64 with fixed seeds.
 
 #include <cstdint>
@@ -76,18 +78,23 @@ class Writer {
  public:
   explicit Writer(fs::path dir) : dir_(std::move(dir)) {}
 
-  void file(const std::string& name, const std::string& bytes) {
+  /// `command`: the scantour subcommand that reads the file (info: point clouds; map: OctoMap
+  /// .bt trees; solve: tour instances). The manifest lists it after a tab unless it is info.
+  void file(const std::string& name, const std::string& bytes,
+            const std::string& command = "info") {
     for (const auto& n : names_)
       if (n == name) throw std::runtime_error("duplicate file name " + name);
     std::ofstream out(dir_ / name, std::ios::binary | std::ios::trunc);
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     if (!out) throw std::runtime_error("cannot write " + (dir_ / name).string());
     names_.push_back(name);
+    commands_.push_back(command);
   }
 
   void manifest() const {
     std::ofstream out(dir_ / "manifest.txt", std::ios::trunc);
-    for (const auto& n : names_) out << n << "\n";
+    for (std::size_t i = 0; i < names_.size(); ++i)
+      out << names_[i] << (commands_[i] == "info" ? "" : "\t" + commands_[i]) << "\n";
     if (!out) throw std::runtime_error("cannot write the manifest");
   }
 
@@ -96,6 +103,7 @@ class Writer {
  private:
   fs::path dir_;
   std::vector<std::string> names_;
+  std::vector<std::string> commands_;
 };
 
 // ---- PCD -------------------------------------------------------------------------------
@@ -923,6 +931,150 @@ void other_files(Writer& w) {
   w.file("ply_random_header_tail.ply", "ply\nformat ascii 1.0\n" + random_bytes(33, 300));
 }
 
+// ---- readers that must allocate only after the data that justifies it (issue 15) ----------
+
+/// An OctoMap .bt file: the header lines between the signature and "data", then the stream.
+std::string bt(const std::string& header_lines, const std::string& stream) {
+  return "# Octomap OcTree binary file\n# generate_malformed\n" + header_lines + "data\n" + stream;
+}
+
+/// A node stream: a chain of inner nodes (child 0 each) down to `depth`, where child 0 is an
+/// occupied leaf: one pruned leaf covering 8^(16 - depth) voxels, in 2 x depth bytes.
+std::string bt_chain(int depth) {
+  std::string s;
+  for (int d = 1; d < depth; ++d) s += std::string("\x03\x00", 2);
+  return s + std::string("\x02\x00", 2);
+}
+
+void octree_files(Writer& w) {
+  auto sized = [](int depth) { return "id OcTree\nsize " + std::to_string(depth + 1) + "\n"; };
+  // The root with no children stays an occupied leaf (OctoMap's reader sets every node it
+  // reads occupied first): 2^48 voxels from 2 bytes of stream.
+  w.file("bt_root_without_children.bt", bt("id OcTree\nsize 1\nres 0.1\n", std::string(2, '\0')),
+         "map");
+  for (int depth : {1, 4, 7})
+    w.file("bt_occupied_leaf_at_depth_" + std::to_string(depth) + ".bt",
+           bt(sized(depth) + "res 0.1\n", bt_chain(depth)), "map");
+  // A garbled res line and a good one: the old check kept the last, then std::stod threw.
+  w.file("bt_res_twice_first_garbled.bt", bt(sized(16) + "res abc\nres 0.1\n", bt_chain(16)),
+         "map");
+  w.file("bt_res_twice.bt", bt(sized(16) + "res 0.1\nres 0.2\n", bt_chain(16)), "map");
+  w.file("bt_res_garbled.bt", bt(sized(16) + "res 0.1x\n", bt_chain(16)), "map");
+  w.file("bt_res_two_values.bt", bt(sized(16) + "res 0.1 0.2\n", bt_chain(16)), "map");
+  w.file("bt_size_twice.bt", bt(sized(16) + "size 17\nres 0.1\n", bt_chain(16)), "map");
+  w.file("bt_size_garbled.bt", bt("id OcTree\nsize 17nodes\nres 0.1\n", bt_chain(16)), "map");
+  w.file("bt_id_twice.bt", bt(sized(16) + "id OcTree\nres 0.1\n", bt_chain(16)), "map");
+  w.file("bt_data_line_with_text.bt",
+         "# Octomap OcTree binary file\nid OcTree\nsize 17\nres 0.1\ndata now\n" + bt_chain(16),
+         "map");
+}
+
+void instance_files(Writer& w) {
+  // DIMENSION far beyond what the file holds: refused before any matrix exists.
+  w.file("tsp_dimension_100000_in_93_bytes.tsp",
+         "NAME: huge\nTYPE: TSP\nDIMENSION: 100000\nEDGE_WEIGHT_TYPE: EUC_2D\n"
+         "NODE_COORD_SECTION\n1 0 0\nEOF\n",
+         "solve");
+  w.file("tsp_dimension_20000_coords_for_2.tsp",
+         "NAME: big\nTYPE: TSP\nDIMENSION: 20000\nEDGE_WEIGHT_TYPE: EUC_2D\n"
+         "NODE_COORD_SECTION\n1 0 0\n2 1 1\nEOF\n",
+         "solve");
+  w.file("atsp_full_matrix_20000_holds_4.atsp",
+         "NAME: big\nTYPE: ATSP\nDIMENSION: 20000\nEDGE_WEIGHT_TYPE: EXPLICIT\n"
+         "EDGE_WEIGHT_FORMAT: FULL_MATRIX\nEDGE_WEIGHT_SECTION\n0 1\n1 0\nEOF\n",
+         "solve");
+  w.file("gtsp_dimension_20000_sets_20000.gtsp",
+         "NAME: big\nTYPE: GTSP\nDIMENSION: 20000\nGTSP_SETS: 20000\nEDGE_WEIGHT_TYPE: EUC_2D\n"
+         "NODE_COORD_SECTION\n1 0 0\n2 1 1\nGTSP_SET_SECTION\n1 1 -1\n2 2 -1\nEOF\n",
+         "solve");
+  auto coverage = [](const std::string& pois, const std::string& extra) {
+    return R"({"format": "scantour-coverage/1", "nodes": [{"x": 0, "y": 0}, {"x": 1, "y": 0}], )"
+           R"("pois": )" +
+           pois + R"(, "visibility": [[0]])" + extra + "}\n";
+  };
+  w.file("coverage_pois_minus_1.json", coverage("-1", ""), "solve");
+  w.file("coverage_pois_1e13.json", coverage("1e13", ""), "solve");
+  w.file("coverage_pois_1.5.json", coverage("1.5", ""), "solve");
+  w.file("coverage_pois_2pow40.json", coverage("1099511627776", ""), "solve");
+  w.file("coverage_costs_one_row_for_2_nodes.json", coverage("1", R"(, "costs": [[0, 1]])"),
+         "solve");
+  w.file("coverage_visibility_poi_1.5.json",
+         R"({"format": "scantour-coverage/1", "nodes": [{"x": 0, "y": 0}, {"x": 1, "y": 0}], )"
+         R"("pois": 2, "visibility": [[1.5]]})"
+         "\n",
+         "solve");
+}
+
+void consistency_files(Writer& w) {
+  // PLY header lines PCL acts on. A 250-byte file whose obj_info asks for a 2 x 10^8 cloud.
+  const std::string rgb_face = std::string(kVertexXyz) + "property uchar red\n";
+  w.file("ply_obj_info_num_cols_200000000.ply",
+         ply_header("ascii", "obj_info num_cols 200000000\nobj_info num_rows 1\n" + rgb_face) +
+             "1 2 3 10\n4 5 6 20\n7 8 9 30\n");
+  w.file("ply_obj_info_num_cols_without_num_rows.ply",
+         ply_header("ascii", "obj_info num_cols 3\n" + std::string(kVertexXyz)) + kThreeRows);
+  w.file("ply_obj_info_num_rows_not_a_number.ply",
+         ply_header("ascii",
+                    "obj_info num_cols 3\nobj_info num_rows one\n" + std::string(kVertexXyz)) +
+             kThreeRows);
+  w.file("ply_alpha_without_rgb.ply",
+         ply_header("ascii", std::string(kVertexXyz) + "property uchar alpha\n") +
+             "1 2 3 10\n4 5 6 20\n7 8 9 30\n");
+  w.file("ply_property_between_red_and_blue.ply",
+         ply_header("ascii", std::string(kVertexXyz) +
+                                 "property uchar red\nproperty float w\nproperty uchar blue\n") +
+             "1 2 3 10 0.5 30\n4 5 6 20 0.5 30\n7 8 9 30 0.5 30\n");
+  w.file("ply_blue_without_red.ply",
+         ply_header("ascii", std::string(kVertexXyz) + "property uchar blue\n") +
+             "1 2 3 10\n4 5 6 20\n7 8 9 30\n");
+  {  // a camera whose viewport asks for a 65535 x 65535 cloud; a vertex list makes PCL resize
+    std::string b;
+    for (int i = 0; i < 3; ++i) {
+      for (int a = 0; a < 3; ++a) put(b, static_cast<float>(i + a + 1));
+      b.push_back(1);
+      put(b, 0.5f);
+    }
+    put<std::int32_t>(b, 65535);
+    put<std::int32_t>(b, 65535);
+    w.file(
+        "ply_camera_viewport_65535x65535.ply",
+        ply_header("binary_little_endian", std::string(kVertexXyz) +
+                                               "property list uchar float tex\nelement camera 1\n"
+                                               "property int viewportx\nproperty int viewporty\n") +
+            b);
+  }
+  w.file("ply_range_grid_4_cells_for_3_vertices.ply",
+         ply_header("ascii", std::string(kVertexXyz) +
+                                 "element range_grid 4\nproperty list uchar int vertex_indices\n") +
+             kThreeRows + "1 0\n1 1\n0\n1 2\n");
+  w.file("ply_vertex_list_lengths_differ.ply",
+         ply_header("ascii", std::string(kVertexXyz) + "property list uchar float tex\n") +
+             "1 2 3 1 0.5\n4 5 6 2 0.5 0.5\n7 8 9 1 0.5\n");
+  // Binary bodies longer than the header says: every record may be shifted.
+  w.file("ply_binary_12_bytes_beyond_header.ply",
+         ply_header("binary_little_endian", kVertexXyz) + xyz_floats(4));
+  {
+    Pcd p;
+    p.data = "binary";
+    w.file("pcd_binary_12_bytes_beyond_header.pcd", p.header() + xyz_floats(4));
+  }
+  {
+    Pcd p;
+    w.file("pcd_ascii_rows_beyond_points.pcd", p.header() + kThreeRows + "10 11 12\n");
+  }
+  // A CR-only text file is read by lines: its second row is short.
+  w.file("xyz_cr_only_ragged.xyz", "1 2 3\r4 5\r7 8 9\r");
+  {
+    std::string b = las(2, 3);
+    b.append(20, '\0');
+    w.file("las_20_bytes_after_the_points.las", b);
+  }
+  {
+    std::string b = las(4, 3);
+    put_at<std::uint32_t>(b, 107, 2);
+    w.file("las14_point_counts_disagree.las", b);
+  }
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -940,6 +1092,9 @@ int main(int argc, char** argv) {
     kitti_files(w);
     las_files(w);
     other_files(w);
+    octree_files(w);
+    instance_files(w);
+    consistency_files(w);
     w.manifest();
     std::cout << "generate_malformed: wrote " << w.size() << " files to " << dir.string() << "\n";
   } catch (const std::exception& e) {

@@ -1,6 +1,7 @@
-// The malformed-input suite: every file generate_malformed writes must make `scantour info`
-// exit with code 1 (not a signal, not a timeout, not a usage error) and print
-// "scantour: error: PATH: PROBLEM" on stderr, with no sanitizer report.
+// The malformed-input suite: every file generate_malformed writes must make the command that
+// reads it (`scantour info`, `map` for .bt trees, `solve` for tour instances) exit with code 1
+// (not a signal, not a timeout, not a usage error) within 5 s and 500 MB of address space, and
+// print "scantour: error: PATH: PROBLEM" on stderr, with no sanitizer report.
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -9,6 +10,7 @@
 #include <unistd.h>
 
 #include <cctype>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -91,12 +93,43 @@ std::string describe(int status) {
   return "wait status " + std::to_string(status);
 }
 
-std::vector<std::string> read_manifest(const fs::path& dir) {
+/// The manifest's file names, and for each the subcommand that reads it (after a tab; `info`
+/// when none is given).
+std::vector<std::string> read_manifest(const fs::path& dir,
+                                       std::vector<std::string>* commands = nullptr) {
   std::ifstream in(dir / "manifest.txt");
   std::vector<std::string> names;
-  for (std::string line; std::getline(in, line);)
-    if (!line.empty()) names.push_back(line);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    const auto tab = line.find('\t');
+    names.push_back(line.substr(0, tab));
+    if (commands) commands->push_back(tab == std::string::npos ? "info" : line.substr(tab + 1));
+  }
   return names;
+}
+
+/// A shell prefix that caps the command's address space at 500 MB, so that a reader which
+/// allocates what a file's header claims fails (with bad_alloc, which the suite refuses) instead
+/// of taking the machine's memory. Not under AddressSanitizer, whose shadow memory reserves
+/// terabytes of address space.
+#if defined(__SANITIZE_ADDRESS__)
+#define SCANTOUR_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SCANTOUR_UNDER_ASAN 1
+#endif
+#endif
+#ifdef SCANTOUR_UNDER_ASAN
+const char* const kMemoryCap = "";
+#else
+const char* const kMemoryCap = "ulimit -v 500000; ";
+#endif
+
+/// The command line that makes `command` read `path` (map writes into `out`).
+std::string command_line(const std::string& command, const std::string& path, const fs::path& out) {
+  if (command == "solve") return "solve --time-limit 2 " + quote(path);
+  if (command == "map") return "map " + quote(path) + " -o " + quote(out.string());
+  return command + " " + quote(path);
 }
 
 class Malformed : public ::testing::Test {
@@ -106,12 +139,13 @@ class Malformed : public ::testing::Test {
     const Outcome r = run_generator(dir_->path);
     gen_status_ = r.status;
     gen_err_ = r.err;
-    names_ = read_manifest(dir_->path);
+    names_ = read_manifest(dir_->path, &commands_);
   }
   static void TearDownTestSuite() {
     delete dir_;
     dir_ = nullptr;
     names_.clear();
+    commands_.clear();
   }
   void SetUp() override {
     ASSERT_TRUE(WIFEXITED(gen_status_) && WEXITSTATUS(gen_status_) == 0)
@@ -122,46 +156,76 @@ class Malformed : public ::testing::Test {
   static int gen_status_;
   static std::string gen_err_;
   static std::vector<std::string> names_;
+  static std::vector<std::string> commands_;
 };
 
 TempDir* Malformed::dir_ = nullptr;
 int Malformed::gen_status_ = -1;
 std::string Malformed::gen_err_;
 std::vector<std::string> Malformed::names_;
+std::vector<std::string> Malformed::commands_;
 
 TEST_F(Malformed, ManifestListsAtLeast50ExistingFiles) {
   EXPECT_GE(names_.size(), 50u);
-  for (const auto& n : names_) {
+  ASSERT_EQ(commands_.size(), names_.size());
+  for (std::size_t i = 0; i < names_.size(); ++i) {
+    const auto& n = names_[i];
     SCOPED_TRACE(n);
     EXPECT_TRUE(fs::is_regular_file(dir_->path / n));
     EXPECT_EQ(n.find('/'), std::string::npos);
+    EXPECT_TRUE(commands_[i] == "info" || commands_[i] == "map" || commands_[i] == "solve")
+        << commands_[i];
   }
 }
 
 TEST_F(Malformed, EveryFileIsRejectedWithExitCode1AndAMessage) {
   ASSERT_GE(names_.size(), 50u);
   const fs::path err_file = dir_->path / "stderr.out";
-  for (const auto& n : names_) {
+  ASSERT_EQ(commands_.size(), names_.size());
+  for (std::size_t i = 0; i < names_.size(); ++i) {
+    const auto& n = names_[i];
     const std::string path = (dir_->path / n).string();
-    SCOPED_TRACE("file " + n);
-    const Outcome r = run_shell(
-        "timeout 20 " + quote(SCANTOUR_CLI) + " info " + quote(path) + " >/dev/null", err_file);
+    const fs::path out = dir_->path / "map-out";
+    SCOPED_TRACE("file " + n + " (" + commands_[i] + ")");
+    const auto t0 = std::chrono::steady_clock::now();
+    const Outcome r = run_shell(std::string(kMemoryCap) + "timeout 20 " + quote(SCANTOUR_CLI) +
+                                    " " + command_line(commands_[i], path, out) + " >/dev/null",
+                                err_file);
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::error_code ec;
+    fs::remove_all(out, ec);
     EXPECT_TRUE(WIFEXITED(r.status) && WEXITSTATUS(r.status) == 1)
         << n << ": " << describe(r.status) << ", stderr:\n"
         << r.err;
+    EXPECT_LT(secs, 5.0) << n << ": " << commands_[i] << " took " << secs << " s";
     EXPECT_EQ(r.err.find("Sanitizer"), std::string::npos) << n << ": " << r.err;
     EXPECT_EQ(r.err.find("runtime error"), std::string::npos) << n << ": " << r.err;
-    // "scantour: error: PATH: PROBLEM", the problem being more than a word or two.
-    const std::string prefix = "scantour: error: " + path + ": ";
-    const auto at = r.err.find(prefix);
-    if (at == std::string::npos) {
-      ADD_FAILURE() << n << ": stderr does not hold '" << prefix << "...':\n" << r.err;
+    // Refused for what the file says, not because memory ran out or an exception escaped.
+    EXPECT_EQ(r.err.find("out of memory"), std::string::npos) << n << ": " << r.err;
+    EXPECT_EQ(r.err.find("bad_alloc"), std::string::npos) << n << ": " << r.err;
+    EXPECT_EQ(r.err.find("internal"), std::string::npos) << n << ": " << r.err;
+    // "scantour: error: PATH: PROBLEM" (or "PATH:LINE: PROBLEM" for the line-based instance
+    // formats), the problem being more than a word or two.
+    const std::string prefix = "scantour: error: " + path + ":";
+    auto at = r.err.find(prefix);
+    std::size_t start = at == std::string::npos ? at : at + prefix.size();
+    if (start != std::string::npos) {
+      std::size_t digits = start;
+      while (digits < r.err.size() && std::isdigit(static_cast<unsigned char>(r.err[digits])))
+        ++digits;
+      if (digits > start && digits < r.err.size() && r.err[digits] == ':') start = digits + 1;
+      if (start >= r.err.size() || r.err[start] != ' ') start = std::string::npos;
+    }
+    if (start == std::string::npos) {
+      ADD_FAILURE() << n << ": stderr does not hold '" << prefix << " ...' (or '" << prefix
+                    << "LINE: ...'):\n"
+                    << r.err;
       continue;
     }
-    const auto eol = r.err.find('\n', at);
+    const auto eol = r.err.find('\n', start);
     const std::string problem =
-        r.err.substr(at + prefix.size(),
-                     eol == std::string::npos ? std::string::npos : eol - at - prefix.size());
+        r.err.substr(start + 1, eol == std::string::npos ? std::string::npos : eol - start - 1);
     int letters = 0;
     for (char c : problem) letters += std::isalpha(static_cast<unsigned char>(c)) ? 1 : 0;
     EXPECT_GE(letters, 10) << n << ": the explanation is too thin: '" << problem << "'";
@@ -180,6 +244,34 @@ TEST_F(Malformed, GeneratorIsDeterministic) {
     SCOPED_TRACE(n);
     EXPECT_EQ(slurp(again.path / n), slurp(dir_->path / n)) << n << " differs between two runs";
   }
+}
+
+// Issue 15, defect 9: a GTSP file whose tour covers every cluster is complete (exit 0,
+// nothing unobserved) with every method, the start's own cluster counting as covered.
+TEST(GoodInstances, GtspFilesGiveCompleteTours) {
+  TempDir dir;
+  const fs::path err_file = dir.path / "stderr.out";
+  const fs::path data = fs::path(SCANTOUR_SOURCE_DIR) / "tests" / "data" / "tsplib";
+  int files = 0;
+  for (const auto& e : fs::recursive_directory_iterator(data)) {
+    if (e.path().extension() != ".gtsp") continue;
+    ++files;
+    for (const char* method : {"ours", "paper", "exact"}) {
+      SCOPED_TRACE(e.path().string() + " " + method);
+      const fs::path out = dir.path / "solve.json";
+      const Outcome r =
+          run_shell("timeout 20 " + quote(SCANTOUR_CLI) + " --json solve --method " + method +
+                        " --time-limit 2 " + quote(e.path().string()) + " >" + quote(out.string()),
+                    err_file);
+      EXPECT_TRUE(WIFEXITED(r.status) && WEXITSTATUS(r.status) == 0)
+          << describe(r.status) << ", stderr:\n"
+          << r.err;
+      const std::string json = slurp(out);
+      EXPECT_NE(json.find("\"unobserved\": 0"), std::string::npos) << json;
+      EXPECT_NE(json.find("\"complete\": true"), std::string::npos) << json;
+    }
+  }
+  EXPECT_GE(files, 3);
 }
 
 // Inputs that are not regular files: a folder named like a cloud or an octree, a FIFO (which

@@ -203,6 +203,95 @@ TEST(Text, XyzCsvAndPts) {
   }
 }
 
+TEST(Text, LinesEndAtLfCrLfOrCr) {
+  // Old Mac files end lines with CR alone: three rows, not one row of nine values.
+  TempDir tmp;
+  write_bytes(tmp.file("cr.xyz"), "1 2 3\r-4.5 0.25 8\r10 -2 0.5\r");
+  write_bytes(tmp.file("crlf.xyz"), "1 2 3\r\n-4.5 0.25 8\r\n10 -2 0.5\r\n");
+  write_bytes(tmp.file("mixed.csv"), "x,y,z\r1,2,3\n-4.5,0.25,8\r\n10,-2,0.5");
+  for (const char* f : {"cr.xyz", "crlf.xyz", "mixed.csv"}) {
+    SCOPED_TRACE(f);
+    auto c = load_cloud(tmp.file(f));
+    ASSERT_TRUE(c.ok()) << c.status().message();
+    expect_points(*c, kPts);
+  }
+}
+
+// PLY header lines PCL acts on are accepted when they agree with the vertices, as PCL's own
+// writer puts them: obj_info num_cols x num_rows and a camera element whose viewport is the
+// cloud's width x height.
+TEST(Ply, PclHeaderLinesThatAgreeWithTheVertices) {
+  TempDir tmp;
+  const std::string xyz_rgb =
+      "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar alpha\n";
+  std::string body;
+  for (const auto& p : kPts) {
+    for (int a = 0; a < 3; ++a) append(body, static_cast<float>(p[a]));
+    for (int k = 0; k < 4; ++k) append(body, static_cast<std::uint8_t>(100));
+  }
+  write_bytes(tmp.file("info.ply"),
+              "ply\nformat binary_little_endian 1.0\nobj_info num_cols 3\nobj_info num_rows 1\n" +
+                  xyz_rgb + "end_header\n" + body);
+  std::string cam = body;
+  const char* names[] = {"view_px", "view_py", "view_pz", "x_axisx", "x_axisy", "x_axisz",
+                         "y_axisx", "y_axisy", "y_axisz", "z_axisx", "z_axisy", "z_axisz",
+                         "focal",   "scalex",  "scaley",  "centerx", "centery"};
+  std::string cam_header = "element camera 1\n";
+  for (const char* n : names) {
+    cam_header += std::string("property float ") + n + "\n";
+    append(cam, 0.0f);
+  }
+  cam_header +=
+      "property int viewportx\nproperty int viewporty\nproperty float k1\n"
+      "property float k2\n";
+  append(cam, std::int32_t{3});
+  append(cam, std::int32_t{1});
+  append(cam, 0.0f);
+  append(cam, 0.0f);
+  write_bytes(tmp.file("camera.ply"), "ply\nformat binary_little_endian 1.0\n" + xyz_rgb +
+                                          cam_header + "end_header\n" + cam);
+  for (const char* f : {"info.ply", "camera.ply"}) {
+    SCOPED_TRACE(f);
+    auto c = load_cloud(tmp.file(f));
+    ASSERT_TRUE(c.ok()) << c.status().message();
+    expect_points(*c, kPts);
+  }
+  // The same camera with a viewport of 3 x 2 is refused before PCL reads it.
+  cam.replace(cam.size() - 12, 4, std::string("\x02\x00\x00\x00", 4));
+  write_bytes(tmp.file("camera32.ply"), "ply\nformat binary_little_endian 1.0\n" + xyz_rgb +
+                                            cam_header + "end_header\n" + cam);
+  auto bad = load_cloud(tmp.file("camera32.ply"));
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("viewport 3 x 2 does not match the 3 vertices"),
+            std::string::npos)
+      << bad.status().message();
+}
+
+// Binary bodies end exactly where the header says; ascii PCD rows stop at POINTS (blank lines
+// after them are fine); binary_compressed may carry padding after its stream, as PCL writes it.
+TEST(Pcd, BodyLengthMatchesTheHeader) {
+  TempDir tmp;
+  std::string b = pcd_header("binary", 3);
+  for (const auto& p : kPts)
+    for (int a = 0; a < 3; ++a) append(b, static_cast<float>(p[a]));
+  write_bytes(tmp.file("exact.pcd"), b);
+  write_bytes(tmp.file("long.pcd"), b + std::string(4, '\0'));
+  std::string a = pcd_header("ascii", 3) + "1 2 3\n-4.5 0.25 8\n10 -2 0.5\n";
+  write_bytes(tmp.file("blank_tail.pcd"), a + "\n  \n");
+  write_bytes(tmp.file("extra_row.pcd"), a + "7 7 7\n");
+  EXPECT_TRUE(load_cloud(tmp.file("exact.pcd")).ok());
+  EXPECT_TRUE(load_cloud(tmp.file("blank_tail.pcd")).ok());
+  auto l = load_cloud(tmp.file("long.pcd"));
+  ASSERT_FALSE(l.ok());
+  EXPECT_NE(l.status().message().find("4 bytes follow the 3 points"), std::string::npos)
+      << l.status().message();
+  auto e = load_cloud(tmp.file("extra_row.pcd"));
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.status().message().find("a row beyond the header's POINTS 3"), std::string::npos)
+      << e.status().message();
+}
+
 TEST(Kitti, Bin) {
   TempDir tmp;
   std::string s;

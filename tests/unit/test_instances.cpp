@@ -270,5 +270,57 @@ TEST(Instances, CoverageJson) {
   EXPECT_NE(bad.status().message().find("names POI 4"), std::string::npos);
 }
 
+// Coverage JSON: every count is checked, against the limits and against the arrays the file
+// holds, before anything of its size is made.
+TEST(Instances, CoverageJsonCountsAreCheckedBeforeAllocating) {
+  auto json = [](const std::string& pois, const std::string& extra = "") {
+    return R"({"format": "scantour-coverage/1", "nodes": [{"x":0,"y":0},{"x":1,"y":0}], "pois": )" +
+           pois + R"(, "visibility": [[0]])" + extra + "}";
+  };
+  struct Case {
+    std::string text, expect;
+  };
+  const std::vector<Case> cases = {
+      {json("-1"), "pois must be a whole number from 0 to 1000000 (got -1)"},
+      {json("1e13"), "pois must be a whole number"},
+      {json("1.5"), "pois must be a whole number"},
+      {json("\"3\""), "pois must be a whole number"},
+      {json("1000001"), "pois must be a whole number from 0 to 1000000"},
+      {json("1", R"(, "costs": [[0, 1]])"), "costs must be an 2 x 2 matrix"},
+      {json("1", R"(, "costs": [[0, 1], [1]])"), "costs[1] must hold 2 numbers"},
+      {json("1", R"(, "costs": [[0, "a"], [1, 0]])"), "costs[0][1] must be a number"},
+      {R"({"format": "scantour-coverage/1", "nodes": [{"x":0,"y":0},{"x":1,"y":0}],
+          "pois": 2, "visibility": [[1.5]]})",
+       "visibility[0] names POI 1.5"},
+      {R"({"format": "scantour-coverage/1", "nodes": [{"x":0,"y":0},{"x":1,"y":0}],
+          "pois": 2, "visibility": [[0], [1]]})",
+       "visibility must list, for each of the 1 candidates"},
+      {R"({"format": "scantour-coverage/1", "nodes": [{"x":0,"y":0},{"y":0}],
+          "pois": 1, "visibility": [[0]]})",
+       "nodes[1] must be an object with numbers x and y"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.text);
+    auto in = io::parse_coverage_json(c.text, "c.json");
+    ASSERT_FALSE(in.ok());
+    EXPECT_NE(in.status().message().find("c.json: " + c.expect), std::string::npos)
+        << in.status().message();
+  }
+  // The node limit is InstanceReadOptions::max_nodes, as for TSPLIB.
+  io::InstanceReadOptions small;
+  small.max_nodes = 1;
+  auto three = io::parse_coverage_json(
+      R"({"format": "scantour-coverage/1", "nodes": [{"x":0,"y":0},{"x":1,"y":0},{"x":2,"y":0}],
+          "pois": 1, "visibility": [[0], [0]]})",
+      "three.json", small);
+  ASSERT_FALSE(three.ok());
+  EXPECT_NE(three.status().message().find("above the limit of 1 candidates"), std::string::npos)
+      << three.status().message();
+  // A POI no candidate sees is allowed (the tour is partial).
+  auto unseen = io::parse_coverage_json(json("2"), "unseen.json");
+  ASSERT_TRUE(unseen.ok()) << unseen.status().message();
+  EXPECT_EQ(unseen->visibility.num_pois(), 2u);
+}
+
 }  // namespace
 }  // namespace scantour

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -223,6 +225,86 @@ TEST(BadInput, BtFilesThatAreTruncatedOrLie) {
     auto m = density::OccupancyMap::read_bt(tmp.file("x.bt"));
     EXPECT_FALSE(m.ok());
   }
+}
+
+// A .bt tree of one pruned occupied leaf at `depth` (a chain of inner nodes down to it): it
+// stands for 8^(16 - depth) voxels in 2 x depth bytes of stream.
+std::string bt_single_leaf(int depth, const std::string& header_extra = "res 0.1\n") {
+  std::string s = "# Octomap OcTree binary file\nid OcTree\nsize " + std::to_string(depth + 1) +
+                  "\n" + header_extra + "data\n";
+  for (int d = 1; d < depth; ++d) s += std::string("\x03\x00", 2);
+  return s + std::string("\x02\x00", 2);
+}
+
+TEST(BadInput, BtVoxelsAreCountedBeforeTheyAreMadeAndCapped) {
+  test::TempDir tmp;
+  // Depth 9: 2^21 voxels, within the default budget (4 Mi for a small file).
+  test::write_bytes(tmp.file("d9.bt"), bt_single_leaf(9));
+  auto ok = density::OccupancyMap::read_bt(tmp.file("d9.bt"));
+  ASSERT_TRUE(ok.ok()) << ok.status().message();
+  EXPECT_EQ(ok->occupied().size(), std::size_t{1} << 21);
+  EXPECT_TRUE(std::is_sorted(ok->occupied().begin(), ok->occupied().end()));
+  // The same tree under a user's cap of 1000 voxels: refused, naming the cap.
+  auto capped = density::OccupancyMap::read_bt(tmp.file("d9.bt"), {1000});
+  ASSERT_FALSE(capped.ok());
+  EXPECT_NE(capped.status().message().find("map.max_voxels"), std::string::npos)
+      << capped.status().message();
+  // Depth 7 (2^27 voxels, 1 GB as keys) and the bare root (2^48): refused by the file-size
+  // budget at once, before a voxel is made.
+  for (int depth : {0, 1, 7}) {
+    SCOPED_TRACE(depth);
+    const std::string bytes =
+        depth == 0 ? "# Octomap OcTree binary file\nid OcTree\nsize 1\nres 0.1\ndata\n" +
+                         std::string(2, '\0')
+                   : bt_single_leaf(depth);
+    test::write_bytes(tmp.file("deep.bt"), bytes);
+    const auto t0 = std::chrono::steady_clock::now();
+    auto m = density::OccupancyMap::read_bt(tmp.file("deep.bt"));
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_FALSE(m.ok());
+    EXPECT_NE(m.status().message().find("the budget for a file of " + std::to_string(bytes.size()) +
+                                        " bytes"),
+              std::string::npos)
+        << m.status().message();
+    EXPECT_NE(m.status().message().find("at depth " + std::to_string(depth) + " of 16"),
+              std::string::npos)
+        << m.status().message();
+    EXPECT_LT(secs, 0.5);
+  }
+  EXPECT_EQ(density::bt_voxel_budget(100), density::kBtMinVoxels);
+  EXPECT_EQ(density::bt_voxel_budget(std::uint64_t{1} << 30), density::kBtVoxelsPerByte << 30);
+}
+
+TEST(BadInput, BtHeaderKeysOnceEachAndParsedInFull) {
+  struct Case {
+    std::string header, expect;
+  };
+  const std::vector<Case> cases = {
+      {"res abc\nres 0.1\n", "res 'abc' is not a number"},  // used to throw from std::stod
+      {"res 0.1\nres 0.2\n", "gives 'res' a second time (first at line 4)"},
+      {"res 0.1x\n", "res '0.1x' is not a number"},
+      {"res 0.1 0.2\n", "'res' takes one value"},
+      {"res 0.1\nsize 17\n", "gives 'size' a second time"},
+      {"res 0.1\nid OcTree\n", "gives 'id' a second time"},
+      {"res nan\n", "not a number"},
+      {"res 1e999\n", "not a number"},
+      {"", "no 'res' line"},
+      {"res 0.1\nresolution 0.1\n", "is not id, size, res, data or a comment"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.header);
+    const Status s = density::check_bt_bytes(bt_single_leaf(16, c.header), "h.bt");
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.message().find(c.expect), std::string::npos) << s.message();
+  }
+  // Comments and blank lines between the keys are fine; the header's resolution is the map's.
+  test::TempDir tmp;
+  test::write_bytes(tmp.file("ok.bt"), bt_single_leaf(16, "# a comment\n\nres 0.25\n"));
+  auto m = density::OccupancyMap::read_bt(tmp.file("ok.bt"));
+  ASSERT_TRUE(m.ok()) << m.status().message();
+  EXPECT_EQ(m->resolution(), 0.25);
+  EXPECT_EQ(m->occupied().size(), 1u);
 }
 
 TEST(BadInput, SceneWithoutGroundPoiInsideAWallStartInAnObstacle) {
