@@ -170,12 +170,18 @@ Result<PointCloud> clean(RawCloud raw, const CleanOptions& opt) {
     constexpr std::int64_t kAxisLimit = std::int64_t{1} << 21;
     std::int64_t dims[3];
     for (int a = 0; a < 3; ++a) {
-      dims[a] =
-          static_cast<std::int64_t>(std::floor((out.bounds.max[a] - out.bounds.min[a]) / leaf)) + 1;
-      if (dims[a] > kAxisLimit)
-        return Status::Invalid(raw.path + ": a voxel size of " + fmt(leaf, 4) + " m gives " +
-                               std::to_string(dims[a]) + " voxels along " + "xyz"[a] +
-                               "; the limit is 2^21 per axis: use a larger voxel");
+      // Compared in double before the cast: a span of 1e30 m (or a voxel of 1e-300 m) gives
+      // more voxels than an int64 holds.
+      const double cells = std::floor((out.bounds.max[a] - out.bounds.min[a]) / leaf) + 1.0;
+      if (!(cells <= static_cast<double>(kAxisLimit))) {
+        std::ostringstream m;
+        m.precision(3);
+        m << raw.path << ": a voxel size of " << leaf << " m gives " << cells << " voxels along "
+          << "xyz"[a] << " (the points span " << out.bounds.max[a] - out.bounds.min[a]
+          << " m); the limit is 2^21 per axis: use a larger voxel";
+        return Status::Invalid(m.str());
+      }
+      dims[a] = static_cast<std::int64_t>(cells);
     }
     std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(kept);
     for (std::size_t i = 0; i < kept; ++i) {

@@ -466,7 +466,8 @@ Result<MatrixInstance> parse_coverage_json(const std::string& text, const std::s
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
+    // parse_error, and out_of_range for a number beyond a double (1e400).
     return Status::Invalid(name + ": not valid JSON (" + e.what() + ")");
   }
   auto bad = [&](const std::string& what) { return Status::Invalid(name + ": " + what); };

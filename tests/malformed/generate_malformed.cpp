@@ -78,8 +78,9 @@ class Writer {
  public:
   explicit Writer(fs::path dir) : dir_(std::move(dir)) {}
 
-  /// `command`: the scantour subcommand that reads the file (info: point clouds; map: OctoMap
-  /// .bt trees; solve: tour instances). The manifest lists it after a tab unless it is info.
+  /// `command`: the scantour subcommand that reads the file, with options before the file
+  /// (info: point clouds; map: OctoMap .bt trees; solve: tour instances). The manifest lists it
+  /// after a tab unless it is plain info.
   void file(const std::string& name, const std::string& bytes,
             const std::string& command = "info") {
     for (const auto& n : names_)
@@ -998,6 +999,9 @@ void instance_files(Writer& w) {
   w.file("coverage_pois_2pow40.json", coverage("1099511627776", ""), "solve");
   w.file("coverage_costs_one_row_for_2_nodes.json", coverage("1", R"(, "costs": [[0, 1]])"),
          "solve");
+  // From the fuzzer (tests/fuzz): a number beyond a double made nlohmann throw out_of_range.
+  w.file("coverage_number_1e400.json", coverage("1", R"(, "costs": [[0, 1e400], [1, 0]])"),
+         "solve");
   w.file("coverage_visibility_poi_1.5.json",
          R"({"format": "scantour-coverage/1", "nodes": [{"x": 0, "y": 0}, {"x": 1, "y": 0}], )"
          R"("pois": 2, "visibility": [[1.5]]})"
@@ -1061,6 +1065,13 @@ void consistency_files(Writer& w) {
   {
     Pcd p;
     w.file("pcd_ascii_rows_beyond_points.pcd", p.header() + kThreeRows + "10 11 12\n");
+  }
+  // From the fuzzer: a 1e30 m span at a 0.1 m voxel overflowed the voxel count's int64.
+  w.file("xyz_span_1e30_voxel_0.1.xyz", "0 0 0\n1e30 0 0\n1 1 1\n", "info --voxel 0.1");
+  {
+    std::string b;
+    for (float v : {1.0f, 1.0f, 1.0f, 0.5f, 3e38f, 0.0f, 0.0f, 0.5f}) put(b, v);
+    w.file("kitti_span_3e38_voxel_0.1.bin", b, "info --voxel 0.1");
   }
   // A CR-only text file is read by lines: its second row is short.
   w.file("xyz_cr_only_ragged.xyz", "1 2 3\r4 5\r7 8 9\r");

@@ -125,7 +125,8 @@ const char* const kMemoryCap = "";
 const char* const kMemoryCap = "ulimit -v 500000; ";
 #endif
 
-/// The command line that makes `command` read `path` (map writes into `out`).
+/// The command line that makes `command` (a subcommand, perhaps with options) read `path`
+/// (map writes into `out`).
 std::string command_line(const std::string& command, const std::string& path, const fs::path& out) {
   if (command == "solve") return "solve --time-limit 2 " + quote(path);
   if (command == "map") return "map " + quote(path) + " -o " + quote(out.string());
@@ -173,8 +174,8 @@ TEST_F(Malformed, ManifestListsAtLeast50ExistingFiles) {
     SCOPED_TRACE(n);
     EXPECT_TRUE(fs::is_regular_file(dir_->path / n));
     EXPECT_EQ(n.find('/'), std::string::npos);
-    EXPECT_TRUE(commands_[i] == "info" || commands_[i] == "map" || commands_[i] == "solve")
-        << commands_[i];
+    const std::string sub = commands_[i].substr(0, commands_[i].find(' '));
+    EXPECT_TRUE(sub == "info" || sub == "map" || sub == "solve") << commands_[i];
   }
 }
 
