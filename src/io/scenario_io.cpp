@@ -168,7 +168,7 @@ Scenario parse(const YAML::Node& root, const Reader& r) {
   if (const YAML::Node v = root["map"]; v.IsDefined()) {
     r.only_keys(v, "map",
                 {"resolution", "max_ground_slope", "max_step", "fill_radius", "ground",
-                 "sensor_origin", "beam_spacing", "max_gap", "self_radius"});
+                 "sensor_origin", "beam_spacing", "max_gap", "self_radius", "max_voxels"});
     MapParams d;
     s.map.resolution = r.number(v, "map", "resolution", d.resolution);
     s.map.max_ground_slope = r.number(v, "map", "max_ground_slope", d.max_ground_slope);
@@ -199,6 +199,12 @@ Scenario parse(const YAML::Node& root, const Reader& r) {
     s.map.max_gap = r.number(v, "map", "max_gap", d.max_gap);
     if (v["self_radius"].IsDefined())
       s.map.self_radius = r.number(v, "map", "self_radius", std::nullopt);
+    if (v["max_voxels"].IsDefined()) {
+      const double m = r.number(v, "map", "max_voxels", std::nullopt);
+      if (m != std::floor(m) || m < 1.0 || m > 1099511627776.0)
+        r.fail(v["max_voxels"], "map.max_voxels", "must be a whole number from 1 to 2^40");
+      s.map.max_voxels = static_cast<std::uint64_t>(m);
+    }
   }
   const YAML::Node pois = root["pois"];
   if (!pois.IsDefined()) r.fail(root, "pois", "is required (a list of {id, x, y, z})");
@@ -314,6 +320,7 @@ std::string format_scenario(const Scenario& s, const std::string& comment) {
     o << ", beam_spacing: " << d(s.map.beam_spacing);
   if (s.map.max_gap != MapParams{}.max_gap) o << ", max_gap: " << d(s.map.max_gap);
   if (s.map.self_radius) o << ", self_radius: " << d(*s.map.self_radius);
+  if (s.map.max_voxels) o << ", max_voxels: " << *s.map.max_voxels;
   o << "}\n";
   o << "pois:\n";
   for (const Poi& p : s.pois) {

@@ -307,6 +307,19 @@ void PrintTo(const Case& c, std::ostream* os) {
   *os << c.name;
 }
 
+// The time limit is for the release build; the sanitizers run about four times slower.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr double kSlowdown = 4.0;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr double kSlowdown = 4.0;
+#else
+constexpr double kSlowdown = 1.0;
+#endif
+#else
+constexpr double kSlowdown = 1.0;
+#endif
+
 class Commands : public ::testing::TestWithParam<Case> {};
 
 TEST_P(Commands, ExitCodeMessageAndNoCrash) {
@@ -322,7 +335,7 @@ TEST_P(Commands, ExitCodeMessageAndNoCrash) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   SCOPED_TRACE("scantour " + expand(c.args, d) + "\nstderr:\n" + r.err);
   EXPECT_EQ(r.code, c.code);
-  EXPECT_LT(seconds, 10.0) << "the run took " << seconds << " s";
+  EXPECT_LT(seconds, 10.0 * kSlowdown) << "the run took " << seconds << " s";
   for (const char* bad : {"internal:", "Sanitizer", "runtime error", "Assertion", "terminate"})
     EXPECT_EQ(r.err.find(bad), std::string::npos) << "stderr holds '" << bad << "'";
   if (c.code == 1 || c.code == 2) {

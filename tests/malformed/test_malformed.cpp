@@ -121,8 +121,10 @@ std::vector<std::string> read_manifest(const fs::path& dir,
 #endif
 #ifdef SCANTOUR_UNDER_ASAN
 const char* const kMemoryCap = "";
+const double kSlowdown = 4.0;  // the sanitizers' run time; the limit below is for the release
 #else
 const char* const kMemoryCap = "ulimit -v 500000; ";
+const double kSlowdown = 1.0;
 #endif
 
 /// The command line that makes `command` (a subcommand, perhaps with options) read `path`
@@ -199,7 +201,7 @@ TEST_F(Malformed, EveryFileIsRejectedWithExitCode1AndAMessage) {
     EXPECT_TRUE(WIFEXITED(r.status) && WEXITSTATUS(r.status) == 1)
         << n << ": " << describe(r.status) << ", stderr:\n"
         << r.err;
-    EXPECT_LT(secs, 5.0) << n << ": " << commands_[i] << " took " << secs << " s";
+    EXPECT_LT(secs, 5.0 * kSlowdown) << n << ": " << commands_[i] << " took " << secs << " s";
     EXPECT_EQ(r.err.find("Sanitizer"), std::string::npos) << n << ": " << r.err;
     EXPECT_EQ(r.err.find("runtime error"), std::string::npos) << n << ": " << r.err;
     // Refused for what the file says, not because memory ran out or an exception escaped.

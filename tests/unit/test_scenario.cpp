@@ -77,7 +77,20 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"can_reverse: false", "can_reverse: maybe", "vehicle.can_reverse"},
         BadCase{"format: scantour-scenario/1", "format: scantour-scenario/9", "format"},
         BadCase{"pois:", "pois: 3\nunused:", "unused"},
-        BadCase{"  - {id: P1", "  - {id: P1 ]", "not valid YAML"}));
+        BadCase{"  - {id: P1", "  - {id: P1 ]", "not valid YAML"},
+        BadCase{"resolution: 0.2", "resolution: 0.2, max_voxels: 2.5", "map.max_voxels"},
+        BadCase{"resolution: 0.2", "resolution: 0.2, max_voxels: 0", "map.max_voxels"}));
+
+TEST(Scenario, MaxVoxelsIsReadAndWrittenBack) {
+  auto r = io::parse_scenario(
+      replace(kGood, "resolution: 0.2", "resolution: 0.2, max_voxels: 5000"), "good.yaml");
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_TRUE(r->map.max_voxels.has_value());
+  EXPECT_EQ(*r->map.max_voxels, 5000u);
+  auto again = io::parse_scenario(io::format_scenario(*r), "again.yaml");
+  ASSERT_TRUE(again.ok()) << again.status().message();
+  EXPECT_EQ(again->map.max_voxels, r->map.max_voxels);
+}
 
 TEST(Scenario, UnknownKeyMessageHasTheLine) {
   auto r = io::parse_scenario(replace(kGood, "width: 1.0", "width: 1.0, wheels: 4"), "s.yaml");
