@@ -1,13 +1,19 @@
 #include "scantour/io/files.hpp"
 
+#include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <charconv>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 
 namespace scantour::io {
 
@@ -43,26 +49,274 @@ Status check_target(const std::string& path, const std::string& bytes, Overwrite
                     "or another output folder)");
 }
 
-Status write_file_atomic(const std::string& path, const std::string& bytes, Overwrite overwrite) {
-  if (auto s = check_target(path, bytes, overwrite); !s.ok()) return s;
-  std::error_code ec;
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return Status::Io(tmp + ": cannot create (" + std::strerror(errno) + ")");
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) {
-      std::filesystem::remove(tmp, ec);
-      return Status::Io(path + ": write failed (disk full?)");
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kTmpPrefix = ".scantour-tmp-";
+constexpr const char* kRenames = ".renames";
+
+/// The k of a test hook SCANTOUR_TEST_FAIL_AT_*=k (0: unset).
+long test_hook(const char* name) {
+  const char* v = std::getenv(name);
+  if (!v || !*v) return 0;
+  char* end = nullptr;
+  const long k = std::strtol(v, &end, 10);
+  return end && *end == '\0' && k > 0 ? k : 0;
+}
+
+std::atomic<long> g_writes{0}, g_renames{0}, g_sets{0};
+
+std::string errno_text(int e) { return std::strerror(e); }
+
+/// Writes all of `bytes` to a new file and fsyncs it.
+Status write_new_file(const std::string& tmp, const std::string& bytes, const std::string& shown) {
+  const long fail = test_hook("SCANTOUR_TEST_FAIL_AT_WRITE");
+  if (fail && ++g_writes == fail)
+    return Status::Io(shown + ": write failed (" + errno_text(ENOSPC) + ", simulated)");
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) return Status::Io(shown + ": cannot create (" + errno_text(errno) + ")");
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int e = n < 0 ? errno : ENOSPC;
+      ::close(fd);
+      return Status::Io(shown + ": write failed (" + errno_text(e) + ")");
     }
+    done += static_cast<std::size_t>(n);
   }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    return Status::Io(path + ": cannot move the new file into place (" + ec.message() + ")");
+  if (::fsync(fd) != 0) {
+    const int e = errno;
+    ::close(fd);
+    return Status::Io(shown + ": write failed (" + errno_text(e) + ")");
+  }
+  if (::close(fd) != 0) return Status::Io(shown + ": write failed (" + errno_text(errno) + ")");
+  return Status::Ok();
+}
+
+/// fsync of a file or folder already written (a writer's file, a folder's entries).
+Status sync_path(const std::string& path, bool folder, const std::string& shown) {
+  const int fd = ::open(path.c_str(), (folder ? O_RDONLY | O_DIRECTORY : O_RDONLY) | O_CLOEXEC);
+  if (fd < 0) return Status::Io(shown + ": cannot open (" + errno_text(errno) + ")");
+  const int rc = ::fsync(fd);
+  const int e = errno;
+  ::close(fd);
+  if (rc != 0 && !(folder && (e == EINVAL || e == EROFS)))
+    return Status::Io(shown + ": write failed (" + errno_text(e) + ")");
+  return Status::Ok();
+}
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+/// The process id in ".scantour-tmp-PID-N" (or NAME.tmpPID), 0 if there is none.
+long pid_in(const std::string& digits) {
+  if (digits.empty() || digits.size() > 9 ||
+      !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    return 0;
+  return std::stol(digits);
+}
+
+/// Another process that may still be writing (the caller's own leftovers are stale).
+bool running_elsewhere(long pid) {
+  if (pid <= 0 || pid == static_cast<long>(::getpid())) return false;
+  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
+
+/// Finishes one temporary folder a commit left: moves its files listed in `.renames` into
+/// place (unless the target changed after the list was written), then removes the folder.
+Status finish_one(const fs::path& dir, const fs::path& tmp) {
+  std::error_code ec;
+  const fs::path list = tmp / kRenames;
+  if (fs::exists(list, ec)) {
+    const auto listed_at = fs::last_write_time(list, ec);
+    std::istringstream names(read_all(list.string()));
+    std::string name;
+    while (std::getline(names, name)) {
+      if (name.empty() || name.find('/') != std::string::npos || name == "." || name == "..")
+        continue;
+      const fs::path from = tmp / name, to = dir / name;
+      if (!fs::exists(from, ec)) continue;  // moved before the kill
+      if (fs::exists(to, ec) && !ec && fs::last_write_time(to, ec) > listed_at && !ec)
+        continue;  // changed by someone after the interrupted run: kept
+      fs::rename(from, to, ec);
+      if (ec)
+        return Status::Io(to.string() + ": cannot finish an interrupted earlier write (" +
+                          ec.message() + ")");
+    }
+    (void)sync_path(dir.string(), true, dir.string());
+  }
+  fs::remove_all(tmp, ec);
+  if (ec)
+    return Status::Io(tmp.string() + ": cannot remove what an interrupted earlier write left (" +
+                      ec.message() + ")");
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status finish_interrupted_sets(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return Status::Ok();
+  std::vector<fs::path> tmps;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (!name.starts_with(kTmpPrefix) || !it->is_directory(ec)) continue;
+    const std::string rest = name.substr(std::strlen(kTmpPrefix));
+    const long pid = pid_in(rest.substr(0, rest.find('-')));
+    if (pid == 0 || running_elsewhere(pid)) continue;
+    tmps.push_back(it->path());
+  }
+  std::sort(tmps.begin(), tmps.end());  // the older sets first (PID aside, the same order)
+  for (const auto& t : tmps)
+    if (auto s = finish_one(dir, t); !s.ok()) return s;
+  return Status::Ok();
+}
+
+OutputSet::OutputSet(std::string dir, Overwrite overwrite)
+    : dir_(std::move(dir)), overwrite_(overwrite) {}
+
+void OutputSet::add(const std::string& name, std::string bytes) {
+  add(name, std::move(bytes), overwrite_);
+}
+
+void OutputSet::add(const std::string& name, std::string bytes, Overwrite overwrite) {
+  entries_.push_back({name, std::move(bytes), nullptr, overwrite});
+}
+
+void OutputSet::add_writer(const std::string& name, Writer writer) {
+  entries_.push_back({name, std::string(), std::move(writer), overwrite_});
+}
+
+std::vector<std::string> OutputSet::paths() const {
+  std::vector<std::string> out;
+  for (const auto& e : entries_) out.push_back(dir_ + "/" + e.name);
+  return out;
+}
+
+const std::string& OutputSet::bytes(const std::string& name) const {
+  static const std::string kNone;
+  for (const auto& e : entries_)
+    if (e.name == name) return e.bytes;
+  return kNone;
+}
+
+Status OutputSet::check() const {
+  for (const auto& e : entries_) {
+    if (e.name.empty() || e.name.find('/') != std::string::npos ||
+        e.name.find('\n') != std::string::npos || e.name.starts_with(kTmpPrefix))
+      return Status::Invalid(dir_ + ": '" + e.name + "' is not a plain file name");
+    const std::string path = dir_ + "/" + e.name;
+    if (e.writer) {
+      std::error_code ec;
+      if (fs::is_directory(path, ec)) return Status::Io(path + ": is a folder, not a file");
+      continue;  // its bytes are compared once written
+    }
+    if (auto s = check_target(path, e.bytes, e.overwrite); !s.ok()) return s;
   }
   return Status::Ok();
+}
+
+Status OutputSet::commit() {
+  std::error_code ec;
+  if (dir_.empty()) dir_ = ".";
+  const bool created = !fs::exists(dir_, ec);
+  if (auto s = ensure_directory(dir_); !s.ok()) return s;
+  // A refused or failed set leaves no folder it created.
+  auto undo_dir = [&] {
+    if (created) fs::remove(dir_, ec);
+  };
+  // Leftovers of killed runs: sets half renamed are finished, the rest removed.
+  if (auto s = finish_interrupted_sets(dir_); !s.ok()) return s;
+  for (const auto& e : entries_) {
+    // Earlier versions wrote NAME.tmpPID beside NAME: such a file of a process that is gone.
+    for (fs::directory_iterator it(dir_, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string f = it->path().filename().string();
+      const std::string head = e.name + ".tmp";
+      if (f.size() > head.size() && f.starts_with(head) && it->is_regular_file(ec)) {
+        const long pid = pid_in(f.substr(head.size()));
+        if (pid != 0 && !running_elsewhere(pid)) fs::remove(it->path(), ec);
+      }
+    }
+  }
+  if (auto s = check(); !s.ok()) {
+    undo_dir();
+    return s;
+  }
+  // The temporary folder beside the targets (same file system, so rename() is atomic).
+  fs::path tmp;
+  for (;;) {
+    tmp = fs::path(dir_) / (std::string(kTmpPrefix) + std::to_string(::getpid()) + "-" +
+                            std::to_string(g_sets++));
+    if (fs::create_directory(tmp, ec)) break;
+    if (ec) {
+      undo_dir();
+      return Status::Io(dir_ + ": cannot create a temporary folder to write into (" +
+                        ec.message() + ")");
+    }
+  }
+  auto fail = [&](Status s) {
+    fs::remove_all(tmp, ec);
+    undo_dir();
+    return s;
+  };
+  std::vector<std::string> moves;
+  for (const auto& e : entries_) {
+    const std::string shown = dir_ + "/" + e.name;
+    const std::string t = (tmp / e.name).string();
+    if (e.writer) {
+      Status s = e.writer(t);
+      const long hook = test_hook("SCANTOUR_TEST_FAIL_AT_WRITE");
+      if (s.ok() && hook && ++g_writes == hook)
+        s = Status::Io(shown + ": write failed (" + errno_text(ENOSPC) + ", simulated)");
+      if (s.ok() && !fs::is_regular_file(t, ec))
+        s = Status::Io(shown + ": the writer left no file");
+      if (s.ok()) s = sync_path(t, false, shown);
+      if (!s.ok()) return fail(s);
+      if (fs::exists(shown, ec) && e.overwrite == Overwrite::kNo) {
+        if (read_all(shown) != read_all(t))
+          return fail(Status::Io(shown +
+                                 ": exists already; scantour does not overwrite it (use "
+                                 "--overwrite, or another output folder)"));
+        continue;  // the same bytes are there already
+      }
+    } else {
+      if (auto s = write_new_file(t, e.bytes, shown); !s.ok()) return fail(s);
+      // check() passed: with Overwrite::kNo an existing file holds these bytes already.
+      if (e.overwrite == Overwrite::kNo && fs::exists(shown, ec)) continue;
+    }
+    moves.push_back(e.name);
+  }
+  // The list of renames, written last: its presence says every new file is complete.
+  std::string list;
+  for (const auto& m : moves) list += m + "\n";
+  if (auto s = write_new_file((tmp / kRenames).string(), list, dir_ + "/" + kRenames); !s.ok())
+    return fail(s);
+  if (auto s = sync_path(tmp.string(), true, tmp.string()); !s.ok()) return fail(s);
+  const long kill_at = test_hook("SCANTOUR_TEST_FAIL_AT_RENAME");
+  for (const auto& m : moves) {
+    if (kill_at && ++g_renames == kill_at) ::_exit(86);
+    fs::rename(tmp / m, fs::path(dir_) / m, ec);
+    if (ec)
+      return Status::Io(dir_ + "/" + m + ": cannot move the new file into place (" +
+                        ec.message() + "); the next run into " + dir_ +
+                        " finishes moving the new files");
+  }
+  (void)sync_path(dir_, true, dir_);
+  fs::remove_all(tmp, ec);
+  entries_.clear();
+  return Status::Ok();
+}
+
+Status write_file_atomic(const std::string& path, const std::string& bytes, Overwrite overwrite) {
+  const fs::path p(path);
+  OutputSet set(p.has_parent_path() ? p.parent_path().string() : ".", overwrite);
+  set.add(p.filename().string(), bytes);
+  return set.commit();
 }
 
 std::string encode_ply_binary(std::span<const Vec3f> points, const std::string& comment) {

@@ -394,23 +394,18 @@ Result<std::string> map_picture(const MapJob& job, const std::vector<PathPose>& 
 
 Status write_map_outputs(const MapJob& job, const std::string& dir, io::Overwrite ow,
                          const PictureOptions& pictures) {
-  if (auto s = io::ensure_directory(dir); !s.ok()) return s;
   const auto& grid = *job.grid;
   const auto cells = classes(grid);
-  std::vector<std::pair<std::string, std::string>> files;
-  files.emplace_back(dir + "/occupancy.bt", job.map->to_bt());
-  files.emplace_back(dir + "/navigability.pgm", io::encode_pgm(grid.geometry(), cells));
-  files.emplace_back(dir + "/navigability.yaml",
-                     io::encode_map_yaml("navigability.pgm", grid.geometry(), job.origin));
-  if (job.viewpoints) files.emplace_back(dir + "/viewpoints.json", viewpoints_json(job));
+  io::OutputSet out(dir, ow);  // all or nothing
+  out.add("occupancy.bt", job.map->to_bt());
+  out.add("navigability.pgm", io::encode_pgm(grid.geometry(), cells));
+  out.add("navigability.yaml",
+          io::encode_map_yaml("navigability.pgm", grid.geometry(), job.origin));
+  if (job.viewpoints) out.add("viewpoints.json", viewpoints_json(job));
   auto png = map_picture(job, {}, {}, pictures);
   if (!png.ok()) return png.status().with_context(dir + "/map.png");
-  files.emplace_back(dir + "/map.png", std::move(png).value());
-  for (const auto& [path, bytes] : files)
-    if (auto s = io::check_target(path, bytes, ow); !s.ok()) return s;
-  for (const auto& [path, bytes] : files)
-    if (auto s = io::write_file_atomic(path, bytes, ow); !s.ok()) return s;
-  return Status::Ok();
+  out.add("map.png", std::move(png).value());
+  return out.commit();
 }
 
 }  // namespace scantour::planner

@@ -658,7 +658,6 @@ io::MapDrawing plan_drawing(const Plan& plan, const planner::MapJob& job,
 
 Status write_plan(const Plan& plan, const planner::MapJob& job, const std::string& dir,
                   io::Overwrite ow, const planner::PictureOptions& pictures) {
-  if (auto s = io::ensure_directory(dir); !s.ok()) return s;
   const Vec3d& o = job.origin;
   std::vector<std::pair<std::string, std::string>> files;
   files.emplace_back(dir + "/plan.json", plan_json(plan, job));
@@ -744,15 +743,17 @@ Status write_plan(const Plan& plan, const planner::MapJob& job, const std::strin
   auto svg = io::render_map_svg(drawing);
   if (!svg.ok()) return svg.status().with_context(dir + "/plan.svg");
   files.emplace_back(dir + "/plan.svg", std::move(svg).value());
-  for (const auto& [path, bytes] : files)
-    if (path.find("timings.json") == std::string::npos)
-      if (auto s = io::check_target(path, bytes, ow); !s.ok()) return s;
-  for (const auto& [path, bytes] : files)
-    if (auto s = io::write_file_atomic(
-            path, bytes, path.find("timings.json") != std::string::npos ? io::Overwrite::kYes : ow);
-        !s.ok())
-      return s;
-  return Status::Ok();
+  // All or nothing (io::OutputSet); timings.json, which differs between identical runs, is
+  // always replaced.
+  io::OutputSet out(dir, ow);
+  for (auto& [path, bytes] : files) {
+    const std::string name = path.substr(dir.size() + 1);
+    if (name == "timings.json")
+      out.add(name, std::move(bytes), io::Overwrite::kYes);
+    else
+      out.add(name, std::move(bytes));
+  }
+  return out.commit();
 }
 
 }  // namespace scantour

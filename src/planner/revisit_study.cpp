@@ -627,19 +627,19 @@ Result<RevisitStudyReport> run_revisit_study(const RevisitStudyOptions& options,
   for (const auto& sp : r.states)
     files.emplace_back(d + "/figure8_state" + std::to_string(sp.state + 1) + ".png",
                        map_png(sp, true));
-  if (Status s = io::ensure_directory(d); !s.ok()) return s;
   const io::Overwrite ow = options.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo;
-  // timings.json is the one file that differs between identical runs: it is always replaced.
-  auto is_timings = [](const std::string& p) { return p.ends_with("/timings.json"); };
-  for (const auto& [path, bytes] : files)
-    if (!is_timings(path))
-      if (Status s = io::check_target(path, bytes, ow); !s.ok()) return s;
-  for (const auto& [path, bytes] : files) {
-    if (Status s = io::write_file_atomic(path, bytes, is_timings(path) ? io::Overwrite::kYes : ow);
-        !s.ok())
-      return s;
-    rep.files.push_back(path);
+  // All or nothing (io::OutputSet). timings.json is the one file that differs between identical
+  // runs: it is always replaced.
+  io::OutputSet out(d, ow);
+  for (auto& [path, bytes] : files) {
+    const std::string name = path.substr(d.size() + 1);
+    if (name == "timings.json")
+      out.add(name, std::move(bytes), io::Overwrite::kYes);
+    else
+      out.add(name, std::move(bytes));
   }
+  if (Status s = out.commit(); !s.ok()) return s;
+  for (const auto& f : files) rep.files.push_back(f.first);
   return rep;
 }
 

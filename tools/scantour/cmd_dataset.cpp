@@ -29,21 +29,21 @@ struct DatasetOptions {
 struct Out {
   std::string path;
   std::string bytes;
+  std::size_t size = 0;  ///< of the bytes, kept when they move to the writer
 };
 
-/// Checks every target first, so that a refusal leaves nothing half written; then writes.
-int write_all(const std::vector<Out>& outs, io::Overwrite ow, const GlobalOptions& g) {
-  for (const auto& f : outs) {
-    if (auto s = io::check_target(f.path, f.bytes, ow); !s.ok()) {
-      report_error(g, s);
-      return kExitError;
-    }
+/// Writes the files into `dir` all or nothing (io::OutputSet): a refusal or a failure leaves the
+/// folder as it was.
+int write_all(const std::string& dir, std::vector<Out>& outs, io::Overwrite ow,
+              const GlobalOptions& g) {
+  io::OutputSet set(dir, ow);
+  for (auto& f : outs) {
+    f.size = f.bytes.size();
+    set.add(f.path.substr(dir.size() + 1), std::move(f.bytes));
   }
-  for (const auto& f : outs) {
-    if (auto s = io::write_file_atomic(f.path, f.bytes, ow); !s.ok()) {
-      report_error(g, s);
-      return kExitError;
-    }
+  if (auto s = set.commit(); !s.ok()) {
+    report_error(g, s);
+    return kExitError;
   }
   return kExitOk;
 }
@@ -56,10 +56,6 @@ int run_district(const DatasetOptions& o, const GlobalOptions& g) {
   auto district = synthetic::make_district(params);
   if (!district.ok()) {
     return usage_error(g, district.status(), "dataset");
-  }
-  if (auto s = io::ensure_directory(o.out_dir); !s.ok()) {
-    report_error(g, s);
-    return kExitError;
   }
   const synthetic::District& d = *district;
   const std::vector<Vec3f> points = synthetic::sample_district(d);
@@ -85,12 +81,13 @@ int run_district(const DatasetOptions& o, const GlobalOptions& g) {
   if (o.pcd) outs.push_back({base + ".pcd", io::encode_pcd_binary(points)});
   outs.push_back({base + ".scenario.yaml", io::format_scenario(d.scenario, comment)});
   outs.push_back({base + ".png", std::move(png).value()});
-  if (const int rc = write_all(outs, o.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo, g);
+  if (const int rc =
+          write_all(o.out_dir, outs, o.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo, g);
       rc != kExitOk)
     return rc;
   if (g.json) {
     nlohmann::json files = nlohmann::json::array();
-    for (const auto& f : outs) files.push_back({{"path", f.path}, {"bytes", f.bytes.size()}});
+    for (const auto& f : outs) files.push_back({{"path", f.path}, {"bytes", f.size}});
     std::cout << nlohmann::json{{"scene", "district"},
                                 {"blocks", o.blocks},
                                 {"pois", o.pois},
@@ -115,7 +112,7 @@ int run_district(const DatasetOptions& o, const GlobalOptions& g) {
                 count(d.posts.size() / 2, "lamp post", "lamp posts").c_str(),
                 count(static_cast<std::size_t>(o.pois), "POI", "POIs").c_str(), points.size());
     for (const auto& f : outs)
-      std::cout << "  wrote " << f.path << " (" << f.bytes.size() << " bytes)\n";
+      std::cout << "  wrote " << f.path << " (" << f.size << " bytes)\n";
   }
   return kExitOk;
 }
@@ -134,10 +131,6 @@ int run(const DatasetOptions& o, const GlobalOptions& g) {
   if (!scene.ok()) {
     return usage_error(g, scene.status(), "dataset");
   }
-  if (auto s = io::ensure_directory(o.out_dir); !s.ok()) {
-    report_error(g, s);
-    return kExitError;
-  }
   const std::vector<Vec3f> points = synthetic::sample_surfaces(*scene);
   const std::string base = o.out_dir + "/" + scene->name;
   const auto ow = o.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo;
@@ -153,22 +146,22 @@ int run(const DatasetOptions& o, const GlobalOptions& g) {
     report_error(g, png.status().with_context(base + ".png"));
     return kExitError;
   }
-  const std::vector<Out> outs = {
+  std::vector<Out> outs = {
       {base + ".ply", io::encode_ply_binary(points, comment)},
       {base + ".pcd", io::encode_pcd_binary(points)},
       {base + ".scenario.yaml", io::format_scenario(scene->scenario, comment)},
       {base + ".png", std::move(png).value()}};
-  if (const int rc = write_all(outs, ow, g); rc != kExitOk) return rc;
+  if (const int rc = write_all(o.out_dir, outs, ow, g); rc != kExitOk) return rc;
   if (g.json) {
     nlohmann::json files = nlohmann::json::array();
-    for (const auto& f : outs) files.push_back({{"path", f.path}, {"bytes", f.bytes.size()}});
+    for (const auto& f : outs) files.push_back({{"path", f.path}, {"bytes", f.size}});
     std::cout << nlohmann::json{{"scene", scene->name}, {"points", points.size()}, {"files", files}}
                      .dump(2)
               << "\n";
   } else if (!g.quiet) {
     std::cout << scene->name << ": " << points.size() << " points\n";
     for (const auto& f : outs)
-      std::cout << "  wrote " << f.path << " (" << f.bytes.size() << " bytes)\n";
+      std::cout << "  wrote " << f.path << " (" << f.size << " bytes)\n";
   }
   return kExitOk;
 }

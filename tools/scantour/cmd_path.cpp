@@ -77,12 +77,10 @@ int run(const PathOptions& o, const GlobalOptions& g) {
   }
   const auto ow = o.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo;
   const std::string json_path = o.out_dir + "/path.json", png_path = o.out_dir + "/path.png";
-  Status st = io::ensure_directory(o.out_dir);
-  if (st.ok()) st = io::check_target(json_path, j.dump(2) + "\n", ow);
-  if (st.ok()) st = io::check_target(png_path, *png, ow);
-  if (st.ok()) st = io::write_file_atomic(json_path, j.dump(2) + "\n", ow);
-  if (st.ok()) st = io::write_file_atomic(png_path, *png, ow);
-  if (!st.ok()) {
+  io::OutputSet out(o.out_dir, ow);  // all or nothing
+  out.add("path.json", j.dump(2) + "\n");
+  out.add("path.png", std::move(png).value());
+  if (const Status st = out.commit(); !st.ok()) {
     report_error(g, st);
     return kExitError;
   }

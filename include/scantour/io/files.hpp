@@ -2,6 +2,7 @@
 // Writing files safely: whole or not at all (a temporary file renamed into place), and never
 // over a file the user has unless asked to.
 
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -13,8 +14,70 @@ namespace scantour::io {
 
 enum class Overwrite { kNo, kYes };
 
-/// Writes `bytes` to `path` through a temporary file in the same folder. With Overwrite::kNo
-/// an existing file at `path` is an error (unless it already holds exactly these bytes).
+/// A set of files written into one folder all or nothing (docs/formats.md, "Output folders").
+///
+/// add() collects the files; commit() then
+///  1. finishes or removes what a killed earlier run left in the folder (finish_interrupted_sets),
+///  2. checks every target: a folder of that name, or with Overwrite::kNo a file that does not
+///     already hold exactly the new bytes, is an error and nothing is written,
+///  3. writes every file into a temporary folder beside the targets, DIR/.scantour-tmp-PID-N/,
+///     and fsyncs them (a failed write or a failed writer callback is an error),
+///  4. writes DIR/.scantour-tmp-PID-N/.renames (the names still to move) and renames each file
+///     into place, then fsyncs DIR and removes the temporary folder.
+/// On any error before step 4 the temporary folder is removed and DIR is as it was. Step 4 is
+/// not one atomic step: a kill between two renames leaves some new and some old files, and the
+/// temporary folder with its `.renames` list; the next commit() into DIR (any scantour command
+/// writing there) moves the remaining new files into place first, so the set is completed.
+///
+/// For tests only: SCANTOUR_TEST_FAIL_AT_RENAME=k ends the process (_exit(86), as a kill would)
+/// just before the k-th rename of the process; SCANTOUR_TEST_FAIL_AT_WRITE=k makes the k-th file
+/// write of the process fail as a full disk would (ENOSPC).
+class OutputSet {
+ public:
+  /// Writes a file at the given path (a temporary one); returns an error when it cannot.
+  using Writer = std::function<Status(const std::string& path)>;
+
+  OutputSet(std::string dir, Overwrite overwrite);
+
+  /// A file of the set, by its name in the folder (no '/'), and its bytes; `overwrite` replaces
+  /// the set's rule for this file.
+  void add(const std::string& name, std::string bytes);
+  void add(const std::string& name, std::string bytes, Overwrite overwrite);
+  /// A file the callback writes (for writers that want a path of their own); checked against an
+  /// existing file after it is written.
+  void add_writer(const std::string& name, Writer writer);
+
+  const std::string& dir() const { return dir_; }
+  /// DIR/NAME of every file, in the order added.
+  std::vector<std::string> paths() const;
+  /// The bytes of a file added as bytes (empty for a writer's).
+  const std::string& bytes(const std::string& name) const;
+
+  /// Step 2 alone (for files added as bytes), without writing anything.
+  Status check() const;
+  /// Steps 1 to 4. The set is spent afterwards.
+  Status commit();
+
+ private:
+  struct Entry {
+    std::string name;
+    std::string bytes;
+    Writer writer;
+    Overwrite overwrite;
+  };
+  std::string dir_;
+  Overwrite overwrite_;
+  std::vector<Entry> entries_;
+};
+
+/// Moves the files a killed commit() left ready in DIR/.scantour-tmp-*/ into place (those with a
+/// `.renames` list; a new file is not moved over a file changed after the list was written) and
+/// removes temporary folders of processes that are gone, and NAME.tmpPID files of earlier
+/// versions' single-file writes. Folders of a running scantour are left alone.
+Status finish_interrupted_sets(const std::string& dir);
+
+/// Writes `bytes` to `path` as a set of one file (OutputSet). With Overwrite::kNo an existing
+/// file at `path` is an error (unless it already holds exactly these bytes).
 Status write_file_atomic(const std::string& path, const std::string& bytes, Overwrite overwrite);
 
 /// The check write_file_atomic makes before it writes: may `bytes` go to `path`?
