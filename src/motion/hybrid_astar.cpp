@@ -288,7 +288,8 @@ ArcResult HybridAStar::plan(const ArcQuery& q, const StopCondition& stop) const 
   auto state_of = [&](const Pose2& p) -> std::int64_t {
     const auto c = g.cell_of(p.x, p.y);
     if (!c) return -1;
-    int b = static_cast<int>(std::floor((wrap_angle(p.yaw) + std::numbers::pi) / kTwoPi * bins));
+    // The heading's bin by the grid's tie rule (core/grid2d.hpp): an edge belongs to the bin above.
+    int b = static_cast<int>(cell_floor((wrap_angle(p.yaw) + std::numbers::pi) / kTwoPi * bins));
     b = std::clamp(b, 0, bins - 1);
     return static_cast<std::int64_t>(g.index(c->first, c->second)) * bins + b;
   };

@@ -58,7 +58,16 @@ Tour exhaustive(CoverageProblem& p, const ExhaustiveOptions& opt, const StopCond
   // still unobserved needs some unused node v that sees it, so the way passes through v:
   // at least lower_bound(c, v) + lower_bound(v, 0) (the oracle's bound holds for any chain of
   // arcs). The largest such minimum over the unobserved POIs; infinity if one cannot be seen.
+  // The deadline is read by work done, not only by steps: one step weighs up to n bounds of
+  // O(POIs) each (a second a step on 1,000 nodes), so the clock is read every ~2^18 POIs looked at.
+  std::size_t work = 0, work_checked = 0;
+  auto out_of_time = [&] {
+    if (work - work_checked < (std::size_t{1} << 18)) return false;
+    work_checked = work;
+    return stop.expired();
+  };
   auto remaining_bound = [&](int c, const Bits& cov) {
+    work += p.visibility.num_pois() + 1;
     double worst = p.arcs->lower_bound(c, 0);
     for (std::size_t q = 0; q < p.visibility.num_pois(); ++q) {
       if (!((target[q / 64] >> (q % 64)) & 1u) || ((cov[q / 64] >> (q % 64)) & 1u)) continue;
@@ -99,6 +108,11 @@ Tour exhaustive(CoverageProblem& p, const ExhaustiveOptions& opt, const StopCond
     }
     for (int c = 1; c <= n; ++c) {
       if (used[static_cast<std::size_t>(c)]) continue;
+      work += words;
+      if (out_of_time()) {
+        stopped = true;
+        return;
+      }
       bool adds = false;
       for (std::size_t w = 0; w < words && !adds; ++w)
         adds = (rows[static_cast<std::size_t>(c)][w] & ~cov[w] & target[w]) != 0;
@@ -120,6 +134,7 @@ Tour exhaustive(CoverageProblem& p, const ExhaustiveOptions& opt, const StopCond
       dfs(c, a.arrival_yaw, g + a.cost, next);
       seq.pop_back();
       used[static_cast<std::size_t>(c)] = 0;
+      if (stopped) return;
     }
   };
   dfs(0, p.arcs->start_yaw(), 0.0, Bits(words, 0));

@@ -35,6 +35,9 @@ MatrixOracle::MatrixOracle(const std::vector<std::vector<double>>& matrix,
     for (std::size_t j = 0; j < n_ && j < matrix[i].size(); ++j)
       c_[i * n_ + j] = i == j ? 0.0 : matrix[i][j];
   asked_bits_.assign((n_ * n_ + 63) / 64, 0);
+  negative_ = std::any_of(c_.begin(), c_.end(), [](double c) { return c < 0.0; });
+  rows_.resize(n_);
+  row_ready_ = std::make_unique<std::atomic<const double*>[]>(n_);
 }
 
 MatrixOracle::MatrixOracle(std::size_t n, std::vector<double> costs, std::vector<Vec2d> positions)
@@ -42,9 +45,71 @@ MatrixOracle::MatrixOracle(std::size_t n, std::vector<double> costs, std::vector
   c_.resize(n_ * n_, kNoArc);
   for (std::size_t i = 0; i < n_; ++i) c_[i * n_ + i] = 0.0;
   asked_bits_.assign((n_ * n_ + 63) / 64, 0);
+  negative_ = std::any_of(c_.begin(), c_.end(), [](double c) { return c < 0.0; });
+  rows_.resize(n_);
+  row_ready_ = std::make_unique<std::atomic<const double*>[]>(n_);
+}
+
+namespace {
+
+/// Dijkstra over a dense n x n matrix of costs >= 0: the cheapest chain from `s` to every node
+/// (`forward`) or from every node into `s`. O(n^2).
+std::unique_ptr<double[]> dense_dijkstra(const std::vector<double>& c, std::size_t n,
+                                         std::size_t s, bool forward) {
+  auto d = std::make_unique<double[]>(n);
+  std::vector<char> done(n, 0);
+  for (std::size_t v = 0; v < n; ++v) d[v] = kNoArc;
+  d[s] = 0.0;
+  for (std::size_t round = 0; round < n; ++round) {
+    std::size_t u = n;
+    double best = kNoArc;
+    for (std::size_t v = 0; v < n; ++v)
+      if (!done[v] && d[v] < best) {
+        best = d[v];
+        u = v;
+      }
+    if (u == n) break;  // the rest cannot be reached
+    done[u] = 1;
+    if (forward) {
+      const double* cu = &c[u * n];
+      for (std::size_t v = 0; v < n; ++v)
+        if (cu[v] < kNoArc) d[v] = std::min(d[v], best + cu[v]);
+    } else {
+      for (std::size_t v = 0; v < n; ++v) {
+        const double cv = c[v * n + u];
+        if (cv < kNoArc) d[v] = std::min(d[v], cv + best);
+      }
+    }
+  }
+  return d;
+}
+
+}  // namespace
+
+const double* MatrixOracle::row(std::size_t from) const {
+  if (const double* r = row_ready_[from].load(std::memory_order_acquire)) return r;
+  std::lock_guard<std::mutex> lock(rows_mutex_);
+  if (const double* r = row_ready_[from].load(std::memory_order_relaxed)) return r;
+  rows_[from] = dense_dijkstra(c_, n_, from, true);
+  row_ready_[from].store(rows_[from].get(), std::memory_order_release);
+  return rows_[from].get();
+}
+
+const double* MatrixOracle::into_start() const {
+  if (const double* r = into_start_ready_.load(std::memory_order_acquire)) return r;
+  std::lock_guard<std::mutex> lock(rows_mutex_);
+  if (const double* r = into_start_ready_.load(std::memory_order_relaxed)) return r;
+  into_start_ = dense_dijkstra(c_, n_, 0, false);
+  into_start_ready_.store(into_start_.get(), std::memory_order_release);
+  return into_start_.get();
 }
 
 double MatrixOracle::lower_bound(int from, int to) const {
+  if (!negative_) {
+    const auto f = static_cast<std::size_t>(from), t = static_cast<std::size_t>(to);
+    if (t == 0) return into_start()[f];
+    return row(f)[t];
+  }
   std::call_once(closure_once_, [this] {
     const std::size_t n = n_;
     closure_ = c_;

@@ -261,9 +261,9 @@ TEST(Las, Version12Format3AndVersion14Format6) {
     auto c = load_cloud(tmp.file(f));
     ASSERT_TRUE(c.ok()) << c.status().message();
     expect_points(*c, utm);
-    // UTM coordinates are far from zero: the origin moves to the middle of the bounds.
-    EXPECT_NEAR(c->origin.x(), 512768.0, 1.0);
-    EXPECT_NEAR(c->origin.y(), 5403701.0, 1.0);
+    // UTM coordinates are far from zero: the origin moves to the multiple of 32 m nearest
+    // the lower corner of the bounds.
+    EXPECT_EQ(c->origin, Vec3d(512704.0, 5403552.0, 288.0));
     // Local floats keep millimetres, which a float at 5.4e6 could not.
     EXPECT_NEAR(c->origin.y() + c->points[0].y(), 5403550.5, 1e-3);
   }
@@ -356,7 +356,9 @@ TEST(Clean, OriginStaysZeroForLocalDataAndCanBeForced) {
   raw.xyz = {1, 2, 3, 500, -300, 2};
   auto c = cloud::clean(raw);
   ASSERT_TRUE(c.ok());
-  EXPECT_EQ(c->origin, Vec3d::Zero());
+  // The multiple of 32 m nearest the lower corner (1, -300, 2): zero where the scan starts
+  // near zero.
+  EXPECT_EQ(c->origin, Vec3d(0, -288, 0));
   CleanOptions o;
   o.origin = Vec3d(100, 100, 0);
   auto d = cloud::clean(raw, o);

@@ -46,6 +46,12 @@ struct RawCloud {
 Result<RawCloud> read_raw(const std::string& path);
 
 /// How to clean a scan. All filters are off by default except dropping invalid returns.
+/// The grain of the default local origin (m): a power of two, so that the origin and the
+/// subtraction from it are exact; coarser than any map resolution (at most 5 m); and a divisor of
+/// round survey offsets (UTM's false easting 500 000 m = 2^5 x 15 625, northings in whole
+/// kilometres), which 64 m would not be.
+inline constexpr double kOriginGrain = 32.0;
+
 struct CleanOptions {
   /// Keep only points inside this box (scan frame).
   std::optional<Box3d> crop;
@@ -57,8 +63,9 @@ struct CleanOptions {
   /// Edge of the voxels for downsampling (m); 0 keeps every point. Each occupied voxel keeps
   /// the centroid of its points. Voxel keys are 64-bit: up to 2^21 voxels per axis.
   double voxel_size = 0.0;
-  /// The local origin. Unset: (0, 0, 0) when the kept points lie within +-1 km of it, else the
-  /// centre of their bounds rounded to whole metres.
+  /// The local origin. Unset: per axis, the multiple of kOriginGrain (32 m) nearest the lower
+  /// corner of the kept points' bounds, so (0, 0, 0) for a scan that starts within 16 m of zero,
+  /// and the same local coordinates for a scan shifted by multiples of 32 m.
   std::optional<Vec3d> origin;
   /// Drop returns at exactly (0, 0, 0): the "no return" code of many sensors.
   bool drop_zero = true;

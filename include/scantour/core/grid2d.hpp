@@ -1,6 +1,13 @@
 #pragma once
 // A dense 2-D grid over the ground plane. Cell (i, j) covers x in [x0 + i r, x0 + (i+1) r) and
 // y in [y0 + j r, y0 + (j+1) r): row j = 0 is the southern (lowest y) row.
+//
+// Cell keys are computed in one place, from local coordinates (the scan's frame minus its local
+// origin, cloud::CleanOptions::origin), by cell_floor(): the tie rule is that a point on a cell
+// edge belongs to the cell above it, and "on the edge" includes what rounding put up to
+// kEdgeTolerance of a cell below it. So x = -8.5 at 0.1 m cells from x0 = -10.2, computed as
+// 16.999999999999993 cells, is in cell 17, as it is when the same pose reaches the planner
+// through another origin or another sum. Headings are binned by the same rule.
 
 #include <cmath>
 #include <cstddef>
@@ -10,6 +17,13 @@
 #include "scantour/core/geometry.hpp"
 
 namespace scantour {
+
+/// Cells a coordinate may fall short of an integer and still count as on that edge.
+inline constexpr double kEdgeTolerance = 1e-6;
+
+/// The index of the cell holding `v`, a coordinate in cells from the grid's corner (the tie rule
+/// above): floor(v), but an integer less than kEdgeTolerance above v counts as reached.
+inline double cell_floor(double v) { return std::floor(v + kEdgeTolerance); }
 
 struct GridGeometry {
   double x0 = 0.0, y0 = 0.0;  ///< corner of cell (0, 0), local frame
@@ -27,7 +41,7 @@ struct GridGeometry {
   /// The cell holding (x, y), if it is on the grid.
   std::optional<std::pair<int, int>> cell_of(double x, double y) const {
     if (!std::isfinite(x) || !std::isfinite(y)) return std::nullopt;
-    const double fi = std::floor((x - x0) / resolution), fj = std::floor((y - y0) / resolution);
+    const double fi = cell_floor((x - x0) / resolution), fj = cell_floor((y - y0) / resolution);
     if (fi < 0 || fj < 0 || fi >= width || fj >= height) return std::nullopt;
     return std::pair{static_cast<int>(fi), static_cast<int>(fj)};
   }

@@ -6,6 +6,7 @@
 // Indices: node 0 is the start; candidate nodes are 1..n. The visibility matrix's row v is
 // node v + 1.
 
+#include <atomic>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -76,7 +77,11 @@ class MatrixOracle final : public ArcOracle {
   std::size_t size() const override { return n_; }
   Arc arc(int from, double yaw, int to) override;
   /// The cheapest chain of arcs from `from` to `to` (shortest paths over the matrix, so that the
-  /// bound holds for chains even when the matrix breaks the triangle inequality).
+  /// bound holds for chains even when the matrix breaks the triangle inequality). Computed a row
+  /// at a time when first asked (Dijkstra over the dense matrix, O(n^2) a row; the column into
+  /// node 0, the start, likewise), so a search that reads a few rows does not pay the O(n^3) of
+  /// all of them up front (2,000 nodes: 4 ms a row, against 4 s for the whole closure).
+  /// Thread safe.
   double lower_bound(int from, int to) const override;
   bool heading_independent() const override { return true; }
   double cost(int from, int to) override {
@@ -89,8 +94,17 @@ class MatrixOracle final : public ArcOracle {
  private:
   std::size_t n_ = 0;
   std::vector<double> c_;  ///< n x n, row-major
+  bool negative_ = false;  ///< some arc costs less than 0: the whole closure (Floyd-Warshall)
   mutable std::once_flag closure_once_;
-  mutable std::vector<double> closure_;  ///< n x n shortest chain costs (on first use)
+  mutable std::vector<double> closure_;  ///< n x n shortest chain costs (negative arcs only)
+  /// Shortest chains from each node (rows) and into node 0, each computed on first use.
+  mutable std::mutex rows_mutex_;
+  mutable std::vector<std::unique_ptr<double[]>> rows_;
+  mutable std::unique_ptr<std::atomic<const double*>[]> row_ready_;
+  mutable std::unique_ptr<double[]> into_start_;
+  mutable std::atomic<const double*> into_start_ready_{nullptr};
+  const double* row(std::size_t from) const;
+  const double* into_start() const;
   std::vector<Vec2d> pos_;
   std::vector<std::uint64_t> asked_bits_;
   std::size_t asked_ = 0;
