@@ -67,7 +67,9 @@ long test_hook(const char* name) {
 
 std::atomic<long> g_writes{0}, g_renames{0}, g_sets{0};
 
-std::string errno_text(int e) { return std::strerror(e); }
+std::string errno_text(int e) {
+  return std::strerror(e);
+}
 
 /// Writes all of `bytes` to a new file and fsyncs it.
 Status write_new_file(const std::string& tmp, const std::string& bytes, const std::string& shown) {
@@ -250,13 +252,13 @@ Status OutputSet::commit() {
   // The temporary folder beside the targets (same file system, so rename() is atomic).
   fs::path tmp;
   for (;;) {
-    tmp = fs::path(dir_) / (std::string(kTmpPrefix) + std::to_string(::getpid()) + "-" +
-                            std::to_string(g_sets++));
+    tmp = fs::path(dir_) /
+          (std::string(kTmpPrefix) + std::to_string(::getpid()) + "-" + std::to_string(g_sets++));
     if (fs::create_directory(tmp, ec)) break;
     if (ec) {
       undo_dir();
-      return Status::Io(dir_ + ": cannot create a temporary folder to write into (" +
-                        ec.message() + ")");
+      return Status::Io(dir_ + ": cannot create a temporary folder to write into (" + ec.message() +
+                        ")");
     }
   }
   auto fail = [&](Status s) {
@@ -279,9 +281,8 @@ Status OutputSet::commit() {
       if (!s.ok()) return fail(s);
       if (fs::exists(shown, ec) && e.overwrite == Overwrite::kNo) {
         if (read_all(shown) != read_all(t))
-          return fail(Status::Io(shown +
-                                 ": exists already; scantour does not overwrite it (use "
-                                 "--overwrite, or another output folder)"));
+          return fail(Status::Io(shown + ": exists already; scantour does not overwrite it (use "
+                                         "--overwrite, or another output folder)"));
         continue;  // the same bytes are there already
       }
     } else {
@@ -302,9 +303,8 @@ Status OutputSet::commit() {
     if (kill_at && ++g_renames == kill_at) ::_exit(86);
     fs::rename(tmp / m, fs::path(dir_) / m, ec);
     if (ec)
-      return Status::Io(dir_ + "/" + m + ": cannot move the new file into place (" +
-                        ec.message() + "); the next run into " + dir_ +
-                        " finishes moving the new files");
+      return Status::Io(dir_ + "/" + m + ": cannot move the new file into place (" + ec.message() +
+                        "); the next run into " + dir_ + " finishes moving the new files");
   }
   (void)sync_path(dir_, true, dir_);
   fs::remove_all(tmp, ec);

@@ -116,9 +116,23 @@ bool voxel_centres(std::span<const Vec3f> points, double res) {
   return true;
 }
 
+/// The time budget ran out before `step`: an error naming it, and what was built kept.
+bool spent(const MapJobOptions& opt) {
+  return opt.stop && opt.stop->expired();
+}
+MapJobRun out_of_time(std::optional<MapJob> job, std::string source, const char* step) {
+  MapJobRun r;
+  r.job = std::move(job);
+  r.out_of_time = step;
+  r.status = Status::Invalid(source + ": the time limit ran out before the " + step +
+                             " step; nothing was planned");
+  return r;
+}
+
 /// From the occupancy map on: navigability, the start check and the viewpoints.
 MapJobRun finish_job(MapJob job, const MapJobOptions& opt) {
   const std::string& scan = job.source;
+  if (spent(opt)) return out_of_time(std::nullopt, scan, "navigability");
   if (job.has_scenario) {
     Box3d scan_bounds = job.map->occupied_bounds();
     scan_bounds.min += job.origin;
@@ -164,6 +178,10 @@ MapJobRun finish_job(MapJob job, const MapJobOptions& opt) {
     return run;
   }
 
+  if (spent(opt)) {
+    std::string source = scan;  // before the job moves
+    return out_of_time(std::move(job), std::move(source), "visibility");
+  }
   if (opt.on_step) opt.on_step("visibility");
   auto t3 = std::chrono::steady_clock::now();
   visibility::EmbreeOptions eo;
@@ -178,6 +196,10 @@ MapJobRun finish_job(MapJob job, const MapJobOptions& opt) {
   vo.threads = opt.threads;
   vo.stride = opt.stride;
   vo.message_origin = job.origin;
+  if (spent(opt)) {
+    std::string source = scan;  // before the job moves
+    return out_of_time(std::move(job), std::move(source), "viewpoints");
+  }
   auto t4 = std::chrono::steady_clock::now();
   auto vs = visibility::compute_viewpoints(*job.grid, *job.map, **occ, pois, start, vo);
   if (!vs.ok()) {
@@ -235,6 +257,24 @@ MapJobRun run_map_job_partial(cloud::PointCloud cloud, const std::optional<Scena
   }
   const double res = opt.resolution.value_or(job.scenario.map.resolution);
   job.origin = cloud.origin;
+  // The grid the resolution asks for, before anything is built for it.
+  if (!cloud.points.empty() && res > 0.0) {
+    const Vec3d size = cloud.bounds.max - cloud.bounds.min;
+    const double cells = (std::floor(size.x() / res) + 1) * (std::floor(size.y() / res) + 1);
+    if (!(cells <= static_cast<double>(opt.max_grid_cells))) {
+      const double finest =
+          std::sqrt(size.x() * size.y() / static_cast<double>(opt.max_grid_cells));
+      char msg[256];
+      std::snprintf(msg, sizeof msg,
+                    ": a resolution of %g m makes a %.0f x %.0f m scan a grid of %.1f M cells "
+                    "(about %.1f GB); the limit is %.1f M cells: use a resolution of at least "
+                    "%.3f m, or crop the scan",
+                    res, size.x(), size.y(), cells / 1e6, cells * 60.0 / 1e9,
+                    static_cast<double>(opt.max_grid_cells) / 1e6, std::ceil(finest * 1e3) / 1e3);
+      return fail(Status::Invalid(job.source + msg));
+    }
+  }
+  if (spent(opt)) return out_of_time(std::nullopt, job.source, "octree");
   if (opt.on_step) opt.on_step("octree");
   auto t1 = std::chrono::steady_clock::now();
   auto m = opt.ray_origin ? density::OccupancyMap::from_rays(

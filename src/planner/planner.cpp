@@ -99,6 +99,8 @@ Status PlannerOptions::validate() const {
   if (!(tour_seconds > 0.0) || !std::isfinite(tour_seconds))
     return Status::Invalid("planner: tour_seconds must be > 0");
   if (prove_max_nodes < 0) return Status::Invalid("planner: prove_max_nodes must be >= 0");
+  if (time_limit && (!(*time_limit > 0.0) || !std::isfinite(*time_limit)))
+    return Status::Invalid("planner: time_limit must be > 0 and finite");
   if (resolution && (!(*resolution > 0.0) || !std::isfinite(*resolution)))
     return Status::Invalid("planner: resolution must be > 0");
   if (auto st = smoothing.validate(); !st.ok()) return st.with_context("planner");
@@ -133,8 +135,10 @@ Status Planner::check_inputs() {
 namespace {
 
 planner::MapJobOptions map_options(const PlannerOptions& o,
+                                   const std::optional<StopCondition>& stop,
                                    std::function<void(const char*)> on_step) {
   planner::MapJobOptions mo;
+  mo.stop = stop;
   mo.resolution = o.resolution;
   mo.threads = o.threads;
   mo.clean = o.clean;
@@ -148,9 +152,14 @@ Result<Plan> Planner::plan(const std::string& scan) {
   reported_ = 0.0;
   if (auto s = check_inputs(); !s.ok()) return s;
   const auto t0 = std::chrono::steady_clock::now();
+  out_of_time_.clear();
+  budget_.reset();
+  if (options_.time_limit)
+    budget_ = StopCondition::after_seconds(*options_.time_limit).with_cancel(&cancel_);
   if (!report("load", 0.0)) return Status::Invalid("cancelled");
   auto run = planner::run_map_job_partial(
-      scan, scenario_, map_options(options_, [this](const char* step) { on_map_step(step); }));
+      scan, scenario_,
+      map_options(options_, budget_, [this](const char* step) { on_map_step(step); }));
   return plan_job(std::move(run), t0);
 }
 
@@ -158,10 +167,14 @@ Result<Plan> Planner::plan(cloud::PointCloud cloud) {
   reported_ = 0.0;
   if (auto s = check_inputs(); !s.ok()) return s;
   const auto t0 = std::chrono::steady_clock::now();
+  out_of_time_.clear();
+  budget_.reset();
+  if (options_.time_limit)
+    budget_ = StopCondition::after_seconds(*options_.time_limit).with_cancel(&cancel_);
   if (!report("map", 0.0)) return Status::Invalid("cancelled");
   auto run = planner::run_map_job_partial(
       std::move(cloud), scenario_,
-      map_options(options_, [this](const char* step) { on_map_step(step); }));
+      map_options(options_, budget_, [this](const char* step) { on_map_step(step); }));
   return plan_job(std::move(run), t0);
 }
 
@@ -178,9 +191,15 @@ void Planner::on_map_step(const char* step) {
   }
 }
 
+double Planner::budget_seconds(double want, double share) const {
+  if (!budget_) return want;
+  return std::min(want, std::max(1e-3, share * budget_->remaining_seconds().value_or(want)));
+}
+
 Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock::time_point t0) {
   job_.reset();
   if (run.job) job_.emplace(std::move(*run.job));
+  out_of_time_ = run.out_of_time;
   if (!run.status.ok()) return run.status;
   if (cancel_.load()) return Status::Invalid("cancelled");
   Plan plan;
@@ -209,8 +228,9 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
   const std::size_t n = nodes.size();
   plan.arcs_full_graph = n * (n - 1) / 2;
   // One budget for the whole tour stage; the cancel flag reaches every search in it.
-  const StopCondition tour_stop =
-      StopCondition::after_seconds(options_.tour_seconds).with_cancel(&cancel_);
+  // The stage's own limit, and at most 90% of what is left of the plan's (the rest for the drive).
+  const double tour_seconds = budget_seconds(options_.tour_seconds, 0.9);
+  const StopCondition tour_stop = StopCondition::after_seconds(tour_seconds).with_cancel(&cancel_);
   oracle_->set_stop(tour_stop);
   tour::Tour t;
   if (vs.viewpoints.empty()) {
@@ -351,6 +371,7 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
   if (cancel_.load()) return Status::Invalid("cancelled");
   plan.seconds.tour = since(t_tour) - plan.seconds.proof;
   plan.tour_status = t.status;
+  if (tour_seconds < options_.tour_seconds && tour_stop.expired()) plan.time_limit_hit = "tour";
   plan.bound = t.feasible() ? t.bound : 0.0;
   plan.gap = t.gap();
   plan.bound_method = t.bound_method;
@@ -362,7 +383,7 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
       if (!vs.matrix.column(PoiId(q)).empty())
         plan.unobserved.push_back(
             {scenario_.pois[q].id, out_of_time ? "time_limit" : "no_drive",
-             out_of_time ? "the tour stage's time limit (" + std::to_string(options_.tour_seconds) +
+             out_of_time ? "the tour stage's time limit (" + std::to_string(tour_seconds) +
                                " s) ran out before every leg of a tour was planned"
                          : "no drive reaches a viewpoint that sees it: " + t.message});
     plan.seconds.total = since(t0);
@@ -387,7 +408,10 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
     if (it != smooth_memo.end()) return it->second;
     std::vector<PathPose> p = a.path;
     motion::SmoothingStats st;
-    if (hybrid) st = motion::smooth_path(p, hybrid->checker(), options_.smoothing);
+    // Past the plan's time limit the planned poses are kept as they are.
+    const bool late = budget_ && budget_->expired();
+    if (late && plan.time_limit_hit.empty()) plan.time_limit_hit = "smoothing";
+    if (hybrid && !late) st = motion::smooth_path(p, hybrid->checker(), options_.smoothing);
     return smooth_memo.emplace(&a, std::make_pair(std::move(p), st)).first->second;
   };
   auto smoothed = [&](const ArcResult& a) -> const std::vector<PathPose>& {
@@ -427,8 +451,11 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
                                                   static_cast<NodeIndex>(b));
             }},
         *observer,
-        StopCondition::after_seconds(std::max(1.0, 0.25 * options_.tour_seconds))
+        StopCondition::after_seconds(
+            budget_seconds(std::max(1.0, 0.25 * options_.tour_seconds), 0.8))
             .with_cancel(&cancel_));
+    if (budget_ && budget_->expired() && plan.time_limit_hit.empty())
+      plan.time_limit_hit = "drive-by credit";
     if (cancel_.load()) return Status::Invalid("cancelled");
     if (credit.arcs.size() == credit.route.size() + 1) {
       route = credit.route;
@@ -590,6 +617,8 @@ std::string plan_json(const Plan& plan, const planner::MapJob& job) {
       {"drive", drive},
       {"unobserved", un},
       {"timings", "timings.json"}};
+  // Only when --time-limit cut a stage short, so that other plans' files stay as they were.
+  if (!plan.time_limit_hit.empty()) j["time_limit_hit"] = plan.time_limit_hit;
   if (plan.observe == ObserveMode::kDrive) {
     // Drive-by plans only, so that a stop-and-go plan's file stays as it was.
     json obs = json::array();

@@ -54,8 +54,8 @@ namespace {
 
 /// Dijkstra over a dense n x n matrix of costs >= 0: the cheapest chain from `s` to every node
 /// (`forward`) or from every node into `s`. O(n^2).
-std::unique_ptr<double[]> dense_dijkstra(const std::vector<double>& c, std::size_t n,
-                                         std::size_t s, bool forward) {
+std::unique_ptr<double[]> dense_dijkstra(const std::vector<double>& c, std::size_t n, std::size_t s,
+                                         bool forward) {
   auto d = std::make_unique<double[]>(n);
   std::vector<char> done(n, 0);
   for (std::size_t v = 0; v < n; ++v) d[v] = kNoArc;

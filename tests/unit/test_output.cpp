@@ -100,13 +100,12 @@ TEST(OutputSet, FinishesASetAKilledRunLeftAndRemovesStaleLeftovers) {
   set.add("e.txt", "e");
   ASSERT_TRUE(set.commit().ok());
   const auto l = listing(d);
-  EXPECT_EQ(l, (std::map<std::string, std::string>{
-                   {"a.txt", "new a"},
-                   {"b.txt", "new b"},
-                   {"c.txt", "new c"},
-                   {"e.txt", "e"},
-                   {"notes.tmp12", "the user's"},
-                   {live.substr(d.size() + 1), "<dir>"}}));
+  EXPECT_EQ(l, (std::map<std::string, std::string>{{"a.txt", "new a"},
+                                                   {"b.txt", "new b"},
+                                                   {"c.txt", "new c"},
+                                                   {"e.txt", "e"},
+                                                   {"notes.tmp12", "the user's"},
+                                                   {live.substr(d.size() + 1), "<dir>"}}));
 }
 
 // ---- the command, killed or out of disk -------------------------------------------------------
@@ -203,9 +202,9 @@ TEST(OutputSafety, AFullDiskLeavesTheFolderUntouched) {
     EXPECT_EQ(listing(d), before);
   }
   // Into a folder that did not exist: no folder is left.
-  EXPECT_EQ(run_with("SCANTOUR_TEST_FAIL_AT_WRITE=2", "--quiet dataset cross-room -o " + d + "/new",
-                     tmp),
-            1);
+  EXPECT_EQ(
+      run_with("SCANTOUR_TEST_FAIL_AT_WRITE=2", "--quiet dataset cross-room -o " + d + "/new", tmp),
+      1);
   EXPECT_FALSE(fs::exists(d + "/new"));
   // A real full file system, where we may mount one (root in a container often may).
   const std::string small = tmp.file("small");

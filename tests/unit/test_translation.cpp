@@ -146,8 +146,12 @@ void check_scene(const std::string& name) {
   expect_same(las_here, las_moved, name + " LAS");
 }
 
-TEST(Translation, CrossRoomMovedIntoUtmGivesTheSamePlan) { check_scene("cross-room"); }
-TEST(Translation, NineRoomsMovedIntoUtmGivesTheSamePlan) { check_scene("nine-rooms"); }
+TEST(Translation, CrossRoomMovedIntoUtmGivesTheSamePlan) {
+  check_scene("cross-room");
+}
+TEST(Translation, NineRoomsMovedIntoUtmGivesTheSamePlan) {
+  check_scene("nine-rooms");
+}
 
 TEST(Translation, TheOriginMovesWithTheScanByMultiplesOfItsGrain) {
   cloud::RawCloud raw;

@@ -111,8 +111,7 @@ int run_district(const DatasetOptions& o, const GlobalOptions& g) {
                 count(d.cars.size(), "parked car", "parked cars").c_str(),
                 count(d.posts.size() / 2, "lamp post", "lamp posts").c_str(),
                 count(static_cast<std::size_t>(o.pois), "POI", "POIs").c_str(), points.size());
-    for (const auto& f : outs)
-      std::cout << "  wrote " << f.path << " (" << f.size << " bytes)\n";
+    for (const auto& f : outs) std::cout << "  wrote " << f.path << " (" << f.size << " bytes)\n";
   }
   return kExitOk;
 }
@@ -146,11 +145,10 @@ int run(const DatasetOptions& o, const GlobalOptions& g) {
     report_error(g, png.status().with_context(base + ".png"));
     return kExitError;
   }
-  std::vector<Out> outs = {
-      {base + ".ply", io::encode_ply_binary(points, comment)},
-      {base + ".pcd", io::encode_pcd_binary(points)},
-      {base + ".scenario.yaml", io::format_scenario(scene->scenario, comment)},
-      {base + ".png", std::move(png).value()}};
+  std::vector<Out> outs = {{base + ".ply", io::encode_ply_binary(points, comment)},
+                           {base + ".pcd", io::encode_pcd_binary(points)},
+                           {base + ".scenario.yaml", io::format_scenario(scene->scenario, comment)},
+                           {base + ".png", std::move(png).value()}};
   if (const int rc = write_all(o.out_dir, outs, ow, g); rc != kExitOk) return rc;
   if (g.json) {
     nlohmann::json files = nlohmann::json::array();
@@ -160,8 +158,7 @@ int run(const DatasetOptions& o, const GlobalOptions& g) {
               << "\n";
   } else if (!g.quiet) {
     std::cout << scene->name << ": " << points.size() << " points\n";
-    for (const auto& f : outs)
-      std::cout << "  wrote " << f.path << " (" << f.size << " bytes)\n";
+    for (const auto& f : outs) std::cout << "  wrote " << f.path << " (" << f.size << " bytes)\n";
   }
   return kExitOk;
 }

@@ -16,7 +16,8 @@ struct PlanOptions : ScanArgs {
   std::string method = "ours";
   std::uint64_t seed = 1;
   int threads = 2;
-  double time_limit = 60.0;
+  double time_limit = 3600.0;
+  const CLI::Option* time_limit_given = nullptr;
   bool no_smooth = false;
   std::string observe;  ///< empty: the scenario's
 };
@@ -41,7 +42,9 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
   po.method = o.method == "paper" ? PlannerOptions::Method::kPaper : PlannerOptions::Method::kOurs;
   po.seed = o.seed;
   po.threads = o.threads;
-  po.tour_seconds = o.time_limit;
+  // The whole plan's budget; the tour stage keeps its own 60 s unless the limit is given.
+  po.time_limit = o.time_limit;
+  if (o.time_limit_given && o.time_limit_given->count() > 0) po.tour_seconds = o.time_limit;
   po.smoothing.enabled = !o.no_smooth;
   if (o.observe == "drive") po.observe = ObserveMode::kDrive;
   if (o.observe == "stops") po.observe = ObserveMode::kStops;
@@ -88,7 +91,8 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
       }
     }
     report_error(g, plan.status());
-    return kExitError;
+    // The time limit ran out in the map stage: the maps (when built) are the partial result.
+    return planner.out_of_time().empty() ? kExitError : kExitPartial;
   }
   if (auto s = write_plan(*plan, *planner.job(), o.out_dir, ow, pictures); !s.ok()) {
     report_error(g, s);
@@ -113,6 +117,9 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
                                      p.observations.begin(), p.observations.end(),
                                      [](const PlanObservation& x) { return x.while_driving; })},
                                 {"seconds", p.seconds.total},
+                                {"time_limit_hit", p.time_limit_hit.empty()
+                                                       ? nlohmann::json()
+                                                       : nlohmann::json(p.time_limit_hit)},
                                 {"output", o.out_dir}}
                      .dump(2)
               << "\n";
@@ -126,6 +133,9 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
                             fixed2(p.bound) + " (gap " + fixed2(100.0 * p.gap) + "%)")
               << "; " << p.arcs_planned << " arcs planned (" << p.arcs_full_graph
               << " node pairs); " << std::setprecision(3) << p.seconds.total << " s\n";
+    if (!p.time_limit_hit.empty())
+      std::cout << "  the time limit (" << o.time_limit << " s) cut the " << p.time_limit_hit
+                << " stage short: the best result so far\n";
     if (p.observe == ObserveMode::kDrive) {
       std::size_t driving = 0;
       for (const auto& x : p.observations) driving += x.while_driving ? 1 : 0;
@@ -158,9 +168,11 @@ Runner add_plan(CLI::App& app, const GlobalOptions& g) {
   app.add_option("--method", o->method, "paper (Gehrung et al. + 2-opt) or ours (default)")
       ->check(CLI::IsMember({"paper", "ours"}));
   app.add_option("--seed", o->seed, "Seed of our search");
-  app.add_option("--time-limit", o->time_limit,
-                 "Seconds the tour stage may take (search, refinement, bound, proof); default 60")
-      ->check(CLI::Range(0.01, 86400.0));
+  o->time_limit_given =
+      app.add_option("--time-limit", o->time_limit,
+                     "Seconds the whole plan may take (default 3600), and the tour stage (search, "
+                     "refinement, bound, proof; default 60)")
+          ->check(CLI::Range(0.01, 86400.0));
   app.add_option("--threads", o->threads, "Threads for ray casting")->check(CLI::Range(1, 64));
   app.add_flag("--no-smooth", o->no_smooth, "Keep the hybrid A*'s poses (no smoothing)");
   app.add_option("--observe", o->observe,

@@ -23,7 +23,9 @@ inline constexpr double kEdgeTolerance = 1e-6;
 
 /// The index of the cell holding `v`, a coordinate in cells from the grid's corner (the tie rule
 /// above): floor(v), but an integer less than kEdgeTolerance above v counts as reached.
-inline double cell_floor(double v) { return std::floor(v + kEdgeTolerance); }
+inline double cell_floor(double v) {
+  return std::floor(v + kEdgeTolerance);
+}
 
 struct GridGeometry {
   double x0 = 0.0, y0 = 0.0;  ///< corner of cell (0, 0), local frame

@@ -10,6 +10,7 @@
 #include "scantour/cloud/cloud.hpp"
 #include "scantour/core/arc_planner.hpp"
 #include "scantour/core/scenario.hpp"
+#include "scantour/core/stop_condition.hpp"
 #include "scantour/density/navigability.hpp"
 #include "scantour/density/occupancy_map.hpp"
 #include "scantour/io/files.hpp"
@@ -35,6 +36,15 @@ struct MapJobOptions {
   /// Told the name of each step as it begins: "load", "octree", "navigability", "visibility"
   /// (may be empty).
   std::function<void(const char* step)> on_step;
+  /// The time budget (scantour plan --time-limit), read between the steps: a step that begins
+  /// after it has passed is not run, and the job ends with an error that names the step
+  /// (MapJobRun::out_of_time; what was built is kept). A step under way is not interrupted.
+  std::optional<StopCondition> stop;
+  /// The largest navigability grid (cells) a job may build: the scan's extent over the
+  /// resolution squared, estimated before the octree is built. About 30 bytes a cell for the
+  /// map and as much again for a plan's distance fields; 2^26 cells (67 M: an 8 km x 8 km scan
+  /// at 1 m, 820 m at 0.1 m) is about 4 GB.
+  std::size_t max_grid_cells = std::size_t{1} << 26;
 };
 
 struct StageTimes {
@@ -64,6 +74,8 @@ struct MapJobRun {
   /// ground, a start off navigable ground), so that the maps can still be written.
   std::optional<MapJob> job;
   Status status;  ///< ok when the job ran through
+  /// The time budget (MapJobOptions::stop) ran out before this step ("" when it did not).
+  std::string out_of_time;
 };
 
 /// Runs the job. `scan` is a point cloud or an OctoMap .bt file.

@@ -31,6 +31,12 @@ struct PlannerOptions {
   std::size_t arc_expansions = 200000;  ///< per hybrid A* arc
   double arc_seconds = 30.0;            ///< per arc, a guard
   double tour_seconds = 60.0;
+  /// The whole plan's wall time, from plan() on (unset: none). Every stage honours it: the map
+  /// steps are not begun once it has passed (MapJobOptions::stop), the tour stage takes at most
+  /// 90% of what is left (and tour_seconds), the drive-by credit what is left of that, and the
+  /// drive's smoothing is skipped once it has passed. The best result so far is returned, and
+  /// Plan::time_limit_hit names the first stage it cut short.
+  std::optional<double> time_limit;
   /// Ruin-and-recreate rounds of our search (0: 4 per candidate, at least 500, at most 20,000).
   std::size_t search_iterations = 0;
   /// Real arcs the refinement may plan (0: 8 per stop, and 200).
@@ -151,6 +157,9 @@ struct Plan {
   std::string method;
   std::uint64_t seed = 1;
   StageSeconds seconds;
+  /// The first stage PlannerOptions::time_limit cut short ("tour", "drive-by credit",
+  /// "smoothing"), empty when it did not bind.
+  std::string time_limit_hit;
   bool complete() const {
     return unobserved.empty() && tour_status != tour::TourStatus::kInfeasible;
   }
@@ -185,6 +194,9 @@ class Planner {
   tour::PlannerOracle* oracle() { return oracle_.get(); }
   /// Cancels a plan() running on another thread (it returns an error saying so).
   void cancel() { cancel_.store(true); }
+  /// After a plan() that failed because PlannerOptions::time_limit ran out in the map stage:
+  /// the step it did not begin ("octree", "navigability", "visibility", "viewpoints"), else "".
+  const std::string& out_of_time() const { return out_of_time_; }
 
  private:
   bool report(const std::string& stage, double f) {
@@ -209,6 +221,10 @@ class Planner {
   std::unique_ptr<tour::PlannerOracle> oracle_;
   std::optional<tour::CoverageProblem> problem_;
   std::atomic<bool> cancel_{false};
+  std::optional<StopCondition> budget_;  ///< PlannerOptions::time_limit, from plan() on
+  std::string out_of_time_;
+  /// Seconds a stage may take: `want`, capped by `share` of what is left of the budget.
+  double budget_seconds(double want, double share) const;
 };
 
 /// The plan's files: plan.json, waypoints.csv, route.geojson, plan.png and plan.svg (all
