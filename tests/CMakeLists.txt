@@ -27,7 +27,7 @@ scantour_test(test_cli SOURCES unit/test_cli.cpp LIBS scantour::scantour_core nl
 add_dependencies(test_cli scantour_cli)
 scantour_test(test_translation SOURCES unit/test_translation.cpp
               LIBS scantour::scantour nlohmann_json::nlohmann_json)
-scantour_test(test_budget SOURCES unit/test_budget.cpp LIBS scantour::scantour)
+scantour_test(test_budget SOURCES unit/test_budget.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)
 add_dependencies(test_budget scantour_cli)
 scantour_test(test_output SOURCES unit/test_output.cpp LIBS scantour::scantour_io)
 add_dependencies(test_output scantour_cli)

@@ -155,16 +155,20 @@ Result<PointCloud> clean(RawCloud raw, const CleanOptions& opt) {
                            " m of precision");
   }
 
-  // Local origin: per axis, the multiple of kOriginGrain nearest the lower corner of the
-  // bounds. A scan and the same scan shifted by multiples of the grain (UTM's false easting
-  // 500 000 m, say) get the same origin up to that shift, so bit-identical local coordinates and
-  // the same plan (docs/formats.md, "The local frame"); a scan that starts near zero keeps its
-  // own coordinates (origin 0).
+  // Local origin: (0, 0, 0) for a scan within +-1 km of zero (its own frame, sensor-centred
+  // sweeps among them); else, per axis, the multiple of kOriginGrain nearest the lower corner of
+  // the bounds. A far scan and the same scan shifted by multiples of the grain (UTM's false
+  // easting 500 000 m, say) get the origin shifted by exactly as much, so bit-identical local
+  // coordinates and the same plan; so do a near scan whose lower corner lies within half a grain
+  // of zero and its shifted copy (docs/formats.md, "The local frame").
   if (opt.origin) {
     out.origin = *opt.origin;
+  } else if ((out.bounds.min.cwiseAbs().array() <= 1000.0).all() &&
+             (out.bounds.max.cwiseAbs().array() <= 1000.0).all()) {
+    out.origin = Vec3d::Zero();
   } else {
-    for (int a = 0; a < 3; ++a)
-      out.origin[a] = kOriginGrain * std::round(out.bounds.min[a] / kOriginGrain) + 0.0;  // no -0
+    for (int a = 0; a < 3; ++a)  // + 0.0: no negative zero
+      out.origin[a] = kOriginGrain * std::round(out.bounds.min[a] / kOriginGrain) + 0.0;
   }
 
   if (opt.voxel_size > 0.0) {

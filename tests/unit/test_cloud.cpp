@@ -356,9 +356,7 @@ TEST(Clean, OriginStaysZeroForLocalDataAndCanBeForced) {
   raw.xyz = {1, 2, 3, 500, -300, 2};
   auto c = cloud::clean(raw);
   ASSERT_TRUE(c.ok());
-  // The multiple of 32 m nearest the lower corner (1, -300, 2): zero where the scan starts
-  // near zero.
-  EXPECT_EQ(c->origin, Vec3d(0, -288, 0));
+  EXPECT_EQ(c->origin, Vec3d::Zero());
   CleanOptions o;
   o.origin = Vec3d(100, 100, 0);
   auto d = cloud::clean(raw, o);

@@ -330,9 +330,15 @@ TEST(DistrictCli, PlanCarriesItsBoundAndHonoursItsTimeLimit) {
   std::size_t observed = 0;
   for (const auto& s : j["stops"]) observed += s["observes"].size();
   EXPECT_EQ(observed + j["unobserved"].size(), 30u);
-  // A limit far below the work: the tour stage stops, and says so.
+  // A limit far below the work: the plan stops where it is and says so (--time-limit bounds the
+  // whole plan: here the map stage, exit 3 with no plan, or the tour stage).
   auto cut = run(plan + tmp.file("q") + " --time-limit 0.01", tmp);
   ASSERT_TRUE(cut.code == 0 || cut.code == 3) << cut.err;
+  if (!std::filesystem::exists(tmp.file("q/plan.json"))) {
+    EXPECT_EQ(cut.code, 3);
+    EXPECT_NE(cut.err.find("time limit ran out"), std::string::npos) << cut.err;
+    return;
+  }
   const auto c = nlohmann::json::parse(test::read_bytes(tmp.file("q/plan.json")));
   EXPECT_EQ(c["tour_status"], "budget_spent");
   if (c["stops"].empty()) {

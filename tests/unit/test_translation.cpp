@@ -160,7 +160,7 @@ TEST(Translation, TheOriginMovesWithTheScanByMultiplesOfItsGrain) {
   auto a = cloud::clean(raw);
   ASSERT_TRUE(a.ok());
   EXPECT_EQ(a->origin, Vec3d::Zero());  // a scan starting near zero keeps its coordinates
-  for (double dx : {32.0, 500000.0, -4096.0, 5400000.0}) {
+  for (double dx : {500000.0, -4096.0, 5400000.0}) {  // beyond 1 km: the grain's multiples
     cloud::RawCloud m = raw;
     for (std::size_t i = 0; i < m.xyz.size(); i += 3) m.xyz[i] += dx;
     auto b = cloud::clean(m);
