@@ -629,21 +629,18 @@ Result<RevisitStudyReport> run_revisit_study(const RevisitStudyOptions& options,
   for (const auto& sp : r.states)
     files.emplace_back(d + "/figure8_state" + std::to_string(sp.state + 1) + ".png",
                        map_png(sp, true));
-  if (Status s = io::ensure_directory(d); !s.ok()) return s;
   const io::Overwrite ow = options.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo;
-  // Every file is checked before any is written; timings.json, the one file that differs
-  // between identical runs, follows the same rule, except that scantour's own timings file of
-  // an earlier run may be replaced (timings_file.hpp).
-  std::vector<io::Overwrite> rules;
-  for (const auto& [path, bytes] : files) {
-    rules.push_back(path.ends_with("/timings.json") ? timings_overwrite(path, bytes, ow) : ow);
-    if (Status s = io::check_target(path, bytes, rules.back()); !s.ok()) return s;
+  // All or nothing (io::OutputSet). timings.json, the one file that differs between identical
+  // runs, follows the rule of every other file, except that scantour's own timings file of an
+  // earlier run may be replaced (timings_file.hpp).
+  io::OutputSet out(d, ow);
+  for (auto& [path, bytes] : files) {
+    const std::string name = path.substr(d.size() + 1);
+    const io::Overwrite rule = name == "timings.json" ? timings_overwrite(path, bytes, ow) : ow;
+    out.add(name, bytes, rule);
   }
-  for (std::size_t k = 0; k < files.size(); ++k) {
-    if (Status s = io::write_file_atomic(files[k].first, files[k].second, rules[k]); !s.ok())
-      return s;
-    rep.files.push_back(files[k].first);
-  }
+  if (Status s = out.commit(); !s.ok()) return s;
+  for (const auto& f : files) rep.files.push_back(f.first);
   return rep;
 }
 
