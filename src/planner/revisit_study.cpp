@@ -53,6 +53,18 @@ std::vector<double> pick(const StudyResult& r, Method m, int state,
   return out;
 }
 
+/// Eq. 11 on the part of the trace sum that is not a rigid motion of the whole map.
+double nonrigid_ratio(const Execution& e) {
+  const double a = e.start_sum * (1.0 - e.shape_start.rigid);
+  return a > 0 ? e.end_sum * (1.0 - e.shape_end.rigid) / a : 0.0;
+}
+
+/// Eq. 11 on the rigid-motion part alone.
+double rigid_ratio(const Execution& e) {
+  const double a = e.start_sum * e.shape_start.rigid;
+  return a > 0 ? e.end_sum * e.shape_end.rigid / a : 0.0;
+}
+
 // ------------------------------------------------------------------ pictures
 
 struct Line {
@@ -307,6 +319,25 @@ std::string series_csv(const StudyResult& r) {
   return o.str();
 }
 
+/// One row per execution: Eq. 11, the distance, the NEES at the end and the rigid-motion shares
+/// of the trace sum (revisit::rigid_motion_share) at the start and at the end.
+std::string executions_csv(const StudyResult& r) {
+  std::ostringstream o;
+  o << "method,state,run,steps,distance,start_sum,end_sum,ratio,ratio_at_fixed_end,"
+       "rigid_share_start,rigid_share_end,rotation_share_start,rotation_share_end,"
+       "rigid_ratio,nonrigid_ratio,nees_robot,nees_landmarks,landmark_dof\n";
+  for (const Execution& e : r.executions) {
+    o << revisit::to_string(e.method) << "," << e.state + 1 << "," << e.run + 1 << "," << e.steps;
+    for (double v :
+         {e.distance, e.start_sum, e.end_sum, e.ratio, e.ratio_at_fixed_end, e.shape_start.rigid,
+          e.shape_end.rigid, e.shape_start.rotation, e.shape_end.rotation, rigid_ratio(e),
+          nonrigid_ratio(e), e.nees_robot, e.nees_landmarks})
+      o << "," << io::format_double(v);
+    o << "," << e.landmark_dof << "\n";
+  }
+  return o.str();
+}
+
 std::string matrix_csv(const std::vector<std::vector<double>>& m) {
   std::ostringstream o;
   for (const auto& row : m) {
@@ -405,6 +436,26 @@ std::string revisit_tables_markdown(const StudyResult& r) {
     o << "| " << revisit::to_string(m) << " | " << three(a) << " | " << three(b) << " | "
       << three(c) << " | " << fmt(all(&Execution::distance).avg, 0) << " |\n";
   }
+  o << "\nRigid-motion share of the trace sum (translation and rotation of the whole map; "
+       "docs/revisit.md), avg over executions at the start and at the end, and Eq. 11 on the "
+       "rigid part and on the rest (the non-rigid part), avg.\n\n"
+    << "| method | rigid share, start | rigid share, end | rotation share, end | "
+       "rigid ratio | non-rigid ratio |\n"
+    << "|---|---|---|---|---|---|\n";
+  for (Method m : {Method::kCovTspFixed, Method::kCovTsp, Method::kBacktrack, Method::kEuclidFixed,
+                   Method::kRandomFixed}) {
+    const auto all = [&](const std::function<double(const Execution&)>& f) {
+      return stats(pick(r, m, -1, f));
+    };
+    const Stats a = all([](const Execution& e) { return e.shape_start.rigid; });
+    if (a.n == 0) continue;
+    const Stats b = all([](const Execution& e) { return e.shape_end.rigid; });
+    const Stats c = all([](const Execution& e) { return e.shape_end.rotation; });
+    const Stats d = all(rigid_ratio);
+    const Stats nr = all(nonrigid_ratio);
+    o << "| " << revisit::to_string(m) << " | " << fmt(a.avg, 3) << " | " << fmt(b.avg, 3) << " | "
+      << fmt(c.avg, 3) << " | " << fmt(d.avg, 3) << " | " << fmt(nr.avg, 3) << " |\n";
+  }
   o << "\nStart of revisiting: trace sum (m^2), landmarks, revisit positions, steps driven "
        "(covariance TSP avg / backtracking).\n\n";
   head("state");
@@ -457,6 +508,8 @@ std::string revisit_summary_json(const StudyResult& r, const revisit::Consistenc
                     {"seed", o.world.seed}}},
                   {"slam",
                    {{"dt", o.slam.dt},
+                    {"observe_every", o.slam.observe_every},
+                    {"observe_at_start", o.slam.observe_at_start},
                     {"speed", o.slam.speed},
                     {"max_turn_rate", o.slam.max_turn_rate},
                     {"max_range", o.slam.max_range},
@@ -494,6 +547,8 @@ std::string revisit_summary_json(const StudyResult& r, const revisit::Consistenc
          {"nees_landmarks", sp.nees_landmarks},
          {"landmark_dof", sp.landmark_dof},
          {"min_eigenvalue", sp.min_eigenvalue},
+         {"rigid_share", sp.shape.rigid},
+         {"rotation_share", sp.shape.rotation},
          {"ga_cost", {{"best", sp.ga_best}, {"mean", sp.ga_mean}, {"worst", sp.ga_worst}}},
          {"local_cost", sp.local_cost},
          {"exact_cost", sp.exact_cost},
@@ -520,6 +575,12 @@ std::string revisit_summary_json(const StudyResult& r, const revisit::Consistenc
                                {"nees_landmarks", e.nees_landmarks},
                                {"landmark_dof", e.landmark_dof},
                                {"min_eigenvalue", e.min_eigenvalue},
+                               {"rigid_share_start", e.shape_start.rigid},
+                               {"rigid_share_end", e.shape_end.rigid},
+                               {"rotation_share_start", e.shape_start.rotation},
+                               {"rotation_share_end", e.shape_end.rotation},
+                               {"rigid_ratio", rigid_ratio(e)},
+                               {"nonrigid_ratio", nonrigid_ratio(e)},
                                {"associated", e.totals.associated},
                                {"added", e.totals.added},
                                {"rejected", e.totals.rejected}});
@@ -532,13 +593,19 @@ std::string revisit_summary_json(const StudyResult& r, const revisit::Consistenc
         stats(pick(r, m, -1, [](const Execution& e) { return e.ratio_at_backtrack_end; }));
     const Stats c = stats(pick(r, m, -1, [](const Execution& e) { return e.ratio_at_fixed_end; }));
     const Stats d = stats(pick(r, m, -1, [](const Execution& e) { return e.distance; }));
+    const Stats rs = stats(pick(r, m, -1, [](const Execution& e) { return e.shape_start.rigid; }));
+    const Stats re = stats(pick(r, m, -1, [](const Execution& e) { return e.shape_end.rigid; }));
+    const Stats nr = stats(pick(r, m, -1, nonrigid_ratio));
     if (a.n == 0) continue;
     agg[revisit::to_string(m)] = {
         {"executions", a.n},
         {"ratio", {{"min", a.min}, {"avg", a.avg}, {"max", a.max}}},
         {"ratio_at_backtracking_end", {{"min", b.min}, {"avg", b.avg}, {"max", b.max}}},
         {"ratio_at_fixed_end", {{"min", c.min}, {"avg", c.avg}, {"max", c.max}}},
-        {"distance", {{"min", d.min}, {"avg", d.avg}, {"max", d.max}}}};
+        {"distance", {{"min", d.min}, {"avg", d.avg}, {"max", d.max}}},
+        {"rigid_share_start", {{"min", rs.min}, {"avg", rs.avg}, {"max", rs.max}}},
+        {"rigid_share_end", {{"min", re.min}, {"avg", re.avg}, {"max", re.max}}},
+        {"nonrigid_ratio", {{"min", nr.min}, {"avg", nr.avg}, {"max", nr.max}}}};
   }
   j["aggregate"] = agg;
   j["min_eigenvalue_at_end"] = min_eig;
@@ -598,6 +665,7 @@ Result<RevisitStudyReport> run_revisit_study(const RevisitStudyOptions& options,
   files.emplace_back(d + "/table4_ratio_backtracking.csv", table_csv(r, true, true));
   files.emplace_back(d + "/tables.md", rep.tables_markdown);
   files.emplace_back(d + "/series.csv", series_csv(r));
+  files.emplace_back(d + "/executions.csv", executions_csv(r));
   files.emplace_back(d + "/cost_matrix_state1.csv", matrix_csv(r.states.front().cost));
   files.emplace_back(d + "/summary.json", rep.summary_json);
   files.emplace_back(d + "/timings.json",

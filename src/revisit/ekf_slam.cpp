@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -57,6 +58,9 @@ Status SlamConfig::validate() const {
                       {"gate_new", gate_new},
                       {"filter_noise_scale", filter_noise_scale}})
     if (Status s = positive("SLAM config", n, v); !s.ok()) return s;
+  if (observe_every < 1 || observe_every > 100000)
+    return Status::Invalid("SLAM config: observe_every = " + std::to_string(observe_every) +
+                           " must be in [1, 100000]");
   if (update_iterations < 1 || update_iterations > 100)
     return Status::Invalid("SLAM config: update_iterations = " + std::to_string(update_iterations) +
                            " must be in [1, 100]");
@@ -357,8 +361,24 @@ StepRecord Simulation::snapshot(int tracked) const {
   return r;
 }
 
+void Simulation::observe(bool allow_new) {
+  const UpdateStats s = ekf_.update(sense(), allow_new);
+  totals_.associated += s.associated;
+  totals_.added += s.added;
+  totals_.rejected += s.rejected;
+}
+
 void Simulation::drive(const std::vector<Eigen::Vector2d>& waypoints, bool allow_new, int tracked,
                        std::vector<StepRecord>* record) {
+  if (steps_ == 0 && cfg_.observe_at_start && !observed_at_start_) {
+    // Bailey's simulator reads the sensor before the robot moves: the first landmarks are
+    // registered with the measurement noise alone (the robot's covariance is still 0).
+    observed_at_start_ = true;
+    observe(true);
+    if (record) record->push_back(snapshot(tracked));
+  }
+  // Within this distance of a waypoint the robot finishes the stretch in one straight step.
+  const double finish = std::min(0.05, 0.5 * cfg_.speed * cfg_.dt);
   for (const Eigen::Vector2d& wp : waypoints) {
     for (int guard = 0; guard < 100000; ++guard) {
       const Eigen::Vector2d d = wp - truth_.head<2>();
@@ -368,25 +388,56 @@ void Simulation::drive(const std::vector<Eigen::Vector2d>& waypoints, bool allow
       double w = std::clamp(err / cfg_.dt, -cfg_.max_turn_rate, cfg_.max_turn_rate);
       double v = 0.0;
       if (std::abs(err) < 0.5) v = std::min(cfg_.speed, dist / cfg_.dt);
-      if (dist < 0.05) {  // close enough: finish the stretch straight
+      if (dist < finish) {  // close enough: finish the stretch straight
         v = dist / cfg_.dt;
         w = 0.0;
       }
       const Eigen::Vector3d before = truth_;
       truth_ = unicycle(truth_, v, w, cfg_.dt);
-      if (dist < 0.05) truth_.head<2>() = wp;
+      if (dist < finish) truth_.head<2>() = wp;
       distance_ += (truth_.head<2>() - before.head<2>()).norm();
       ekf_.predict(v + rng_.normal(0.0, cfg_.sigma_speed), w + rng_.normal(0.0, cfg_.sigma_turn),
                    cfg_.dt);
-      const UpdateStats s = ekf_.update(sense(), allow_new);
-      totals_.associated += s.associated;
-      totals_.added += s.added;
-      totals_.rejected += s.rejected;
       ++steps_;
+      if (steps_ % cfg_.observe_every == 0) observe(allow_new);
       trajectory_.push_back(truth_.head<2>());
       if (record) record->push_back(snapshot(tracked));
     }
   }
+}
+
+RigidShare rigid_motion_share(const Eigen::MatrixXd& P, const std::vector<Eigen::Vector2d>& m) {
+  RigidShare r;
+  const Eigen::Index N = static_cast<Eigen::Index>(m.size());
+  if (N == 0 || P.rows() != 2 * N || P.cols() != 2 * N) return r;
+  r.trace = P.trace();
+  if (!(r.trace > 0.0)) return r;
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (const auto& p : m) c += p / static_cast<double>(N);
+  Eigen::VectorXd u(2 * N);
+  for (Eigen::Index k = 0; k < N; ++k) {
+    const Eigen::Vector2d d = m[static_cast<std::size_t>(k)] - c;
+    u(2 * k) = -d.y();
+    u(2 * k + 1) = d.x();
+  }
+  double sxx = 0.0, syy = 0.0;
+  for (Eigen::Index i = 0; i < N; ++i)
+    for (Eigen::Index j = 0; j < N; ++j) {
+      sxx += P(2 * i, 2 * j);
+      syy += P(2 * i + 1, 2 * j + 1);
+    }
+  r.translation = (sxx + syy) / (static_cast<double>(N) * r.trace);
+  const double uu = u.squaredNorm();
+  if (uu > 1e-18 * static_cast<double>(N)) r.rotation = u.dot(P * u) / (uu * r.trace);
+  r.rigid = r.translation + r.rotation;
+  return r;
+}
+
+RigidShare rigid_motion_share(const EkfSlam& f, int count) {
+  count = std::clamp(count, 0, f.num_landmarks());
+  std::vector<Eigen::Vector2d> means;
+  for (int k = 0; k < count; ++k) means.push_back(f.landmark(k));
+  return rigid_motion_share(f.cov().block(3, 3, 2 * count, 2 * count), means);
 }
 
 double robot_nees(const EkfSlam& f, const Eigen::Vector3d& truth) {

@@ -124,23 +124,32 @@ double leg_cost(const EkfSlam& planning, const std::vector<int>& nearby, const E
   F(1, 2) = v * cfg.dt * c;
   Eigen::Matrix<double, 3, 2> G;
   G << cfg.dt * c, 0.0, cfg.dt * s, 0.0, 0.0, cfg.dt;
+  // The filter's process noise, as EkfSlam::predict uses it (filter_noise_scale included).
+  const double k2 = cfg.filter_noise_scale * cfg.filter_noise_scale;
   const Eigen::Matrix3d Q =
       G *
-      Eigen::Vector2d(cfg.sigma_speed * cfg.sigma_speed, cfg.sigma_turn * cfg.sigma_turn)
+      Eigen::Vector2d(k2 * cfg.sigma_speed * cfg.sigma_speed, k2 * cfg.sigma_turn * cfg.sigma_turn)
           .asDiagonal() *
       G.transpose();
   Eigen::Matrix2d R = Eigen::Matrix2d::Zero();
   R(0, 0) = cfg.sigma_range * cfg.sigma_range;
   R(1, 1) = cfg.sigma_bearing * cfg.sigma_bearing;
   Eigen::MatrixXd PHt(n, 2), AHt(n, 2), K(n, 2);
+  // The robot-landmark cross terms are only read at a reading, and F is the same at every
+  // step of the leg, so the predictions since the last reading are applied to them at once
+  // (F^k), keeping each control step O(1).
+  Eigen::Matrix3d Fk = Eigen::Matrix3d::Identity();
   for (int t = 1; t <= steps; ++t) {
     const Eigen::Matrix3d Prr = P.topLeftCorner<3, 3>();
     P.topLeftCorner<3, 3>() = F * Prr * F.transpose() + Q;
+    Fk = F * Fk;
+    if (t % cfg.observe_every != 0) continue;  // the sensor reads every observe_every steps
     if (m > 0) {
-      const Eigen::MatrixXd Prl = F * P.topRightCorner(3, n - 3);
+      const Eigen::MatrixXd Prl = Fk * P.topRightCorner(3, n - 3);
       P.topRightCorner(3, n - 3) = Prl;
       P.bottomLeftCorner(n - 3, 3) = Prl.transpose();
     }
+    Fk.setIdentity();
     const Eigen::Vector2d pos = a + (static_cast<double>(t) / steps) * (b - a);
     for (Eigen::Index p = 0; p < m; ++p) {
       const Eigen::Vector2d d = L[static_cast<std::size_t>(p)] - pos;

@@ -77,6 +77,7 @@ Execution execute(const Simulation& planning, const World& world, int tracked, c
   const double dist0 = s.distance();
   const UpdateStats t0 = s.totals();
   e.series.push_back(s.snapshot(tracked));
+  e.shape_start = rigid_motion_share(s.filter(), tracked);
   s.drive(job.stops, job.allow_new, tracked, &e.series);
   e.steps = s.steps() - steps0;
   e.distance = s.distance() - dist0;
@@ -92,6 +93,7 @@ Execution execute(const Simulation& planning, const World& world, int tracked, c
   e.nees_landmarks = landmark_nees(s.filter(), world, tracked);
   e.landmark_dof = 2 * tracked;
   e.min_eigenvalue = s.filter().min_eigenvalue();
+  e.shape_end = rigid_motion_share(s.filter(), tracked);
   return e;
 }
 
@@ -131,6 +133,7 @@ Result<Planned> plan_state(const World& world, const StudyOptions& o, int state,
   sp.nees_landmarks = landmark_nees(f, world, f.num_landmarks());
   sp.landmark_dof = 2 * f.num_landmarks();
   sp.min_eigenvalue = f.min_eigenvalue();
+  sp.shape = rigid_motion_share(f, f.num_landmarks());
   for (const auto& l : sp.landmarks) sp.start_sum += l.cov.trace();
   auto map = build_vlu_map(sp.landmarks, o.vlu);
   if (!map.ok()) return map.status().with_context("state " + std::to_string(state));

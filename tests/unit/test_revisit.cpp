@@ -384,7 +384,7 @@ TEST(Ekf, OutboundDriveKeepsCovarianceSymmetricPositiveDefinite) {
   EXPECT_GT(f.min_eigenvalue(), 0.0);
   double sum = 0.0;
   for (int k = 0; k < f.num_landmarks(); ++k) sum += f.landmark_trace(k);
-  // The noise is chosen for a trace sum of 4 to 9 m^2 at this point (docs/revisit.md).
+  // About 4 m^2 at this point with the defaults of issue 16 (docs/revisit.md, "Results").
   EXPECT_GT(sum, 3.0);
   EXPECT_LT(sum, 10.0);
 }
@@ -406,6 +406,136 @@ TEST(Ekf, NeesWithinChiSquareBoundsOverMonteCarloRuns) {
   const NeesSummary ls = nees_bounds(lm, dofs);
   EXPECT_TRUE(rs.inside()) << rs.mean << " not in [" << rs.lower << ", " << rs.upper << "]";
   EXPECT_TRUE(ls.inside()) << ls.mean << " not in [" << ls.lower << ", " << ls.upper << "]";
+}
+
+TEST(Ekf, SimulatorObservesAtTimeZeroThenEveryEighthControlStep) {
+  auto w = make_world(WorldOptions{});
+  ASSERT_TRUE(w.ok());
+  const SlamConfig c;
+  ASSERT_EQ(c.observe_every, 8);
+  ASSERT_DOUBLE_EQ(c.dt, 0.025);
+  Simulation s(*w, c, 5);
+  std::vector<StepRecord> rec;
+  s.drive({{0.1, 0.0}}, true, 1000, &rec);  // 4 control steps of 0.025 m, straight along +x
+  ASSERT_EQ(s.steps(), 4);
+  ASSERT_EQ(rec.size(), 5u) << "the t = 0 reading is recorded as step 0";
+  EXPECT_EQ(rec.front().step, 0);
+  const EkfSlam& f = s.filter();
+  const int n0 = f.num_landmarks();
+  EXPECT_GT(n0, 2) << "the reading at t = 0 registers the landmarks in range";
+  EXPECT_EQ(rec.front().landmarks, n0);
+  EXPECT_EQ(s.totals().added, n0);
+  EXPECT_EQ(s.totals().associated, 0) << "no reading during control steps 1 to 4";
+  // Registered at t = 0, with the robot's covariance still 0: each landmark's covariance is the
+  // measurement noise mapped to the plane, sigma_r^2 + r^2 sigma_b^2 in trace, uncorrelated with
+  // the robot (the predictions since then keep the cross terms at 0) and with the others.
+  for (int k = 0; k < n0; ++k) {
+    const double r2 = f.landmark(k).squaredNorm();
+    EXPECT_NEAR(f.landmark_trace(k),
+                c.sigma_range * c.sigma_range + r2 * c.sigma_bearing * c.sigma_bearing, 1e-12);
+  }
+  EXPECT_EQ(f.cov().block(0, 3, 3, 2 * n0).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_GT(f.pose_cov().trace(), 0.0);
+  // Control steps 5 to 12: one reading, after step 8.
+  s.drive({{0.3, 0.0}}, true, 1000, &rec);
+  ASSERT_EQ(s.steps(), 12);
+  EXPECT_GT(s.totals().associated, 0);
+  // Without the reading at t = 0, nothing is known after 4 control steps.
+  SlamConfig late = c;
+  late.observe_at_start = false;
+  Simulation t(*w, late, 5);
+  t.drive({{0.1, 0.0}}, true, 1000, nullptr);
+  EXPECT_EQ(t.filter().num_landmarks(), 0);
+  t.drive({{0.3, 0.0}}, true, 1000, nullptr);
+  EXPECT_GT(t.filter().num_landmarks(), 2) << "the reading after step 8";
+  // Every control step reads when observe_every is 1.
+  SlamConfig each = c;
+  each.observe_every = 1;
+  each.observe_at_start = false;
+  Simulation u(*w, each, 5);
+  u.drive({{0.1, 0.0}}, true, 1000, nullptr);
+  EXPECT_GT(u.totals().associated, 0);
+}
+
+TEST(Ekf, RigidMotionShareOfConstructedCovariances) {
+  Rng rng(21);
+  std::vector<Eigen::Vector2d> m;
+  for (int k = 0; k < 7; ++k) m.emplace_back(rng.uniform(-20, 20), rng.uniform(-20, 20));
+  const Eigen::Index N = static_cast<Eigen::Index>(m.size());
+  const double n = static_cast<double>(N);
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (const auto& p : m) c += p / n;
+  Eigen::VectorXd about_origin(2 * N), about_centroid(2 * N), tx(2 * N), ty(2 * N);
+  for (Eigen::Index k = 0; k < N; ++k) {
+    const Eigen::Vector2d& p = m[static_cast<std::size_t>(k)];
+    about_origin.segment<2>(2 * k) << -p.y(), p.x();
+    about_centroid.segment<2>(2 * k) << -(p.y() - c.y()), p.x() - c.x();
+    tx.segment<2>(2 * k) << 1.0, 0.0;
+    ty.segment<2>(2 * k) << 0.0, 1.0;
+  }
+  // A small rigid rotation of the whole map about the origin (0.01 rad std. dev.): all of the
+  // trace is rigid motion, part of it a translation as seen from the centroid.
+  const Eigen::MatrixXd rot = 1e-4 * about_origin * about_origin.transpose();
+  RigidShare a = rigid_motion_share(rot, m);
+  EXPECT_NEAR(a.trace, rot.trace(), 1e-12);
+  EXPECT_NEAR(a.rigid, 1.0, 1e-12);
+  EXPECT_GT(a.translation, 0.01);
+  // About the centroid it is all rotation.
+  a = rigid_motion_share(1e-4 * about_centroid * about_centroid.transpose(), m);
+  EXPECT_NEAR(a.rotation, 1.0, 1e-12);
+  EXPECT_NEAR(a.translation, 0.0, 1e-12);
+  // A common translation.
+  a = rigid_motion_share(0.3 * tx * tx.transpose() + 0.1 * ty * ty.transpose(), m);
+  EXPECT_NEAR(a.translation, 1.0, 1e-12);
+  EXPECT_NEAR(a.rotation, 0.0, 1e-12);
+  // Independent and isotropic: 3 of the 2N directions, exactly 3 / (2N); rotation 1 / (2N).
+  const double s2 = 0.04;
+  const Eigen::MatrixXd iso = s2 * Eigen::MatrixXd::Identity(2 * N, 2 * N);
+  a = rigid_motion_share(iso, m);
+  EXPECT_NEAR(a.rigid, 3.0 / (2.0 * n), 1e-14);
+  EXPECT_NEAR(a.rotation, 1.0 / (2.0 * n), 1e-14);
+  EXPECT_NEAR(a.translation, 2.0 / (2.0 * n), 1e-14);
+  // Both together: the rotation adds s^2 |u|^2 to the trace and to its projection.
+  const double r2 = 1e-4, uu = about_centroid.squaredNorm();
+  a = rigid_motion_share(iso + r2 * about_centroid * about_centroid.transpose(), m);
+  EXPECT_NEAR(a.rigid, (3.0 * s2 + r2 * uu) / (2.0 * n * s2 + r2 * uu), 1e-12);
+  // Against the projector onto [t_x, t_y, rotation about the origin] for a random covariance.
+  Eigen::MatrixXd A(2 * N, 2 * N);
+  for (Eigen::Index i = 0; i < A.size(); ++i) A.data()[i] = rng.normal(0.0, 1.0);
+  const Eigen::MatrixXd P = A * A.transpose();
+  Eigen::MatrixXd U(2 * N, 3);
+  U << tx, ty, about_origin;
+  const Eigen::MatrixXd Pi = U * (U.transpose() * U).inverse() * U.transpose();
+  a = rigid_motion_share(P, m);
+  EXPECT_NEAR(a.rigid, (Pi * P).trace() / P.trace(), 1e-12);
+  EXPECT_GT(a.rigid, 0.0);
+  EXPECT_LT(a.rigid, 1.0);
+  // Degenerate inputs give zeros, not NaN.
+  a = rigid_motion_share(Eigen::MatrixXd(), {});
+  EXPECT_EQ(a.rigid, 0.0);
+  a = rigid_motion_share(Eigen::MatrixXd::Zero(2 * N, 2 * N), m);
+  EXPECT_EQ(a.rigid, 0.0);
+}
+
+TEST(Ekf, RigidMotionShareOfTheFilterAfterTheOutboundDrive) {
+  auto w = make_world(WorldOptions{});
+  ASSERT_TRUE(w.ok());
+  Simulation s(*w, SlamConfig{}, 3);
+  s.drive(outbound_waypoints(), true, 1000, nullptr);
+  const EkfSlam& f = s.filter();
+  const int n = f.num_landmarks();
+  std::vector<Eigen::Vector2d> means;
+  for (int k = 0; k < n; ++k) means.push_back(f.landmark(k));
+  const RigidShare a = rigid_motion_share(f, n);
+  const RigidShare b = rigid_motion_share(f.cov().block(3, 3, 2 * n, 2 * n), means);
+  EXPECT_EQ(a.rigid, b.rigid);
+  EXPECT_EQ(a.rotation, b.rotation);
+  double sum = 0.0;
+  for (int k = 0; k < n; ++k) sum += f.landmark_trace(k);
+  EXPECT_NEAR(a.trace, sum, 1e-12 * sum);
+  // Far more than an independent map's 3 / (2N): the drift is shared by the whole map.
+  EXPECT_GT(a.rigid, 10.0 * 3.0 / (2.0 * n));
+  EXPECT_LE(a.rigid, 1.0 + 1e-12);
 }
 
 TEST(Ekf, ChiSquareQuantile) {
@@ -462,6 +592,56 @@ TEST(CostMatrix, AsymmetricLocalExactAndThreadIndependent) {
   }
   EXPECT_LT(near.size(), all.size());
   EXPECT_NEAR(leg_cost(f, near, nodes[1], nodes[2]), leg_cost(f, all, nodes[1], nodes[2]), 1e-9);
+}
+
+TEST(CostMatrix, UsesTheFiltersNoiseScale) {
+  auto w = make_world(WorldOptions{});
+  ASSERT_TRUE(w.ok());
+  Simulation s(*w, SlamConfig{}, 11);
+  s.drive(outbound_waypoints(), true, 1000, nullptr);
+  const EkfSlam& f = s.filter();
+  ASSERT_EQ(f.config().filter_noise_scale, 2.0);
+  const auto with_scale = [&f](double k) {
+    SlamConfig c = f.config();
+    c.filter_noise_scale = k;
+    return f.reconfigured(c);
+  };
+  // With no landmark in reach the leg is prediction only: the cost is exactly the trace the
+  // filter's own prediction gives over the same control steps, and it scales with k^2.
+  const Eigen::Vector2d a(3.0, -4.0), b(3.6, -3.2);  // 1 m: 40 control steps at 1 m/s
+  const double th = std::atan2(b.y() - a.y(), b.x() - a.x());
+  for (double k : {1.0, 2.0, 3.0}) {
+    const EkfSlam planning = with_scale(k);
+    EkfSlam pred(planning.config(), Eigen::Vector3d(a.x(), a.y(), th), Eigen::Matrix3d::Zero());
+    for (int t = 0; t < 40; ++t) pred.predict(1.0, 0.0, planning.config().dt);
+    const double cost = leg_cost(planning, {}, a, b);
+    EXPECT_NEAR(cost, pred.pose_cov().trace(), 1e-12 * cost) << k;
+  }
+  const double c1 = leg_cost(with_scale(1.0), {}, a, b);
+  EXPECT_NEAR(leg_cost(with_scale(2.0), {}, a, b), 4.0 * c1, 1e-12 * c1);
+  EXPECT_NEAR(leg_cost(f, {}, a, b), 4.0 * c1, 1e-12 * c1) << "the default scale, 2, is used";
+  // With landmarks: the scale acts exactly as odometry noise k times larger (the landmark and
+  // measurement covariances are unchanged), and a larger scale costs more.
+  std::vector<int> all(static_cast<std::size_t>(f.num_landmarks()));
+  std::iota(all.begin(), all.end(), 0);
+  const Eigen::Vector2d p(-10, 12), q(5, 5);
+  SlamConfig c = f.config();
+  c.filter_noise_scale = 1.0;
+  c.sigma_speed *= f.config().filter_noise_scale;
+  c.sigma_turn *= f.config().filter_noise_scale;
+  const double scaled = leg_cost(f, all, p, q);
+  EXPECT_NEAR(scaled, leg_cost(f.reconfigured(c), all, p, q), 1e-12 * scaled);
+  EXPECT_GT(scaled, 1.05 * leg_cost(with_scale(1.0), all, p, q));
+  // The matrix follows: every off-diagonal entry changes when the scale does.
+  const std::vector<Eigen::Vector2d> nodes{f.pose().head<2>(), p, q};
+  auto m2 = covariance_cost_matrix(f, nodes, CostMatrixOptions{});
+  auto m1 = covariance_cost_matrix(with_scale(1.0), nodes, CostMatrixOptions{});
+  ASSERT_TRUE(m1.ok() && m2.ok());
+  for (std::size_t i = 0; i < nodes.size(); ++i)
+    for (std::size_t j = 0; j < nodes.size(); ++j)
+      if (i != j) {
+        EXPECT_GT((*m2)[i][j], (*m1)[i][j]) << i << " -> " << j;
+      }
 }
 
 TEST(Backtrack, StopsEveryTwoMetresBackToTheStart) {
@@ -521,17 +701,18 @@ TEST(Cli, RevisitOneStateOneRun) {
   if (!std::filesystem::exists(cli)) GTEST_SKIP() << "the scantour CLI is not built: " << cli;
   const auto dir = std::filesystem::temp_directory_path() / "scantour-test-revisit";
   std::filesystem::remove_all(dir);
-  const std::string cmd =
-      cli + " --quiet revisit --states 1 --runs 1 --seed 3 -o " + dir.string() + " > /dev/null";
+  const std::string cmd = cli + " --quiet revisit --states 1 --runs 1 --no-controls --seed 3 -o " +
+                          dir.string() + " > /dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  for (const char* f : {"table1_reduction.csv", "table3_ratio.csv", "series.csv", "summary.json",
-                        "figure10.png", "figure8_state1.png"})
+  for (const char* f : {"table1_reduction.csv", "table3_ratio.csv", "series.csv", "executions.csv",
+                        "summary.json", "figure10.png", "figure8_state1.png"})
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
   // The same run again writes the same bytes (allowed); another seed would change the files, so
   // it is refused without --overwrite (exit 1) and accepted with it.
   EXPECT_EQ(std::system(cmd.c_str()), 0);
-  const std::string other =
-      cli + " --quiet revisit --states 1 --runs 1 --seed 4 -o " + dir.string() + " 2> /dev/null";
+  const std::string other = cli +
+                            " --quiet revisit --states 1 --runs 1 --no-controls --seed 4 -o " +
+                            dir.string() + " 2> /dev/null";
   EXPECT_EQ(WEXITSTATUS(std::system(other.c_str())), 1);
   EXPECT_EQ(std::system((other + " --overwrite").c_str()), 0);
   std::filesystem::remove_all(dir);

@@ -16,6 +16,7 @@ struct RevisitOptions {
   std::uint64_t consistency_seed = 1000;
   bool known_association = false;
   bool no_controls = false;
+  bool no_observe_at_start = false;
   double gate = -1.0;
   revisit::SlamConfig slam;  // the simulator's step and noise (defaults: docs/revisit.md)
   std::string out_dir;
@@ -31,6 +32,7 @@ int run(const RevisitOptions& o, const GlobalOptions& g) {
   po.study.controls = !o.no_controls;
   po.study.slam = o.slam;
   po.study.slam.known_association = o.known_association;
+  po.study.slam.observe_at_start = !o.no_observe_at_start;
   if (o.gate > 0) po.study.slam.gate_associate = o.gate;
   po.out_dir = o.out_dir;
   po.overwrite = o.overwrite;
@@ -75,8 +77,14 @@ Runner add_revisit(CLI::App& app, const GlobalOptions& g) {
   app.add_option("--gate", o->gate,
                  "Association gate on the NIS, 0.01 to 1e4 (default 16; see docs/revisit.md)")
       ->check(finite_range(0.01, 1e4));
-  app.add_option("--dt", o->slam.dt, "Simulation step, s, 0.01 to 2 (the robot drives 1 m/s)")
+  app.add_option("--dt", o->slam.dt,
+                 "Control step, s, 0.01 to 2 (default 0.025; the robot drives 1 m/s)")
       ->check(finite_range(0.01, 2.0));
+  app.add_option("--observe-every", o->slam.observe_every,
+                 "The sensor reads after every N-th control step (default 8)")
+      ->check(CLI::Range(1, 100000));
+  app.add_flag("--no-observe-at-start", o->no_observe_at_start,
+               "No sensor reading at t = 0, before the robot moves");
   app.add_option("--sigma-speed", o->slam.sigma_speed,
                  "Odometry speed noise, m/s (0 excluded, at most 10)")
       ->check(finite_range(1e-9, 10.0));

@@ -32,13 +32,18 @@ struct World {
 Result<World> make_world(const WorldOptions& options);
 
 struct SlamConfig {
-  double dt = 0.2;               ///< s per step
+  /// s per control step (Bailey's simulator: 0.025 s; the paper's 3972 steps for 98 m at 1 m/s).
+  double dt = 0.025;
+  /// The sensor reads after every observe_every-th control step (Bailey: 8, so every 0.2 s),
+  /// counted over the whole simulation, and once at t = 0 when observe_at_start is set.
+  int observe_every = 8;
+  bool observe_at_start = true;
   double speed = 1.0;            ///< m/s when driving straight
   double max_turn_rate = 1.0;    ///< rad/s
   double max_range = 7.0;        ///< sensor range, m (360-degree field of view)
   double min_range = 1.0;        ///< no returns closer than this, m (see docs/revisit.md)
-  double sigma_speed = 0.05;     ///< odometry speed noise, m/s (std. dev. per step)
-  double sigma_turn = 0.03;      ///< odometry turn-rate noise, rad/s (std. dev. per step)
+  double sigma_speed = 0.14;     ///< odometry speed noise, m/s (std. dev. per control step)
+  double sigma_turn = 0.013;     ///< odometry turn-rate noise, rad/s (std. dev. per control step)
   double sigma_range = 0.1;      ///< range noise, m
   double sigma_bearing = 0.03;   ///< bearing noise, rad
   double gate_associate = 16.0;  ///< associate when the smallest NIS is below this (see docs)
@@ -89,6 +94,13 @@ class EkfSlam {
   /// Largest |P - P^T| entry.
   double max_asymmetry() const;
   const SlamConfig& config() const { return cfg_; }
+  /// A copy with the same state, covariance and landmarks and another configuration (for
+  /// what-if costs; the configuration is not validated here).
+  EkfSlam reconfigured(const SlamConfig& config) const {
+    EkfSlam f = *this;
+    f.cfg_ = config;
+    return f;
+  }
 
  private:
   void joseph_update(int k, const Eigen::Vector2d& z);
@@ -102,6 +114,27 @@ class EkfSlam {
   std::vector<int> truth_;
   std::vector<int> by_truth_;  ///< truth index -> landmark, -1 (known association)
 };
+
+/// How much of a landmark covariance is a rigid motion of the whole map. With N landmarks at
+/// means m_k and centroid c, the three rigid-motion directions of the 2N landmark coordinates are
+/// t_x = (1, 0, 1, 0, ...), t_y = (0, 1, 0, 1, ...) and the rotation about the centroid
+/// u = (-(m_1y - c_y), m_1x - c_x, ...); they are mutually orthogonal and span the same space as
+/// the rotation about the origin with the two translations. Each share is the trace of the
+/// covariance projected onto its directions, over trace(P): translation = (sum of all xx
+/// entries + sum of all yy entries) / (N trace P), rotation = u'Pu / (|u|^2 trace P), and rigid
+/// = their sum = trace(Pi P) / trace(P) with Pi the projector onto the three directions. An
+/// independent isotropic covariance gives 3 / (2N); a pure rigid motion gives 1. O(N^2).
+struct RigidShare {
+  double trace = 0.0;        ///< trace of the landmark covariance (the trace sum), m^2
+  double translation = 0.0;  ///< share of the trace that is a translation of the whole map
+  double rotation = 0.0;     ///< share that is a rotation of the whole map about its centroid
+  double rigid = 0.0;        ///< translation + rotation
+};
+/// P: the joint 2N x 2N covariance of the landmarks, in the order of `means`. All zero for N = 0
+/// or trace 0; rotation 0 when every mean sits at the centroid.
+RigidShare rigid_motion_share(const Eigen::MatrixXd& P, const std::vector<Eigen::Vector2d>& means);
+/// The same for the filter's landmarks 0..count-1 at their current means.
+RigidShare rigid_motion_share(const EkfSlam& f, int count);
 
 /// Wraps an angle to (-pi, pi].
 double wrap_angle(double a);
@@ -125,8 +158,10 @@ class Simulation {
   Simulation(const World& world, const SlamConfig& config, std::uint64_t noise_seed);
 
   /// Drives through `waypoints` (steered on the true pose: turn in place when the heading error
-  /// exceeds 0.5 rad, else drive at the set speed while turning), predicting and updating every
-  /// step. Records each step when `record` is given; `tracked` landmarks enter the trace sum.
+  /// exceeds 0.5 rad, else drive at the set speed while turning), predicting every control step
+  /// and updating after every observe_every-th one (and at t = 0, before the first step, when
+  /// observe_at_start is set). Records each step (and the t = 0 observation, as step 0) when
+  /// `record` is given; `tracked` landmarks enter the trace sum.
   void drive(const std::vector<Eigen::Vector2d>& waypoints, bool allow_new, int tracked,
              std::vector<StepRecord>* record);
   void reseed(std::uint64_t seed) { rng_ = Rng(seed); }
@@ -149,7 +184,10 @@ class Simulation {
   Rng rng_;
   EkfSlam ekf_;
   Eigen::Vector3d truth_ = Eigen::Vector3d::Zero();
+  void observe(bool allow_new);
+
   int steps_ = 0;
+  bool observed_at_start_ = false;
   double distance_ = 0.0;
   std::vector<Eigen::Vector2d> trajectory_;
   UpdateStats totals_;

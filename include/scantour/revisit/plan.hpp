@@ -40,10 +40,13 @@ struct CostMatrixOptions {
   Status validate() const;
 };
 
-/// The covariance trace of the robot after driving the straight leg a -> b at the filter's step
-/// size (speed * dt), heading along the leg, predicting every step and updating (covariance
-/// only, no noise) from every landmark whose planning-time mean lies within max_range of the
-/// nominal position; the robot starts with zero covariance and no cross terms.
+/// The covariance trace of the robot after driving the straight leg a -> b at the filter's
+/// control step (speed * dt, every step shortened alike so the leg ends at b), heading along
+/// the leg, predicting every control step with the filter's process noise (the true odometry
+/// noise times filter_noise_scale, as EkfSlam::predict) and, after every observe_every-th step
+/// counted from a, updating (covariance only, no noise) from every landmark whose planning-time
+/// mean lies between min_range and max_range of the nominal position; the robot starts with
+/// zero covariance and no cross terms. O(steps + readings m^2) for m nearby landmarks.
 double leg_cost(const EkfSlam& planning, const std::vector<int>& nearby, const Eigen::Vector2d& a,
                 const Eigen::Vector2d& b);
 

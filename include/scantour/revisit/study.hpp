@@ -61,7 +61,10 @@ struct Execution {
   double nees_robot = 0.0, nees_landmarks = 0.0;  ///< at the end (planning-time landmarks)
   int landmark_dof = 0;
   double min_eigenvalue = 0.0;  ///< of the whole covariance at the end
-  UpdateStats totals;           ///< during the revisit only
+  /// How much of the planning-time landmarks' trace sum is a rigid motion of the whole map
+  /// (rigid_motion_share), at the start of the revisit and at its end.
+  RigidShare shape_start, shape_end;
+  UpdateStats totals;  ///< during the revisit only
 };
 
 struct StatePlan {
@@ -79,6 +82,7 @@ struct StatePlan {
   double start_sum = 0.0;
   double nees_robot = 0.0, nees_landmarks = 0.0, min_eigenvalue = 0.0;
   int landmark_dof = 0;
+  RigidShare shape;  ///< rigid-motion share of the landmark covariance at planning time
   Eigen::Vector3d true_pose = Eigen::Vector3d::Zero(), estimated_pose = Eigen::Vector3d::Zero();
   // Solvers on the same matrix (closed tours).
   double ga_best = 0.0, ga_mean = 0.0, ga_worst = 0.0;
