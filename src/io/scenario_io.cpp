@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -281,12 +282,44 @@ Result<Scenario> read_scenario(const std::string& path) {
   return parse_scenario(*text, path);
 }
 
+namespace {
+
+/// A string as a YAML scalar that reads back as the same string: plain when it holds only
+/// letters, digits and `_-./` and starts with a letter, digit or `_`; else double-quoted, with
+/// `\\`, `\"` and control characters escaped (bytes of 0x80 and above are kept as they are).
+std::string yaml_string(const std::string& v) {
+  auto safe = [](unsigned char c) {
+    return std::isalnum(c) || c == '_' || c == '-' || c == '.' || c == '/';
+  };
+  bool plain = !v.empty() && (std::isalnum(static_cast<unsigned char>(v[0])) || v[0] == '_');
+  for (char c : v) plain = plain && safe(static_cast<unsigned char>(c));
+  if (plain) return v;
+  std::string q = "\"";
+  for (char ch : v) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '\\' || c == '"') {
+      q += '\\';
+      q += ch;
+    } else if (c < 0x20 || c == 0x7f) {
+      static const char* hex = "0123456789ABCDEF";
+      q += "\\x";
+      q += hex[c >> 4];
+      q += hex[c & 15];
+    } else {
+      q += ch;
+    }
+  }
+  return q + "\"";
+}
+
+}  // namespace
+
 std::string format_scenario(const Scenario& s, const std::string& comment) {
   std::ostringstream o;
   const auto d = [](double v) { return format_double(v); };
   if (!comment.empty()) o << "# " << comment << "\n";
   o << "format: scantour-scenario/1\n";
-  if (!s.name.empty()) o << "name: " << s.name << "\n";
+  if (!s.name.empty()) o << "name: " << yaml_string(s.name) << "\n";
   if (s.epsg) o << "epsg: " << *s.epsg << "\n";
   if (s.observe != ObserveMode::kStops) o << "observe: " << to_string(s.observe) << "\n";
   o << "start: {x: " << d(s.start.x) << ", y: " << d(s.start.y) << ", yaw: " << d(s.start.yaw)
@@ -324,8 +357,8 @@ std::string format_scenario(const Scenario& s, const std::string& comment) {
   o << "}\n";
   o << "pois:\n";
   for (const Poi& p : s.pois) {
-    o << "  - {id: " << p.id << ", x: " << d(p.position.x()) << ", y: " << d(p.position.y())
-      << ", z: " << d(p.position.z());
+    o << "  - {id: " << yaml_string(p.id) << ", x: " << d(p.position.x())
+      << ", y: " << d(p.position.y()) << ", z: " << d(p.position.z());
     if (p.normal)
       o << ", normal: [" << d(p.normal->x()) << ", " << d(p.normal->y()) << ", " << d(p.normal->z())
         << "]";

@@ -81,6 +81,22 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"resolution: 0.2", "resolution: 0.2, max_voxels: 2.5", "map.max_voxels"},
         BadCase{"resolution: 0.2", "resolution: 0.2, max_voxels: 0", "map.max_voxels"}));
 
+TEST(Scenario, NamesAndIdsThatNeedQuotesRoundTrip) {
+  for (const std::string name : {"\tfr079", " lead", "trail ", "a: b", "#x", "q\"uote", "back\\s",
+                                 "-dash", "caf\xc3\xa9", "true", "1e3"}) {
+    auto r = io::parse_scenario(kGood, "good.yaml");
+    ASSERT_TRUE(r.ok());
+    r->name = name;
+    r->pois[0].id = name;
+    const std::string once = io::format_scenario(*r);
+    auto again = io::parse_scenario(once, "again.yaml");
+    ASSERT_TRUE(again.ok()) << name << ": " << again.status().message() << "\n" << once;
+    EXPECT_EQ(again->name, name);
+    EXPECT_EQ(again->pois[0].id, name);
+    EXPECT_EQ(io::format_scenario(*again), once);
+  }
+}
+
 TEST(Scenario, MaxVoxelsIsReadAndWrittenBack) {
   auto r = io::parse_scenario(
       replace(kGood, "resolution: 0.2", "resolution: 0.2, max_voxels: 5000"), "good.yaml");
