@@ -25,6 +25,8 @@ scantour_test(test_synthetic SOURCES unit/test_synthetic.cpp
 scantour_test(test_real_data SOURCES unit/test_real_data.cpp LIBS scantour::scantour_cloud)
 scantour_test(test_cli SOURCES unit/test_cli.cpp LIBS scantour::scantour_core nlohmann_json::nlohmann_json)
 add_dependencies(test_cli scantour_cli)
+scantour_test(test_golden SOURCES unit/test_golden.cpp LIBS nlohmann_json::nlohmann_json)
+add_dependencies(test_golden scantour_cli)
 scantour_test(test_translation SOURCES unit/test_translation.cpp
               LIBS scantour::scantour nlohmann_json::nlohmann_json)
 scantour_test(test_budget SOURCES unit/test_budget.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)
