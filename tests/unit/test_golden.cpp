@@ -24,7 +24,9 @@
 namespace scantour {
 namespace {
 
-const std::string kDatasets = std::string(SCANTOUR_SOURCE_DIR) + "/datasets/";
+// Relative to the source folder, where the runs start: plan.json and paper_bench.json name their
+// inputs as given, so absolute paths would tie the manifest to one checkout's location.
+const std::string kDatasets = "datasets/";
 const std::string kManifest = std::string(SCANTOUR_SOURCE_DIR) + "/tests/data/golden/manifest.txt";
 
 /// 64-bit FNV-1a: enough to tell two outputs apart, not a security hash.
@@ -87,6 +89,12 @@ std::map<std::string, std::string> read_manifest() {
 
 TEST(Golden, BundledPlansAndThePaperBenchAreByteIdenticalToTheManifest) {
   test::TempDir tmp;
+  const auto cwd = std::filesystem::current_path();
+  std::filesystem::current_path(SCANTOUR_SOURCE_DIR);
+  struct Back {
+    std::filesystem::path dir;
+    ~Back() { std::filesystem::current_path(dir); }
+  } back{cwd};
   for (const std::string scene : {"cross-room", "nine-rooms"}) {
     for (const std::string mode : {"stops", "drive"}) {
       const std::string args = "plan " + kDatasets + scene + ".ply --scenario " + kDatasets +
