@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 namespace scantour::io {
@@ -35,6 +36,52 @@ Status ensure_directory(const std::string& path) {
   return Status::Ok();
 }
 
+namespace {
+
+/// Same shape: objects with the same keys, arrays of the same length, element by element of
+/// the same shape; numbers match numbers of any value, other scalars their own type.
+bool same_json_shape(const nlohmann::json& a, const nlohmann::json& b) {
+  if (a.is_number() && b.is_number()) return true;
+  if (a.type() != b.type()) return false;
+  if (a.is_object()) {
+    if (a.size() != b.size()) return false;
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      const auto other = b.find(it.key());
+      if (other == b.end() || !same_json_shape(it.value(), *other)) return false;
+    }
+    return true;
+  }
+  if (a.is_array()) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t k = 0; k < a.size(); ++k)
+      if (!same_json_shape(a[k], b[k])) return false;
+    return true;
+  }
+  return a.is_string() || a.is_boolean() || a.is_null();
+}
+
+std::string exists_already(const std::string& path) {
+  return path +
+         ": exists already; scantour does not overwrite it (use --overwrite, or another output "
+         "folder)";
+}
+
+}  // namespace
+
+Overwrite timings_rule(const std::string& path, const std::string& json, Overwrite ow) {
+  if (ow == Overwrite::kYes) return ow;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return ow;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || size > (1u << 20)) return ow;
+  std::ifstream in(path, std::ios::binary);
+  const std::string old((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto was = nlohmann::json::parse(old, nullptr, false);
+  const auto now = nlohmann::json::parse(json, nullptr, false);
+  if (was.is_discarded() || now.is_discarded() || !now.is_object()) return ow;
+  return same_json_shape(was, now) ? Overwrite::kYes : ow;
+}
+
 Status check_target(const std::string& path, const std::string& bytes, Overwrite overwrite) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) return Status::Ok();
@@ -44,9 +91,7 @@ Status check_target(const std::string& path, const std::string& bytes, Overwrite
   std::ifstream in(path, std::ios::binary);
   const std::string old((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (old == bytes) return Status::Ok();
-  return Status::Io(path +
-                    ": exists already; scantour does not overwrite it (use --overwrite, "
-                    "or another output folder)");
+  return Status::Io(exists_already(path));
 }
 
 namespace {
@@ -186,12 +231,45 @@ void OutputSet::add(const std::string& name, std::string bytes) {
   add(name, std::move(bytes), overwrite_);
 }
 
+void OutputSet::put(Entry e) {
+  for (auto& old : entries_)
+    if (old.expected && old.name == e.name) {
+      old = std::move(e);
+      return;
+    }
+  entries_.push_back(std::move(e));
+}
+
 void OutputSet::add(const std::string& name, std::string bytes, Overwrite overwrite) {
-  entries_.push_back({name, std::move(bytes), nullptr, overwrite});
+  put({name, std::move(bytes), nullptr, overwrite});
+}
+
+void OutputSet::add(const std::string& name, Result<std::string> encoded) {
+  if (encoded.ok()) {
+    add(name, std::move(encoded).value());
+    return;
+  }
+  if (error_.ok()) error_ = encoded.status().with_context(dir_ + "/" + name);
+}
+
+void OutputSet::add_timings(const std::string& name, std::string json) {
+  Entry e{name, std::move(json), nullptr, overwrite_};
+  e.timings = true;
+  put(std::move(e));
+}
+
+void OutputSet::expect(const std::string& name) {
+  Entry e{name, std::string(), nullptr, overwrite_};
+  e.expected = true;
+  put(std::move(e));
 }
 
 void OutputSet::add_writer(const std::string& name, Writer writer) {
-  entries_.push_back({name, std::string(), std::move(writer), overwrite_});
+  put({name, std::string(), std::move(writer), overwrite_});
+}
+
+Overwrite OutputSet::rule(const Entry& e) const {
+  return e.timings ? timings_rule(dir_ + "/" + e.name, e.bytes, e.overwrite) : e.overwrite;
 }
 
 std::vector<std::string> OutputSet::paths() const {
@@ -208,23 +286,33 @@ const std::string& OutputSet::bytes(const std::string& name) const {
 }
 
 Status OutputSet::check() const {
+  if (!error_.ok()) return error_;
+  std::error_code ec;
+  if (fs::exists(dir_, ec) && !fs::is_directory(dir_, ec))
+    return Status::Io(dir_ + ": exists and is not a folder");
   for (const auto& e : entries_) {
     if (e.name.empty() || e.name.find('/') != std::string::npos ||
         e.name.find('\n') != std::string::npos || e.name.starts_with(kTmpPrefix))
       return Status::Invalid(dir_ + ": '" + e.name + "' is not a plain file name");
     const std::string path = dir_ + "/" + e.name;
     if (e.writer) {
-      std::error_code ec;
       if (fs::is_directory(path, ec)) return Status::Io(path + ": is a folder, not a file");
       continue;  // its bytes are compared once written
     }
-    if (auto s = check_target(path, e.bytes, e.overwrite); !s.ok()) return s;
+    if (e.expected) {
+      if (fs::is_directory(path, ec)) return Status::Io(path + ": is a folder, not a file");
+      if (e.overwrite == Overwrite::kNo && fs::exists(path, ec))
+        return Status::Io(exists_already(path));
+      continue;
+    }
+    if (auto s = check_target(path, e.bytes, rule(e)); !s.ok()) return s;
   }
   return Status::Ok();
 }
 
 Status OutputSet::commit() {
   std::error_code ec;
+  if (!error_.ok()) return error_;  // a failed encode: nothing is written
   if (dir_.empty()) dir_ = ".";
   const bool created = !fs::exists(dir_, ec);
   if (auto s = ensure_directory(dir_); !s.ok()) return s;
@@ -268,6 +356,7 @@ Status OutputSet::commit() {
   };
   std::vector<std::string> moves;
   for (const auto& e : entries_) {
+    if (e.expected) continue;  // announced, never added: not part of the set
     const std::string shown = dir_ + "/" + e.name;
     const std::string t = (tmp / e.name).string();
     if (e.writer) {
@@ -280,15 +369,13 @@ Status OutputSet::commit() {
       if (s.ok()) s = sync_path(t, false, shown);
       if (!s.ok()) return fail(s);
       if (fs::exists(shown, ec) && e.overwrite == Overwrite::kNo) {
-        if (read_all(shown) != read_all(t))
-          return fail(Status::Io(shown + ": exists already; scantour does not overwrite it (use "
-                                         "--overwrite, or another output folder)"));
+        if (read_all(shown) != read_all(t)) return fail(Status::Io(exists_already(shown)));
         continue;  // the same bytes are there already
       }
     } else {
       if (auto s = write_new_file(t, e.bytes, shown); !s.ok()) return fail(s);
       // check() passed: with Overwrite::kNo an existing file holds these bytes already.
-      if (e.overwrite == Overwrite::kNo && fs::exists(shown, ec)) continue;
+      if (rule(e) == Overwrite::kNo && fs::exists(shown, ec)) continue;
     }
     moves.push_back(e.name);
   }

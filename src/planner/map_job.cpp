@@ -445,9 +445,7 @@ Status write_map_outputs(const MapJob& job, const std::string& dir, io::Overwrit
   out.add("navigability.yaml",
           io::encode_map_yaml("navigability.pgm", grid.geometry(), job.origin));
   if (job.viewpoints) out.add("viewpoints.json", viewpoints_json(job));
-  auto png = map_picture(job, {}, {}, pictures);
-  if (!png.ok()) return png.status().with_context(dir + "/map.png");
-  out.add("map.png", std::move(png).value());
+  out.add("map.png", map_picture(job, {}, {}, pictures));
   return out.commit();
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdarg>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -22,9 +23,23 @@ double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+/// printf into a string.
+[[gnu::format(printf, 1, 2)]] std::string format(const char* f, ...) {
+  std::va_list args, again;
+  va_start(args, f);
+  va_copy(again, args);
+  const int n = std::vsnprintf(nullptr, 0, f, args);
+  va_end(args);
+  std::string s(static_cast<std::size_t>(std::max(n, 0)) + 1, '\0');
+  std::vsnprintf(s.data(), s.size(), f, again);
+  va_end(again);
+  s.pop_back();
+  return s;
+}
+
 /// A histogram of tour lengths with lines at ours and the paper's (the paper's Figure 3e-f).
-std::string histogram_png(const std::vector<double>& costs, double ours, double paper,
-                          const std::string& title) {
+Result<std::string> histogram_png(const std::vector<double>& costs, double ours, double paper,
+                                  const std::string& title) {
   const int w = 700, h = 360, left = 50, bottom = 40, top = 30;
   cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
   cairo_t* c = cairo_create(s);
@@ -70,15 +85,20 @@ std::string histogram_png(const std::vector<double>& costs, double ours, double 
   cairo_show_text(c, buf);
   cairo_move_to(c, w / 2 - 120, h - 8);
   cairo_show_text(c, "tour cost (red: ours, blue: paper's method)");
-  auto png = io::detail::encode_png(s);
+  Result<std::string> png = io::detail::encode_png(s);
   cairo_destroy(c);
   cairo_surface_destroy(s);
-  return png.ok() ? std::move(png).value() : std::string();
+  return png;
 }
 
 }  // namespace
 
-Status run_paper_bench(const PaperBenchOptions& opt) {
+Result<PaperBenchReport> run_paper_bench(const PaperBenchOptions& opt) {
+  PaperBenchReport report;
+  auto say = [&](const std::string& text) {
+    report.tables += text;
+    if (opt.on_text) opt.on_text(text);
+  };
   struct Paper {
     const char* scene;
     double ours, truth, minutes_ours, minutes_truth;
@@ -89,19 +109,19 @@ Status run_paper_bench(const PaperBenchOptions& opt) {
                        {"nine-rooms", 151.67, 151.67, 27, 208 * 60, 6}};
   nlohmann::json out = {{"benchmark", "paper"}, {"version", kVersion}};
   const auto ow = opt.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo;
+  io::OutputSet files(opt.out_dir, ow);
   if (!opt.out_dir.empty()) {
     if (auto s = io::ensure_directory(opt.out_dir); !s.ok()) return s;
     // Refuse before the work, not after it: every file this run may write.
-    std::vector<std::string> targets = {"paper_bench.json"};
+    files.expect("paper_bench.json");
     for (const Paper& pr : ref)
       for (const char* suffix : {"-ours.png", "-optimum.png", "-tour-costs.png"})
-        targets.push_back(std::string(pr.scene) + suffix);
-    for (const auto& t : targets)
-      if (auto s = io::check_target(opt.out_dir + "/" + t, std::string(), ow); !s.ok()) return s;
+        files.expect(std::string(pr.scene) + suffix);
+    if (auto s = files.check(); !s.ok()) return s;
   }
   out["scenes_from"] = opt.datasets_dir.empty() ? "generated in memory" : opt.datasets_dir;
-  std::printf("Table 1: tour length (m) and stops\n%-11s | %-18s | %-18s | %-18s | %-22s\n",
-              "scene", "ours", "paper's method", "exhaustive optimum", "paper (ours / truth)");
+  say(format("Table 1: tour length (m) and stops\n%-11s | %-18s | %-18s | %-18s | %-22s\n", "scene",
+             "ours", "paper's method", "exhaustive optimum", "paper (ours / truth)"));
   std::vector<std::string> table2;
   for (const Paper& pr : ref) {
     const std::string scene = pr.scene;
@@ -164,27 +184,27 @@ Status run_paper_bench(const PaperBenchOptions& opt) {
       all_done = full.status == tour::TourStatus::kOptimal;
     }
     const tour::Tour best_eval = tour::evaluate(prob, best.nodes);
-    std::printf(
+    say(format(
         "%-11s | %7.2f m, %d stops | %7.2f m, %d stops | %7.2f m, %zu stops%s | %6.2f / %6.2f, %d "
         "stops\n",
         pr.scene, p_ours->length, static_cast<int>(p_ours->stops.size()), p_paper->length,
         static_cast<int>(p_paper->stops.size()), best_eval.length, best.nodes.size(),
         best.status == tour::TourStatus::kOptimal ? "" : " (not proved)", pr.ours, pr.truth,
-        pr.stops);
-    std::printf(
-        "%-11s   ours before its proof stage (local search alone): cost %.2f, %+.2f%% "
-        "against the optimum's %.2f; the proof %s\n",
-        "", p_ours->local_search_cost, 100.0 * (p_ours->local_search_cost / best.cost - 1.0),
-        best.cost, p_ours->proved ? "proved its tour optimal" : "did not finish");
-    char row[400];
-    std::snprintf(row, sizeof row,
-                  "%-11s | ours %6.2f s | paper's method %6.2f s | exhaustive %7.2f s (%zu tours "
-                  "checked, %s) | "
-                  "arcs planned: ours %zu, paper %zu of %zu | paper: %.0f min and %.0f min",
-                  pr.scene, s_ours, s_paper, s_truth, best.tours_checked,
-                  best.status == tour::TourStatus::kOptimal ? "proved" : "budget spent",
-                  p_ours->arcs_planned, p_paper->arcs_planned, p_paper->arcs_full_graph,
-                  pr.minutes_ours, pr.minutes_truth);
+        pr.stops));
+    say(
+        format("%-11s   ours before its proof stage (local search alone): cost %.2f, %+.2f%% "
+               "against the optimum's %.2f; the proof %s\n",
+               "", p_ours->local_search_cost, 100.0 * (p_ours->local_search_cost / best.cost - 1.0),
+               best.cost, p_ours->proved ? "proved its tour optimal" : "did not finish"));
+    // (A row of at most 399 bytes, as the table has always been cut.)
+    std::string row = format(
+        "%-11s | ours %6.2f s | paper's method %6.2f s | exhaustive %7.2f s (%zu tours "
+        "checked, %s) | "
+        "arcs planned: ours %zu, paper %zu of %zu | paper: %.0f min and %.0f min",
+        pr.scene, s_ours, s_paper, s_truth, best.tours_checked,
+        best.status == tour::TourStatus::kOptimal ? "proved" : "budget spent", p_ours->arcs_planned,
+        p_paper->arcs_planned, p_paper->arcs_full_graph, pr.minutes_ours, pr.minutes_truth);
+    if (row.size() > 399) row.resize(399);
     table2.push_back(row);
     out["scenes"].push_back({{"scene", scene},
                              {"ours",
@@ -234,26 +254,24 @@ Status run_paper_bench(const PaperBenchOptions& opt) {
         }
       }
       auto png_best = map_picture(*truth.job(), best_drive);
-      if (png_ours.ok())
-        (void)io::write_file_atomic(opt.out_dir + "/" + scene + "-ours.png", *png_ours, ow);
-      if (png_best.ok())
-        (void)io::write_file_atomic(opt.out_dir + "/" + scene + "-optimum.png", *png_best, ow);
+      files.add(scene + "-ours.png", std::move(png_ours));
+      files.add(scene + "-optimum.png", std::move(png_best));
       if (!all.empty())
-        (void)io::write_file_atomic(
-            opt.out_dir + "/" + scene + "-tour-costs.png",
+        files.add(
+            scene + "-tour-costs.png",
             histogram_png(all, p_ours->cost, p_paper->cost,
-                          scene + ": costs of " + std::to_string(all.size()) + " valid tours"),
-            ow);
+                          scene + ": costs of " + std::to_string(all.size()) + " valid tours"));
     }
   }
-  std::printf("\nTable 2: runtimes\n");
-  for (const auto& r : table2) std::printf("%s\n", r.c_str());
-  if (!opt.out_dir.empty())
-    if (auto s =
-            io::write_file_atomic(opt.out_dir + "/paper_bench.json", json_text(out, 2) + "\n", ow);
-        !s.ok())
-      return s;
-  return Status::Ok();
+  std::string table2_text = "\nTable 2: runtimes\n";
+  for (const auto& r : table2) table2_text += r + "\n";
+  say(table2_text);
+  report.json = json_text(out, 2) + "\n";
+  if (!opt.out_dir.empty()) {
+    files.add("paper_bench.json", report.json);
+    if (auto s = files.commit(); !s.ok()) return s;
+  }
+  return report;
 }
 
 }  // namespace scantour::planner

@@ -17,7 +17,6 @@
 #include "scantour/motion/hybrid_astar.hpp"
 #include "scantour/tour/search.hpp"
 #include "scantour/visibility/drive_observation.hpp"
-#include "timings_file.hpp"
 
 namespace scantour {
 namespace {
@@ -729,8 +728,10 @@ io::MapDrawing plan_drawing(const Plan& plan, const planner::MapJob& job,
 Status write_plan(const Plan& plan, const planner::MapJob& job, const std::string& dir,
                   io::Overwrite ow, const planner::PictureOptions& pictures) {
   const Vec3d& o = job.origin;
-  std::vector<std::pair<std::string, std::string>> files;
-  files.emplace_back(dir + "/plan.json", plan_json(plan, job));
+  // All or nothing (io::OutputSet), every file under the same rule but timings.json, which
+  // scantour may replace when the file there is its own (OutputSet::add_timings).
+  io::OutputSet out(dir, ow);
+  out.add("plan.json", plan_json(plan, job));
   // Timings change from run to run; they live apart so that every other file is reproducible.
   const nlohmann::json timings = {{"load", plan.seconds.load},
                                   {"octree", plan.seconds.octree},
@@ -740,7 +741,7 @@ Status write_plan(const Plan& plan, const planner::MapJob& job, const std::strin
                                   {"proof", plan.seconds.proof},
                                   {"drive", plan.seconds.drive},
                                   {"total", plan.seconds.total}};
-  files.emplace_back(dir + "/timings.json", json_text(timings, 1) + "\n");
+  out.add_timings("timings.json", json_text(timings, 1) + "\n");
   std::ostringstream csv;
   csv << std::setprecision(10) << "order,x,y,sensor_z,arrival_yaw,observes\n";
   for (std::size_t k = 0; k < plan.stops.size(); ++k) {
@@ -750,7 +751,7 @@ Status write_plan(const Plan& plan, const planner::MapJob& job, const std::strin
     for (std::size_t i = 0; i < s.observes.size(); ++i) csv << (i ? " " : "") << s.observes[i];
     csv << "\"\n";
   }
-  files.emplace_back(dir + "/waypoints.csv", csv.str());
+  out.add("waypoints.csv", csv.str());
   // The drive and the stops in the scan's frame; in WGS 84 when the scenario names its CRS.
   std::vector<Vec2d> drive_xy, stop_xy, seen_xy;
   for (const auto& p : plan.drive) drive_xy.emplace_back(p.x + o.x(), p.y + o.y());
@@ -803,25 +804,11 @@ Status write_plan(const Plan& plan, const planner::MapJob& job, const std::strin
     // Without an EPSG code the coordinates are the scan's own (not WGS 84 as RFC 7946 wants).
     geo["scantour_crs"] = "local scan frame, metres (not georeferenced)";
   }
-  files.emplace_back(dir + "/route.geojson", json_text(geo, 1) + "\n");
-  if (geo_ref)
-    files.emplace_back(dir + "/route.gpx", plan_gpx(plan, job.scenario.name, drive_xy, stop_xy));
+  out.add("route.geojson", json_text(geo, 1) + "\n");
+  if (geo_ref) out.add("route.gpx", plan_gpx(plan, job.scenario.name, drive_xy, stop_xy));
   const io::MapDrawing drawing = plan_drawing(plan, job, pictures);
-  auto png = io::render_map_png(drawing);
-  if (!png.ok()) return png.status().with_context(dir + "/plan.png");
-  files.emplace_back(dir + "/plan.png", std::move(png).value());
-  auto svg = io::render_map_svg(drawing);
-  if (!svg.ok()) return svg.status().with_context(dir + "/plan.svg");
-  files.emplace_back(dir + "/plan.svg", std::move(svg).value());
-  // All or nothing (io::OutputSet). timings.json follows the rule of every other file, except
-  // that scantour's own timings file of an earlier run may be replaced (timings_file.hpp).
-  io::OutputSet out(dir, ow);
-  for (auto& [path, bytes] : files) {
-    const std::string name = path.substr(dir.size() + 1);
-    const io::Overwrite rule =
-        name == "timings.json" ? planner::timings_overwrite(path, bytes, ow) : ow;
-    out.add(name, std::move(bytes), rule);
-  }
+  out.add("plan.png", io::render_map_png(drawing));
+  out.add("plan.svg", io::render_map_svg(drawing));
   return out.commit();
 }
 

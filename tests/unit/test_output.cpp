@@ -75,6 +75,87 @@ TEST(OutputSet, AFailedWriterIsAnErrorAndLeavesNoFolderItCreated) {
   EXPECT_TRUE(listing(tmp.path()).empty());
 }
 
+TEST(OutputSet, AFailedEncodeIsTheSetsErrorAndNothingIsWritten) {
+  test::TempDir tmp;
+  io::OutputSet set(tmp.file("out"), io::Overwrite::kNo);
+  set.add("a.txt", Result<std::string>(std::string("alpha")));
+  set.add("b.png", Result<std::string>(Status::Internal("cairo: out of memory")));
+  set.add("c.png", Result<std::string>(Status::Internal("the second failure")));
+  const Status checked = set.check();
+  ASSERT_FALSE(checked.ok());
+  const Status s = set.commit();
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.message(), checked.message());
+  // The first failure, named by its file; never an empty file in its place.
+  EXPECT_EQ(s.message(), tmp.file("out") + "/b.png: cairo: out of memory");
+  EXPECT_EQ(s.code(), StatusCode::kInternal);
+  EXPECT_FALSE(fs::exists(tmp.file("out")));
+}
+
+TEST(OutputSet, ATimingsFileReplacesScantoursOwnButNotAUsersFile) {
+  test::TempDir tmp;
+  const std::string d = tmp.path();
+  test::write_bytes(tmp.file("timings.json"), "{\"load\": 1.5, \"total\": 2}\n");
+  {  // The same keys, other numbers: scantour's own file of an earlier run.
+    io::OutputSet set(d, io::Overwrite::kNo);
+    set.add("plan.json", "{}\n");
+    set.add_timings("timings.json", "{\"load\": 0.25, \"total\": 3.5}\n");
+    ASSERT_TRUE(set.commit().ok());
+    EXPECT_EQ(test::read_bytes(tmp.file("timings.json")), "{\"load\": 0.25, \"total\": 3.5}\n");
+  }
+  for (const std::string users :
+       {"my notes\n", "{\"load\": 1}\n", "{\"load\": \"x\", \"total\": 1}\n"}) {
+    SCOPED_TRACE(users);
+    test::write_bytes(tmp.file("timings.json"), users);
+    io::OutputSet set(d, io::Overwrite::kNo);
+    set.add("other.json", "{}\n");
+    set.add_timings("timings.json", "{\"load\": 0.25, \"total\": 3.5}\n");
+    const Status s = set.commit();
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.message().find("timings.json: exists already"), std::string::npos) << s.message();
+    EXPECT_EQ(test::read_bytes(tmp.file("timings.json")), users);
+    EXPECT_FALSE(fs::exists(tmp.file("other.json")));
+    io::OutputSet forced(d, io::Overwrite::kYes);
+    forced.add_timings("timings.json", "{\"load\": 0.25, \"total\": 3.5}\n");
+    ASSERT_TRUE(forced.commit().ok());
+    EXPECT_EQ(test::read_bytes(tmp.file("timings.json")), "{\"load\": 0.25, \"total\": 3.5}\n");
+  }
+}
+
+TEST(OutputSet, ExpectedFilesAreCheckedBeforeTheWorkAndOnlyAddedOnesAreWritten) {
+  test::TempDir tmp;
+  const std::string d = tmp.path();
+  test::write_bytes(tmp.file("late.png"), "");  // even an empty file of the user's is refused
+  fs::create_directories(tmp.file("dir.png"));
+  {
+    io::OutputSet set(d, io::Overwrite::kNo);
+    set.expect("result.json");
+    set.expect("late.png");
+    const Status s = set.check();
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.message().find("late.png: exists already"), std::string::npos) << s.message();
+  }
+  {
+    io::OutputSet set(d, io::Overwrite::kYes);
+    set.expect("dir.png");
+    const Status s = set.check();
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.message().find("dir.png: is a folder"), std::string::npos) << s.message();
+  }
+  io::OutputSet set(d, io::Overwrite::kNo);
+  set.expect("result.json");
+  set.expect("never.png");
+  ASSERT_TRUE(set.check().ok());
+  set.add("result.json", "{}\n");
+  ASSERT_TRUE(set.commit().ok());
+  EXPECT_EQ(listing(d), (std::map<std::string, std::string>{
+                            {"result.json", "{}\n"}, {"late.png", ""}, {"dir.png", "<dir>"}}));
+  // A folder's path that is a file is refused by check() too.
+  io::OutputSet into_file(tmp.file("late.png"), io::Overwrite::kYes);
+  into_file.expect("x.json");
+  EXPECT_FALSE(into_file.check().ok());
+}
+
 TEST(OutputSet, FinishesASetAKilledRunLeftAndRemovesStaleLeftovers) {
   test::TempDir tmp;
   const std::string d = tmp.path();

@@ -22,10 +22,14 @@ int run(const BenchOptions& o, const GlobalOptions& g) {
   po.exhaustive_seconds = o.exhaustive_seconds;
   po.histogram = !o.no_histogram;
   po.overwrite = o.overwrite;
-  if (auto s = planner::run_paper_bench(po); !s.ok()) {
-    report_error(g, s);
+  // The tables as the study goes; under --json the result document instead, at the end.
+  if (!g.json) po.on_text = [](const std::string& text) { std::cout << text << std::flush; };
+  auto report = planner::run_paper_bench(po);
+  if (!report.ok()) {
+    report_error(g, report.status());
     return kExitError;
   }
+  if (g.json) std::cout << report->json;
   return kExitOk;
 }
 

@@ -14,9 +14,12 @@ namespace scantour::io {
 
 enum class Overwrite { kNo, kYes };
 
-/// A set of files written into one folder all or nothing (docs/formats.md, "Output folders").
+/// A set of files written into one folder all or nothing (docs/formats.md, "Output folders"):
+/// the one writer of scantour's output folders.
 ///
-/// add() collects the files; commit() then
+/// expect() names the files a long run will write, so that check() can refuse before the work;
+/// add() collects the files (an encoder's Result as it is: a failed encode is the set's error,
+/// never an empty file); commit() then
 ///  1. finishes or removes what a killed earlier run left in the folder (finish_interrupted_sets),
 ///  2. checks every target: a folder of that name, or with Overwrite::kNo a file that does not
 ///     already hold exactly the new bytes, is an error and nothing is written,
@@ -24,6 +27,7 @@ enum class Overwrite { kNo, kYes };
 ///     and fsyncs them (a failed write or a failed writer callback is an error),
 ///  4. writes DIR/.scantour-tmp-PID-N/.renames (the names still to move) and renames each file
 ///     into place, then fsyncs DIR and removes the temporary folder.
+/// An error of an add() (a failed encode) is returned by check() and commit() before step 1.
 /// On any error before step 4 the temporary folder is removed and DIR is as it was. Step 4 is
 /// not one atomic step: a kill between two renames leaves some new and some old files, and the
 /// temporary folder with its `.renames` list; the next commit() into DIR (any scantour command
@@ -43,6 +47,17 @@ class OutputSet {
   /// the set's rule for this file.
   void add(const std::string& name, std::string bytes);
   void add(const std::string& name, std::string bytes, Overwrite overwrite);
+  /// A file as an encoder returned it: its bytes, or its error (with DIR/NAME as context) that
+  /// check() and commit() then return; the first such error wins.
+  void add(const std::string& name, Result<std::string> encoded);
+  /// A timings file: JSON that differs between two identical runs (wall-clock times). It follows
+  /// the set's rule, except that with Overwrite::kNo an existing file scantour wrote itself (see
+  /// timings_rule) is replaced, so that an identical run into the same folder goes through.
+  void add_timings(const std::string& name, std::string json);
+  /// A file the set will hold once the work is done (its bytes are not known yet): check() then
+  /// refuses a folder of that name, and with Overwrite::kNo any existing file of that name.
+  /// Adding it later replaces the expectation; an expected file never added is not written.
+  void expect(const std::string& name);
   /// A file the callback writes (for writers that want a path of their own); checked against an
   /// existing file after it is written.
   void add_writer(const std::string& name, Writer writer);
@@ -53,7 +68,8 @@ class OutputSet {
   /// The bytes of a file added as bytes (empty for a writer's).
   const std::string& bytes(const std::string& name) const;
 
-  /// Step 2 alone (for files added as bytes), without writing anything.
+  /// Step 2 alone (for files added as bytes, and the expected ones), without writing anything;
+  /// also the first failed encode added.
   Status check() const;
   /// Steps 1 to 4. The set is spent afterwards.
   Status commit();
@@ -64,10 +80,15 @@ class OutputSet {
     std::string bytes;
     Writer writer;
     Overwrite overwrite;
+    bool timings = false;   ///< add_timings: the rule is decided against the file there
+    bool expected = false;  ///< expect(): bytes not known yet
   };
+  Overwrite rule(const Entry& e) const;
+  void put(Entry e);
   std::string dir_;
   Overwrite overwrite_;
   std::vector<Entry> entries_;
+  Status error_;  ///< the first failed encode added
 };
 
 /// Moves the files a killed commit() left ready in DIR/.scantour-tmp-*/ into place (those with a
@@ -79,6 +100,12 @@ Status finish_interrupted_sets(const std::string& dir);
 /// Writes `bytes` to `path` as a set of one file (OutputSet). With Overwrite::kNo an existing
 /// file at `path` is an error (unless it already holds exactly these bytes).
 Status write_file_atomic(const std::string& path, const std::string& bytes, Overwrite overwrite);
+
+/// The rule of a timings file (OutputSet::add_timings) about to write `json` to `path`: `ow`,
+/// except that a file scantour wrote itself (a regular file up to 1 MB holding JSON of the same
+/// shape as `json`: the same keys, numbers where `json` has numbers) may be replaced. A user's
+/// own file of that name, anything else, stays unless `ow` is Overwrite::kYes.
+Overwrite timings_rule(const std::string& path, const std::string& json, Overwrite ow);
 
 /// The check write_file_atomic makes before it writes: may `bytes` go to `path`?
 Status check_target(const std::string& path, const std::string& bytes, Overwrite overwrite);
