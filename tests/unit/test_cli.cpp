@@ -184,12 +184,19 @@ TEST(Cli, PathWritesTheDriveAndFailsClearly) {
   const auto file = nlohmann::json::parse(test::read_bytes(tmp.file("p/path.json")));
   EXPECT_GT(file["poses"].size(), 10u);
   EXPECT_FALSE(test::read_bytes(tmp.file("p/path.png")).empty());
-  // Into the screen: the goal is an obstacle.
-  auto bad = run("path " + ds + "cross-room.ply --scenario " + ds +
+  // Into the screen: the goal is an obstacle. Under --json the result holds the error.
+  auto bad = run("--json path " + ds + "cross-room.ply --scenario " + ds +
                      "cross-room.scenario.yaml --from 0,-8.5,0 --to 0,-7 -o " + tmp.file("q"),
                  tmp);
   EXPECT_EQ(bad.code, 1);
-  EXPECT_NE(bad.err.find("goal_in_collision"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("scantour: error: no drive from (0, -8.5) to (0, -7): goal_in_collision"),
+            std::string::npos)
+      << bad.err;
+  const auto b = nlohmann::json::parse(bad.out);
+  EXPECT_EQ(b["status"], "goal_in_collision");
+  EXPECT_EQ(b["error"]["kind"], "invalid input");
+  EXPECT_NE(bad.err.find(b["error"]["message"].get<std::string>()), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(tmp.file("q/path.json")));  // written all the same
   EXPECT_EQ(run("path x.ply --scenario y.yaml --from 1,2 --to 3,4 -o " + tmp.file("z"), tmp).code,
             2);
 }
@@ -311,6 +318,94 @@ TEST(Cli, PlanTakesTheFiltersAndReportsProgressAndTheProofStage) {
 
 namespace scantour {
 namespace {
+
+/// Under --json a failing command prints one JSON document on stdout with an "error" object
+/// whose message stderr holds too; returns the document.
+nlohmann::json json_error(const test::Run& r) {
+  EXPECT_NE(r.err.find("scantour: error: "), std::string::npos) << r.err;
+  nlohmann::json j;
+  EXPECT_NO_THROW(j = nlohmann::json::parse(r.out)) << r.out;
+  EXPECT_TRUE(j.contains("error")) << r.out;
+  if (!j.contains("error")) return j;
+  EXPECT_TRUE(j["error"]["kind"].is_string()) << r.out;
+  const std::string message = j["error"].value("message", "");
+  EXPECT_FALSE(message.empty()) << r.out;
+  EXPECT_NE(r.err.find(message), std::string::npos) << message << "\n" << r.err;
+  return j;
+}
+
+/// One failing invocation of a command (errors found before any work; those after it: the
+/// next test and PathWritesTheDriveAndFailsClearly), with {TMP} for the test's folder.
+struct JsonErrorCase {
+  const char* name;
+  const char* args;
+  int code;
+};
+
+class CliJsonError : public ::testing::TestWithParam<JsonErrorCase> {};
+
+TEST_P(CliJsonError, IsOneJsonDocumentOnStdoutWithTheExitCodeOfTheTextRun) {
+  test::TempDir tmp;
+  std::filesystem::create_directories(tmp.file("bench"));
+  test::write_bytes(tmp.file("bench/paper_bench.json"), "mine\n");
+  test::write_bytes(tmp.file("bad.tsp"), "NAME: x\nTYPE: TSP\nDIMENSION: -3\nEOF\n");
+  std::string args = GetParam().args;
+  for (auto at = args.find("{TMP}"); at != std::string::npos; at = args.find("{TMP}"))
+    args.replace(at, 5, tmp.path());
+  for (auto at = args.find("{DS}"); at != std::string::npos; at = args.find("{DS}"))
+    args.replace(at, 4, kDs);
+  const auto text = run(args, tmp);
+  EXPECT_EQ(text.code, GetParam().code) << text.err;
+  EXPECT_NE(text.err.find("scantour: error: "), std::string::npos) << text.err;
+  EXPECT_EQ(text.out.find("\"error\""), std::string::npos) << text.out;
+  const auto json = run("--json " + args, tmp);
+  EXPECT_EQ(json.code, GetParam().code) << json.err;
+  json_error(json);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryCommand, CliJsonError,
+    ::testing::Values(JsonErrorCase{"parser", "--no-such-flag", 2},
+                      JsonErrorCase{"info", "info {TMP}/missing.pcd", 1},
+                      JsonErrorCase{"dataset", "dataset no-such-scene -o {TMP}/d", 2},
+                      JsonErrorCase{"map", "map {TMP}/missing.ply -o {TMP}/m", 1},
+                      JsonErrorCase{"path",
+                                    "path {DS}cross-room.ply --scenario {TMP}/missing.yaml "
+                                    "--from 0,-8.5,0 --to 5,-8.5 -o {TMP}/p",
+                                    1},
+                      JsonErrorCase{"solve", "solve {TMP}/bad.tsp", 1},
+                      JsonErrorCase{
+                          "plan",
+                          "plan {TMP}/missing.ply --scenario {DS}cross-room.scenario.yaml "
+                          "-o {TMP}/q",
+                          1},
+                      JsonErrorCase{"bench", "bench paper --no-histogram -o {TMP}/bench", 1},
+                      JsonErrorCase{"revisit", "revisit --states 0 -o {TMP}/r", 2}),
+    [](const ::testing::TestParamInfo<JsonErrorCase>& p) { return std::string(p.param.name); });
+
+TEST(Cli, UnderJsonAFailedPlanAndTheFailedWriteOfItsMapsAreOneJsonError) {
+  test::TempDir tmp;
+  // The cross room with its start in the crossing of the walls: the plan fails once the maps
+  // are built; they go to a folder that cannot be made (its name is a file's).
+  std::string yaml = test::read_bytes(kDs + "cross-room.scenario.yaml");
+  const std::string start = "start: {x: 0.0, y: -8.5";
+  ASSERT_NE(yaml.find(start), std::string::npos);
+  yaml.replace(yaml.find(start), start.size(), "start: {x: 0.0, y: 0.0");
+  test::write_bytes(tmp.file("wall.yaml"), yaml);
+  test::write_bytes(tmp.file("a-file"), "x");
+  const auto r = run("--json plan " + kDs + "cross-room.ply --scenario " + tmp.file("wall.yaml") +
+                         " -o " + tmp.file("a-file"),
+                     tmp);
+  EXPECT_EQ(r.code, 1) << r.err;
+  const auto j = json_error(r);
+  EXPECT_NE(j["error"].value("message", "").find("not on navigable ground"), std::string::npos);
+  ASSERT_TRUE(j["error"].contains("also")) << r.out;
+  ASSERT_EQ(j["error"]["also"].size(), 1u) << r.out;
+  const std::string also = j["error"]["also"][0].value("message", "");
+  EXPECT_NE(also.find("a-file"), std::string::npos) << also;
+  EXPECT_NE(r.err.find(also), std::string::npos) << r.err;
+  EXPECT_EQ(test::read_bytes(tmp.file("a-file")), "x");
+}
 
 TEST(Cli, BenchPaperTakesOverwriteAndKeepsAUsersFileWithoutIt) {
   test::TempDir tmp;

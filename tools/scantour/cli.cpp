@@ -4,6 +4,8 @@
 
 #include <sstream>
 
+#include "scantour/io/scenario_io.hpp"
+
 namespace scantour::cli {
 namespace {
 
@@ -13,7 +15,39 @@ std::string bound_text(double v) {
   return s.str();
 }
 
+void print_error_line(const Status& s) {
+  std::cerr << "scantour: error: " << safe_text(s.message()) << "\n";
+}
+
 }  // namespace
+
+nlohmann::json error_json(const Status& s) {
+  return {{"kind", to_string(s.code())}, {"message", safe_text(s.message())}};
+}
+
+void report_error(const GlobalOptions& g, const Status& s, const std::vector<Status>& also) {
+  if (g.json) {
+    nlohmann::json e = error_json(s);
+    if (!also.empty()) {
+      e["also"] = nlohmann::json::array();
+      for (const Status& a : also) e["also"].push_back(error_json(a));
+    }
+    std::cout << json_text(nlohmann::json{{"error", e}}, 2) << "\n";
+  }
+  for (const Status& a : also) print_error_line(a);
+  print_error_line(s);
+}
+
+void error_line(const Status& s) {
+  print_error_line(s);
+}
+
+int usage_error(const GlobalOptions& g, const Status& s, const std::string& command) {
+  report_error(g, s);
+  std::cerr << "hint: 'scantour" << (command.empty() ? "" : " ") << command
+            << " --help' lists the options and their forms\n";
+  return kExitUsage;
+}
 
 CLI::Validator finite_range(double lo, double hi) {
   const std::string range = bound_text(lo) + " to " + bound_text(hi);
@@ -97,7 +131,7 @@ void add_scan_args(CLI::App& app, ScanArgs& a, bool scenario_required,
   app.add_option("scan", a.scan, "Point cloud or OctoMap .bt file")->required();
   auto* sc = app.add_option("--scenario", a.scenario, scenario_help);
   if (scenario_required) sc->required();
-  app.add_option("-o,--output", a.out_dir, output_help)->required();
+  add_output_args(app, a.out_dir, a.overwrite, output_help);
   app.add_option("--resolution", a.resolution,
                  "Octree and grid resolution in m, 0.01 to 5 (default: the scenario's)")
       ->check(finite_range(0.01, 5.0));
@@ -105,7 +139,49 @@ void add_scan_args(CLI::App& app, ScanArgs& a, bool scenario_required,
   app.add_flag("--whole-map", a.whole_map,
                "Draw the whole map in the pictures (default: the work area, i.e. the POIs, the "
                "start and the drive, with a margin)");
-  app.add_flag("--overwrite", a.overwrite, "Replace files of the same name in the folder");
+}
+
+void add_output_args(CLI::App& app, std::string& out_dir, bool& overwrite,
+                     const std::string& output_help, bool required) {
+  auto* o = app.add_option("-o,--output", out_dir, output_help);
+  if (required) o->required();
+  app.add_flag("--overwrite", overwrite, "Replace files of the same name in the folder");
+}
+
+int read_scenario_arg(const GlobalOptions& g, const std::string& path,
+                      std::optional<Scenario>& scenario) {
+  scenario.reset();
+  if (path.empty()) return kExitOk;
+  auto sc = io::read_scenario(path);
+  if (!sc.ok()) return fail(g, sc.status());
+  scenario = std::move(sc).value();
+  return kExitOk;
+}
+
+int read_scan_inputs(const GlobalOptions& g, const ScanArgs& a, const std::string& command,
+                     ScanInputs& in) {
+  in.clean = clean_options(a.clean);
+  if (auto s = in.clean.validate(); !s.ok())
+    return usage_error(g, s.with_context("options"), command);
+  if (auto s = filters_apply(a); !s.ok()) return usage_error(g, s, command);
+  return read_scenario_arg(g, a.scenario, in.scenario);
+}
+
+int fail_after_maps(const GlobalOptions& g, const planner::MapJob* job, const ScanArgs& a,
+                    const Status& failure, int code) {
+  std::vector<Status> also;
+  if (job && job->grid) {
+    planner::PictureOptions pictures;
+    pictures.whole_map = a.whole_map;
+    if (auto s = planner::write_map_outputs(*job, a.out_dir, overwrite_rule(a.overwrite), pictures);
+        !s.ok())
+      also.push_back(s);
+    else if (!g.quiet && !g.json)
+      std::cerr << "scantour: wrote the maps to " << a.out_dir
+                << "/{occupancy.bt, navigability.pgm, navigability.yaml, map.png}\n";
+  }
+  report_error(g, failure, also);
+  return code;
 }
 
 }  // namespace scantour::cli

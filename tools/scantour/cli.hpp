@@ -5,12 +5,16 @@
 #include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "scantour/cloud/cloud.hpp"
+#include "scantour/core/scenario.hpp"
 #include "scantour/core/status.hpp"
 #include "scantour/core/text.hpp"
+#include "scantour/io/files.hpp"
+#include "scantour/planner/map_job.hpp"
 
 namespace scantour::cli {
 
@@ -21,32 +25,34 @@ struct GlobalOptions {
   bool json = false;
 };
 
-/// Prints "scantour: error: MESSAGE" on stderr (or a JSON object on stdout with --json), the
-/// message through safe_text (it may quote file names and file bytes that are not UTF-8).
-inline void report_error(const GlobalOptions& g, const Status& s) {
-  const std::string message = safe_text(s.message());
-  if (g.json) {
-    std::cout << json_text(nlohmann::json{{"error",
-                                           {{"kind", to_string(s.code())}, {"message", message}}}},
-                           2)
-              << "\n";
-  }
-  std::cerr << "scantour: error: " << message << "\n";
-}
+// Errors (docs/cli.md): every error of every command goes through these, so that each is
+// "scantour: error: MESSAGE" on stderr and, under --json, a JSON object on stdout: either
+// {"error": {"kind", "message"}} alone, or an "error" member of the command's JSON result when
+// the command prints one all the same (info, path, solve). Messages pass through safe_text
+// (they may quote file names and file bytes that are not UTF-8).
 
-/// "scantour: error: MESSAGE" on stderr only, through safe_text: for errors that a command's
-/// JSON result already reports.
-inline void error_line(const std::string& message) {
-  std::cerr << "scantour: error: " << safe_text(message) << "\n";
-}
+/// {"kind": the status code's name, "message": the message through safe_text}.
+nlohmann::json error_json(const Status& s);
 
-/// Prints the error as report_error does, then a hint on how to call `command` right; returns
-/// kExitUsage. For bad combinations of options that the parser cannot see.
-inline int usage_error(const GlobalOptions& g, const Status& s, const std::string& command) {
+/// Prints `s` on stderr, and under --json as {"error": ...} on stdout. `also`: errors that
+/// came before it and did not stop the command (a write of the maps after a failed plan);
+/// their lines come first on stderr, and under --json they are the error's "also" list.
+void report_error(const GlobalOptions& g, const Status& s, const std::vector<Status>& also = {});
+
+/// report_error, then returns `code`: `return fail(g, status);` ends a command.
+inline int fail(const GlobalOptions& g, const Status& s, int code = kExitError) {
   report_error(g, s);
-  std::cerr << "hint: 'scantour " << command << " --help' lists the options and their forms\n";
-  return kExitUsage;
+  return code;
 }
+
+/// "scantour: error: MESSAGE" on stderr only: for an error that the command's JSON result
+/// reports itself (as an "error" member made by error_json).
+void error_line(const Status& s);
+
+/// Prints the error as report_error does, then a hint on how to call `command` right (a
+/// subcommand's name; empty: scantour itself); returns kExitUsage. For what the parser refuses,
+/// and for bad combinations of options that it cannot see.
+int usage_error(const GlobalOptions& g, const Status& s, const std::string& command);
 
 /// A check for an option that takes numbers: each value must be a finite number within
 /// [lo, hi] (NaN and infinities are refused; CLI::Range lets NaN through). A usage error
@@ -87,6 +93,39 @@ Status filters_apply(const ScanArgs& a);
 /// Registers them on `app`; the scenario is required when `scenario_required`.
 void add_scan_args(CLI::App& app, ScanArgs& a, bool scenario_required,
                    const std::string& scenario_help, const std::string& output_help);
+
+/// Reads a --scenario argument: none when `path` is empty. An unreadable or invalid file is
+/// reported (fail) and its exit code returned; else kExitOk.
+int read_scenario_arg(const GlobalOptions& g, const std::string& path,
+                      std::optional<Scenario>& scenario);
+
+/// What map, plan and path check and read before their work: the cleaning options and the
+/// scenario (when given).
+struct ScanInputs {
+  cloud::CleanOptions clean;
+  std::optional<Scenario> scenario;
+};
+/// Fills `in` from `a`: bad cleaning options, and filters with an OctoMap file, are usage
+/// errors of `command` (exit 2); an unreadable scenario is an error (exit 1). The error is
+/// reported and its exit code returned; else kExitOk.
+int read_scan_inputs(const GlobalOptions& g, const ScanArgs& a, const std::string& command,
+                     ScanInputs& in);
+
+/// -o,--output DIR and --overwrite, as every command that writes a folder registers them.
+void add_output_args(CLI::App& app, std::string& out_dir, bool& overwrite,
+                     const std::string& output_help, bool required = true);
+
+/// The output rule of --overwrite.
+inline io::Overwrite overwrite_rule(bool overwrite) {
+  return overwrite ? io::Overwrite::kYes : io::Overwrite::kNo;
+}
+
+/// After map or plan failed with `failure` once the grid was built (`job` with a grid): writes
+/// the maps all the same, so that map.png shows where the vehicle can drive, says so on stderr
+/// (unless --quiet or --json), and reports `failure` (with the write's own error, if any).
+/// Returns `code`. Without a grid it only reports `failure`.
+int fail_after_maps(const GlobalOptions& g, const planner::MapJob* job, const ScanArgs& a,
+                    const Status& failure, int code);
 
 /// A subcommand registers its options on `app` and returns the function that runs it.
 using Runner = std::function<int()>;

@@ -25,10 +25,7 @@ int run(const BenchOptions& o, const GlobalOptions& g) {
   // The tables as the study goes; under --json the result document instead, at the end.
   if (!g.json) po.on_text = [](const std::string& text) { std::cout << text << std::flush; };
   auto report = planner::run_paper_bench(po);
-  if (!report.ok()) {
-    report_error(g, report.status());
-    return kExitError;
-  }
+  if (!report.ok()) return fail(g, report.status());
   if (g.json) std::cout << report->json;
   return kExitOk;
 }
@@ -42,11 +39,11 @@ Runner add_bench(CLI::App& app, const GlobalOptions& g) {
   app.add_option("--datasets", o->datasets,
                  "Folder with NAME.ply and NAME.scenario.yaml of the scenes (default: the scenes "
                  "generated in memory, as 'scantour dataset' makes them)");
-  app.add_option("-o,--output", o->out_dir, "Folder for paper_bench.json and the pictures");
+  add_output_args(app, o->out_dir, o->overwrite, "Folder for paper_bench.json and the pictures",
+                  false);
   app.add_option("--exhaustive-seconds", o->exhaustive_seconds, "Budget of each exhaustive search")
       ->check(finite_range(0.001, 86400.0));
   app.add_flag("--no-histogram", o->no_histogram, "Skip the enumeration of every valid tour");
-  app.add_flag("--overwrite", o->overwrite, "Replace files of the same name in the folder");
   return [o, &g] { return run(*o, g); };
 }
 

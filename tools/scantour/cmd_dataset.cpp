@@ -41,10 +41,7 @@ int write_all(const std::string& dir, std::vector<Out>& outs, io::Overwrite ow,
     f.size = f.bytes.size();
     set.add(f.path.substr(dir.size() + 1), std::move(f.bytes));
   }
-  if (auto s = set.commit(); !s.ok()) {
-    report_error(g, s);
-    return kExitError;
-  }
+  if (auto s = set.commit(); !s.ok()) return fail(g, s);
   return kExitOk;
 }
 
@@ -72,18 +69,13 @@ int run_district(const DatasetOptions& o, const GlobalOptions& g) {
   const double extent = std::max(d.extent.size().x(), d.extent.size().y());
   style.pixels_per_metre = std::clamp(2000.0 / extent, 0.5, 16.0);
   auto png = io::render_topdown_png(points, Vec3d::Zero(), d.scenario, style);
-  if (!png.ok()) {
-    report_error(g, png.status().with_context(base + ".png"));
-    return kExitError;
-  }
+  if (!png.ok()) return fail(g, png.status().with_context(base + ".png"));
   std::vector<Out> outs;
   outs.push_back({base + ".ply", io::encode_ply_binary(points, comment)});
   if (o.pcd) outs.push_back({base + ".pcd", io::encode_pcd_binary(points)});
   outs.push_back({base + ".scenario.yaml", io::format_scenario(d.scenario, comment)});
   outs.push_back({base + ".png", std::move(png).value()});
-  if (const int rc =
-          write_all(o.out_dir, outs, o.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo, g);
-      rc != kExitOk)
+  if (const int rc = write_all(o.out_dir, outs, overwrite_rule(o.overwrite), g); rc != kExitOk)
     return rc;
   if (g.json) {
     nlohmann::json files = nlohmann::json::array();
@@ -132,7 +124,6 @@ int run(const DatasetOptions& o, const GlobalOptions& g) {
   }
   const std::vector<Vec3f> points = synthetic::sample_surfaces(*scene);
   const std::string base = o.out_dir + "/" + scene->name;
-  const auto ow = o.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo;
   const std::string comment =
       "scantour synthetic scene " + scene->name + ", seed " + std::to_string(scene->seed);
   // A picture to check the scene by eye.
@@ -141,15 +132,13 @@ int run(const DatasetOptions& o, const GlobalOptions& g) {
                 std::to_string(scene->scenario.pois.size()) + " POIs";
   style.pixels_per_metre = scene->interior.size().x() > 30 ? 16.0 : 40.0;
   auto png = io::render_topdown_png(points, Vec3d::Zero(), scene->scenario, style);
-  if (!png.ok()) {
-    report_error(g, png.status().with_context(base + ".png"));
-    return kExitError;
-  }
+  if (!png.ok()) return fail(g, png.status().with_context(base + ".png"));
   std::vector<Out> outs = {{base + ".ply", io::encode_ply_binary(points, comment)},
                            {base + ".pcd", io::encode_pcd_binary(points)},
                            {base + ".scenario.yaml", io::format_scenario(scene->scenario, comment)},
                            {base + ".png", std::move(png).value()}};
-  if (const int rc = write_all(o.out_dir, outs, ow, g); rc != kExitOk) return rc;
+  if (const int rc = write_all(o.out_dir, outs, overwrite_rule(o.overwrite), g); rc != kExitOk)
+    return rc;
   if (g.json) {
     nlohmann::json files = nlohmann::json::array();
     for (const auto& f : outs) files.push_back({{"path", f.path}, {"bytes", f.size}});
@@ -173,10 +162,8 @@ Runner add_dataset(CLI::App& app, const GlobalOptions& g) {
                  "cross-room (the paper's scene A), nine-rooms (scene B) or district (a synthetic "
                  "city district)")
       ->required();
-  app.add_option("-o,--output", o->out_dir,
-                 "Folder to write NAME.ply, NAME.pcd, NAME.scenario.yaml, NAME.png")
-      ->required();
-  app.add_flag("--overwrite", o->overwrite, "Replace files of the same name in the folder");
+  add_output_args(app, o->out_dir, o->overwrite,
+                  "Folder to write NAME.ply, NAME.pcd, NAME.scenario.yaml, NAME.png");
   o->district_only.push_back(
       app.add_option("--blocks", o->blocks, "district: N x N blocks (1 to 30; default 4)")
           ->check(CLI::Range(1, 30)));

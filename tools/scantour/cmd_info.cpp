@@ -6,7 +6,6 @@
 
 #include "cli.hpp"
 #include "scantour/cloud/cloud.hpp"
-#include "scantour/io/scenario_io.hpp"
 
 namespace scantour::cli {
 namespace {
@@ -78,23 +77,21 @@ int run(const InfoOptions& o, const GlobalOptions& g) {
   if (!o.origin.empty()) opt.origin = Vec3d(o.origin[0], o.origin[1], o.origin[2]);
   if (auto s = opt.validate(); !s.ok()) return usage_error(g, s.with_context("options"), "info");
   std::optional<Scenario> scenario;
-  if (!o.scenario.empty()) {
-    auto sc = io::read_scenario(o.scenario);
-    if (!sc.ok()) {
-      report_error(g, sc.status());
-      return kExitError;
-    }
-    scenario = std::move(sc).value();
-  }
+  if (const int rc = read_scenario_arg(g, o.scenario, scenario); rc != kExitOk) return rc;
   int code = kExitOk;
+  Status first_error;  // under --json also the result's "error"
+  auto file_error = [&](const Status& s) {
+    error_line(s);
+    if (first_error.ok()) first_error = s;
+    code = kExitError;
+  };
   nlohmann::json all = nlohmann::json::array();
   for (const auto& path : o.files) {
     if (cloud::is_octomap_file(path)) {
       auto h = cloud::read_octomap_header(path);
       if (!h.ok()) {
-        error_line(h.status().message());
+        file_error(h.status());
         all.push_back({{"path", path}, {"error", h.status().message()}});
-        code = kExitError;
         continue;
       }
       if (g.json) {
@@ -113,19 +110,15 @@ int run(const InfoOptions& o, const GlobalOptions& g) {
     }
     auto c = cloud::load_cloud(path, opt);
     if (!c.ok()) {
-      error_line(c.status().message());
+      file_error(c.status());
       all.push_back({{"path", path}, {"error", c.status().message()}});
-      code = kExitError;
       continue;
     }
     nlohmann::json j = to_json(*c);
     if (scenario) {
       const Status s = scenario->validate_against(c->bounds, 0.5 * scenario->sensor.max_range);
       j["scenario"] = {{"path", o.scenario}, {"fits", s.ok()}, {"message", s.message()}};
-      if (!s.ok()) {
-        error_line(o.scenario + ": " + s.message());
-        code = kExitError;
-      }
+      if (!s.ok()) file_error(s.with_context(o.scenario));
     }
     if (g.json) {
       all.push_back(j);
@@ -135,7 +128,11 @@ int run(const InfoOptions& o, const GlobalOptions& g) {
         std::cout << "  scenario: " << o.scenario << " fits this scan\n";
     }
   }
-  if (g.json) std::cout << json_text(nlohmann::json{{"files", all}}, 2) << "\n";
+  if (g.json) {
+    nlohmann::json j = {{"files", all}};
+    if (!first_error.ok()) j["error"] = error_json(first_error);
+    std::cout << json_text(j, 2) << "\n";
+  }
   return code;
 }
 

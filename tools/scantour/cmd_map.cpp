@@ -5,7 +5,6 @@
 
 #include "cli.hpp"
 #include "scantour/core/text.hpp"
-#include "scantour/io/scenario_io.hpp"
 #include "scantour/planner/map_job.hpp"
 
 namespace scantour::cli {
@@ -19,20 +18,10 @@ struct MapOptions : ScanArgs {
 };
 
 int run(const MapOptions& o, const GlobalOptions& g) {
+  ScanInputs in;
+  if (const int rc = read_scan_inputs(g, o, "map", in); rc != kExitOk) return rc;
   planner::MapJobOptions opt;
-  opt.clean = clean_options(o.clean);
-  if (auto s = opt.clean.validate(); !s.ok())
-    return usage_error(g, s.with_context("options"), "map");
-  if (auto s = filters_apply(o); !s.ok()) return usage_error(g, s, "map");
-  std::optional<Scenario> scenario;
-  if (!o.scenario.empty()) {
-    auto sc = io::read_scenario(o.scenario);
-    if (!sc.ok()) {
-      report_error(g, sc.status());
-      return kExitError;
-    }
-    scenario = std::move(sc).value();
-  }
+  opt.clean = in.clean;
   if (o.fill_radius >= 0.0) opt.fill_radius = o.fill_radius;
   if (o.resolution > 0) opt.resolution = o.resolution;
   if (!o.ray_origin.empty())
@@ -40,31 +29,18 @@ int run(const MapOptions& o, const GlobalOptions& g) {
   opt.geometry = o.geometry == "boxes" ? visibility::EmbreeGeometry::kUserBoxes
                                        : visibility::EmbreeGeometry::kExposedQuads;
   opt.threads = o.threads;
-  auto run = planner::run_map_job_partial(o.scan, scenario, opt);
-  const auto ow = o.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo;
+  auto run = planner::run_map_job_partial(o.scan, in.scenario, opt);
+  // When the grid was built, the maps are written all the same, so that the user can see where
+  // the vehicle can drive (and pick a start there).
+  if (!run.status.ok())
+    return fail_after_maps(g, run.job ? &*run.job : nullptr, o, run.status, kExitError);
+  auto job = &*run.job;
   planner::PictureOptions pictures;
   pictures.whole_map = o.whole_map;
-  if (!run.status.ok()) {
-    // The grid was built: write the maps all the same, so that the user can see where the
-    // vehicle can drive (and pick a start there).
-    if (run.job && run.job->grid) {
-      if (auto s = planner::write_map_outputs(*run.job, o.out_dir, ow, pictures); s.ok()) {
-        if (!g.quiet && !g.json)
-          std::cerr << "scantour: wrote the maps to " << o.out_dir
-                    << "/{occupancy.bt, navigability.pgm, navigability.yaml, map.png}\n";
-      } else {
-        report_error(g, s);
-      }
-    }
-    report_error(g, run.status);
-    return kExitError;
-  }
-  auto job = &*run.job;
   const auto t_write = std::chrono::steady_clock::now();
-  if (auto s = planner::write_map_outputs(*job, o.out_dir, ow, pictures); !s.ok()) {
-    report_error(g, s);
-    return kExitError;
-  }
+  if (auto s = planner::write_map_outputs(*job, o.out_dir, overwrite_rule(o.overwrite), pictures);
+      !s.ok())
+    return fail(g, s);
   const double write_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_write).count();
   const auto& grid = *job->grid;

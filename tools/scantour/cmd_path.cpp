@@ -1,11 +1,11 @@
 // scantour path SCAN --scenario S --from x,y,yaw --to x,y[,yaw] -o DIR: one drive.
 
 #include <iomanip>
+#include <sstream>
 
 #include "cli.hpp"
 #include "scantour/core/text.hpp"
 #include "scantour/io/files.hpp"
-#include "scantour/io/scenario_io.hpp"
 #include "scantour/motion/hybrid_astar.hpp"
 #include "scantour/planner/map_job.hpp"
 
@@ -20,32 +20,30 @@ struct PathOptions : ScanArgs {
 int run(const PathOptions& o, const GlobalOptions& g) {
   if (o.to.size() != 2 && o.to.size() != 3)
     return usage_error(g, Status::Invalid("--to takes x,y or x,y,yaw"), "path");
+  ScanInputs in;
+  if (const int rc = read_scan_inputs(g, o, "path", in); rc != kExitOk) return rc;
+  const Scenario& sc = *in.scenario;  // required by the parser
   planner::MapJobOptions mo;
-  mo.clean = clean_options(o.clean);
-  if (auto s = mo.clean.validate(); !s.ok())
-    return usage_error(g, s.with_context("options"), "path");
-  if (auto s = filters_apply(o); !s.ok()) return usage_error(g, s, "path");
-  auto sc = io::read_scenario(o.scenario);
-  if (!sc.ok()) {
-    report_error(g, sc.status());
-    return kExitError;
-  }
+  mo.clean = in.clean;
   mo.viewpoints = false;
   if (o.resolution > 0) mo.resolution = o.resolution;
-  auto job = planner::run_map_job(o.scan, *sc, mo);
-  if (!job.ok()) {
-    report_error(g, job.status());
-    return kExitError;
-  }
+  auto job = planner::run_map_job(o.scan, sc, mo);
+  if (!job.ok()) return fail(g, job.status());
   const Vec3d& origin = job->origin;
   ArcQuery q;
   // Headings as given, wrapped to (-pi, pi] (the parser refused non-finite numbers).
   q.from = {o.from[0] - origin.x(), o.from[1] - origin.y(), wrap_angle(o.from[2])};
   q.to = Vec2d(o.to[0] - origin.x(), o.to[1] - origin.y());
   if (o.to.size() == 3) q.to_yaw = wrap_angle(o.to[2]);
-  const motion::HybridAStar planner(*job->grid, sc->vehicle);
+  const motion::HybridAStar planner(*job->grid, sc.vehicle);
   const ArcResult r = planner.plan(q, StopCondition::after_seconds(o.time_limit));
 
+  // No drive: an error, reported with the result (the files are written all the same).
+  std::ostringstream why;
+  if (!r.found())
+    why << "no drive from (" << o.from[0] << ", " << o.from[1] << ") to (" << o.to[0] << ", "
+        << o.to[1] << "): " << to_string(r.status) << ": " << r.message;
+  const Status no_drive = r.found() ? Status::Ok() : Status::Invalid(why.str());
   nlohmann::json poses = nlohmann::json::array();
   for (const auto& p : r.path)
     poses.push_back(
@@ -72,23 +70,15 @@ int run(const PathOptions& o, const GlobalOptions& g) {
       drawing.view->max = drawing.view->max.cwiseMax(p + Vec2d(4, 4));
     }
   drawing.subtitle = std::string("drive: ") + to_string(r.status);
-  auto png = io::render_map_png(drawing);
-  if (!png.ok()) {
-    report_error(g, png.status());
-    return kExitError;
-  }
-  const auto ow = o.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo;
   const std::string json_path = o.out_dir + "/path.json", png_path = o.out_dir + "/path.png";
-  io::OutputSet out(o.out_dir, ow);  // all or nothing
+  io::OutputSet out(o.out_dir, overwrite_rule(o.overwrite));  // all or nothing
   out.add("path.json", json_text(j, 2) + "\n");
-  out.add("path.png", std::move(png).value());
-  if (const Status st = out.commit(); !st.ok()) {
-    report_error(g, st);
-    return kExitError;
-  }
+  out.add("path.png", io::render_map_png(drawing));
+  if (const Status st = out.commit(); !st.ok()) return fail(g, st);
   if (g.json) {
     nlohmann::json brief = j;
     brief.erase("poses");
+    if (!no_drive.ok()) brief["error"] = error_json(no_drive);
     std::cout << json_text(brief, 2) << "\n";
   } else if (!g.quiet) {
     std::cout << std::fixed << std::setprecision(2) << to_string(r.status) << ": " << r.length
@@ -96,10 +86,8 @@ int run(const PathOptions& o, const GlobalOptions& g) {
               << r.expansions << " expansions in " << std::setprecision(1) << r.seconds * 1e3
               << " ms\nwrote " << json_path << ", " << png_path << "\n";
   }
-  if (!r.found()) {
-    std::cerr << "scantour: error: no drive from (" << o.from[0] << ", " << o.from[1] << ") to ("
-              << o.to[0] << ", " << o.to[1] << "): " << to_string(r.status) << ": " << r.message
-              << "\n";
+  if (!no_drive.ok()) {
+    error_line(no_drive);  // under --json the result above holds it
     return kExitError;
   }
   return kExitOk;

@@ -6,7 +6,6 @@
 #include <sstream>
 
 #include "cli.hpp"
-#include "scantour/io/scenario_io.hpp"
 #include "scantour/planner/planner.hpp"
 
 namespace scantour::cli {
@@ -30,16 +29,11 @@ std::string fixed2(double x) {
 }
 
 int run(const PlanOptions& o, const GlobalOptions& g) {
+  ScanInputs in;
+  if (const int rc = read_scan_inputs(g, o, "plan", in); rc != kExitOk) return rc;
+  const Scenario& sc = *in.scenario;  // required by the parser
   PlannerOptions po;
-  po.clean = clean_options(o.clean);
-  if (auto s = po.clean.validate(); !s.ok())
-    return usage_error(g, s.with_context("options"), "plan");
-  if (auto s = filters_apply(o); !s.ok()) return usage_error(g, s, "plan");
-  auto sc = io::read_scenario(o.scenario);
-  if (!sc.ok()) {
-    report_error(g, sc.status());
-    return kExitError;
-  }
+  po.clean = in.clean;
   po.method = o.method == "paper" ? PlannerOptions::Method::kPaper : PlannerOptions::Method::kOurs;
   po.seed = o.seed;
   po.threads = o.threads;
@@ -51,7 +45,7 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
   if (o.observe == "drive") po.observe = ObserveMode::kDrive;
   if (o.observe == "stops") po.observe = ObserveMode::kStops;
   if (o.resolution > 0) po.resolution = o.resolution;
-  Planner planner(*sc, po);
+  Planner planner(sc, po);
   if (!g.quiet && !g.json) {
     planner.set_progress_report([](const ProgressReport& r) {
       const auto filled = static_cast<std::size_t>(std::clamp(r.fraction, 0.0, 1.0) * 20);
@@ -75,31 +69,20 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
       return true;
     });
   }
-  const auto ow = o.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo;
   planner::PictureOptions pictures;
   pictures.whole_map = o.whole_map;
   auto plan = planner.plan(o.scan);
   if (!plan.ok()) {
     if (!g.quiet && !g.json) std::cerr << "\n";
-    // When the maps were built (the start is off navigable ground, say), write them all the
-    // same: map.png shows where the vehicle can drive.
-    if (const auto* job = planner.job(); job && job->grid) {
-      if (auto s = planner::write_map_outputs(*job, o.out_dir, ow, pictures); s.ok()) {
-        if (!g.quiet && !g.json)
-          std::cerr << "scantour: wrote the maps to " << o.out_dir
-                    << "/{occupancy.bt, navigability.pgm, navigability.yaml, map.png}\n";
-      } else {
-        report_error(g, s);
-      }
-    }
-    report_error(g, plan.status());
-    // The time limit ran out in the map stage: the maps (when built) are the partial result.
-    return planner.out_of_time().empty() ? kExitError : kExitPartial;
+    // When the maps were built (the start is off navigable ground, say), they are written all
+    // the same: map.png shows where the vehicle can drive. The time limit ran out in the map
+    // stage: the maps (when built) are the partial result.
+    return fail_after_maps(g, planner.job(), o, plan.status(),
+                           planner.out_of_time().empty() ? kExitError : kExitPartial);
   }
-  if (auto s = write_plan(*plan, *planner.job(), o.out_dir, ow, pictures); !s.ok()) {
-    report_error(g, s);
-    return kExitError;
-  }
+  if (auto s = write_plan(*plan, *planner.job(), o.out_dir, overwrite_rule(o.overwrite), pictures);
+      !s.ok())
+    return fail(g, s);
   const Plan& p = *plan;
   if (g.json) {
     std::cout << json_text(

@@ -45,10 +45,7 @@ int run(const RevisitOptions& o, const GlobalOptions& g) {
     if (!g.quiet) std::cerr << "scantour revisit: " << m << "\n";
   };
   auto rep = planner::run_revisit_study(po, progress);
-  if (!rep.ok()) {
-    report_error(g, rep.status());
-    return kExitError;
-  }
+  if (!rep.ok()) return fail(g, rep.status());
   if (g.json) {
     std::cout << rep->summary_json;
   } else if (!g.quiet) {
@@ -109,9 +106,8 @@ Runner add_revisit(CLI::App& app, const GlobalOptions& g) {
                "Associate by the true landmark identity instead of gating");
   app.add_flag("--no-controls", o->no_controls,
                "Skip the Euclidean-order and random-order controls");
-  app.add_option("-o,--output", o->out_dir, "Folder for the tables, series, pictures, summary.json")
-      ->required();
-  app.add_flag("--overwrite", o->overwrite, "Replace files of the same name in the folder");
+  add_output_args(app, o->out_dir, o->overwrite,
+                  "Folder for the tables, series, pictures, summary.json");
   return [o, &g] { return run(*o, g); };
 }
 

@@ -103,10 +103,7 @@ int run(const SolveOptions& o, const GlobalOptions& g) {
   const auto stop = StopCondition::after_seconds(
       std::max(0.2 * o.time_limit, o.time_limit - process_age() - margin));
   auto inst = io::read_instance(o.file);
-  if (!inst.ok()) {
-    report_error(g, inst.status());
-    return kExitError;
-  }
+  if (!inst.ok()) return fail(g, inst.status());
   auto oracle = std::make_unique<tour::MatrixOracle>(inst->cost, inst->positions);
   tour::CoverageProblem p{inst->visibility, oracle.get()};
   if (inst->kind == "gtsp") p.start_alternatives = inst->start_choices;
@@ -176,28 +173,30 @@ int run(const SolveOptions& o, const GlobalOptions& g) {
   std::vector<int> ids = {inst->file_ids[0]};
   for (int v : t.nodes) ids.push_back(inst->file_ids[static_cast<std::size_t>(v)]);
   const bool has_bound = t.feasible() && !t.bound_method.empty() && t.bound_method != "none";
+  const Status no_tour =
+      t.feasible() ? Status::Ok() : Status::Invalid(o.file + ": no tour: " + t.message);
   if (g.json) {
     using nlohmann::json;
-    std::cout << json_text(json{{"file", o.file},
-                                {"name", inst->name},
-                                {"kind", inst->kind},
-                                {"method", o.method},
-                                {"status", tour::to_string(t.status)},
-                                {"complete", t.complete()},
-                                {"cost", t.feasible() ? json(t.cost) : json()},
-                                {"bound", has_bound ? json(t.bound) : json()},
-                                {"gap", has_bound ? json(t.gap()) : json()},
-                                {"bound_method", has_bound ? json(t.bound_method) : json()},
-                                {"tour", ids},
-                                {"stops", t.nodes.size()},
-                                {"iterations", t.iterations},
-                                {"seconds", secs},
-                                {"time_limit", o.time_limit},
-                                {"seed", o.seed},
-                                {"unobserved", t.unobserved.size()},
-                                {"message", t.message}},
-                           2)
-              << "\n";
+    json j{{"file", o.file},
+           {"name", inst->name},
+           {"kind", inst->kind},
+           {"method", o.method},
+           {"status", tour::to_string(t.status)},
+           {"complete", t.complete()},
+           {"cost", t.feasible() ? json(t.cost) : json()},
+           {"bound", has_bound ? json(t.bound) : json()},
+           {"gap", has_bound ? json(t.gap()) : json()},
+           {"bound_method", has_bound ? json(t.bound_method) : json()},
+           {"tour", ids},
+           {"stops", t.nodes.size()},
+           {"iterations", t.iterations},
+           {"seconds", secs},
+           {"time_limit", o.time_limit},
+           {"seed", o.seed},
+           {"unobserved", t.unobserved.size()},
+           {"message", t.message}};
+    if (!no_tour.ok()) j["error"] = error_json(no_tour);
+    std::cout << json_text(j, 2) << "\n";
   } else if (!g.quiet) {
     std::cout << inst->name << " (" << inst->kind << ", " << p.num_nodes() + 1 << " nodes, "
               << p.visibility.num_pois() << " POIs), " << o.method << ": "
@@ -212,9 +211,8 @@ int run(const SolveOptions& o, const GlobalOptions& g) {
     std::cout << " " << ids.front() << "\n";
     if (!t.message.empty()) std::cout << "note: " << t.message << "\n";
   }
-  if (!t.feasible()) {
-    // With --json the result above already says so; the message goes to stderr only.
-    error_line(o.file + ": no tour: " + t.message);
+  if (!no_tour.ok()) {
+    error_line(no_tour);  // under --json the result above holds it
     return kExitError;
   }
   return t.unobserved.empty() ? kExitOk : kExitPartial;

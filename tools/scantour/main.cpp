@@ -43,12 +43,10 @@ int scantour_main(int argc, char** argv, GlobalOptions& g) {
     return app.exit(e);  // --help, --version
   } catch (const CLI::ParseError& e) {
     // Our own form: the error with the prefix, then where to look.
-    std::string command = "scantour";
+    std::string command;
     for (auto& [sub, run] : runners)
-      if (sub->count() > 0) command += " " + sub->get_name();
-    report_error(g, scantour::Status::Invalid(e.what()));
-    std::cerr << "hint: '" << command << " --help' lists the options and their forms\n";
-    return kExitUsage;
+      if (sub->count() > 0) command += (command.empty() ? "" : " ") + sub->get_name();
+    return usage_error(g, scantour::Status::Invalid(e.what()), command);
   }
   for (auto& [sub, run] : runners)
     if (sub->parsed()) return run();
