@@ -31,10 +31,17 @@ struct Node {
 Status HybridAStarOptions::validate() const {
   if (heading_bins < 8 || heading_bins > 720)
     return Status::Invalid("hybrid A*: heading_bins must be 8 to 720");
-  if (!(reverse_factor >= 1.0) || !(steer_factor >= 1.0) || !(gear_change_cost >= 0.0))
-    return Status::Invalid("hybrid A*: penalty factors must be >= 1 and the gear change cost >= 0");
-  if (!(step >= 0.0) || !(sample_step >= 0.0))
-    return Status::Invalid("hybrid A*: steps must be >= 0");
+  if (!(reverse_factor >= 1.0) || !std::isfinite(reverse_factor))
+    return Status::Invalid("hybrid A*: reverse_factor must be >= 1");
+  if (!(steer_factor >= 1.0) || !std::isfinite(steer_factor))
+    return Status::Invalid("hybrid A*: steer_factor must be >= 1");
+  if (!(gear_change_cost >= 0.0) || !std::isfinite(gear_change_cost))
+    return Status::Invalid("hybrid A*: gear_change_cost must be >= 0");
+  if (!(step >= 0.0) || !std::isfinite(step))
+    return Status::Invalid("hybrid A*: step must be >= 0 (0: from the cell size)");
+  if (!(sample_step >= 0.0) || !std::isfinite(sample_step))
+    return Status::Invalid("hybrid A*: sample_step must be >= 0 (0: one cell)");
+  if (!(analytic_near >= 0.0)) return Status::Invalid("hybrid A*: analytic_near must be >= 0");
   if (analytic_every < 1) return Status::Invalid("hybrid A*: analytic_every must be >= 1");
   if (!(heuristic_weight >= 1.0 && heuristic_weight <= 10.0))
     return Status::Invalid("hybrid A*: heuristic_weight must be within [1, 10]");

@@ -121,9 +121,14 @@ bool voxel_centres(std::span<const Vec3f> points, double res) {
 bool spent(const MapJobOptions& opt) {
   return opt.stop && opt.stop->expired();
 }
-MapJobRun out_of_time(std::optional<MapJob> job, std::string source, const char* step) {
+MapJobRun out_of_time(std::optional<MapJob> job, std::string source, const char* step,
+                      const MapJobOptions& opt) {
   MapJobRun r;
   r.job = std::move(job);
+  if (opt.stop && opt.stop->cancelled()) {
+    r.status = Status::Cancelled(source + ": cancelled before the " + step + " step");
+    return r;
+  }
   r.out_of_time = step;
   r.status = Status::Invalid(source + ": the time limit ran out before the " + step +
                              " step; nothing was planned");
@@ -133,7 +138,7 @@ MapJobRun out_of_time(std::optional<MapJob> job, std::string source, const char*
 /// From the occupancy map on: navigability, the start check and the viewpoints.
 MapJobRun finish_job(MapJob job, const MapJobOptions& opt) {
   const std::string& scan = job.source;
-  if (spent(opt)) return out_of_time(std::nullopt, scan, "navigability");
+  if (spent(opt)) return out_of_time(std::nullopt, scan, "navigability", opt);
   if (job.has_scenario) {
     Box3d scan_bounds = job.map->occupied_bounds();
     scan_bounds.min += job.origin;
@@ -181,7 +186,7 @@ MapJobRun finish_job(MapJob job, const MapJobOptions& opt) {
 
   if (spent(opt)) {
     std::string source = scan;  // before the job moves
-    return out_of_time(std::move(job), std::move(source), "visibility");
+    return out_of_time(std::move(job), std::move(source), "visibility", opt);
   }
   if (opt.on_step) opt.on_step("visibility");
   auto t3 = std::chrono::steady_clock::now();
@@ -199,7 +204,7 @@ MapJobRun finish_job(MapJob job, const MapJobOptions& opt) {
   vo.message_origin = job.origin;
   if (spent(opt)) {
     std::string source = scan;  // before the job moves
-    return out_of_time(std::move(job), std::move(source), "viewpoints");
+    return out_of_time(std::move(job), std::move(source), "viewpoints", opt);
   }
   auto t4 = std::chrono::steady_clock::now();
   auto vs = visibility::compute_viewpoints(*job.grid, *job.map, **occ, pois, start, vo);
@@ -220,6 +225,20 @@ MapJobRun finish_job(MapJob job, const MapJobOptions& opt) {
 
 }  // namespace
 
+Status MapJobOptions::validate() const {
+  if (resolution && (!(*resolution > 0.0) || !std::isfinite(*resolution)))
+    return Status::Invalid("map job: resolution must be > 0 and finite");
+  if (fill_radius && (!(*fill_radius >= 0.0) || !std::isfinite(*fill_radius)))
+    return Status::Invalid("map job: fill_radius must be >= 0 and finite");
+  if (ray_origin && !ray_origin->allFinite())
+    return Status::Invalid("map job: ray_origin must be finite");
+  if (threads < 1 || threads > 256) return Status::Invalid("map job: threads must be 1 to 256");
+  if (stride < 1) return Status::Invalid("map job: stride must be >= 1");
+  if (max_grid_cells < 1) return Status::Invalid("map job: max_grid_cells must be >= 1");
+  if (auto s = clean.validate(); !s.ok()) return s.with_context("map job: clean");
+  return Status::Ok();
+}
+
 MapJobRun run_map_job_partial(const std::string& scan, const std::optional<Scenario>& scenario,
                               const MapJobOptions& opt) {
   if (auto s = check_input_file(scan, "scan (point cloud or OctoMap .bt)"); !s.ok()) return fail(s);
@@ -233,18 +252,26 @@ MapJobRun run_map_job_partial(const std::string& scan, const std::optional<Scena
     if (run.job) run.job->times.load = load;
     return run;
   }
+  if (opt.on_step) opt.on_step("octree");
+  auto t1 = std::chrono::steady_clock::now();
+  auto m = density::OccupancyMap::read_bt(
+      scan, {scenario ? scenario->map.max_voxels : Scenario().map.max_voxels});
+  if (!m.ok()) return fail(m.status());
+  const double octree = seconds_since(t1);
+  auto run = run_map_job_partial(std::move(m).value(), scan, scenario, opt);
+  if (run.job) run.job->times.octree = octree;
+  return run;
+}
+
+MapJobRun run_map_job_partial(density::OccupancyMap map, std::string source,
+                              const std::optional<Scenario>& scenario, const MapJobOptions& opt) {
   MapJob job;
-  job.source = scan;
+  job.source = std::move(source);
   if (scenario) {
     job.scenario = *scenario;
     job.has_scenario = true;
   }
-  if (opt.on_step) opt.on_step("octree");
-  auto t1 = std::chrono::steady_clock::now();
-  auto m = density::OccupancyMap::read_bt(scan, {job.scenario.map.max_voxels});
-  if (!m.ok()) return fail(m.status());
-  job.times.octree = seconds_since(t1);
-  job.map.emplace(std::move(m).value());
+  job.map.emplace(std::move(map));
   return finish_job(std::move(job), opt);
 }
 
@@ -275,7 +302,7 @@ MapJobRun run_map_job_partial(cloud::PointCloud cloud, const std::optional<Scena
       return fail(Status::Invalid(job.source + msg));
     }
   }
-  if (spent(opt)) return out_of_time(std::nullopt, job.source, "octree");
+  if (spent(opt)) return out_of_time(std::nullopt, job.source, "octree", opt);
   if (opt.on_step) opt.on_step("octree");
   auto t1 = std::chrono::steady_clock::now();
   auto m = opt.ray_origin ? density::OccupancyMap::from_rays(

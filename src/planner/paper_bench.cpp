@@ -143,13 +143,14 @@ Status run_paper_bench(const PaperBenchOptions& opt) {
     Planner truth(*sc, po);
     auto p_truth0 = plan_on(truth);
     if (!p_truth0.ok()) return p_truth0.status();
-    tour::CoverageProblem& prob = *truth.problem();
     t0 = std::chrono::steady_clock::now();
     // From scratch (no incumbent): ours ends with a branch and bound of its own, so the ground
     // truth must not lean on its tour.
     tour::ExhaustiveOptions bnb;
-    const tour::Tour best =
-        tour::exhaustive(prob, bnb, StopCondition::after_seconds(opt.exhaustive_seconds));
+    auto best_run =
+        truth.exhaustive_tour(bnb, StopCondition::after_seconds(opt.exhaustive_seconds));
+    if (!best_run.ok()) return best_run.status();
+    const tour::Tour best = std::move(best_run).value();
     const double s_truth = since(t0);
     std::vector<double> all;
     std::size_t all_count = 0;
@@ -158,12 +159,14 @@ Status run_paper_bench(const PaperBenchOptions& opt) {
       tour::ExhaustiveOptions eo;
       eo.branch_and_bound = false;
       eo.on_tour = [&](double cost, const std::vector<int>&) { all.push_back(cost); };
-      const tour::Tour full =
-          tour::exhaustive(prob, eo, StopCondition::after_seconds(opt.histogram_seconds));
-      all_count = full.tours_checked;
-      all_done = full.status == tour::TourStatus::kOptimal;
+      auto full = truth.exhaustive_tour(eo, StopCondition::after_seconds(opt.histogram_seconds));
+      if (!full.ok()) return full.status();
+      all_count = full->tours_checked;
+      all_done = full->status == tour::TourStatus::kOptimal;
     }
-    const tour::Tour best_eval = tour::evaluate(prob, best.nodes);
+    auto best_evaluated = truth.evaluate_tour(best.nodes);
+    if (!best_evaluated.ok()) return best_evaluated.status();
+    const tour::Tour& best_eval = *best_evaluated;
     std::printf(
         "%-11s | %7.2f m, %d stops | %7.2f m, %d stops | %7.2f m, %zu stops%s | %6.2f / %6.2f, %d "
         "stops\n",
@@ -175,7 +178,7 @@ Status run_paper_bench(const PaperBenchOptions& opt) {
         "%-11s   ours before its proof stage (local search alone): cost %.2f, %+.2f%% "
         "against the optimum's %.2f; the proof %s\n",
         "", p_ours->local_search_cost, 100.0 * (p_ours->local_search_cost / best.cost - 1.0),
-        best.cost, p_ours->proved ? "proved its tour optimal" : "did not finish");
+        best.cost, p_ours->proof.proved() ? "proved its tour optimal" : "did not finish");
     char row[400];
     std::snprintf(row, sizeof row,
                   "%-11s | ours %6.2f s | paper's method %6.2f s | exhaustive %7.2f s (%zu tours "
@@ -194,8 +197,8 @@ Status run_paper_bench(const PaperBenchOptions& opt) {
                                {"seconds", s_ours},
                                {"arcs_planned", p_ours->arcs_planned},
                                {"local_search_cost", p_ours->local_search_cost},
-                               {"proved_optimal", p_ours->proved},
-                               {"proof_tours_checked", p_ours->proof_tours_checked}}},
+                               {"proved_optimal", p_ours->proof.proved()},
+                               {"proof_tours_checked", p_ours->proof.tours_checked}}},
                              {"paper_method",
                               {{"length", p_paper->length},
                                {"cost", p_paper->cost},
@@ -220,19 +223,10 @@ Status run_paper_bench(const PaperBenchOptions& opt) {
                                {"minutes_truth", pr.minutes_truth}}}});
     if (!opt.out_dir.empty()) {
       auto png_ours = map_picture(*ours.job(), p_ours->drive);
-      std::vector<PathPose> best_drive;
-      {  // the exhaustive optimum's drive, from its own cache
-        int at = 0;
-        double yaw = sc->start.yaw;
-        std::vector<int> seq = best.nodes;
-        seq.push_back(0);
-        for (int to : seq) {
-          const auto arc = truth.oracle()->full_arc(at, yaw, to);
-          for (const auto& p : arc->path) best_drive.push_back(p);
-          at = to;
-          yaw = arc->arrival.yaw;
-        }
-      }
+      // The exhaustive optimum's drive, from its own cache.
+      auto best_drive_run = truth.tour_drive(best.nodes);
+      if (!best_drive_run.ok()) return best_drive_run.status();
+      const std::vector<PathPose>& best_drive = *best_drive_run;
       auto png_best = map_picture(*truth.job(), best_drive);
       if (png_ours.ok())
         (void)io::write_file_atomic(opt.out_dir + "/" + scene + "-ours.png", *png_ours, ow);

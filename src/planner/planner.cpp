@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <optional>
+#include <ostream>
 #include <sstream>
 #include <unordered_map>
 
@@ -19,7 +20,7 @@
 #include "scantour/visibility/drive_observation.hpp"
 #include "timings_file.hpp"
 
-namespace scantour {
+namespace scantour::planner {
 namespace {
 
 double since(std::chrono::steady_clock::time_point t0) {
@@ -96,20 +97,126 @@ std::string plan_gpx(const Plan& plan, const std::string& name, const std::vecto
 
 }  // namespace
 
+const char* to_string(Method m) {
+  switch (m) {
+    case Method::kPaper:
+      return "paper";
+    case Method::kOurs:
+      return "ours";
+  }
+  return "?";
+}
+
+std::ostream& operator<<(std::ostream& os, Method m) {
+  return os << to_string(m);
+}
+
+const char* to_string(UnobservedReason r) {
+  switch (r) {
+    case UnobservedReason::kInsideObstacle:
+      return "inside_obstacle";
+    case UnobservedReason::kOutOfRange:
+      return "out_of_range";
+    case UnobservedReason::kNotReachable:
+      return "not_reachable";
+    case UnobservedReason::kOccluded:
+      return "occluded";
+    case UnobservedReason::kNoStandingRoom:
+      return "no_standing_room";
+    case UnobservedReason::kNoDrive:
+      return "no_drive";
+    case UnobservedReason::kTimeLimit:
+      return "time_limit";
+  }
+  return "?";
+}
+
+std::ostream& operator<<(std::ostream& os, UnobservedReason r) {
+  return os << to_string(r);
+}
+
+UnobservedReason to_reason(visibility::Unobservable u) {
+  switch (u) {
+    case visibility::Unobservable::kInsideObstacle:
+      return UnobservedReason::kInsideObstacle;
+    case visibility::Unobservable::kOutOfRange:
+      return UnobservedReason::kOutOfRange;
+    case visibility::Unobservable::kNotReachable:
+      return UnobservedReason::kNotReachable;
+    case visibility::Unobservable::kOccluded:
+      return UnobservedReason::kOccluded;
+    case visibility::Unobservable::kNoStandingRoom:
+      return UnobservedReason::kNoStandingRoom;
+  }
+  return UnobservedReason::kNotReachable;
+}
+
+PlanSummary Plan::summary() const {
+  PlanSummary s;
+  s.complete = complete();
+  s.method = method;
+  s.tour_status = tour_status;
+  s.proved = proof.proved();
+  s.stops = stops.size();
+  s.length = length;
+  s.cost = cost;
+  s.bound = bound;
+  s.gap = gap;
+  s.pois = pois;
+  s.unobserved = unobserved.size();
+  s.arcs_planned = arcs_planned;
+  s.seconds = seconds.total;
+  s.time_limit_hit = time_limit_hit;
+  return s;
+}
+
+std::string PlanSummary::brief_report() const {
+  std::ostringstream r;
+  r << std::fixed << std::setprecision(2) << (complete ? "complete" : "partial") << " plan ("
+    << method << "): " << stops << (stops == 1 ? " stop, " : " stops, ") << length << " m, cost "
+    << cost << ", tour " << tour::to_string(tour_status) << (proved ? " (proved)" : "") << ", gap "
+    << 100.0 * gap << "%, " << pois - std::min(pois, unobserved) << "/" << pois
+    << " POIs observed, " << arcs_planned << " arcs, " << seconds << " s";
+  if (!time_limit_hit.empty()) r << ", time limit hit in " << time_limit_hit;
+  return r.str();
+}
+
+MapJobOptions PlannerOptions::map_job_options() const {
+  MapJobOptions mo;
+  mo.resolution = resolution;
+  mo.threads = threads;
+  mo.clean = clean;
+  return mo;
+}
+
 Status PlannerOptions::validate() const {
   if (threads < 1 || threads > 256) return Status::Invalid("planner: threads must be 1 to 256");
+  if (arc_expansions < 1) return Status::Invalid("planner: arc_expansions must be >= 1");
   if (!(arc_seconds > 0.0) || !std::isfinite(arc_seconds))
     return Status::Invalid("planner: arc_seconds must be > 0");
   if (!std::isfinite(turn_weight)) return Status::Invalid("planner: turn_weight must be finite");
   if (!(tour_seconds > 0.0) || !std::isfinite(tour_seconds))
     return Status::Invalid("planner: tour_seconds must be > 0");
   if (prove_max_nodes < 0) return Status::Invalid("planner: prove_max_nodes must be >= 0");
+  if (prove_seconds && (!(*prove_seconds > 0.0) || !std::isfinite(*prove_seconds)))
+    return Status::Invalid("planner: prove_seconds must be > 0 and finite");
   if (time_limit && (!(*time_limit > 0.0) || !std::isfinite(*time_limit)))
     return Status::Invalid("planner: time_limit must be > 0 and finite");
   if (resolution && (!(*resolution > 0.0) || !std::isfinite(*resolution)))
     return Status::Invalid("planner: resolution must be > 0");
+  if (!(pass_by_spacing >= 0.0) || !std::isfinite(pass_by_spacing))
+    return Status::Invalid("planner: pass_by_spacing must be >= 0 (0: a third of the range)");
   if (auto st = smoothing.validate(); !st.ok()) return st.with_context("planner");
   if (auto s = clean.validate(); !s.ok()) return s.with_context("planner: clean");
+  if (auto s = hybrid_astar.validate(); !s.ok()) return s.with_context("planner");
+  if (auto s = map_job_options().validate(); !s.ok()) return s.with_context("planner");
+  tour::SearchOptions so;  // as plan() makes it (turn_weight < 0: the vehicle's)
+  so.threads = threads;
+  so.turn_weight = std::max(0.0, turn_weight);
+  if (auto s = so.validate(); !s.ok()) return s.with_context("planner");
+  tour::ExhaustiveOptions eo;  // as the proof makes it
+  eo.max_new_arcs = prove_arcs;
+  if (auto s = eo.validate(); !s.ok()) return s.with_context("planner: proof");
   return Status::Ok();
 }
 
@@ -137,50 +244,95 @@ Status Planner::check_inputs() {
   return Status::Ok();
 }
 
-namespace {
-
-planner::MapJobOptions map_options(const PlannerOptions& o,
-                                   const std::optional<StopCondition>& stop,
-                                   std::function<void(const char*)> on_step) {
-  planner::MapJobOptions mo;
-  mo.stop = stop;
-  mo.resolution = o.resolution;
-  mo.threads = o.threads;
-  mo.clean = o.clean;
-  mo.on_step = std::move(on_step);
+MapJobOptions Planner::map_options() {
+  MapJobOptions mo = options_.map_job_options();
+  // The map steps end at the plan's time limit and at a cancel.
+  mo.stop = budget_ ? *budget_ : StopCondition::never().with_cancel(&cancel_);
+  mo.on_step = [this](const char* step) { on_map_step(step); };
   return mo;
 }
 
+Status Planner::begin() {
+  reported_ = 0.0;
+  if (auto s = check_inputs(); !s.ok()) return s;
+  out_of_time_.clear();
+  budget_.reset();
+  if (options_.time_limit)
+    budget_ = StopCondition::after_seconds(*options_.time_limit).with_cancel(&cancel_);
+  return Status::Ok();
+}
+
+namespace {
+Status cancelled_in(const std::string& stage) {
+  return Status::Cancelled("cancelled in the " + stage + " stage");
+}
 }  // namespace
 
 Result<Plan> Planner::plan(const std::string& scan) {
-  reported_ = 0.0;
-  if (auto s = check_inputs(); !s.ok()) return s;
   const auto t0 = std::chrono::steady_clock::now();
-  out_of_time_.clear();
-  budget_.reset();
-  if (options_.time_limit)
-    budget_ = StopCondition::after_seconds(*options_.time_limit).with_cancel(&cancel_);
-  if (!report("load", 0.0)) return Status::Invalid("cancelled");
-  auto run = planner::run_map_job_partial(
-      scan, scenario_,
-      map_options(options_, budget_, [this](const char* step) { on_map_step(step); }));
-  return plan_job(std::move(run), t0);
+  if (auto s = begin(); !s.ok()) return s;
+  if (!report("load", 0.0)) return cancelled_in("load");
+  return plan_job(planner::run_map_job_partial(scan, scenario_, map_options()), t0);
 }
 
 Result<Plan> Planner::plan(cloud::PointCloud cloud) {
-  reported_ = 0.0;
-  if (auto s = check_inputs(); !s.ok()) return s;
   const auto t0 = std::chrono::steady_clock::now();
-  out_of_time_.clear();
-  budget_.reset();
-  if (options_.time_limit)
-    budget_ = StopCondition::after_seconds(*options_.time_limit).with_cancel(&cancel_);
-  if (!report("map", 0.0)) return Status::Invalid("cancelled");
-  auto run = planner::run_map_job_partial(
-      std::move(cloud), scenario_,
-      map_options(options_, budget_, [this](const char* step) { on_map_step(step); }));
-  return plan_job(std::move(run), t0);
+  if (auto s = begin(); !s.ok()) return s;
+  if (!report("map", 0.0)) return cancelled_in("map");
+  return plan_job(planner::run_map_job_partial(std::move(cloud), scenario_, map_options()), t0);
+}
+
+Result<Plan> Planner::plan(density::OccupancyMap map, std::string source) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (auto s = begin(); !s.ok()) return s;
+  if (!report("map", 0.0)) return cancelled_in("map");
+  return plan_job(
+      planner::run_map_job_partial(std::move(map), std::move(source), scenario_, map_options()),
+      t0);
+}
+
+Status Planner::tour_ready() const {
+  if (!problem_ || !oracle_)
+    return Status::Invalid("planner: no tour problem yet (plan() has not reached the tour stage)");
+  return Status::Ok();
+}
+
+Result<tour::Tour> Planner::exhaustive_tour(const tour::ExhaustiveOptions& options,
+                                            const StopCondition& stop) {
+  if (auto s = tour_ready(); !s.ok()) return s;
+  if (auto s = options.validate(); !s.ok()) return s;
+  for (int v : options.incumbent)
+    if (v > static_cast<int>(problem_->num_nodes()))
+      return Status::Invalid("planner: incumbent node " + std::to_string(v) + " is beyond the " +
+                             std::to_string(problem_->num_nodes()) + " candidate nodes");
+  return tour::exhaustive(*problem_, options, stop);
+}
+
+Result<tour::Tour> Planner::evaluate_tour(const std::vector<int>& nodes) {
+  if (auto s = tour_ready(); !s.ok()) return s;
+  const int n = static_cast<int>(problem_->num_nodes());
+  for (int v : nodes)
+    if (v < 1 || v > n)
+      return Status::Invalid("planner: tour node " + std::to_string(v) + " is not within 1.." +
+                             std::to_string(n));
+  return tour::evaluate(*problem_, nodes);
+}
+
+Result<std::vector<PathPose>> Planner::tour_drive(const std::vector<int>& nodes) {
+  auto t = evaluate_tour(nodes);  // checks the nodes
+  if (!t.ok()) return t.status();
+  std::vector<PathPose> drive;
+  int at = 0;
+  double yaw = scenario_.start.yaw;
+  std::vector<int> seq = nodes;
+  seq.push_back(0);
+  for (int to : seq) {
+    const auto arc = oracle_->full_arc(at, yaw, to);
+    for (const auto& p : arc->path) drive.push_back(p);
+    at = to;
+    yaw = arc->arrival.yaw;
+  }
+  return drive;
 }
 
 void Planner::on_map_step(const char* step) {
@@ -206,10 +358,11 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
   if (run.job) job_.emplace(std::move(*run.job));
   out_of_time_ = run.out_of_time;
   if (!run.status.ok()) return run.status;
-  if (cancel_.load()) return Status::Invalid("cancelled");
+  if (cancel_.load()) return cancelled_in("map");
   Plan plan;
-  plan.method = options_.method == PlannerOptions::Method::kPaper ? "paper" : "ours";
+  plan.method = options_.method;
   plan.seed = options_.seed;
+  plan.pois = scenario_.pois.size();
   plan.seconds.load = job_->times.load;
   plan.seconds.octree = job_->times.octree;
   plan.seconds.navigability = job_->times.navigability;
@@ -250,16 +403,16 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
   }
   const auto& vs = *job_->viewpoints;
   for (const auto& u : vs.unobserved)
-    plan.unobserved.push_back(
-        {scenario_.pois[u.poi.index()].id, visibility::to_string(u.reason), u.message});
-  if (!report("tour", 0.3)) return Status::Invalid("cancelled");
+    plan.unobserved.push_back({scenario_.pois[u.poi.index()].id, to_reason(u.reason), u.message});
+  if (!report("tour", 0.3)) return cancelled_in("tour");
 
   // The tour problem: node 0 is the start, nodes 1..n the viewpoints.
   const auto t_tour = std::chrono::steady_clock::now();
   std::optional<std::chrono::steady_clock::time_point> t_proof;
   std::vector<Vec2d> nodes = {Vec2d(scenario_.start.x, scenario_.start.y) - job_->origin.head<2>()};
   for (const auto& v : vs.viewpoints) nodes.push_back(v.sensor.head<2>());
-  arcs_ = std::make_shared<motion::HybridAStar>(*job_->grid, scenario_.vehicle);
+  arcs_ =
+      std::make_shared<motion::HybridAStar>(*job_->grid, scenario_.vehicle, options_.hybrid_astar);
   cache_ = std::make_shared<ArcCache>(arcs_, nodes);
   oracle_ = std::make_unique<tour::PlannerOracle>(cache_, scenario_.start.yaw, options_.arc_seconds,
                                                   options_.arc_expansions);
@@ -358,8 +511,18 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
         tour::covers(*problem_, t.nodes) && options_.prove_steps > 0 &&
         static_cast<int>(vs.viewpoints.size()) <= options_.prove_max_nodes &&
         !tour_stop.expired()) {
-      if (!report("proof", 0.75)) return Status::Invalid("cancelled");
+      if (!report("proof", 0.75)) return cancelled_in("proof");
       t_proof = std::chrono::steady_clock::now();
+      // The proof's budget: its own seconds when given (and the plan's time limit), else what
+      // is left of the tour stage's; its steps; the cancel flag either way.
+      const StopCondition proof_stop =
+          options_.prove_seconds
+              ? (budget_ ? StopCondition::any_of(
+                               {*budget_, StopCondition::after_seconds(*options_.prove_seconds)})
+                         : StopCondition::after_seconds(*options_.prove_seconds))
+                    .with_cancel(&cancel_)
+                    .with_iterations(options_.prove_steps)
+              : tour_stop.with_iterations(options_.prove_steps);
       tour::ExhaustiveOptions eo;
       auto last_proof = std::chrono::steady_clock::now() - std::chrono::seconds(1);
       const std::size_t proof_arcs0 = cache_->planned();
@@ -369,7 +532,7 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
         last_proof = now;
         // The share done: the largest of steps, new arcs and time, each of its budget.
         const double elapsed = since(*t_proof);
-        const double left = tour_stop.remaining_seconds().value_or(INFINITY);
+        const double left = proof_stop.remaining_seconds().value_or(INFINITY);
         auto share = [](double used, double budget) {
           return budget > 0 ? std::min(1.0, used / budget) : 0.0;
         };
@@ -388,13 +551,15 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
       eo.incumbent = t.nodes;
       eo.max_new_arcs = options_.prove_arcs;
       const std::size_t arcs_before = cache_->planned();
-      const tour::Tour proof =
-          tour::exhaustive(*problem_, eo, tour_stop.with_iterations(options_.prove_steps));
+      // The proof's arcs end with its own budget, not the tour stage's, when it has one.
+      if (options_.prove_seconds) oracle_->set_stop(proof_stop);
+      const tour::Tour proof = tour::exhaustive(*problem_, eo, proof_stop);
+      oracle_->set_stop(tour_stop);
       plan.seconds.proof = since(*t_proof);
-      plan.proof_ran = true;
-      plan.proved = proof.status == tour::TourStatus::kOptimal;
-      plan.proof_tours_checked = proof.tours_checked;
-      plan.proof_arcs = cache_->planned() - arcs_before;
+      plan.proof.ran = true;
+      plan.proof.status = proof.status;
+      plan.proof.tours_checked = proof.tours_checked;
+      plan.proof.arcs = cache_->planned() - arcs_before;
       const double bound = t.bound;
       const std::string method = t.bound_method;
       if (proof.feasible() && proof.cost < t.cost - 1e-9) {
@@ -404,7 +569,7 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
         t.bound = std::min(bound, t.cost);
         t.bound_method = method;
       }
-      if (plan.proved) {
+      if (plan.proof.proved()) {
         t.status = tour::TourStatus::kOptimal;
         t.bound = t.cost;
         t.bound_method = "exhaustive";
@@ -412,7 +577,7 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
     }
   }
   oracle_->clear_stop();
-  if (cancel_.load()) return Status::Invalid("cancelled");
+  if (cancel_.load()) return cancelled_in(t_proof ? "proof" : "tour");
   plan.seconds.tour = since(t_tour) - plan.seconds.proof;
   plan.tour_status = t.status;
   if (tour_seconds < options_.tour_seconds && tour_stop.expired()) plan.time_limit_hit = "tour";
@@ -426,7 +591,8 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
     for (std::size_t q = 0; q < scenario_.pois.size(); ++q)
       if (!vs.matrix.column(PoiId(q)).empty())
         plan.unobserved.push_back(
-            {scenario_.pois[q].id, out_of_time ? "time_limit" : "no_drive",
+            {scenario_.pois[q].id,
+             out_of_time ? UnobservedReason::kTimeLimit : UnobservedReason::kNoDrive,
              out_of_time ? "the tour stage's time limit (" + std::to_string(tour_seconds) +
                                " s) ran out before every leg of a tour was planned"
                          : "no drive reaches a viewpoint that sees it: " + t.message});
@@ -436,10 +602,10 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
   for (PoiId q : t.unobserved) {
     if (vs.matrix.column(q).empty()) continue;  // already reported by the visibility stage
     plan.unobserved.push_back(
-        {scenario_.pois[q.index()].id, "no_drive",
+        {scenario_.pois[q.index()].id, UnobservedReason::kNoDrive,
          "the viewpoints that see it cannot be reached by a drive from the start"});
   }
-  if (!report("drive", 0.9)) return Status::Invalid("cancelled");
+  if (!report("drive", 0.9)) return cancelled_in("drive");
 
   // The drive: the cached arcs of the tour, leg by leg with the arrival headings.
   const auto t_drive = std::chrono::steady_clock::now();
@@ -467,7 +633,7 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
   std::vector<std::vector<visibility::Observation>> leg_obs;
   std::vector<char> drive_covered(scenario_.pois.size(), 0);
   if (observer) {
-    if (!report("drive-by credit", 0.85)) return Status::Invalid("cancelled");
+    if (!report("drive-by credit", 0.85)) return cancelled_in("drive-by credit");
     std::vector<std::vector<PoiId>> sees;
     for (const auto& v : vs.viewpoints) sees.push_back(v.sees);
     std::vector<char> needed(scenario_.pois.size(), 0);
@@ -490,7 +656,7 @@ Result<Plan> Planner::plan_job(planner::MapJobRun run, std::chrono::steady_clock
             .with_cancel(&cancel_));
     if (budget_ && budget_->expired() && plan.time_limit_hit.empty())
       plan.time_limit_hit = "drive-by credit";
-    if (cancel_.load()) return Status::Invalid("cancelled");
+    if (cancel_.load()) return cancelled_in("drive-by credit");
     if (credit.arcs.size() == credit.route.size() + 1) {
       route = credit.route;
       stop_here = credit.stop;
@@ -607,7 +773,7 @@ std::string plan_json(const Plan& plan, const planner::MapJob& job) {
     drive.push_back({p.x + o.x(), p.y + o.y(), p.yaw, p.reverse ? -1 : 1});
   json un = json::array();
   for (const auto& u : plan.unobserved)
-    un.push_back({{"id", u.id}, {"reason", u.reason}, {"message", u.message}});
+    un.push_back({{"id", u.id}, {"reason", to_string(u.reason)}, {"message", u.message}});
   json j = {
       {"format", "scantour-plan/1"},
       {"version", kVersion},
@@ -615,7 +781,7 @@ std::string plan_json(const Plan& plan, const planner::MapJob& job) {
       {"scan", job.source},
       {"status", plan.complete() ? "complete" : "partial"},
       {"tour_status", tour::to_string(plan.tour_status)},
-      {"method", plan.method},
+      {"method", to_string(plan.method)},
       {"seed", plan.seed},
       {"local_origin", {o.x(), o.y(), o.z()}},
       {"epsg", job.scenario.epsg ? json(*job.scenario.epsg) : json()},
@@ -627,10 +793,10 @@ std::string plan_json(const Plan& plan, const planner::MapJob& job) {
       {"gap", plan.gap},
       {"bound_method", plan.bound_method},
       {"proof",
-       {{"ran", plan.proof_ran},
-        {"proved_optimal", plan.proved},
-        {"tours_checked", plan.proof_tours_checked},
-        {"arcs_planned", plan.proof_arcs},
+       {{"ran", plan.proof.ran},
+        {"proved_optimal", plan.proof.proved()},
+        {"tours_checked", plan.proof.tours_checked},
+        {"arcs_planned", plan.proof.arcs},
         {"local_search_cost", plan.local_search_cost}}},
       {"arcs_planned", plan.arcs_planned},
       {"arcs_full_graph", plan.arcs_full_graph},
@@ -701,7 +867,8 @@ io::MapDrawing plan_drawing(const Plan& plan, const planner::MapJob& job,
   const std::size_t n = job.scenario.pois.size();
   sub << std::fixed << std::setprecision(1) << "tour " << tour::to_string(plan.tour_status);
   if (plan.tour_status != tour::TourStatus::kInfeasible)
-    sub << (plan.tour_status == tour::TourStatus::kOptimal && plan.proved ? " (proved)" : "")
+    sub << (plan.tour_status == tour::TourStatus::kOptimal && plan.proof.proved() ? " (proved)"
+                                                                                  : "")
         << ", cost " << plan.cost << ", bound " << plan.bound << " (gap " << 100.0 * plan.gap
         << "%)";
   sub << "; " << n - std::min(n, plan.unobserved.size()) << " of " << n << " POIs observed";
@@ -825,4 +992,4 @@ Status write_plan(const Plan& plan, const planner::MapJob& job, const std::strin
   return out.commit();
 }
 
-}  // namespace scantour
+}  // namespace scantour::planner

@@ -30,6 +30,18 @@ void set_final(Tour& t, CoverageProblem& p, std::chrono::steady_clock::time_poin
 
 }  // namespace
 
+Status ExhaustiveOptions::validate() const {
+  std::vector<int> seen = incumbent;
+  std::sort(seen.begin(), seen.end());
+  if (!seen.empty() && seen.front() < 1)
+    return Status::Invalid(
+        "exhaustive: incumbent nodes must be candidate nodes (>= 1; 0 is the "
+        "start)");
+  if (std::adjacent_find(seen.begin(), seen.end()) != seen.end())
+    return Status::Invalid("exhaustive: incumbent lists a node twice");
+  return Status::Ok();
+}
+
 Tour exhaustive(CoverageProblem& p, const ExhaustiveOptions& opt, const StopCondition& stop) {
   const auto t0 = std::chrono::steady_clock::now();
   const int n = static_cast<int>(p.num_nodes());
@@ -139,10 +151,11 @@ Tour exhaustive(CoverageProblem& p, const ExhaustiveOptions& opt, const StopCond
   };
   dfs(0, p.arcs->start_yaw(), 0.0, Bits(words, 0));
   Tour t = best.feasible() ? evaluate(p, best.nodes) : best;
-  t.status = stop.cancelled() ? TourStatus::kCancelled
-             : stopped        ? TourStatus::kBudgetSpent
-             : !t.feasible()  ? TourStatus::kInfeasible
-                              : TourStatus::kOptimal;
+  // A search the budget (or a cancel) ended is not a proof of anything: not kInfeasible even
+  // when it found no tour yet.
+  t.status = stopped ? (stop.cancelled() ? TourStatus::kCancelled : TourStatus::kBudgetSpent)
+             : !t.feasible() ? TourStatus::kInfeasible
+                             : TourStatus::kOptimal;
   if (stopped) t.message = "stopped before the search space was exhausted";
   t.tours_checked = tours;
   set_final(t, p, t0);

@@ -12,6 +12,7 @@
 #include "scantour/core/input_file.hpp"
 #include "scantour/core/random.hpp"
 #include "scantour/core/status.hpp"
+#include "scantour/core/stop_condition.hpp"
 #include "scantour/core/text.hpp"
 
 namespace scantour {
@@ -127,6 +128,57 @@ TEST(Status, ResultCarriesValueOrError) {
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.status().code(), StatusCode::kInvalidInput);
   EXPECT_EQ(bad.status().with_context("loading").message(), "loading: x.pcd: broken");
+  const Status c = Status::Cancelled("cancelled in the tour stage");
+  EXPECT_EQ(c.code(), StatusCode::kCancelled);
+  EXPECT_TRUE(c.cancelled());
+  EXPECT_FALSE(bad.status().cancelled());
+  EXPECT_STREQ(to_string(StatusCode::kCancelled), "cancelled");
+}
+
+TEST(StopCondition, AnyOfStopsWhenTheFirstOfItsConditionsWould) {
+  std::atomic<bool> a{false}, b{false};
+  const StopCondition never = StopCondition::never();
+  const StopCondition slow = StopCondition::after_seconds(3600).with_cancel(&a);
+  const StopCondition counted = StopCondition::after_iterations(100).with_cancel(&b);
+  const StopCondition both = StopCondition::any_of({slow, counted});
+  // The smaller iteration budget, the earlier deadline.
+  EXPECT_EQ(both.max_iterations(), 100u);
+  EXPECT_FALSE(both.should_stop(99));
+  EXPECT_TRUE(both.should_stop(100));
+  ASSERT_TRUE(both.remaining_seconds().has_value());
+  EXPECT_GT(*both.remaining_seconds(), 3000.0);
+  EXPECT_FALSE(both.expired());
+  // Each cancel flag stops it (and only the conditions that hold the flag).
+  b.store(true);
+  EXPECT_TRUE(both.cancelled());
+  EXPECT_TRUE(both.should_stop(1));
+  EXPECT_TRUE(both.expired());
+  EXPECT_FALSE(slow.cancelled());
+  b.store(false);
+  a.store(true);
+  EXPECT_TRUE(both.cancelled());
+  EXPECT_FALSE(counted.cancelled());
+  a.store(false);
+  // A passed deadline stops it, and is not a cancel.
+  const StopCondition past = StopCondition::any_of({counted, StopCondition::after_seconds(0)});
+  EXPECT_TRUE(past.expired());
+  EXPECT_TRUE(past.deadline_passed());
+  EXPECT_FALSE(past.cancelled());
+  EXPECT_EQ(past.max_iterations(), 100u);
+  // Nothing, and never, stop nothing; a sub() keeps every flag.
+  EXPECT_FALSE(StopCondition::any_of({}).should_stop(1u << 20));
+  EXPECT_FALSE(StopCondition::any_of({never, never}).remaining_seconds().has_value());
+  const StopCondition share = both.sub(10.0);
+  EXPECT_LE(*share.remaining_seconds(), 10.0);
+  a.store(true);
+  EXPECT_TRUE(share.cancelled());
+  // with_cancel adds a flag: both stop it.
+  std::atomic<bool> c{false};
+  const StopCondition two = slow.with_cancel(&c);
+  a.store(false);
+  EXPECT_FALSE(two.cancelled());
+  c.store(true);
+  EXPECT_TRUE(two.cancelled());
 }
 
 }  // namespace

@@ -6,15 +6,33 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <thread>
 
 #include "scantour/cloud/cloud.hpp"
+#include "scantour/density/navigability.hpp"
 #include "scantour/io/scenario_io.hpp"
+#include "scantour/motion/hybrid_astar.hpp"
+#include "scantour/motion/smoother.hpp"
 #include "scantour/planner/planner.hpp"
+#include "scantour/planner/revisit_study.hpp"
+#include "scantour/revisit/ekf_slam.hpp"
+#include "scantour/revisit/plan.hpp"
+#include "scantour/revisit/study.hpp"
+#include "scantour/revisit/vlu.hpp"
+#include "scantour/synthetic/district.hpp"
 #include "scantour/synthetic/scenes.hpp"
+#include "scantour/tour/atsp.hpp"
+#include "scantour/tour/search.hpp"
+#include "scantour/tour/solvers.hpp"
+#include "scantour/visibility/drive_observation.hpp"
 #include "scantour/visibility/occlusion.hpp"
+#include "scantour/visibility/viewpoints.hpp"
 #include "test_helpers.hpp"
 
 namespace scantour {
@@ -264,7 +282,7 @@ TEST_P(RealScanPlan, DriveIsDrivableAndEveryObservationIsReal) {
     }
   // Every POI is observed or listed with its reason.
   EXPECT_EQ(observed.size() + plan->unobserved.size(), sc->pois.size());
-  for (const auto& u : plan->unobserved) EXPECT_FALSE(u.reason.empty()) << u.id;
+  for (const auto& u : plan->unobserved) EXPECT_STRNE(to_string(u.reason), "?") << u.id;
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -286,6 +304,169 @@ TEST(Plan, OptionsAreValidated) {
   po = {};
   po.arc_seconds = -1;
   EXPECT_NE(po.validate().message().find("arc_seconds"), std::string::npos);
+}
+
+/// `T{}` validates; `T{}` with `spoil` applied is refused with a message containing `names`.
+template <class T>
+void defaults_validate_and_one_bad_value_is_named(const char* type, std::function<void(T&)> spoil,
+                                                  const std::string& names) {
+  const T good{};
+  const Status ok = good.validate();
+  EXPECT_TRUE(ok.ok()) << type << ": " << ok.message();
+  T bad{};
+  spoil(bad);
+  const Status st = bad.validate();
+  EXPECT_FALSE(st.ok()) << type;
+  EXPECT_NE(st.message().find(names), std::string::npos) << type << ": " << st.message();
+}
+
+TEST(Options, EveryOptionsStructsDefaultsValidateAndABadValueIsNamed) {
+  using planner::MapJobOptions;
+  defaults_validate_and_one_bad_value_is_named<PlannerOptions>(
+      "PlannerOptions", [](auto& o) { o.tour_seconds = 0; }, "tour_seconds");
+  defaults_validate_and_one_bad_value_is_named<PlannerOptions>(
+      "PlannerOptions", [](auto& o) { o.prove_seconds = -1.0; }, "prove_seconds");
+  // The structs PlannerOptions holds are validated through it, and name the option.
+  defaults_validate_and_one_bad_value_is_named<PlannerOptions>(
+      "PlannerOptions.hybrid_astar", [](auto& o) { o.hybrid_astar.heading_bins = 3; },
+      "heading_bins");
+  defaults_validate_and_one_bad_value_is_named<PlannerOptions>(
+      "PlannerOptions.smoothing", [](auto& o) { o.smoothing.rounds = 0; }, "rounds");
+  defaults_validate_and_one_bad_value_is_named<PlannerOptions>(
+      "PlannerOptions.clean", [](auto& o) { o.clean.voxel_size = -1.0; }, "voxel size");
+  defaults_validate_and_one_bad_value_is_named<PlannerOptions>(
+      "PlannerOptions (search)", [](auto& o) { o.threads = 300; }, "threads");
+  defaults_validate_and_one_bad_value_is_named<motion::HybridAStarOptions>(
+      "HybridAStarOptions", [](auto& o) { o.reverse_factor = 0.5; }, "reverse_factor");
+  defaults_validate_and_one_bad_value_is_named<MapJobOptions>(
+      "MapJobOptions", [](auto& o) { o.stride = 0; }, "stride");
+  defaults_validate_and_one_bad_value_is_named<tour::ExhaustiveOptions>(
+      "ExhaustiveOptions",
+      [](auto& o) {
+        o.incumbent = {0, 2};
+      },
+      "incumbent");
+  defaults_validate_and_one_bad_value_is_named<tour::SearchOptions>(
+      "SearchOptions", [](auto& o) { o.neighbours = 1; }, "neighbours");
+  defaults_validate_and_one_bad_value_is_named<tour::GaOptions>(
+      "GaOptions", [](auto& o) { o.population = 5; }, "population");
+  defaults_validate_and_one_bad_value_is_named<tour::LocalOptions>(
+      "LocalOptions", [](auto& o) { o.restarts = -1; }, "restarts");
+  defaults_validate_and_one_bad_value_is_named<motion::SmootherOptions>(
+      "SmootherOptions", [](auto& o) { o.rounds = 0; }, "rounds");
+  defaults_validate_and_one_bad_value_is_named<cloud::CleanOptions>(
+      "CleanOptions", [](auto& o) { o.voxel_size = -1.0; }, "voxel size");
+  defaults_validate_and_one_bad_value_is_named<density::NavigabilityOptions>(
+      "NavigabilityOptions", [](auto& o) { o.vehicle_height = 0; }, "vehicle height");
+  defaults_validate_and_one_bad_value_is_named<visibility::ViewpointOptions>(
+      "ViewpointOptions", [](auto& o) { o.max_range = -1; }, "max range");
+  defaults_validate_and_one_bad_value_is_named<visibility::DriveObservationOptions>(
+      "DriveObservationOptions", [](auto& o) { o.max_range = -1; }, "max_range");
+  defaults_validate_and_one_bad_value_is_named<synthetic::DistrictParams>(
+      "DistrictParams", [](auto& o) { o.blocks = 0; }, "blocks");
+  defaults_validate_and_one_bad_value_is_named<revisit::VluOptions>(
+      "VluOptions", [](auto& o) { o.resolution = 0; }, "resolution");
+  defaults_validate_and_one_bad_value_is_named<revisit::StudyOptions>(
+      "StudyOptions", [](auto& o) { o.states = 0; }, "states");
+  defaults_validate_and_one_bad_value_is_named<revisit::ConsistencyOptions>(
+      "ConsistencyOptions", [](auto& o) { o.runs = 1; }, "runs");
+  defaults_validate_and_one_bad_value_is_named<revisit::CostMatrixOptions>(
+      "CostMatrixOptions", [](auto& o) { o.margin = -1; }, "margin");
+  defaults_validate_and_one_bad_value_is_named<revisit::WorldOptions>(
+      "WorldOptions", [](auto& o) { o.spacing = 0; }, "spacing");
+  defaults_validate_and_one_bad_value_is_named<revisit::SlamConfig>(
+      "SlamConfig", [](auto& o) { o.dt = 0; }, "dt");
+  // The revisit study needs its output folder: the defaults name it.
+  const Status study = planner::RevisitStudyOptions{}.validate();
+  EXPECT_NE(study.message().find("output folder"), std::string::npos) << study.message();
+}
+
+TEST(Plan, ABriefReportSaysWhatThePlanIs) {
+  Plan p;
+  p.method = PlannerOptions::Method::kOurs;
+  p.tour_status = tour::TourStatus::kOptimal;
+  p.proof.ran = true;
+  p.proof.status = tour::TourStatus::kOptimal;
+  p.stops.resize(3);
+  p.length = 42.5;
+  p.cost = 50.0;
+  p.bound = 50.0;
+  p.gap = 0.0;
+  p.pois = 7;
+  p.unobserved.push_back({"p7", UnobservedReason::kOccluded, "behind a wall"});
+  p.arcs_planned = 12;
+  p.seconds.total = 1.25;
+  EXPECT_EQ(p.summary().brief_report(),
+            "partial plan (ours): 3 stops, 42.50 m, cost 50.00, tour optimal (proved), gap "
+            "0.00%, 6/7 POIs observed, 12 arcs, 1.25 s");
+  EXPECT_EQ(p.summary().brief_report().find('\n'), std::string::npos);
+  EXPECT_STREQ(to_string(UnobservedReason::kTimeLimit), "time_limit");
+  EXPECT_STREQ(to_string(PlannerOptions::Method::kPaper), "paper");
+}
+
+TEST(Plan, APlanCancelledFromAnotherThreadSaysSoQuickly) {
+  auto sc = io::read_scenario(ds("nine-rooms.scenario.yaml"));
+  ASSERT_TRUE(sc.ok());
+  Planner planner(*sc, PlannerOptions{});
+  std::atomic<bool> in_tour{false};
+  planner.set_progress_report([&](const ProgressReport& r) {
+    if (r.stage == "tour") in_tour.store(true);
+    return true;
+  });
+  std::chrono::steady_clock::time_point cancelled_at;
+  std::thread canceller([&] {
+    while (!in_tour.load()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    cancelled_at = std::chrono::steady_clock::now();
+    planner.cancel();
+  });
+  auto plan = planner.plan(ds("nine-rooms.ply"));
+  const auto returned_at = std::chrono::steady_clock::now();
+  canceller.join();
+  ASSERT_FALSE(plan.ok());
+  EXPECT_EQ(plan.status().code(), StatusCode::kCancelled) << plan.status().message();
+  EXPECT_TRUE(plan.status().cancelled());
+  EXPECT_NE(plan.status().message().find("cancelled"), std::string::npos);
+  EXPECT_TRUE(planner.cancelled());
+  // The tour stage's searches and arcs check the flag as they go (generous for sanitizers).
+  EXPECT_LT(std::chrono::duration<double>(returned_at - cancelled_at).count(), 1.0);
+  // Cancelled before it begins: the map job's first check ends it.
+  Planner early(*sc, PlannerOptions{});
+  early.cancel();
+  auto none = early.plan(ds("nine-rooms.ply"));
+  ASSERT_FALSE(none.ok());
+  EXPECT_EQ(none.status().code(), StatusCode::kCancelled) << none.status().message();
+}
+
+TEST(Plan, AnOccupancyMapInMemoryPlansAsItsFileDoes) {
+  const auto scene = synthetic::cross_room();
+  auto map = density::OccupancyMap::from_points(synthetic::sample_surfaces(scene),
+                                                scene.scenario.map.resolution);
+  ASSERT_TRUE(map.ok()) << map.status().message();
+  test::TempDir tmp;
+  const std::string bt = tmp.file("cross-room.bt");
+  test::write_bytes(bt, map->to_bt());
+  Planner file(scene.scenario, PlannerOptions{});
+  auto a = file.plan(bt);
+  ASSERT_TRUE(a.ok()) << a.status().message();
+  auto read = density::OccupancyMap::read_bt(bt);
+  ASSERT_TRUE(read.ok()) << read.status().message();
+  Planner mem(scene.scenario, PlannerOptions{});
+  auto b = mem.plan(std::move(read).value(), bt);
+  ASSERT_TRUE(b.ok()) << b.status().message();
+  EXPECT_EQ(plan_json(*a, *file.job()), plan_json(*b, *mem.job()));
+  EXPECT_GT(b->stops.size(), 0u);
+  // The internals' replacements: the plan's tour evaluated again, and its drive.
+  std::vector<int> nodes;
+  for (const auto& st : b->stops) nodes.push_back(st.viewpoint + 1);
+  auto again = mem.evaluate_tour(nodes);
+  ASSERT_TRUE(again.ok()) << again.status().message();
+  EXPECT_NEAR(again->cost, b->cost, 1e-6 * b->cost);
+  auto drive = mem.tour_drive(nodes);
+  ASSERT_TRUE(drive.ok());
+  EXPECT_FALSE(drive->empty());
+  EXPECT_FALSE(mem.evaluate_tour({0}).ok());
+  Planner fresh(scene.scenario, PlannerOptions{});
+  EXPECT_FALSE(fresh.evaluate_tour(nodes).ok());
 }
 
 }  // namespace
@@ -317,12 +498,12 @@ TEST(Plan, ProgressReportsRiseToDoneAndCancelStopsThePlan) {
   for (const auto& r : seen) stages.insert(r.stage);
   for (const char* s : {"load", "map", "visibility", "tour", "drive", "done"})
     EXPECT_TRUE(stages.count(s)) << s;
-  EXPECT_EQ(stages.count("proof") > 0, plan->proof_ran);
+  EXPECT_EQ(stages.count("proof") > 0, plan->proof.ran);
   // Within the tour stage the search itself reports (a detail line, a time estimate).
   EXPECT_TRUE(std::any_of(seen.begin(), seen.end(), [](const ProgressReport& r) {
     return r.stage == "tour" && !r.detail.empty() && r.seconds_left.has_value();
   }));
-  if (plan->proof_ran) {
+  if (plan->proof.ran) {
     EXPECT_GT(plan->seconds.proof, 0.0);
   }
   EXPECT_LE(plan->seconds.tour + plan->seconds.proof, plan->seconds.total);
@@ -344,6 +525,7 @@ TEST(Plan, ProgressReportsRiseToDoneAndCancelStopsThePlan) {
   stopped.set_progress_report([](const ProgressReport& r) { return r.stage != "tour"; });
   auto none = stopped.plan(ds("nine-rooms.ply"));
   ASSERT_FALSE(none.ok());
+  EXPECT_EQ(none.status().code(), StatusCode::kCancelled);
   EXPECT_NE(none.status().message().find("cancelled"), std::string::npos);
 }
 

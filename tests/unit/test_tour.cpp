@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <iostream>
 
 #include "scantour/core/random.hpp"
@@ -221,6 +222,29 @@ TEST(Tour, ExhaustiveRespectsItsBudget) {
   all.branch_and_bound = false;
   const Tour t = exhaustive(p, all, StopCondition::after_iterations(1000));
   EXPECT_EQ(t.status, TourStatus::kBudgetSpent);
+  // Stopped before any tour was found: the budget is spent, nothing is proved infeasible.
+  const Tour none = exhaustive(p, all, StopCondition::after_iterations(1));
+  EXPECT_FALSE(none.feasible());
+  EXPECT_EQ(none.status, TourStatus::kBudgetSpent);
+  // A cancel says so, whatever else the condition holds.
+  std::atomic<bool> cancel{true};
+  const Tour cancelled =
+      exhaustive(p, all,
+                 StopCondition::any_of({StopCondition::after_seconds(60),
+                                        StopCondition::never().with_cancel(&cancel)}));
+  EXPECT_EQ(cancelled.status, TourStatus::kCancelled);
+}
+
+TEST(Tour, ExhaustiveOptionsAreValidated) {
+  EXPECT_TRUE(ExhaustiveOptions{}.validate().ok());
+  ExhaustiveOptions o;
+  o.incumbent = {2, 3, 2};
+  EXPECT_NE(o.validate().message().find("incumbent"), std::string::npos);
+  o.incumbent = {0};
+  EXPECT_NE(o.validate().message().find("incumbent"), std::string::npos);
+  o.incumbent = {3, 1, 2};
+  o.max_new_arcs = 0;  // only arcs planned already
+  EXPECT_TRUE(o.validate().ok());
 }
 
 }  // namespace

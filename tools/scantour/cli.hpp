@@ -14,7 +14,15 @@
 
 namespace scantour::cli {
 
-enum ExitCode : int { kExitOk = 0, kExitError = 1, kExitUsage = 2, kExitPartial = 3 };
+/// kExitCancelled: the run was cancelled (Ctrl-C during `scantour plan`): 128 + SIGINT, as a
+/// shell reports a command that the signal ended.
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitError = 1,
+  kExitUsage = 2,
+  kExitPartial = 3,
+  kExitCancelled = 130
+};
 
 struct GlobalOptions {
   bool quiet = false;

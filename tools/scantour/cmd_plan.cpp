@@ -1,7 +1,9 @@
 // scantour plan SCAN --scenario S -o DIR: from a scan to a drive.
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <csignal>
 #include <iomanip>
 #include <sstream>
 
@@ -22,6 +24,14 @@ struct PlanOptions : ScanArgs {
   bool no_pass_by = false;
   std::string observe;  ///< empty: the scenario's
 };
+
+/// Ctrl-C cancels the plan (Planner::cancel: an atomic store, safe in a signal handler); a
+/// second Ctrl-C ends the process as before.
+std::atomic<Planner*> g_planner{nullptr};
+extern "C" void on_interrupt(int) {
+  std::signal(SIGINT, SIG_DFL);
+  if (Planner* p = g_planner.load()) p->cancel();
+}
 
 std::string fixed2(double x) {
   std::ostringstream s;
@@ -78,7 +88,16 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
   const auto ow = o.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo;
   planner::PictureOptions pictures;
   pictures.whole_map = o.whole_map;
+  g_planner.store(&planner);
+  const auto previous = std::signal(SIGINT, on_interrupt);
   auto plan = planner.plan(o.scan);
+  std::signal(SIGINT, previous == SIG_ERR ? SIG_DFL : previous);
+  g_planner.store(nullptr);
+  if (!plan.ok() && plan.status().cancelled()) {
+    if (!g.quiet && !g.json) std::cerr << "\n";
+    report_error(g, plan.status());
+    return kExitCancelled;
+  }
   if (!plan.ok()) {
     if (!g.quiet && !g.json) std::cerr << "\n";
     // When the maps were built (the start is off navigable ground, say), write them all the
@@ -111,7 +130,7 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
                          {"tour_status", tour::to_string(p.tour_status)},
                          {"bound", p.bound},
                          {"gap", p.gap},
-                         {"proved_optimal", p.proved},
+                         {"proved_optimal", p.proof.proved()},
                          {"arcs_planned", p.arcs_planned},
                          {"arcs_full_graph", p.arcs_full_graph},
                          {"unobserved", p.unobserved.size()},
@@ -159,6 +178,7 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
     std::cout << "wrote " << o.out_dir << "/{plan.json, waypoints.csv, route.geojson, "
               << (planner.job()->scenario.epsg ? "route.gpx, " : "")
               << "plan.png, plan.svg, timings.json}\n";
+    std::cout << "summary: " << p.summary().brief_report() << "\n";
   }
   return p.complete() ? kExitOk : kExitPartial;
 }

@@ -15,6 +15,8 @@ enum class StatusCode {
   kIoError,       ///< the file system refused (missing file, permission, disk full)
   kUnsupported,   ///< a valid input that scantour does not read (LAZ, E57, ...)
   kInternal,      ///< a bug in scantour: please report it
+  kCancelled,     ///< the caller cancelled the operation (Planner::cancel, a progress callback
+                  ///< returning false, a StopCondition's cancel flag); not an error of the input
 };
 
 const char* to_string(StatusCode code);
@@ -29,9 +31,11 @@ class [[nodiscard]] Status {
   static Status Io(std::string m) { return {StatusCode::kIoError, std::move(m)}; }
   static Status Unsupported(std::string m) { return {StatusCode::kUnsupported, std::move(m)}; }
   static Status Internal(std::string m) { return {StatusCode::kInternal, std::move(m)}; }
+  static Status Cancelled(std::string m) { return {StatusCode::kCancelled, std::move(m)}; }
 
   bool ok() const { return code_ == StatusCode::kOk; }
   StatusCode code() const { return code_; }
+  bool cancelled() const { return code_ == StatusCode::kCancelled; }
   const std::string& message() const { return message_; }
 
   /// The same status with "context: " put in front of the message.

@@ -45,6 +45,10 @@ struct MapJobOptions {
   /// map and as much again for a plan's distance fields; 2^26 cells (67 M: an 8 km x 8 km scan
   /// at 1 m, 820 m at 0.1 m) is about 4 GB.
   std::size_t max_grid_cells = std::size_t{1} << 26;
+
+  /// The message names the option (resolution, fill_radius, threads, stride, max_grid_cells,
+  /// clean).
+  Status validate() const;
 };
 
 struct StageTimes {
@@ -74,7 +78,8 @@ struct MapJobRun {
   /// ground, a start off navigable ground), so that the maps can still be written.
   std::optional<MapJob> job;
   Status status;  ///< ok when the job ran through
-  /// The time budget (MapJobOptions::stop) ran out before this step ("" when it did not).
+  /// The time budget (MapJobOptions::stop) ran out before this step ("" when it did not, and
+  /// after a cancel: the status is then StatusCode::kCancelled).
   std::string out_of_time;
 };
 
@@ -87,6 +92,11 @@ MapJobRun run_map_job_partial(const std::string& scan, const std::optional<Scena
 /// The same on a cloud already in memory (`options.clean` is not applied again: the cloud is
 /// taken as it is; its `source` names it in the outputs).
 MapJobRun run_map_job_partial(cloud::PointCloud cloud, const std::optional<Scenario>& scenario,
+                              const MapJobOptions& options);
+/// The same on an occupancy map already in memory (in the scan's frame, as read from an
+/// OctoMap .bt file: the job is that file's); `source` names it in the outputs.
+MapJobRun run_map_job_partial(density::OccupancyMap map, std::string source,
+                              const std::optional<Scenario>& scenario,
                               const MapJobOptions& options);
 
 /// How the map pictures are drawn.

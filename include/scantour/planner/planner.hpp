@@ -1,11 +1,18 @@
 #pragma once
-// scantour::Planner: scan + scenario in, plan out (in the manner of OMPL's SimpleSetup). Runs
-// cloud -> density -> visibility -> tour -> drive, with per-stage timings and a progress callback
-// that can cancel.
+// scantour::planner::Planner: scan + scenario in, plan out (in the manner of OMPL's
+// SimpleSetup). Runs cloud -> density -> visibility -> tour -> drive, with per-stage timings, a
+// progress callback that can cancel, and cancel() from another thread. The scan comes as a file
+// (point cloud or OctoMap .bt), as a point cloud in memory, or as an occupancy map in memory.
+//
+// Statuses: plan() fails with a Status (StatusCode::kCancelled after a cancel, kInvalidInput
+// or kIoError for bad input); a plan it returns says how far the tour got in
+// Plan::tour_status (tour::TourStatus: optimal, local optimum, budget spent, infeasible) and
+// whether every POI is observed (Plan::complete()). Plan::summary().brief_report() is one line.
 
 #include <atomic>
 #include <chrono>
 #include <functional>
+#include <iosfwd>
 #include <memory>
 #include <optional>
 #include <string>
@@ -13,21 +20,49 @@
 
 #include "scantour/core/arc_planner.hpp"
 #include "scantour/core/scenario.hpp"
+#include "scantour/density/occupancy_map.hpp"
+#include "scantour/motion/hybrid_astar.hpp"
 #include "scantour/motion/smoother.hpp"
 #include "scantour/planner/map_job.hpp"
 #include "scantour/tour/solvers.hpp"
+#include "scantour/visibility/viewpoints.hpp"
 
-namespace scantour {
+namespace scantour::planner {
+
+/// The tour method: the paper's (Gehrung et al.'s Algorithm 1, then 2-opt) or ours (the search
+/// over subset and order, and the exhaustive proof on small problems). Spelt "paper" and "ours"
+/// in plan.json and on the command line.
+enum class Method { kPaper, kOurs };
+const char* to_string(Method m);
+std::ostream& operator<<(std::ostream& os, Method m);
+
+/// Why a POI is left unobserved. The first five come from the visibility stage
+/// (visibility::Unobservable); kNoDrive: the viewpoints that see it cannot be reached by a
+/// drive; kTimeLimit: the tour stage's time ran out before a tour was found. Spelt as in
+/// plan.json: inside_obstacle, out_of_range, not_reachable, occluded, no_standing_room,
+/// no_drive, time_limit.
+enum class UnobservedReason {
+  kInsideObstacle,
+  kOutOfRange,
+  kNotReachable,
+  kOccluded,
+  kNoStandingRoom,
+  kNoDrive,
+  kTimeLimit,
+};
+const char* to_string(UnobservedReason r);
+std::ostream& operator<<(std::ostream& os, UnobservedReason r);
+UnobservedReason to_reason(visibility::Unobservable u);
 
 struct PlannerOptions {
-  enum class Method { kPaper, kOurs };
+  using Method = planner::Method;
   Method method = Method::kOurs;
   std::uint64_t seed = 1;
   int threads = 2;  ///< ray casting threads (results do not depend on it)
   /// Budgets. The plan depends only on the counts (expansions, rounds, arcs: deterministic);
   /// `tour_seconds` bounds the wall time of the whole tour stage (the search, its refinement
-  /// with real arcs, the bound and the proof) and makes the plan depend on the machine only
-  /// when it binds (the tour's status then says budget_spent).
+  /// with real arcs, the bound and, unless prove_seconds is given, the proof) and makes the
+  /// plan depend on the machine only when it binds (the tour's status then says budget_spent).
   std::size_t arc_expansions = 200000;  ///< per hybrid A* arc
   double arc_seconds = 30.0;            ///< per arc, a guard
   double tour_seconds = 60.0;
@@ -51,6 +86,10 @@ struct PlannerOptions {
   int prove_max_nodes = 24;
   std::size_t prove_steps = 2'000'000;
   std::size_t prove_arcs = 400;
+  /// The proof's own wall-time budget (s), from when it begins; it also ends with the plan's
+  /// time_limit and a cancel. Unset (the default): what is left of the tour stage's budget
+  /// (tour_seconds), as before this option existed.
+  std::optional<double> prove_seconds;
   std::optional<double> resolution;  ///< overrides the scenario's map.resolution
   /// Smoothing of the final drive (motion/smoother.hpp); the tour's lengths and costs, its
   /// bound and gap stay those of the planned arcs, and plan.json reports both.
@@ -65,8 +104,16 @@ struct PlannerOptions {
   /// How the scan file is cleaned when it is read: crop box, range filter, voxel downsampling
   /// (cloud::CleanOptions); not applied to a cloud handed over in memory.
   cloud::CleanOptions clean;
+  /// The hybrid A* that plans every arc (its expansions and wall time per arc are
+  /// arc_expansions and arc_seconds above).
+  motion::HybridAStarOptions hybrid_astar;
 
+  /// Checks every field and every options struct it holds or derives (smoothing, clean,
+  /// hybrid_astar, and the map job's, the search's and the proof's options built from it); the
+  /// message names the option.
   Status validate() const;
+  /// The map job's options these make (its `stop` and `on_step` unset).
+  MapJobOptions map_job_options() const;
 };
 
 /// One stop of the drive: a viewpoint, and the POIs it is the first to observe.
@@ -105,8 +152,7 @@ struct PlanLeg {
 
 struct UnobservedPoi {
   std::string id;
-  std::string reason;  ///< inside_obstacle, out_of_range, not_reachable, no_standing_room,
-                       ///< occluded, no_drive, ...
+  UnobservedReason reason = UnobservedReason::kNoDrive;
   std::string message;
 };
 
@@ -127,6 +173,35 @@ struct ProgressReport {
   /// time limit); unset where there is none.
   std::optional<double> seconds_left;
   std::string detail;  ///< e.g. "rounds 120/500, best 151.7"
+};
+
+/// Ours: the exhaustive proof after the local search (PlannerOptions::prove_*).
+struct PlanProof {
+  bool ran = false;
+  /// How the exhaustive search ended (when it ran): kOptimal when it went through the whole
+  /// search space (the plan's tour is then proved optimal), kBudgetSpent when its steps, arcs
+  /// or time ran out first, kCancelled.
+  tour::TourStatus status = tour::TourStatus::kInfeasible;
+  std::size_t tours_checked = 0;
+  std::size_t arcs = 0;  ///< arcs the proof planned
+  bool proved() const { return ran && status == tour::TourStatus::kOptimal; }
+};
+
+/// A plan in brief (in the manner of Ceres' Solver::Summary): what a caller logs.
+struct PlanSummary {
+  bool complete = false;
+  Method method = Method::kOurs;
+  tour::TourStatus tour_status = tour::TourStatus::kInfeasible;
+  bool proved = false;  ///< by the exhaustive proof
+  std::size_t stops = 0;
+  double length = 0.0, cost = 0.0, bound = 0.0, gap = 1.0;
+  std::size_t pois = 0, unobserved = 0;
+  std::size_t arcs_planned = 0;
+  double seconds = 0.0;
+  std::string time_limit_hit;
+  /// One line, e.g. "complete plan (ours): 5 stops, 151.72 m, cost 160.40, tour optimal
+  /// (proved), gap 0.00%, 12/12 POIs observed, 412 arcs, 2.81 s".
+  std::string brief_report() const;
 };
 
 struct Plan {
@@ -155,20 +230,21 @@ struct Plan {
   double bound = 0.0, gap = 1.0;
   std::string bound_method;
   /// Ours: the cost the search reached before the exhaustive proof (equal to `cost`
-  /// when the proof found nothing better), and whether the proof ran to the end.
+  /// when the proof found nothing better), and how the proof went. The plan's tour_status is
+  /// the search's, made kOptimal when the proof went through.
   double local_search_cost = 0.0;
-  bool proof_ran = false, proved = false;
-  std::size_t proof_tours_checked = 0;
-  std::size_t proof_arcs = 0;  ///< arcs the proof planned
-  std::string method;
+  PlanProof proof;
+  Method method = Method::kOurs;
   std::uint64_t seed = 1;
   StageSeconds seconds;
   /// The first stage PlannerOptions::time_limit cut short ("tour", "drive-by credit",
   /// "smoothing"), empty when it did not bind.
   std::string time_limit_hit;
+  std::size_t pois = 0;  ///< the scenario's POIs
   bool complete() const {
     return unobserved.empty() && tour_status != tour::TourStatus::kInfeasible;
   }
+  PlanSummary summary() const;
 };
 
 class Planner {
@@ -185,21 +261,36 @@ class Planner {
   void set_progress(Progress p) { progress_ = std::move(p); }
   void set_progress_report(ProgressReporter p) { reporter_ = std::move(p); }
 
-  /// Plans the drive on a scan (point cloud or OctoMap .bt). Fails on bad input or a
-  /// cancellation; a plan that leaves POIs unobserved is returned with them listed.
+  /// Plans the drive on a scan (point cloud or OctoMap .bt). Fails on bad input, or with
+  /// StatusCode::kCancelled after a cancel; a plan that leaves POIs unobserved is returned with
+  /// them listed.
   Result<Plan> plan(const std::string& scan);
   /// The same on a cloud already in memory (`options.clean` is not applied to it).
   Result<Plan> plan(cloud::PointCloud cloud);
+  /// The same on an occupancy map already in memory (in the scan's frame, as read from a .bt
+  /// file: the plan is the one of that file); `source` names it in the outputs.
+  Result<Plan> plan(density::OccupancyMap map, std::string source = "occupancy map");
 
-  /// After plan(): the map job (occupancy, grid, viewpoints) and the tour problem's pieces,
-  /// for pictures and benchmarks. After a plan() that failed once the navigability grid was
-  /// built (no drivable ground, the start off navigable ground), job() still holds the maps,
-  /// so that they can be written (write_map_outputs) for the user to pick a start.
+  /// After plan(): the map job (occupancy, grid, viewpoints), for pictures and benchmarks.
+  /// After a plan() that failed once the navigability grid was built (no drivable ground, the
+  /// start off navigable ground), job() still holds the maps, so that they can be written
+  /// (write_map_outputs) for the user to pick a start.
   const planner::MapJob* job() const { return job_ ? &*job_ : nullptr; }
-  tour::CoverageProblem* problem() { return problem_ ? &*problem_ : nullptr; }
-  tour::PlannerOracle* oracle() { return oracle_.get(); }
-  /// Cancels a plan() running on another thread (it returns an error saying so).
+
+  /// After a plan() that reached the tour stage, on its tour problem (node 0 the start, node
+  /// v + 1 the job's viewpoint v) with its arcs (those planned already are reused):
+  /// tour::exhaustive (e.g. the ground truth of a benchmark), tour::evaluate, and the drive of
+  /// a tour (its planned poses, not smoothed, from the start and back). Fail before that.
+  Result<tour::Tour> exhaustive_tour(const tour::ExhaustiveOptions& options,
+                                     const StopCondition& stop);
+  Result<tour::Tour> evaluate_tour(const std::vector<int>& nodes);
+  Result<std::vector<PathPose>> tour_drive(const std::vector<int>& nodes);
+
+  /// Cancels a plan() running on another thread (safe to call from any thread, also from a
+  /// signal handler): every stage ends at its next check and plan() returns a Status with
+  /// StatusCode::kCancelled. A cancelled Planner stays cancelled.
   void cancel() { cancel_.store(true); }
+  bool cancelled() const { return cancel_.load(); }
   /// After a plan() that failed because PlannerOptions::time_limit ran out in the map stage:
   /// the step it did not begin ("octree", "navigability", "visibility", "viewpoints"), else "".
   const std::string& out_of_time() const { return out_of_time_; }
@@ -214,6 +305,10 @@ class Planner {
   bool report(const ProgressReport& r);
   Result<Plan> plan_job(planner::MapJobRun run, std::chrono::steady_clock::time_point t0);
   Status check_inputs();
+  /// check_inputs() and the budget, before the map job.
+  Status begin();
+  Status tour_ready() const;
+  MapJobOptions map_options();
   void on_map_step(const char* step);
 
   Scenario scenario_;
@@ -243,4 +338,25 @@ io::MapDrawing plan_drawing(const Plan& plan, const planner::MapJob& job,
                             const planner::PictureOptions& pictures = {});
 std::string plan_json(const Plan& plan, const planner::MapJob& job);
 
+}  // namespace scantour::planner
+
+namespace scantour {
+// The planner's types live in scantour::planner; these names keep code written against
+// scantour::Planner and friends compiling.
+using planner::Plan;
+using planner::plan_drawing;
+using planner::plan_json;
+using planner::PlanLeg;
+using planner::Planner;
+using planner::PlannerOptions;
+using planner::PlanObservation;
+using planner::PlanPassBy;
+using planner::PlanProof;
+using planner::PlanStop;
+using planner::PlanSummary;
+using planner::ProgressReport;
+using planner::StageSeconds;
+using planner::UnobservedPoi;
+using planner::UnobservedReason;
+using planner::write_plan;
 }  // namespace scantour

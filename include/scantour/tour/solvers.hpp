@@ -7,6 +7,7 @@
 #include <functional>
 #include <limits>
 
+#include "scantour/core/status.hpp"
 #include "scantour/tour/problem.hpp"
 
 namespace scantour::tour {
@@ -45,12 +46,19 @@ struct ExhaustiveOptions {
   /// Told the search steps taken and the complete tours checked so far, every 1,024 steps and after
   /// each new arc, on the calling thread (keep it cheap). Not called when empty.
   std::function<void(std::size_t steps, std::size_t tours)> progress;
+
+  /// The message names the option: the incumbent's nodes must be candidate nodes (>= 1, no
+  /// repeats; nodes beyond the problem are the caller's to rule out; an incumbent that does not
+  /// cover the POIs is ignored by exhaustive()).
+  Status validate() const;
 };
 
 /// Every valid tour: an order of nodes in which each node observes some POI not observed before
 /// it, ending when all coverable POIs are observed, from the start and back; real arcs.
 /// With branch and bound on `lower_bound` of the remaining return arc, the optimum is proved
-/// sooner. The result is kOptimal unless the stop condition ended the search (kBudgetSpent).
+/// sooner. Status: kOptimal when the search space was exhausted with a tour, kInfeasible when
+/// it was exhausted without one, kBudgetSpent when the stop condition (or max_new_arcs) ended
+/// it first (also before any tour was found), kCancelled when its cancel flag did.
 /// `tours_checked` counts complete tours evaluated.
 Tour exhaustive(CoverageProblem& p, const ExhaustiveOptions& options, const StopCondition& stop);
 
