@@ -20,12 +20,13 @@ scantour_library(scantour_core SOURCES
   core/arc_planner.cpp
   core/geometry.cpp
   core/input_file.cpp
+  core/parallel.cpp
   core/random.cpp
   core/scenario.cpp
   core/status.cpp
   core/text.cpp
   core/visibility_matrix.cpp)
-target_link_libraries(scantour_core PUBLIC Eigen3::Eigen)
+target_link_libraries(scantour_core PUBLIC Eigen3::Eigen PRIVATE Threads::Threads)
 
 scantour_library(scantour_cloud SOURCES
   cloud/binary_readers.cpp

@@ -5,8 +5,9 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
-#include <thread>
 #include <tuple>
+
+#include "scantour/core/parallel.hpp"
 
 namespace scantour::visibility {
 namespace {
@@ -169,118 +170,112 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
     std::size_t rays = 0;
   };
   std::vector<PerPoi> per(np);
-  auto work = [&](std::size_t first, std::size_t step) {
+  struct Scratch {  // buffers kept per worker
     std::vector<Segment> segs;
     std::vector<std::uint32_t> cells;
     std::vector<double> dists;
     std::vector<std::uint8_t> out, out2;
     std::vector<std::pair<std::size_t, Segment>> second;
     std::vector<Segment> segs2;
-    for (std::size_t p = first; p < np; p += step) {
-      const Vec3d& q = pois[p];
-      PerPoi& pp = per[p];
-      segs.clear();
-      cells.clear();
-      dists.clear();
-      second.clear();
-      if (!q.allFinite()) continue;
-      pp.occupied_voxel = map.is_occupied(map.voxel_of(q));
-      const auto [i0, i1] = cell_span(q.x() - R, q.x() + R, geo.x0, geo.resolution, geo.width);
-      const auto [j0, j1] = cell_span(q.y() - R, q.y() + R, geo.y0, geo.resolution, geo.height);
-      const int st = opt.stride;
-      const double r2 = (R + geo.resolution) * (R + geo.resolution);
-      for (int j = (j0 + st - 1) / st * st; j <= j1; j += st) {
-        const double dy = geo.y0 + (j + 0.5) * geo.resolution - q.y();
-        if (dy * dy > r2) continue;
-        for (int i = (i0 + st - 1) / st * st; i <= i1; i += st) {
-          const bool standable = grid.standable(i, j);
-          // Reachable ground where the vehicle cannot stand: only for the reason of a POI.
-          if (!standable && grid.component(i, j) != start_comp) continue;
-          const Vec2d c = geo.center(i, j);
-          const Vec3d eye(c.x(), c.y(), grid.ground(i, j) + opt.sensor_height);
-          const Vec3d d = q - eye;
-          const double dist = d.norm();
-          if (dist > R) continue;
-          const double elev = std::atan2(d.z(), d.head<2>().norm());
-          if ((opt.min_elevation && elev < *opt.min_elevation) ||
-              (opt.max_elevation && elev > *opt.max_elevation))
-            continue;
-          const auto cell = static_cast<std::uint32_t>(geo.index(i, j));
-          if (!standable) {
-            if (dist < pp.d_reachable_ground) {
-              pp.d_reachable_ground = dist;
-              pp.nearest_reachable_ground = cell;
-            }
-            continue;
+  };
+  std::vector<Scratch> scratch(parallel_workers(np, opt.threads));
+  auto work = [&](std::size_t p, std::size_t worker) {
+    auto& [segs, cells, dists, out, out2, second, segs2] = scratch[worker];
+    const Vec3d& q = pois[p];
+    PerPoi& pp = per[p];
+    segs.clear();
+    cells.clear();
+    dists.clear();
+    second.clear();
+    if (!q.allFinite()) return;
+    pp.occupied_voxel = map.is_occupied(map.voxel_of(q));
+    const auto [i0, i1] = cell_span(q.x() - R, q.x() + R, geo.x0, geo.resolution, geo.width);
+    const auto [j0, j1] = cell_span(q.y() - R, q.y() + R, geo.y0, geo.resolution, geo.height);
+    const int st = opt.stride;
+    const double r2 = (R + geo.resolution) * (R + geo.resolution);
+    for (int j = (j0 + st - 1) / st * st; j <= j1; j += st) {
+      const double dy = geo.y0 + (j + 0.5) * geo.resolution - q.y();
+      if (dy * dy > r2) continue;
+      for (int i = (i0 + st - 1) / st * st; i <= i1; i += st) {
+        const bool standable = grid.standable(i, j);
+        // Reachable ground where the vehicle cannot stand: only for the reason of a POI.
+        if (!standable && grid.component(i, j) != start_comp) continue;
+        const Vec2d c = geo.center(i, j);
+        const Vec3d eye(c.x(), c.y(), grid.ground(i, j) + opt.sensor_height);
+        const Vec3d d = q - eye;
+        const double dist = d.norm();
+        if (dist > R) continue;
+        const double elev = std::atan2(d.z(), d.head<2>().norm());
+        if ((opt.min_elevation && elev < *opt.min_elevation) ||
+            (opt.max_elevation && elev > *opt.max_elevation))
+          continue;
+        const auto cell = static_cast<std::uint32_t>(geo.index(i, j));
+        if (!standable) {
+          if (dist < pp.d_reachable_ground) {
+            pp.d_reachable_ground = dist;
+            pp.nearest_reachable_ground = cell;
           }
-          if (dist < pp.d_standable) {
-            pp.d_standable = dist;
-            pp.nearest_standable = cell;
-          }
-          if (grid.component(i, j) == start_comp && dist < pp.d_reachable) {
-            pp.d_reachable = dist;
-            pp.nearest_reachable = cell;
-          }
-          Segment two[2];
-          const int n = sight_lines(eye, q, res, pp.occupied_voxel, two);
-          segs.push_back(two[0]);
-          if (n == 2) second.push_back({segs.size() - 1, two[1]});
-          cells.push_back(cell);
-          dists.push_back(dist);
+          continue;
         }
-      }
-      out.assign(segs.size(), 0);
-      occlusion.occluded(segs, out);
-      pp.rays = segs.size();
-      // The second sight line (towards the POI) of the POI in an occupied voxel, where the
-      // first one was blocked.
-      segs2.clear();
-      for (const auto& [k, seg] : second)
-        if (out[k]) segs2.push_back(seg);
-      if (!segs2.empty()) {
-        out2.assign(segs2.size(), 0);
-        occlusion.occluded(segs2, out2);
-        pp.rays += segs2.size();
-        std::size_t m = 0;
-        for (const auto& [k, seg] : second)
-          if (out[k]) out[k] = out2[m++];
-      }
-      for (std::size_t k = 0; k < segs.size(); ++k) {
-        if (out[k]) continue;
-        const std::uint32_t cell = cells[k];
-        const int ci = static_cast<int>(cell % static_cast<std::uint32_t>(geo.width));
-        const int cj = static_cast<int>(cell / static_cast<std::uint32_t>(geo.width));
-        if (grid.component(ci, cj) == start_comp) {
-          pp.seen_by.push_back(cell);
-        } else if (dists[k] < pp.d_unreachable_seen) {
-          pp.d_unreachable_seen = dists[k];
-          pp.nearest_unreachable_seen = cell;
+        if (dist < pp.d_standable) {
+          pp.d_standable = dist;
+          pp.nearest_standable = cell;
         }
+        if (grid.component(i, j) == start_comp && dist < pp.d_reachable) {
+          pp.d_reachable = dist;
+          pp.nearest_reachable = cell;
+        }
+        Segment two[2];
+        const int n = sight_lines(eye, q, res, pp.occupied_voxel, two);
+        segs.push_back(two[0]);
+        if (n == 2) second.push_back({segs.size() - 1, two[1]});
+        cells.push_back(cell);
+        dists.push_back(dist);
       }
-      // Tight cells (the vehicle fits in some headings only) see a POI only when no open cell
-      // (room to stand in any heading) does: a drive to a tight cell is a hard manoeuvre, and
-      // open cells keep the tour's arcs cheap (issue 13's narrow streets need the tight ones).
-      auto open = [&](std::uint32_t c) {
-        const int ci = static_cast<int>(c % static_cast<std::uint32_t>(geo.width));
-        const int cj = static_cast<int>(c / static_cast<std::uint32_t>(geo.width));
-        return grid.clearance(ci, cj) >= grid.options().stand_radius;
-      };
-      if (std::any_of(pp.seen_by.begin(), pp.seen_by.end(), open))
-        pp.seen_by.erase(std::remove_if(pp.seen_by.begin(), pp.seen_by.end(),
-                                        [&](std::uint32_t c) { return !open(c); }),
-                         pp.seen_by.end());
     }
+    out.assign(segs.size(), 0);
+    occlusion.occluded(segs, out);
+    pp.rays = segs.size();
+    // The second sight line (towards the POI) of the POI in an occupied voxel, where the
+    // first one was blocked.
+    segs2.clear();
+    for (const auto& [k, seg] : second)
+      if (out[k]) segs2.push_back(seg);
+    if (!segs2.empty()) {
+      out2.assign(segs2.size(), 0);
+      occlusion.occluded(segs2, out2);
+      pp.rays += segs2.size();
+      std::size_t m = 0;
+      for (const auto& [k, seg] : second)
+        if (out[k]) out[k] = out2[m++];
+    }
+    for (std::size_t k = 0; k < segs.size(); ++k) {
+      if (out[k]) continue;
+      const std::uint32_t cell = cells[k];
+      const int ci = static_cast<int>(cell % static_cast<std::uint32_t>(geo.width));
+      const int cj = static_cast<int>(cell / static_cast<std::uint32_t>(geo.width));
+      if (grid.component(ci, cj) == start_comp) {
+        pp.seen_by.push_back(cell);
+      } else if (dists[k] < pp.d_unreachable_seen) {
+        pp.d_unreachable_seen = dists[k];
+        pp.nearest_unreachable_seen = cell;
+      }
+    }
+    // Tight cells (the vehicle fits in some headings only) see a POI only when no open cell
+    // (room to stand in any heading) does: a drive to a tight cell is a hard manoeuvre, and
+    // open cells keep the tour's arcs cheap (issue 13's narrow streets need the tight ones).
+    auto open = [&](std::uint32_t c) {
+      const int ci = static_cast<int>(c % static_cast<std::uint32_t>(geo.width));
+      const int cj = static_cast<int>(c / static_cast<std::uint32_t>(geo.width));
+      return grid.clearance(ci, cj) >= grid.options().stand_radius;
+    };
+    if (std::any_of(pp.seen_by.begin(), pp.seen_by.end(), open))
+      pp.seen_by.erase(std::remove_if(pp.seen_by.begin(), pp.seen_by.end(),
+                                      [&](std::uint32_t c) { return !open(c); }),
+                       pp.seen_by.end());
   };
   const auto t0 = std::chrono::steady_clock::now();
-  const std::size_t nthreads =
-      std::min<std::size_t>(static_cast<std::size_t>(opt.threads), std::max<std::size_t>(np, 1));
-  if (nthreads <= 1) {
-    work(0, 1);
-  } else {
-    std::vector<std::thread> pool;
-    for (std::size_t t = 0; t < nthreads; ++t) pool.emplace_back(work, t, nthreads);
-    for (auto& th : pool) th.join();
-  }
+  parallel_for(np, opt.threads, work);
   ViewpointSet out;
   out.ray_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (const auto& pp : per) out.rays_cast += pp.rays;

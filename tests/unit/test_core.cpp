@@ -216,3 +216,101 @@ TEST(InputFile, OnlyARegularFileIsAccepted) {
 
 }  // namespace
 }  // namespace scantour
+
+#include <atomic>
+#include <stdexcept>
+#include <thread>
+
+#include "scantour/core/parallel.hpp"
+
+namespace scantour {
+namespace {
+
+TEST(ParallelFor, EveryIndexExactlyOnceOnEveryWorkerCount) {
+  for (const std::size_t count : {0u, 1u, 2u, 7u, 1000u}) {
+    for (const int threads : {1, 2, 3, 8, 64}) {
+      std::vector<std::atomic<int>> runs(count);
+      const std::size_t workers = parallel_workers(count, threads);
+      EXPECT_EQ(workers, std::max<std::size_t>(1, std::min<std::size_t>(count, threads)));
+      std::vector<std::atomic<int>> by_worker(workers);
+      parallel_for(count, threads, [&](std::size_t i, std::size_t w) {
+        ASSERT_LT(w, workers);
+        ++runs[i];
+        ++by_worker[w];
+      });
+      for (std::size_t i = 0; i < count; ++i)
+        EXPECT_EQ(runs[i].load(), 1) << "index " << i << " of " << count << ", threads " << threads;
+      int total = 0;
+      for (const auto& b : by_worker) total += b.load();
+      EXPECT_EQ(total, static_cast<int>(count));
+    }
+  }
+}
+
+TEST(ParallelFor, OneAndManyThreadsGiveTheSameResult) {
+  // Per-index slots filled from per-worker scratch (cleared for each index), as viewpoints.cpp
+  // does: the result must not depend on the thread count or on which worker ran an index.
+  const std::size_t n = 500;
+  auto run = [&](int threads) {
+    std::vector<std::vector<std::uint64_t>> scratch(parallel_workers(n, threads));
+    std::vector<std::uint64_t> out(n);
+    parallel_for(n, threads, [&](std::size_t i, std::size_t w) {
+      auto& s = scratch[w];
+      s.clear();
+      std::uint64_t x = i * 0x9E3779B97F4A7C15ULL + 1;
+      for (int k = 0; k < 50; ++k) {
+        x ^= x >> 31;
+        x *= 0xBF58476D1CE4E5B9ULL;
+        s.push_back(x);
+      }
+      std::uint64_t h = 0;
+      for (auto v : s) h = h * 31 + v;
+      out[i] = h;
+    });
+    return out;
+  };
+  const auto one = run(1);
+  EXPECT_EQ(run(2), one);
+  EXPECT_EQ(run(7), one);
+  // The body taking only the index.
+  std::vector<std::size_t> sq(n);
+  parallel_for(n, 4, [&](std::size_t i) { sq[i] = i * i; });
+  for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(sq[i], i * i);
+}
+
+TEST(ParallelFor, RethrowsTheExceptionOfTheSmallestIndexThatThrew) {
+  // Indices 37, 90 and 400 throw: a plain loop would throw 37's, and so must every thread count,
+  // after all workers have stopped (no body runs after parallel_for returns).
+  for (const int threads : {1, 2, 4, 16}) {
+    std::atomic<int> running{0};
+    std::atomic<std::size_t> done{0};
+    try {
+      parallel_for(1000, threads, [&](std::size_t i) {
+        ++running;
+        if (i == 37 || i == 90 || i == 400) {
+          --running;
+          throw std::runtime_error("index " + std::to_string(i));
+        }
+        std::this_thread::yield();
+        ++done;
+        --running;
+      });
+      ADD_FAILURE() << "no exception with " << threads << " threads";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "index 37") << threads << " threads";
+    }
+    EXPECT_EQ(running.load(), 0);
+    EXPECT_GE(done.load(), 37u);  // every index below 37 ran
+    EXPECT_LT(done.load(), 1000u);
+  }
+}
+
+TEST(ParallelFor, RejectsFewerThanOneThread) {
+  EXPECT_THROW(parallel_workers(10, 0), std::invalid_argument);
+  bool ran = false;
+  EXPECT_THROW(parallel_for(10, -1, [&](std::size_t) { ran = true; }), std::invalid_argument);
+  EXPECT_FALSE(ran);
+}
+
+}  // namespace
+}  // namespace scantour
