@@ -24,6 +24,7 @@
 #include "scantour/motion/hybrid_astar.hpp"
 #include "scantour/motion/ompl_baseline.hpp"
 #include "scantour/planner/map_job.hpp"
+#include "scantour/tour/arc_cache.hpp"
 
 using namespace scantour;
 

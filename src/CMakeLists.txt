@@ -67,6 +67,7 @@ target_include_directories(scantour_motion SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(scantour_motion PRIVATE ${OMPL_LIBRARIES})
 
 scantour_library(scantour_tour SOURCES
+  tour/arc_cache.cpp
   tour/atsp.cpp
   tour/bound.cpp
   tour/engine.cpp

@@ -13,6 +13,7 @@
 #include "scantour/motion/hybrid_astar.hpp"
 #include "scantour/motion/smoother.hpp"
 #include "scantour/planner/map_job.hpp"
+#include "scantour/tour/arc_cache.hpp"
 
 namespace scantour {
 namespace {

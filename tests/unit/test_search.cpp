@@ -11,6 +11,7 @@
 
 #include "scantour/core/random.hpp"
 #include "scantour/motion/curves.hpp"
+#include "scantour/tour/arc_cache.hpp"
 #include "scantour/tour/search.hpp"
 #include "scantour/tour/solvers.hpp"
 

@@ -18,6 +18,7 @@
 #include "scantour/core/arc_planner.hpp"
 #include "scantour/core/stop_condition.hpp"
 #include "scantour/core/visibility_matrix.hpp"
+#include "scantour/tour/arc_cache.hpp"
 
 namespace scantour::tour {
 

@@ -1,0 +1,82 @@
+#pragma once
+// ArcCache: the arcs between the nodes of a tour problem, planned lazily through an ArcPlanner
+// and kept, shared by the tour solvers' threads. Moved here from core/ (issue 17): it is tour
+// machinery (locks and waits), and only tour/ and the planner use it; the lower layers see
+// ArcPlanner only.
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+#include "scantour/core/arc_planner.hpp"
+#include "scantour/core/geometry.hpp"
+#include "scantour/core/ids.hpp"
+#include "scantour/core/stop_condition.hpp"
+
+namespace scantour {
+
+/// Arcs between the nodes of a tour problem, planned once and kept. The key is (start node,
+/// start heading rounded to one of `heading_bins` bins, goal node); a query is planned from the
+/// bin's centre heading, so that every query of one key gets the same arc. Thread-safe: a key
+/// is planned by one thread; others that ask for it meanwhile wait for that result.
+class ArcCache {
+ public:
+  ArcCache(std::shared_ptr<const ArcPlanner> planner, std::vector<Vec2d> nodes,
+           int heading_bins = 72);
+
+  /// The arc from node `from` (with heading `yaw`) to node `to`. The stop condition applies to
+  /// a plan made now; a cached result is returned as it was. A spent budget is cached
+  /// too (the same budget would be spent again), but a query whose iteration budget is larger
+  /// than the expansions spent is planned anew.
+  std::shared_ptr<const ArcResult> arc(NodeIndex from, double yaw, NodeIndex to,
+                                       const StopCondition& stop);
+  /// The same from an arbitrary start pose (the tour's start): keyed by a node index of -1 - k
+  /// for start pose k given here.
+  std::shared_ptr<const ArcResult> arc_from_pose(const Pose2& from, int start_id, NodeIndex to,
+                                                 const StopCondition& stop);
+
+  double bin_heading(double yaw) const;
+  /// The planner's lower bound between two nodes (0 from a node to itself). The first query from
+  /// a node fills its whole row with one batched call (ArcPlanner::lower_bounds over all nodes);
+  /// rows are kept (8 bytes per node, rows only for nodes asked from). Thread-safe: a row is
+  /// computed by one thread, others asking meanwhile wait for it; reading a filled row takes no
+  /// lock.
+  double lower_bound(NodeIndex from, NodeIndex to) const;
+  /// Rows of lower bounds filled so far.
+  std::size_t bound_rows() const;
+  /// Distinct arcs (keys) asked for, whichever thread planned them.
+  std::size_t planned() const;
+  /// Requests for a key asked for before.
+  std::size_t hits() const;
+  const std::vector<Vec2d>& nodes() const { return nodes_; }
+  const ArcPlanner& planner() const { return *planner_; }
+
+ private:
+  std::shared_ptr<const ArcResult> lookup_or_plan(std::uint64_t key, const ArcQuery& q,
+                                                  const StopCondition& stop);
+  int bin_of(double yaw) const;
+
+  std::shared_ptr<const ArcPlanner> planner_;
+  std::vector<Vec2d> nodes_;
+  int bins_;
+  mutable std::mutex mutex_;
+  std::condition_variable planned_cv_;  ///< a key left in_flight_
+  std::unordered_map<std::uint64_t, std::shared_ptr<const ArcResult>> cache_;
+  std::unordered_set<std::uint64_t> in_flight_;  ///< keys being planned now
+  std::unordered_set<std::uint64_t> asked_;      ///< keys asked for
+  std::size_t hits_ = 0;
+  const double* fill_row(std::size_t from) const;
+  /// Bound rows, published with release once filled; owned by row_store_.
+  mutable std::unique_ptr<std::atomic<const double*>[]> rows_;
+  mutable std::vector<std::unique_ptr<double[]>> row_store_;  ///< guarded by mutex_
+  mutable std::vector<char> row_in_flight_;                   ///< guarded by mutex_
+  mutable std::condition_variable row_cv_;                    ///< a row left row_in_flight_
+  mutable std::size_t filled_rows_ = 0;                       ///< guarded by mutex_
+};
+
+}  // namespace scantour

@@ -1,0 +1,136 @@
+#include "scantour/tour/arc_cache.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <span>
+
+namespace scantour {
+
+ArcCache::ArcCache(std::shared_ptr<const ArcPlanner> planner, std::vector<Vec2d> nodes,
+                   int heading_bins)
+    : planner_(std::move(planner)),
+      nodes_(std::move(nodes)),
+      bins_(std::max(1, heading_bins)),
+      rows_(new std::atomic<const double*>[nodes_.size()]),
+      row_store_(nodes_.size()),
+      row_in_flight_(nodes_.size(), 0) {
+  for (std::size_t k = 0; k < nodes_.size(); ++k)
+    rows_[k].store(nullptr, std::memory_order_relaxed);
+}
+
+double ArcCache::lower_bound(NodeIndex from, NodeIndex to) const {
+  if (from == to) return 0.0;
+  const double* row = rows_[from.index()].load(std::memory_order_acquire);
+  if (!row) row = fill_row(from.index());
+  return row[to.index()];
+}
+
+const double* ArcCache::fill_row(std::size_t from) const {
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (true) {
+    if (const double* row = rows_[from].load(std::memory_order_relaxed)) return row;
+    if (!row_in_flight_[from]) break;
+    row_cv_.wait(lock);  // another thread fills this row: take its result
+  }
+  row_in_flight_[from] = 1;
+  lock.unlock();
+  auto row = std::make_unique<double[]>(nodes_.size());
+  try {
+    planner_->lower_bounds(nodes_[from], nodes_, std::span<double>(row.get(), nodes_.size()));
+  } catch (...) {
+    lock.lock();
+    row_in_flight_[from] = 0;
+    row_cv_.notify_all();
+    throw;
+  }
+  row[from] = 0.0;
+  lock.lock();
+  const double* published = row.get();
+  row_store_[from] = std::move(row);
+  rows_[from].store(published, std::memory_order_release);
+  row_in_flight_[from] = 0;
+  ++filled_rows_;
+  row_cv_.notify_all();
+  return published;
+}
+
+std::size_t ArcCache::bound_rows() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return filled_rows_;
+}
+
+int ArcCache::bin_of(double yaw) const {
+  const double t = wrap_angle(yaw) + std::numbers::pi;  // (0, 2 pi]
+  int b = static_cast<int>(std::floor(t / (2 * std::numbers::pi) * bins_ + 0.5));
+  return ((b % bins_) + bins_) % bins_;
+}
+
+double ArcCache::bin_heading(double yaw) const {
+  return wrap_angle(bin_of(yaw) * 2 * std::numbers::pi / bins_ - std::numbers::pi);
+}
+
+std::shared_ptr<const ArcResult> ArcCache::arc(NodeIndex from, double yaw, NodeIndex to,
+                                               const StopCondition& stop) {
+  const std::uint64_t key =
+      (static_cast<std::uint64_t>(static_cast<std::uint32_t>(from.value)) << 40) |
+      (static_cast<std::uint64_t>(bin_of(yaw)) << 24) | static_cast<std::uint32_t>(to.value);
+  const Vec2d& a = nodes_[from.index()];
+  return lookup_or_plan(
+      key, ArcQuery{{a.x(), a.y(), bin_heading(yaw)}, nodes_[to.index()], std::nullopt}, stop);
+}
+
+std::shared_ptr<const ArcResult> ArcCache::arc_from_pose(const Pose2& from, int start_id,
+                                                         NodeIndex to, const StopCondition& stop) {
+  const std::uint64_t key =
+      (std::uint64_t{1} << 63) |
+      (static_cast<std::uint64_t>(static_cast<std::uint32_t>(start_id)) << 24) |
+      static_cast<std::uint32_t>(to.value);
+  return lookup_or_plan(key, ArcQuery{from, nodes_[to.index()], std::nullopt}, stop);
+}
+
+std::shared_ptr<const ArcResult> ArcCache::lookup_or_plan(std::uint64_t key, const ArcQuery& q,
+                                                          const StopCondition& stop) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  const bool seen = !asked_.insert(key).second;
+  while (true) {
+    if (auto it = cache_.find(key);
+        it != cache_.end() && (it->second->status != ArcStatus::kBudgetSpent ||
+                               stop.max_iterations() <= it->second->expansions)) {
+      hits_ += seen;
+      return it->second;
+    }
+    if (!in_flight_.count(key)) break;
+    planned_cv_.wait(lock);  // another thread plans this key: take its result
+  }
+  in_flight_.insert(key);
+  lock.unlock();
+  std::shared_ptr<const ArcResult> result;
+  try {
+    result = std::make_shared<const ArcResult>(planner_->plan(q, stop));
+  } catch (...) {
+    lock.lock();
+    in_flight_.erase(key);
+    planned_cv_.notify_all();
+    throw;
+  }
+  lock.lock();
+  in_flight_.erase(key);
+  auto [it, fresh] = cache_.emplace(key, result);
+  if (!fresh) it->second = result;  // a larger budget than the one spent before
+  planned_cv_.notify_all();
+  hits_ += seen;
+  return it->second;
+}
+
+std::size_t ArcCache::planned() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return asked_.size();
+}
+
+std::size_t ArcCache::hits() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return hits_;
+}
+
+}  // namespace scantour
