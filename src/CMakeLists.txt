@@ -70,6 +70,7 @@ scantour_library(scantour_tour SOURCES
   tour/arc_cache.cpp
   tour/atsp.cpp
   tour/bound.cpp
+  tour/coverage_state.cpp
   tour/engine.cpp
   tour/exact.cpp
   tour/local_search.cpp

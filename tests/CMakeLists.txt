@@ -46,6 +46,8 @@ scantour_test(test_unobservable SOURCES unit/test_unobservable.cpp LIBS scantour
 scantour_test(test_motion SOURCES unit/test_motion.cpp LIBS scantour::scantour)
 scantour_test(test_drive SOURCES unit/test_drive.cpp LIBS scantour::scantour)
 scantour_test(test_tour SOURCES unit/test_tour.cpp LIBS scantour::scantour_tour)
+scantour_test(test_tour_state SOURCES unit/test_tour_state.cpp
+              LIBS scantour::scantour_tour scantour::scantour_motion)
 scantour_test(test_search SOURCES unit/test_search.cpp LIBS scantour::scantour)
 scantour_test(test_instances SOURCES unit/test_instances.cpp LIBS scantour::scantour_tour scantour::scantour_io)
 scantour_test(test_plan SOURCES unit/test_plan.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)

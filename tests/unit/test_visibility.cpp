@@ -17,6 +17,7 @@
 #include "scantour/io/scenario_io.hpp"
 #include "scantour/planner/map_job.hpp"
 #include "scantour/synthetic/scenes.hpp"
+#include "scantour/tour/coverage_state.hpp"
 #include "test_helpers.hpp"
 
 namespace scantour {

@@ -7,6 +7,7 @@
 #include <functional>
 #include <limits>
 
+#include "scantour/tour/coverage_state.hpp"
 #include "scantour/tour/problem.hpp"
 
 namespace scantour::tour {
