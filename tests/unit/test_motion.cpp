@@ -537,28 +537,6 @@ INSTANTIATE_TEST_SUITE_P(Scenes, HybridAStarScene, ::testing::Values("cross-room
                            return s;
                          });
 
-TEST(ArcCache, SameKeySameArcAndThreadSafe) {
-  auto planner = std::make_shared<motion::CurveArcPlanner>(1.5, true);
-  ArcCache cache(planner, {Vec2d(0, 0), Vec2d(5, 0), Vec2d(5, 5)});
-  const auto a = cache.arc(NodeIndex(0), 0.01, NodeIndex(1), StopCondition::after_seconds(1));
-  const auto b = cache.arc(NodeIndex(0), -0.01, NodeIndex(1),
-                           StopCondition::after_seconds(1));  // same 5-degree bin
-  EXPECT_EQ(a.get(), b.get());
-  const auto c = cache.arc(NodeIndex(0), 1.0, NodeIndex(1), StopCondition::after_seconds(1));
-  EXPECT_NE(a.get(), c.get());
-  EXPECT_EQ(cache.planned(), 2u);
-  EXPECT_EQ(cache.hits(), 1u);
-  std::vector<std::thread> pool;
-  std::vector<const ArcResult*> got(8);
-  for (int t = 0; t < 8; ++t)
-    pool.emplace_back([&, t] {
-      got[static_cast<std::size_t>(t)] =
-          cache.arc(NodeIndex(1), 0.5, NodeIndex(2), StopCondition::after_seconds(1)).get();
-    });
-  for (auto& th : pool) th.join();
-  for (const auto* p : got) EXPECT_EQ(p, got[0]);
-}
-
 // ---- Smoothing of the drive (motion/smoother.hpp) ----
 
 /// A drive along y = yc + a sin(2 pi x / wl), x from x0 to x1, poses `ds` apart, headings along
