@@ -96,6 +96,7 @@ scantour_library(scantour_io SOURCES
   io/georef.cpp
   io/instance_io.cpp
   io/map_io.cpp
+  io/plots.cpp
   io/render.cpp
   io/scenario_io.cpp)
 target_link_libraries(scantour_io PUBLIC scantour_core

@@ -4,12 +4,14 @@
 #include <cairo.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <memory>
 #include <string>
 
 #include "scantour/io/map_io.hpp"
+#include "scantour/io/plots.hpp"
 #include "scantour/io/scenario_io.hpp"
 #include "scantour/planner/map_job.hpp"
 #include "test_helpers.hpp"
@@ -231,6 +233,36 @@ TEST(Render, MapJobPictureIsCroppedToTheWorkAreaByDefault) {
   io::MapLayout LW;
   ASSERT_TRUE(io::render_map_png(w, &LW).ok());
   EXPECT_GT(LW.view.width(), 55.0);
+}
+
+TEST(Render, TourCostHistogramHasBarsAndALineAtOursAndThePapers) {
+  // Costs 10..20 (lo 10, hi 20): the plot spans x = 50..680, so ours (12) is drawn at x = 176
+  // in red and the paper's (18) at x = 554 in blue, over grey bars.
+  std::vector<double> costs;
+  for (int k = 0; k <= 100; ++k) costs.push_back(10.0 + 0.1 * k);
+  const auto png = io::tour_cost_histogram_png(costs, 12.0, 18.0, "costs");
+  ASSERT_TRUE(png.ok()) << png.status().message();
+  const Image im = decode(*png);
+  ASSERT_EQ(im.w, 700);
+  ASSERT_EQ(im.h, 360);
+  auto rgb = [&](int x, int y) {
+    const std::uint32_t p = im.at(x, y);
+    return std::array<int, 3>{static_cast<int>(p >> 16), static_cast<int>((p >> 8) & 0xff),
+                              static_cast<int>(p & 0xff)};
+  };
+  const auto red = rgb(175, 200), blue = rgb(553, 200), bar = rgb(370, 300);
+  EXPECT_GT(red[0], 180);
+  EXPECT_LT(red[2], 80);
+  EXPECT_GT(blue[2], 180);
+  EXPECT_LT(blue[0], 80);
+  EXPECT_NEAR(bar[0], 140, 3) << "a grey bar";
+  EXPECT_NEAR(bar[1], 153, 3);
+  EXPECT_NEAR(bar[2], 179, 3);
+  EXPECT_EQ(im.at(370, 330), kWhite) << "below the bars, above the caption";
+  EXPECT_EQ(*io::tour_cost_histogram_png(costs, 12.0, 18.0, "costs"), *png);  // deterministic
+  const auto none = io::tour_cost_histogram_png({}, 1.0, 2.0, "none");
+  ASSERT_FALSE(none.ok());
+  EXPECT_EQ(none.status().code(), StatusCode::kInvalidInput);
 }
 
 }  // namespace
