@@ -42,6 +42,7 @@ add_test(NAME consumer_package
                  -DWORK_DIR=${PROJECT_BINARY_DIR}/consumer-test -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(consumer_package PROPERTIES TIMEOUT 600)
 scantour_test(test_visibility SOURCES unit/test_visibility.cpp LIBS scantour::scantour)
+scantour_test(test_density SOURCES unit/test_density.cpp LIBS scantour::scantour)
 scantour_test(test_unobservable SOURCES unit/test_unobservable.cpp LIBS scantour::scantour)
 scantour_test(test_motion SOURCES unit/test_motion.cpp LIBS scantour::scantour)
 scantour_test(test_drive SOURCES unit/test_drive.cpp LIBS scantour::scantour)
