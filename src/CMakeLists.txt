@@ -1,4 +1,4 @@
-# One library per layer (see ../shared/DESIGN.md). Shared libraries, so that the heavy
+# One library per layer (see docs/design.md). Shared libraries, so that the heavy
 # dependencies stay PRIVATE: a consumer of scantour::scantour never needs PCL on its own link line.
 
 function(scantour_library name)

@@ -36,7 +36,7 @@ inline std::string write_temp(const std::uint8_t* data, std::size_t size, const 
   return path;
 }
 
-/// A failed read must say so in a message that names the input (DESIGN.md: errors name the
+/// A failed read must say so in a message that names the input (docs/design.md: errors name the
 /// input and the problem). Anything else is a defect of the reader, reported as a crash.
 inline void check_error(const Status& s, const std::string& name) {
   if (s.ok()) return;
