@@ -280,6 +280,23 @@ TEST(ParallelFor, RethrowsTheExceptionOfTheSmallestIndexThatThrew) {
   }
 }
 
+TEST(ParallelFor, TheBodyIsCalledInPlaceNotCopied) {
+  struct Body {
+    int* copies;
+    std::vector<std::atomic<int>>* runs;
+    Body(int* c, std::vector<std::atomic<int>>* r) : copies(c), runs(r) {}
+    Body(const Body& o) : copies(o.copies), runs(o.runs) { ++*copies; }
+    void operator()(std::size_t i, std::size_t) const { ++(*runs)[i]; }
+  };
+  int copies = 0;
+  std::vector<std::atomic<int>> runs(64);
+  Body body(&copies, &runs);
+  parallel_for(runs.size(), 1, body);
+  parallel_for(runs.size(), 3, body);
+  EXPECT_EQ(copies, 0);
+  for (const auto& r : runs) EXPECT_EQ(r.load(), 2);
+}
+
 TEST(ParallelFor, RejectsFewerThanOneThread) {
   EXPECT_THROW(parallel_workers(10, 0), std::invalid_argument);
   bool ran = false;

@@ -38,7 +38,7 @@ void parallel_for_workers(std::size_t count, int threads,
 template <class Body>
 void parallel_for(std::size_t count, int threads, Body&& body) {
   if constexpr (std::is_invocable_v<Body&, std::size_t, std::size_t>) {
-    detail::parallel_for_workers(count, threads, body);
+    detail::parallel_for_workers(count, threads, std::ref(body));  // the body is not copied
   } else {
     static_assert(std::is_invocable_v<Body&, std::size_t>,
                   "parallel_for: the body takes (index) or (index, worker)");
