@@ -1,4 +1,4 @@
-# One library per layer (see ../shared/DESIGN.md). Shared libraries, so that the heavy
+# One library per layer (see docs/design.md). Shared libraries, so that the heavy
 # dependencies stay PRIVATE: a consumer of scantour::scantour never needs PCL on its own link line.
 
 function(scantour_library name)
@@ -20,12 +20,13 @@ scantour_library(scantour_core SOURCES
   core/arc_planner.cpp
   core/geometry.cpp
   core/input_file.cpp
+  core/parallel.cpp
   core/random.cpp
   core/scenario.cpp
   core/status.cpp
   core/text.cpp
   core/visibility_matrix.cpp)
-target_link_libraries(scantour_core PUBLIC Eigen3::Eigen)
+target_link_libraries(scantour_core PUBLIC Eigen3::Eigen PRIVATE Threads::Threads)
 
 scantour_library(scantour_cloud SOURCES
   cloud/binary_readers.cpp
@@ -66,8 +67,10 @@ target_include_directories(scantour_motion SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(scantour_motion PRIVATE ${OMPL_LIBRARIES})
 
 scantour_library(scantour_tour SOURCES
+  tour/arc_cache.cpp
   tour/atsp.cpp
   tour/bound.cpp
+  tour/coverage_state.cpp
   tour/engine.cpp
   tour/exact.cpp
   tour/local_search.cpp
@@ -93,6 +96,7 @@ scantour_library(scantour_io SOURCES
   io/georef.cpp
   io/instance_io.cpp
   io/map_io.cpp
+  io/plots.cpp
   io/render.cpp
   io/scenario_io.cpp)
 target_link_libraries(scantour_io PUBLIC scantour_core

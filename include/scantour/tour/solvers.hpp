@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "scantour/core/status.hpp"
+#include "scantour/tour/coverage_state.hpp"
 #include "scantour/tour/problem.hpp"
 
 namespace scantour::tour {
