@@ -26,6 +26,10 @@ add_executable(bench_revisit bench_revisit.cpp)
 target_link_libraries(bench_revisit PRIVATE scantour::scantour nlohmann_json::nlohmann_json)
 scantour_warnings(bench_revisit)
 
+add_executable(bench_revisit_order bench_revisit_order.cpp)
+target_link_libraries(bench_revisit_order PRIVATE scantour::scantour nlohmann_json::nlohmann_json)
+scantour_warnings(bench_revisit_order)
+
 # `scantour solve` as a user runs it, on the public instances of benchmarks/instances/.
 add_executable(bench_solve bench_solve.cpp)
 target_link_libraries(bench_solve PRIVATE scantour::scantour_io nlohmann_json::nlohmann_json)

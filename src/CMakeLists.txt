@@ -78,6 +78,7 @@ target_link_libraries(scantour_tour PUBLIC scantour_core PRIVATE Threads::Thread
 
 scantour_library(scantour_revisit SOURCES
   revisit/ekf_slam.cpp
+  revisit/ordering.cpp
   revisit/plan.cpp
   revisit/study.cpp
   revisit/vlu.cpp)

@@ -620,6 +620,8 @@ std::string revisit_summary_json(const StudyResult& r, const revisit::Consistenc
         {"robot_at_end", nees(cons->robot_end, cons->robot_end_runs)},
         {"landmarks_at_planning", nees(cons->landmarks_plan, cons->landmarks_plan_runs)},
         {"landmarks_at_end", nees(cons->landmarks_end, cons->landmarks_end_runs)},
+        {"start_trace_sum_runs", cons->start_sum_runs},
+        {"covariance_tsp_ratio_runs", cons->ratio_runs},
         {"min_eigenvalue", cons->min_eigenvalue},
         {"max_asymmetry", cons->max_asymmetry}};
   }

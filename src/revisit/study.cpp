@@ -22,7 +22,6 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// A seed for (base, a, b, c): splitmix64 over the four.
 std::uint64_t derive(std::uint64_t base, std::uint64_t a, std::uint64_t b, std::uint64_t c) {
   std::uint64_t z = base;
   for (std::uint64_t v : {a, b, c}) {
@@ -106,10 +105,7 @@ std::vector<Eigen::Vector2d> stops_of(const std::vector<Eigen::Vector2d>& nodes,
   return out;
 }
 
-struct Planned {
-  StatePlan plan;
-  Simulation sim;
-};
+using Planned = PlannedState;
 
 /// Outbound drive, VLU map, Algorithm 1, cost matrix and our solvers for one SLAM state.
 Result<Planned> plan_state(const World& world, const StudyOptions& o, int state,
@@ -182,6 +178,18 @@ Result<Planned> plan_state(const World& world, const StudyOptions& o, int state,
 }
 
 }  // namespace
+
+std::uint64_t derive_seed(std::uint64_t base, std::uint64_t a, std::uint64_t b, std::uint64_t c) {
+  return derive(base, a, b, c);
+}
+
+Result<PlannedState> plan_study_state(const World& world, const StudyOptions& options, int state,
+                                      int cost_threads) {
+  if (Status s = options.validate(); !s.ok()) return s;
+  if (state < 0) return Status::Invalid("plan_study_state: state must be non-negative");
+  return plan_state(world, options, state,
+                    derive(options.seed, 1, static_cast<std::uint64_t>(state), 0), cost_threads);
+}
 
 std::vector<Eigen::Vector2d> outbound_waypoints() {
   return {{20.0, 10.0}, {-20.0, 15.0}, {-20.0, -20.0}};
@@ -374,6 +382,8 @@ Result<ConsistencyResult> run_consistency(const ConsistencyOptions& o, const Pro
   out.landmarks_plan_runs.resize(R);
   out.landmarks_end_runs.resize(R);
   out.dof_runs.resize(R);
+  out.start_sum_runs.resize(R);
+  out.ratio_runs.resize(R);
   std::vector<double> min_eig(R), asym(R);
   std::vector<Status> errors(R);
   parallel_for(R, o.study.threads, [&](std::size_t r) {
@@ -411,6 +421,8 @@ Result<ConsistencyResult> run_consistency(const ConsistencyOptions& o, const Pro
     Execution e = execute(p->sim, W, tracked, job);
     out.robot_end_runs[r] = e.nees_robot;
     out.landmarks_end_runs[r] = e.nees_landmarks;
+    out.start_sum_runs[r] = e.start_sum;
+    out.ratio_runs[r] = e.ratio;
     min_eig[r] = std::min(sp.min_eigenvalue, e.min_eigenvalue);
     asym[r] = p->sim.filter().max_asymmetry();
   });

@@ -19,6 +19,7 @@
 
 #include "scantour/core/random.hpp"
 #include "scantour/revisit/ekf_slam.hpp"
+#include "scantour/revisit/ordering.hpp"
 #include "scantour/revisit/plan.hpp"
 #include "scantour/revisit/study.hpp"
 #include "scantour/revisit/vlu.hpp"
@@ -642,6 +643,130 @@ TEST(CostMatrix, UsesTheFiltersNoiseScale) {
       if (i != j) {
         EXPECT_GT((*m2)[i][j], (*m1)[i][j]) << i << " -> " << j;
       }
+}
+
+TEST(Ordering, WorstTourIsTheExactMaximumOnSmallMatricesAndAboveGaOnLarger) {
+  Rng rng(41);
+  for (int n = 3; n <= 7; ++n) {
+    auto m = AtspMatrix::from_rows(random_asymmetric(rng, n));
+    ASSERT_TRUE(m.ok());
+    std::vector<int> perm(static_cast<std::size_t>(n));
+    std::iota(perm.begin(), perm.end(), 0);
+    double most = 0.0;
+    do {
+      most = std::max(most, route_cost(*m, perm, RouteShape::kClosed));
+    } while (std::next_permutation(perm.begin() + 1, perm.end()));
+    auto w = worst_closed_tour(*m, 5);
+    ASSERT_TRUE(w.ok()) << w.status().message();
+    EXPECT_TRUE(is_valid_route(w->order, n));
+    EXPECT_NEAR(w->cost, most, 1e-9) << n;
+    EXPECT_NEAR(w->cost, route_cost(*m, w->order, RouteShape::kClosed), 1e-12);
+  }
+  // Too large for Held-Karp: local search and GA on K - c; above the GA's cheapest tour and above
+  // every one of 200 random tours.
+  auto m = AtspMatrix::from_rows(random_asymmetric(rng, 24));
+  ASSERT_TRUE(m.ok());
+  auto w = worst_closed_tour(*m, 5);
+  ASSERT_TRUE(w.ok());
+  ASSERT_TRUE(is_valid_route(w->order, 24));
+  GaOptions ga;
+  ga.generations = 300;
+  auto best = solve_ga(*m, RouteShape::kClosed, ga, StopCondition::after_seconds(10));
+  ASSERT_TRUE(best.ok());
+  EXPECT_GT(w->cost, best->cost);
+  std::vector<int> order(24);
+  std::iota(order.begin(), order.end(), 0);
+  for (int k = 0; k < 200; ++k) {
+    for (std::size_t i = order.size(); i > 2; --i)
+      std::swap(order[i - 1], order[1 + rng.below(i - 1)]);
+    EXPECT_GE(w->cost, route_cost(*m, order, RouteShape::kClosed));
+  }
+}
+
+TEST(Ordering, LineFitAndStudentQuantile) {
+  EXPECT_NEAR(t_quantile(0.975, 10), 2.2281, 2e-3);
+  EXPECT_NEAR(t_quantile(0.975, 30), 2.0423, 1e-3);
+  EXPECT_NEAR(t_quantile(0.975, 300), 1.9679, 1e-3);
+  // An exact line: slope 3, R^2 1, a zero-width interval.
+  auto exact = fit_line({0, 1, 2, 3}, {2, 5, 8, 11});
+  ASSERT_TRUE(exact.ok());
+  EXPECT_NEAR(exact->slope, 3.0, 1e-12);
+  EXPECT_NEAR(exact->intercept, 2.0, 1e-12);
+  EXPECT_NEAR(exact->r2, 1.0, 1e-12);
+  EXPECT_NEAR(exact->slope_upper - exact->slope_lower, 0.0, 1e-6);
+  // By hand: x = 1..5, y = 2 4 5 4 5: slope 0.6, intercept 2.2, residual sum of squares 2.4,
+  // R^2 0.6, standard error sqrt(2.4 / 3 / 10).
+  auto f = fit_line({1, 2, 3, 4, 5}, {2, 4, 5, 4, 5});
+  ASSERT_TRUE(f.ok());
+  EXPECT_NEAR(f->slope, 0.6, 1e-12);
+  EXPECT_NEAR(f->intercept, 2.2, 1e-12);
+  EXPECT_NEAR(f->r2, 0.6, 1e-12);
+  EXPECT_NEAR(f->slope_se, std::sqrt(0.08), 1e-12);
+  EXPECT_NEAR(f->slope_upper, 0.6 + t_quantile(0.975, 3) * std::sqrt(0.08), 1e-12);
+  // Fixed effects removed beforehand cost degrees of freedom: a wider interval.
+  auto g = fit_line({1, 2, 3, 4, 5}, {2, 4, 5, 4, 5}, 1);
+  ASSERT_TRUE(g.ok());
+  EXPECT_GT(g->slope_upper, f->slope_upper);
+  EXPECT_FALSE(fit_line({1, 1, 1}, {1, 2, 3}).ok()) << "no spread in x";
+  EXPECT_FALSE(fit_line({1, 2}, {1, 2}).ok()) << "no degree of freedom";
+  EXPECT_FALSE(fit_line({1, 2, 3}, {1, 2}).ok()) << "sizes differ";
+}
+
+TEST(Ordering, GreedyOracleTakesTheBestDropPerStepAndBeatsRandomOrders) {
+  auto w = make_world(WorldOptions{});
+  ASSERT_TRUE(w.ok());
+  // A short drive away from the start, then three revisit stops near the start, where the
+  // landmarks registered at t = 0 are.
+  Simulation s(*w, SlamConfig{}, 21);
+  s.drive({{6.0, 0.0}, {6.0, 6.0}}, true, 1000, nullptr);
+  const int tracked = s.filter().num_landmarks();
+  const std::vector<Eigen::Vector2d> nodes{
+      s.filter().pose().head<2>(), {0.5, 0.5}, {4.0, 1.0}, {1.0, 4.0}};
+  const auto greedy = greedy_oracle_order(s, nodes, tracked, false, 2);
+  ASSERT_TRUE(is_valid_route(greedy, 4));
+  EXPECT_EQ(greedy, greedy_oracle_order(s, nodes, tracked, false, 1)) << "thread independent";
+  const auto sum_after = [&](const std::vector<int>& order, int first_stops, int* steps) {
+    Simulation t = s;
+    const int s0 = t.steps();
+    for (int p = 1; p <= first_stops; ++p)
+      t.drive({nodes[static_cast<std::size_t>(order[static_cast<std::size_t>(p)])]}, false, tracked,
+              nullptr);
+    if (steps) *steps = t.steps() - s0;
+    return t.snapshot(tracked).planned_trace_sum;
+  };
+  // Its first stop has the largest drop per control step of the three.
+  const double before = s.snapshot(tracked).planned_trace_sum;
+  double best_rate = -1e300;
+  int best = -1;
+  for (int k = 1; k <= 3; ++k) {
+    int steps = 0;
+    const double after = sum_after({0, k}, 1, &steps);
+    const double rate = (before - after) / steps;
+    if (rate > best_rate) {
+      best_rate = rate;
+      best = k;
+    }
+  }
+  EXPECT_EQ(greedy[1], best);
+  // At its own step count, never worse than the average of all 6 orders (each order taken at
+  // the same step or at its end).
+  int greedy_steps = 0;
+  const double g = sum_after(greedy, 3, &greedy_steps);
+  std::vector<int> perm{0, 1, 2, 3};
+  double total = 0.0;
+  int count = 0;
+  do {
+    Simulation t = s;
+    std::vector<StepRecord> series{t.snapshot(tracked)};
+    for (int p = 1; p <= 3; ++p)
+      t.drive({nodes[static_cast<std::size_t>(perm[static_cast<std::size_t>(p)])]}, false, tracked,
+              &series);
+    total +=
+        series[std::min<std::size_t>(static_cast<std::size_t>(greedy_steps), series.size() - 1)]
+            .planned_trace_sum;
+    ++count;
+  } while (std::next_permutation(perm.begin() + 1, perm.end()));
+  EXPECT_LE(g, total / count);
 }
 
 TEST(Backtrack, StopsEveryTwoMetresBackToTheStart) {

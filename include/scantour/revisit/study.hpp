@@ -106,6 +106,18 @@ struct StudyResult {
 using Progress = std::function<void(const std::string&)>;
 Result<StudyResult> run_study(const StudyOptions& options, const Progress& progress = {});
 
+/// A seed for (base, a, b, c): splitmix64 over the four. The study derives every seed with it.
+std::uint64_t derive_seed(std::uint64_t base, std::uint64_t a, std::uint64_t b, std::uint64_t c);
+
+/// One SLAM state of the study (0-based `state`, the same noise seed as run_study): the outbound
+/// drive, the plan with its cost matrix and our solvers, and the simulation at planning time.
+struct PlannedState {
+  StatePlan plan;
+  Simulation sim;
+};
+Result<PlannedState> plan_study_state(const World& world, const StudyOptions& options, int state,
+                                      int cost_threads);
+
 struct ConsistencyOptions {
   int runs = 50;  ///< Monte Carlo runs (independent noise)
   std::uint64_t seed = 1000;
@@ -125,6 +137,9 @@ struct ConsistencyResult {
   NeesSummary robot_plan, robot_end, landmarks_plan, landmarks_end;
   std::vector<double> robot_plan_runs, robot_end_runs, landmarks_plan_runs, landmarks_end_runs;
   std::vector<int> dof_runs;
+  /// Per run: the landmark trace sum at planning time (m^2) and Eq. 11 at the end of its
+  /// Covariance TSP revisit.
+  std::vector<double> start_sum_runs, ratio_runs;
   double min_eigenvalue = 0.0;  ///< smallest over all runs and both checkpoints
   double max_asymmetry = 0.0;
   double seconds = 0.0;
