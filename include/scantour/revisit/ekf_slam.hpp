@@ -44,13 +44,13 @@ struct SlamConfig {
   double min_range = 1.0;        ///< no returns closer than this, m (see docs/revisit.md)
   double sigma_speed = 0.14;     ///< odometry speed noise, m/s (std. dev. per control step)
   double sigma_turn = 0.013;     ///< odometry turn-rate noise, rad/s (std. dev. per control step)
-  double sigma_range = 0.1;      ///< range noise, m
-  double sigma_bearing = 0.03;   ///< bearing noise, rad
+  double sigma_range = 0.3;      ///< range noise, m
+  double sigma_bearing = 0.06;   ///< bearing noise, rad
   double gate_associate = 16.0;  ///< associate when the smallest NIS is below this (see docs)
   double gate_new = 25.0;        ///< new landmark when every NIS is above this
   /// The filter's odometry noise is the true noise times this (stabilising noise against the
   /// linearisation overconfidence of EKF-SLAM; 1 = the true noise). See docs/revisit.md.
-  double filter_noise_scale = 2.0;
+  double filter_noise_scale = 1.5;
   /// Gauss-Newton iterations of each observation's update (1 = the plain EKF; more = the
   /// iterated EKF, relinearising the range-bearing model at the updated robot and landmark).
   int update_iterations = 5;
