@@ -141,7 +141,11 @@ Result<LineFit> fit_line(const std::vector<double>& x, const std::vector<double>
   return f;
 }
 
-Result<tour::AtspRoute> worst_closed_tour(const tour::AtspMatrix& m, std::uint64_t seed) {
+Result<tour::AtspRoute> worst_closed_tour(const tour::AtspMatrix& m, std::uint64_t seed,
+                                          double seconds) {
+  if (!(seconds > 0.0) || !std::isfinite(seconds))
+    return Status::Invalid("worst_closed_tour: seconds = " + std::to_string(seconds) +
+                           " must be a positive number");
   const int n = m.size();
   double big = 0.0;
   for (int i = 0; i < n; ++i)
@@ -164,13 +168,13 @@ Result<tour::AtspRoute> worst_closed_tour(const tour::AtspMatrix& m, std::uint64
     tour::LocalOptions lo;
     lo.seed = seed;
     auto local = tour::solve_local(*flipped, tour::RouteShape::kClosed, lo,
-                                   StopCondition::after_seconds(30.0));
+                                   StopCondition::after_seconds(seconds));
     if (!local.ok()) return local.status();
     found.push_back(*local);
     tour::GaOptions ga;
     ga.seed = seed ^ 0x5bd1e995ULL;
-    auto g =
-        tour::solve_ga(*flipped, tour::RouteShape::kClosed, ga, StopCondition::after_seconds(30.0));
+    auto g = tour::solve_ga(*flipped, tour::RouteShape::kClosed, ga,
+                            StopCondition::after_seconds(seconds));
     if (!g.ok()) return g.status();
     found.push_back(*g);
   }
@@ -223,6 +227,9 @@ Status OrderingOptions::validate() const {
     return Status::Invalid("ordering options: random_orders = " + std::to_string(random_orders) +
                            " must be in 1..100000");
   if (threads < 1) return Status::Invalid("ordering options: threads must be at least 1");
+  if (!(worst_seconds > 0.0) || !std::isfinite(worst_seconds))
+    return Status::Invalid("ordering options: worst_seconds = " + std::to_string(worst_seconds) +
+                           " must be a positive number of seconds");
   return study.validate();
 }
 
@@ -262,15 +269,15 @@ Result<OrderingResult> run_ordering(const OrderingOptions& o, const Progress& pr
     const int n = m->size();
     tour::GaOptions ga = o.study.ga;
     ga.seed = derive_seed(seed, 2, su, 0);  // the study's run 0
-    auto route =
-        tour::solve_ga(*m, tour::RouteShape::kClosed, ga, StopCondition::after_seconds(60.0));
+    auto route = tour::solve_ga(*m, tour::RouteShape::kClosed, ga,
+                                StopCondition::after_seconds(o.study.ga_seconds));
     if (!route.ok()) return route.status();
     const std::uint64_t exec_seed = derive_seed(seed, 3, su, 0);  // the study's run 0
     OrderRun g = drive_order(sim, sp.nodes, tracked, route->order, exec_seed, -1);
     g.kind = OrderKind::kGa;
     const int budget = g.steps;
 
-    auto worst = worst_closed_tour(*m, derive_seed(seed, 22, su, 0));
+    auto worst = worst_closed_tour(*m, derive_seed(seed, 22, su, 0), o.worst_seconds);
     if (!worst.ok()) return worst.status();
     std::vector<std::vector<int>> orders;
     for (int k = 0; k < o.random_orders; ++k) {

@@ -109,7 +109,7 @@ using Planned = PlannedState;
 
 /// Outbound drive, VLU map, Algorithm 1, cost matrix and our solvers for one SLAM state.
 Result<Planned> plan_state(const World& world, const StudyOptions& o, int state,
-                           std::uint64_t noise_seed, int cost_threads) {
+                           std::uint64_t noise_seed, int cost_threads, const StopCondition& stop) {
   auto t0 = std::chrono::steady_clock::now();
   Planned p{StatePlan{}, Simulation(world, o.slam, noise_seed)};
   StatePlan& sp = p.plan;
@@ -148,8 +148,7 @@ Result<Planned> plan_state(const World& world, const StudyOptions& o, int state,
   if (!m.ok()) return m.status().with_context("state " + std::to_string(state));
   tour::LocalOptions lo;
   lo.seed = derive(o.seed, 77, static_cast<std::uint64_t>(state), 0);
-  auto local =
-      tour::solve_local(*m, tour::RouteShape::kClosed, lo, StopCondition::after_seconds(10.0));
+  auto local = tour::solve_local(*m, tour::RouteShape::kClosed, lo, stop.sub(o.local_seconds));
   if (!local.ok()) return local.status();
   sp.local_cost = local->cost;
   {
@@ -165,7 +164,7 @@ Result<Planned> plan_state(const World& world, const StudyOptions& o, int state,
     so.seed = derive(o.seed, 78, static_cast<std::uint64_t>(state), 0);
     so.iterations = 500;
     so.bound = false;
-    const tour::Tour ours = tour::search(cp, so, StopCondition::after_seconds(10.0), &paper);
+    const tour::Tour ours = tour::search(cp, so, stop.sub(o.coverage_seconds), &paper);
     sp.coverage_paper_cost = paper.cost;
     sp.coverage_improve_cost = ours.cost;
   }
@@ -188,7 +187,8 @@ Result<PlannedState> plan_study_state(const World& world, const StudyOptions& op
   if (Status s = options.validate(); !s.ok()) return s;
   if (state < 0) return Status::Invalid("plan_study_state: state must be non-negative");
   return plan_state(world, options, state,
-                    derive(options.seed, 1, static_cast<std::uint64_t>(state), 0), cost_threads);
+                    derive(options.seed, 1, static_cast<std::uint64_t>(state), 0), cost_threads,
+                    StopCondition::never());
 }
 
 std::vector<Eigen::Vector2d> outbound_waypoints() {
@@ -220,6 +220,12 @@ Status StudyOptions::validate() const {
   if (threads < 1) return Status::Invalid("study options: threads must be at least 1");
   if (!(backtrack_spacing > 0.0))
     return Status::Invalid("study options: backtrack_spacing must be positive");
+  for (const auto& [name, v] : {std::pair<const char*, double>{"local_seconds", local_seconds},
+                                {"coverage_seconds", coverage_seconds},
+                                {"ga_seconds", ga_seconds}})
+    if (!(v > 0.0) || !std::isfinite(v))
+      return Status::Invalid(std::string("study options: ") + name + " = " + std::to_string(v) +
+                             " must be a positive number of seconds");
   for (const Status& s :
        {world.validate(), slam.validate(), vlu.validate(), cost.validate(), ga.validate()})
     if (!s.ok()) return s;
@@ -230,8 +236,10 @@ Status StudyOptions::validate() const {
   return Status::Ok();
 }
 
-Result<StudyResult> run_study(const StudyOptions& o, const Progress& progress) {
+Result<StudyResult> run_study(const StudyOptions& o, const Progress& progress,
+                              const StopCondition& stop) {
   if (Status s = o.validate(); !s.ok()) return s;
+  if (stop.cancelled()) return Status::Cancelled("revisit study: cancelled before it started");
   const auto t0 = std::chrono::steady_clock::now();
   auto world = make_world(o.world);
   if (!world.ok()) return world.status();
@@ -242,7 +250,7 @@ Result<StudyResult> run_study(const StudyOptions& o, const Progress& progress) {
   std::vector<Status> errors(S);
   const int cost_threads = std::max(1, o.threads / o.states);
   parallel_for(S, o.threads, [&](std::size_t s) {
-    auto r = plan_state(W, o, static_cast<int>(s), derive(o.seed, 1, s, 0), cost_threads);
+    auto r = plan_state(W, o, static_cast<int>(s), derive(o.seed, 1, s, 0), cost_threads, stop);
     if (r.ok())
       planned[s].emplace(std::move(*r));
     else
@@ -250,6 +258,7 @@ Result<StudyResult> run_study(const StudyOptions& o, const Progress& progress) {
   });
   for (const Status& e : errors)
     if (!e.ok()) return e;
+  if (stop.cancelled()) return Status::Cancelled("revisit study: cancelled while planning");
   if (progress) progress("planned " + std::to_string(S) + " SLAM states");
   // Phase 2: the routes. GA per run; controls.
   std::vector<Job> jobs;
@@ -261,8 +270,7 @@ Result<StudyResult> run_study(const StudyOptions& o, const Progress& progress) {
     for (int r = 0; r < o.runs; ++r) {
       tour::GaOptions ga = o.ga;
       ga.seed = derive(o.seed, 2, s, static_cast<std::uint64_t>(r));
-      auto route =
-          tour::solve_ga(*m, tour::RouteShape::kClosed, ga, StopCondition::after_seconds(60.0));
+      auto route = tour::solve_ga(*m, tour::RouteShape::kClosed, ga, stop.sub(o.ga_seconds));
       if (!route.ok()) return route.status();
       ga_costs.push_back(route->cost);
       if (ga_costs.size() == 1 || route->cost < sp.ga_best) sp.best_order = route->order;
@@ -300,14 +308,14 @@ Result<StudyResult> run_study(const StudyOptions& o, const Progress& progress) {
       if (!e.ok()) return e.status();
       tour::LocalOptions lo;
       lo.seed = derive(o.seed, 5, s, 0);
-      auto route =
-          tour::solve_local(*e, tour::RouteShape::kClosed, lo, StopCondition::after_seconds(10.0));
+      auto route = tour::solve_local(*e, tour::RouteShape::kClosed, lo, stop.sub(o.local_seconds));
       if (!route.ok()) return route.status();
       jobs.push_back({Method::kEuclidFixed, static_cast<int>(s), 0, route->order,
                       stops_of(sp.nodes, route->order), false, base_seed,
                       tour::route_cost(*m, route->order, tour::RouteShape::kClosed)});
     }
   }
+  if (stop.cancelled()) return Status::Cancelled("revisit study: cancelled while routing");
   if (progress) progress("driving " + std::to_string(jobs.size()) + " revisits");
   StudyResult res;
   res.options = o;
@@ -368,7 +376,8 @@ NeesSummary nees_bounds(const std::vector<double>& values, const std::vector<int
   return s;
 }
 
-Result<ConsistencyResult> run_consistency(const ConsistencyOptions& o, const Progress& progress) {
+Result<ConsistencyResult> run_consistency(const ConsistencyOptions& o, const Progress& progress,
+                                          const StopCondition& stop) {
   if (Status s = o.validate(); !s.ok()) return s;
   const auto t0 = std::chrono::steady_clock::now();
   auto world = make_world(o.study.world);
@@ -387,7 +396,8 @@ Result<ConsistencyResult> run_consistency(const ConsistencyOptions& o, const Pro
   std::vector<double> min_eig(R), asym(R);
   std::vector<Status> errors(R);
   parallel_for(R, o.study.threads, [&](std::size_t r) {
-    auto p = plan_state(W, o.study, static_cast<int>(r), derive(o.seed, 11, r, 0), 1);
+    if (stop.cancelled()) return;  // the index's slots stay empty; reported below
+    auto p = plan_state(W, o.study, static_cast<int>(r), derive(o.seed, 11, r, 0), 1, stop);
     if (!p.ok()) {
       errors[r] = p.status();
       return;
@@ -403,8 +413,7 @@ Result<ConsistencyResult> run_consistency(const ConsistencyOptions& o, const Pro
     }
     tour::GaOptions ga = o.study.ga;
     ga.seed = derive(o.seed, 12, r, 0);
-    auto route =
-        tour::solve_ga(*m, tour::RouteShape::kClosed, ga, StopCondition::after_seconds(60));
+    auto route = tour::solve_ga(*m, tour::RouteShape::kClosed, ga, stop.sub(o.study.ga_seconds));
     if (!route.ok()) {
       errors[r] = route.status();
       return;
@@ -428,6 +437,7 @@ Result<ConsistencyResult> run_consistency(const ConsistencyOptions& o, const Pro
   });
   for (const Status& e : errors)
     if (!e.ok()) return e;
+  if (stop.cancelled()) return Status::Cancelled("consistency check: cancelled");
   std::vector<int> three(R, 3);
   out.robot_plan = nees_bounds(out.robot_plan_runs, three);
   out.robot_end = nees_bounds(out.robot_end_runs, three);

@@ -8,6 +8,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -811,6 +812,34 @@ TEST(Study, SmallStudyIsDeterministicAcrossThreadCounts) {
       EXPECT_TRUE(is_valid_route(e.order, static_cast<int>(sp.nodes.size())));
     }
   }
+}
+
+TEST(Study, BudgetsValidateAndACancelledStudySaysSo) {
+  StudyOptions o;
+  EXPECT_TRUE(o.validate().ok());
+  for (double bad : {0.0, -1.0, std::nan("")}) {
+    StudyOptions b = o;
+    b.ga_seconds = bad;
+    EXPECT_FALSE(b.validate().ok());
+    b = o;
+    b.local_seconds = bad;
+    EXPECT_FALSE(b.validate().ok());
+    b = o;
+    b.coverage_seconds = bad;
+    EXPECT_FALSE(b.validate().ok());
+    OrderingOptions oo;
+    oo.worst_seconds = bad;
+    EXPECT_FALSE(oo.validate().ok());
+  }
+  EXPECT_TRUE(OrderingOptions().validate().ok());
+  o.states = 1;
+  o.runs = 1;
+  o.controls = false;
+  o.ga.generations = 50;
+  std::atomic<bool> cancel{true};
+  auto r = run_study(o, {}, StopCondition::never().with_cancel(&cancel));
+  ASSERT_FALSE(r.ok());
+  EXPECT_TRUE(r.status().cancelled()) << r.status().message();
 }
 
 TEST(Cli, RevisitRefusesBadSimulatorOptions) {

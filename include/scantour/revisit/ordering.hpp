@@ -20,8 +20,10 @@ namespace scantour::revisit {
 /// cheapest tour under K - c, with K above every entry, found by our local search and by the GA
 /// (the better of the two for the original cost). Exact (Held-Karp) when m has at most
 /// tour::kMaxExactNodes nodes. Every closed tour has n legs, so minimising the sum of K - c
-/// maximises the sum of c. `cost` is the original cost.
-Result<tour::AtspRoute> worst_closed_tour(const tour::AtspMatrix& m, std::uint64_t seed);
+/// maximises the sum of c. `cost` is the original cost. The local search and the GA get
+/// `seconds` of wall time each (> 0).
+Result<tour::AtspRoute> worst_closed_tour(const tour::AtspMatrix& m, std::uint64_t seed,
+                                          double seconds = 30.0);
 
 /// The greedy oracle (a positive control, not a planner): from `start`, repeatedly drive to the
 /// remaining node whose leg lowers the trace sum of the first `tracked` landmarks the most per
@@ -46,9 +48,10 @@ Result<LineFit> fit_line(const std::vector<double>& x, const std::vector<double>
 double t_quantile(double p, double dof);
 
 struct OrderingOptions {
-  StudyOptions study;      ///< the states, world, filter and GA (states = the states to run)
-  int random_orders = 50;  ///< random orders per state
-  int threads = 2;         ///< results do not depend on it
+  StudyOptions study;           ///< the states, world, filter and GA (states = the states to run)
+  int random_orders = 50;       ///< random orders per state
+  int threads = 2;              ///< results do not depend on it
+  double worst_seconds = 30.0;  ///< wall-time budget of each search for the worst order, s (> 0)
   Status validate() const;
 };
 

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "scantour/core/status.hpp"
+#include "scantour/core/stop_condition.hpp"
 #include "scantour/revisit/ekf_slam.hpp"
 #include "scantour/revisit/plan.hpp"
 #include "scantour/revisit/vlu.hpp"
@@ -37,6 +38,11 @@ struct StudyOptions {
   double backtrack_spacing = 2.0;  ///< m between backtracking stops
   bool controls = true;            ///< also run the Euclidean-order and random-order controls
   int threads = 2;                 ///< results do not depend on it
+  // Wall-time budgets, s (each search's own; > 0). They only cut searches short on a very slow
+  // machine: at the defaults every search of the paper's study ends by itself first.
+  double local_seconds = 10.0;     ///< each local search (ours; the Euclidean-order control)
+  double coverage_seconds = 10.0;  ///< the coverage-TSP search on each state's matrix
+  double ga_seconds = 60.0;        ///< each GA run
   Status validate() const;
 };
 
@@ -104,7 +110,11 @@ struct StudyResult {
 };
 
 using Progress = std::function<void(const std::string&)>;
-Result<StudyResult> run_study(const StudyOptions& options, const Progress& progress = {});
+/// `stop` bounds the whole study: each search gets its budget from StudyOptions, cut to `stop`'s
+/// deadline and stopped by its cancel flags; once `stop` is cancelled the study returns
+/// StatusCode::kCancelled (after the phase it was in).
+Result<StudyResult> run_study(const StudyOptions& options, const Progress& progress = {},
+                              const StopCondition& stop = StopCondition::never());
 
 /// A seed for (base, a, b, c): splitmix64 over the four. The study derives every seed with it.
 std::uint64_t derive_seed(std::uint64_t base, std::uint64_t a, std::uint64_t b, std::uint64_t c);
@@ -147,8 +157,10 @@ struct ConsistencyResult {
 
 /// Each run: a fresh outbound drive, NEES at planning time, a Covariance TSP revisit (one GA
 /// run), NEES at the end (robot, and the landmarks registered at planning time jointly).
+/// `stop` as for run_study.
 Result<ConsistencyResult> run_consistency(const ConsistencyOptions& options,
-                                          const Progress& progress = {});
+                                          const Progress& progress = {},
+                                          const StopCondition& stop = StopCondition::never());
 
 /// Two-sided 95% bounds for the average of `runs` NEES values with `dof` degrees of freedom
 /// each (chi-square with runs * dof, divided by runs).
