@@ -85,7 +85,7 @@ scantour_library(scantour_revisit SOURCES
   revisit/plan.cpp
   revisit/study.cpp
   revisit/vlu.cpp)
-target_link_libraries(scantour_revisit PUBLIC scantour_core scantour_tour Eigen3::Eigen PRIVATE Threads::Threads)
+target_link_libraries(scantour_revisit PUBLIC scantour_core scantour_tour Eigen3::Eigen)
 
 scantour_library(scantour_synthetic SOURCES
   synthetic/district.cpp

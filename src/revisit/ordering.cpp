@@ -1,15 +1,14 @@
 #include "scantour/revisit/ordering.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <numeric>
 #include <optional>
-#include <thread>
 
+#include "scantour/core/parallel.hpp"
 #include "scantour/core/random.hpp"
 
 namespace scantour::revisit {
@@ -18,24 +17,6 @@ namespace {
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-/// fn(0..count-1) on `threads` threads, each index once; results go to slots by index.
-template <class Fn>
-void parallel_for(std::size_t count, int threads, Fn&& fn) {
-  const std::size_t t = std::max<std::size_t>(
-      1, std::min<std::size_t>(count, static_cast<std::size_t>(std::max(1, threads))));
-  if (t == 1) {
-    for (std::size_t i = 0; i < count; ++i) fn(i);
-    return;
-  }
-  std::atomic<std::size_t> next{0};
-  std::vector<std::thread> pool;
-  for (std::size_t k = 0; k < t; ++k)
-    pool.emplace_back([&] {
-      for (std::size_t i = next++; i < count; i = next++) fn(i);
-    });
-  for (auto& th : pool) th.join();
 }
 
 double normal_quantile(double p) {

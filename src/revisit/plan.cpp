@@ -5,7 +5,8 @@
 #include <cmath>
 #include <limits>
 #include <string>
-#include <thread>
+
+#include "scantour/core/parallel.hpp"
 
 namespace scantour::revisit {
 
@@ -183,22 +184,12 @@ Result<std::vector<std::vector<double>>> covariance_cost_matrix(
   const std::size_t n = nodes.size();
   std::vector<std::vector<double>> c(n, std::vector<double>(n, 0.0));
   const double reach = planning.config().max_range + options.margin;
-  auto work = [&](std::size_t t, std::size_t threads) {
-    for (std::size_t k = t; k < n * n; k += threads) {
-      const std::size_t i = k / n, j = k % n;
-      if (i == j) continue;
-      c[i][j] =
-          leg_cost(planning, near_leg(planning, nodes[i], nodes[j], reach), nodes[i], nodes[j]);
-    }
-  };
-  const std::size_t threads = static_cast<std::size_t>(options.threads);
-  if (threads == 1) {
-    work(0, 1);
-  } else {
-    std::vector<std::thread> pool;
-    for (std::size_t t = 0; t < threads; ++t) pool.emplace_back(work, t, threads);
-    for (auto& th : pool) th.join();
-  }
+  // Each leg writes only its own slot, so the matrix does not depend on the thread count.
+  parallel_for(n * n, options.threads, [&](std::size_t k) {
+    const std::size_t i = k / n, j = k % n;
+    if (i == j) return;
+    c[i][j] = leg_cost(planning, near_leg(planning, nodes[i], nodes[j], reach), nodes[i], nodes[j]);
+  });
   return c;
 }
 

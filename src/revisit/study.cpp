@@ -1,14 +1,13 @@
 #include "scantour/revisit/study.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <numeric>
 #include <optional>
-#include <thread>
 
+#include "scantour/core/parallel.hpp"
 #include "scantour/core/random.hpp"
 #include "scantour/tour/problem.hpp"
 #include "scantour/tour/search.hpp"
@@ -31,25 +30,6 @@ std::uint64_t derive(std::uint64_t base, std::uint64_t a, std::uint64_t b, std::
     z ^= z >> 31;
   }
   return z;
-}
-
-/// Runs fn(0..count-1) on `threads` threads; each index is done exactly once, results go to
-/// slots chosen by index, so scheduling cannot change them.
-template <class Fn>
-void parallel_for(std::size_t count, int threads, Fn&& fn) {
-  const std::size_t t = std::max<std::size_t>(
-      1, std::min<std::size_t>(count, static_cast<std::size_t>(std::max(1, threads))));
-  if (t == 1) {
-    for (std::size_t i = 0; i < count; ++i) fn(i);
-    return;
-  }
-  std::atomic<std::size_t> next{0};
-  std::vector<std::thread> pool;
-  for (std::size_t k = 0; k < t; ++k)
-    pool.emplace_back([&] {
-      for (std::size_t i = next++; i < count; i = next++) fn(i);
-    });
-  for (auto& th : pool) th.join();
 }
 
 struct Job {
