@@ -8,6 +8,8 @@
 #include <numbers>
 #include <string>
 
+#include "bearing.hpp"
+
 namespace scantour::revisit {
 
 namespace {
@@ -73,15 +75,9 @@ Status SlamConfig::validate() const {
   return Status::Ok();
 }
 
-double wrap_angle(double a) {
-  a = std::fmod(a + std::numbers::pi, 2.0 * std::numbers::pi);
-  if (a <= 0.0) a += 2.0 * std::numbers::pi;
-  return a - std::numbers::pi;
-}
-
 Eigen::Vector3d unicycle(const Eigen::Vector3d& p, double v, double w, double dt) {
   return {p.x() + v * dt * std::cos(p.z()), p.y() + v * dt * std::sin(p.z()),
-          wrap_angle(p.z() + w * dt)};
+          detail::wrap_angle_shifted(p.z() + w * dt)};
 }
 
 EkfSlam::EkfSlam(const SlamConfig& config, const Eigen::Vector3d& pose,
@@ -129,11 +125,12 @@ void EkfSlam::joseph_update(int k, const Eigen::Vector2d& z) {
     const double dx = y(3) - y(0), dy = y(4) - y(1);
     const double q = dx * dx + dy * dy, r = std::sqrt(q);
     *H << -dx / r, -dy / r, 0.0, dx / r, dy / r, dy / q, -dx / q, -1.0, -dy / q, dx / q;
-    return Eigen::Vector2d(z(0) - r, wrap_angle(z(1) - (std::atan2(dy, dx) - y(2))));
+    return Eigen::Vector2d(z(0) - r,
+                           detail::wrap_angle_shifted(z(1) - (std::atan2(dy, dx) - y(2))));
   };
   const auto minus = [](const Vec5& a, const Vec5& b) {  // a - b, yaw wrapped
     Vec5 d = a - b;
-    d(2) = wrap_angle(d(2));
+    d(2) = detail::wrap_angle_shifted(d(2));
     return d;
   };
   // The linearised innovation at y: z - h(y) - H (y0 - y).
@@ -170,7 +167,7 @@ void EkfSlam::joseph_update(int k, const Eigen::Vector2d& z) {
       }
       if (Jn > Jy) break;
       y += alpha * step;
-      y(2) = wrap_angle(y(2));
+      y(2) = detail::wrap_angle_shifted(y(2));
       const bool converged = Jy - Jn <= 1e-12 * (1.0 + Jy);
       Jy = Jn;
       if (converged) break;
@@ -185,7 +182,7 @@ void EkfSlam::joseph_update(int k, const Eigen::Vector2d& z) {
   const Eigen::Matrix2d S = Hr * PHt.topRows<3>() + Hl * PHt.middleRows(li, 2) + R;
   const Eigen::MatrixXd K = PHt * S.inverse();
   x_.noalias() += K * nu;
-  x_(2) = wrap_angle(x_(2));
+  x_(2) = detail::wrap_angle_shifted(x_(2));
   // Joseph form: P+ = (I - K H) P (I - K H)^T + K R K^T, applied as
   // A = P - K (H P); P+ = A - (A H^T) K^T + K R K^T.
   P_.noalias() -= K * PHt.transpose();  // A (H P = PHt^T since P is symmetric)
@@ -204,7 +201,7 @@ void EkfSlam::joseph_update(int k, const Eigen::Vector2d& z) {
 
 void EkfSlam::add_landmark(const Observation& o) {
   const Eigen::Index n = x_.size();
-  const double a = wrap_angle(o.bearing + x_(2));
+  const double a = detail::wrap_angle_shifted(o.bearing + x_(2));
   const double c = std::cos(a), s = std::sin(a);
   Eigen::Matrix<double, 2, 3> Gx;
   Gx << 1.0, 0.0, -o.range * s, 0.0, 1.0, o.range * c;
@@ -251,7 +248,8 @@ std::pair<int, double> EkfSlam::nearest(const Eigen::Vector2d& z) const {
     Pl.bottomLeftCorner<2, 3>() = P_.block<2, 3>(li, 0);
     Pl.bottomRightCorner<2, 2>() = P_.block<2, 2>(li, li);
     const Eigen::Matrix2d S = H * Pl * H.transpose() + R;
-    const Eigen::Vector2d nu(z(0) - r, wrap_angle(z(1) - (std::atan2(dy, dx) - x_(2))));
+    const Eigen::Vector2d nu(z(0) - r,
+                             detail::wrap_angle_shifted(z(1) - (std::atan2(dy, dx) - x_(2))));
     const double d2 = nu.dot(S.ldlt().solve(nu));
     if (d2 < best) best = d2, best_k = k;
   }
@@ -340,7 +338,8 @@ std::vector<Observation> Simulation::sense() {
     if (r >= cfg_.max_range || r < cfg_.min_range) continue;
     Observation o;
     o.range = r + rng_.normal(0.0, cfg_.sigma_range);
-    o.bearing = wrap_angle(std::atan2(dy, dx) - truth_.z() + rng_.normal(0.0, cfg_.sigma_bearing));
+    o.bearing = detail::wrap_angle_shifted(std::atan2(dy, dx) - truth_.z() +
+                                           rng_.normal(0.0, cfg_.sigma_bearing));
     o.truth = static_cast<int>(i);
     out.push_back(o);
   }
@@ -384,7 +383,7 @@ void Simulation::drive(const std::vector<Eigen::Vector2d>& waypoints, bool allow
       const Eigen::Vector2d d = wp - truth_.head<2>();
       const double dist = d.norm();
       if (dist < 1e-6) break;
-      const double err = wrap_angle(std::atan2(d.y(), d.x()) - truth_.z());
+      const double err = detail::wrap_angle_shifted(std::atan2(d.y(), d.x()) - truth_.z());
       double w = std::clamp(err / cfg_.dt, -cfg_.max_turn_rate, cfg_.max_turn_rate);
       double v = 0.0;
       if (std::abs(err) < 0.5) v = std::min(cfg_.speed, dist / cfg_.dt);
@@ -442,7 +441,7 @@ RigidShare rigid_motion_share(const EkfSlam& f, int count) {
 
 double robot_nees(const EkfSlam& f, const Eigen::Vector3d& truth) {
   Eigen::Vector3d e = truth - f.pose();
-  e(2) = wrap_angle(e(2));
+  e(2) = detail::wrap_angle_shifted(e(2));
   return e.dot(f.pose_cov().ldlt().solve(e));
 }
 

@@ -18,6 +18,7 @@
 #include <set>
 #include <string>
 
+#include "scantour/core/geometry.hpp"
 #include "scantour/core/random.hpp"
 #include "scantour/revisit/ekf_slam.hpp"
 #include "scantour/revisit/ordering.hpp"
@@ -360,12 +361,12 @@ TEST(Ekf, IteratedUpdateReachesTheMapEstimate) {
     const double dx = x(3) - x(0), dy = x(4) - x(1), q = dx * dx + dy * dy, r = std::sqrt(q);
     Eigen::MatrixXd H(2, 5);
     H << -dx / r, -dy / r, 0, dx / r, dy / r, dy / q, -dx / q, -1, -dy / q, dx / q;
-    const Eigen::Vector2d nu(z(0) - r, revisit::wrap_angle(z(1) - (std::atan2(dy, dx) - x(2))));
+    const Eigen::Vector2d nu(z(0) - r, scantour::wrap_angle(z(1) - (std::atan2(dy, dx) - x(2))));
     const Eigen::Matrix2d Rinv = Eigen::Vector2d(1.0 / (c.sigma_range * c.sigma_range),
                                                  1.0 / (c.sigma_bearing * c.sigma_bearing))
                                      .asDiagonal();
     Eigen::VectorXd d = x - x0;
-    d(2) = revisit::wrap_angle(d(2));
+    d(2) = scantour::wrap_angle(d(2));
     const Eigen::VectorXd grad = P0.ldlt().solve(d) - H.transpose() * Rinv * nu;
     return grad.norm() / (H.transpose() * Rinv * nu).norm();
   };

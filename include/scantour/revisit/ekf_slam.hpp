@@ -136,9 +136,6 @@ RigidShare rigid_motion_share(const Eigen::MatrixXd& P, const std::vector<Eigen:
 /// The same for the filter's landmarks 0..count-1 at their current means.
 RigidShare rigid_motion_share(const EkfSlam& f, int count);
 
-/// Wraps an angle to (-pi, pi].
-double wrap_angle(double a);
-
 /// Unicycle step (the same model in truth and in the filter).
 Eigen::Vector3d unicycle(const Eigen::Vector3d& pose, double speed, double turn_rate, double dt);
 
