@@ -110,7 +110,7 @@ scantour_library(scantour_planner SOURCES
   planner/planner.cpp
   planner/revisit_study.cpp)
 target_link_libraries(scantour_planner PUBLIC scantour_core scantour_cloud scantour_density scantour_visibility scantour_motion scantour_tour scantour_revisit scantour_synthetic scantour_io
-                      PRIVATE nlohmann_json::nlohmann_json PkgConfig::CAIRO)
+                      PRIVATE nlohmann_json::nlohmann_json)
 
 # The umbrella target a user links: find_package(scantour) gives scantour::scantour.
 add_library(scantour INTERFACE)

@@ -1,7 +1,5 @@
 #include "scantour/planner/revisit_study.hpp"
 
-#include <cairo.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,10 +9,9 @@
 #include <sstream>
 #include <tuple>
 
-#include "../io/cairo_png.hpp"
 #include "scantour/core/text.hpp"
 #include "scantour/io/files.hpp"
-#include "timings_file.hpp"
+#include "scantour/io/plots.hpp"
 
 namespace scantour::planner {
 
@@ -67,13 +64,6 @@ double rigid_ratio(const Execution& e) {
 
 // ------------------------------------------------------------------ pictures
 
-struct Line {
-  std::string label;
-  std::vector<double> x, y;
-  double r, g, b;
-  bool dashed = false;
-};
-
 void colour_of(Method m, double& r, double& g, double& b, bool& dashed) {
   dashed = false;
   switch (m) {
@@ -95,180 +85,28 @@ void colour_of(Method m, double& r, double& g, double& b, bool& dashed) {
   }
 }
 
-/// Stacked panels sharing the x axis; each panel has its lines and a y label.
-std::string plot_png(const std::string& title, const std::vector<std::string>& ylabels,
-                     const std::vector<std::vector<Line>>& panels, double marker_x) {
-  const int W = 900, ph = 230, top = 30, gap = 40, left = 80, right = 20;
-  const int H = top + static_cast<int>(panels.size()) * (ph + gap) + 30;
-  cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, W, H);
-  cairo_t* c = cairo_create(s);
-  cairo_set_source_rgb(c, 1, 1, 1);
-  cairo_paint(c);
-  cairo_select_font_face(c, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-  cairo_set_font_size(c, 14);
-  cairo_set_source_rgb(c, 0, 0, 0);
-  cairo_move_to(c, 10, 20);
-  cairo_show_text(c, title.c_str());
-  double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin;
-  for (const auto& p : panels)
-    for (const auto& l : p)
-      for (double x : l.x) xmin = std::min(xmin, x), xmax = std::max(xmax, x);
-  if (!(xmax > xmin)) xmax = xmin + 1;
-  for (std::size_t k = 0; k < panels.size(); ++k) {
-    const double y0 = top + static_cast<double>(k) * (ph + gap) + 10;
-    double ymax = 0.0;
-    for (const auto& l : panels[k])
-      for (double y : l.y) ymax = std::max(ymax, y);
-    if (!(ymax > 0)) ymax = 1;
-    ymax *= 1.05;
-    auto X = [&](double x) { return left + (x - xmin) / (xmax - xmin) * (W - left - right); };
-    auto Y = [&](double y) { return y0 + ph - y / ymax * ph; };
-    cairo_set_source_rgb(c, 0, 0, 0);
-    cairo_set_line_width(c, 1);
-    cairo_rectangle(c, left, y0, W - left - right, ph);
-    cairo_stroke(c);
-    cairo_set_font_size(c, 11);
-    for (int t = 0; t <= 4; ++t) {
-      const double yv = ymax * t / 4.0;
-      cairo_move_to(c, 5, Y(yv) + 4);
-      cairo_show_text(c, fmt(yv, ymax < 1 ? 3 : 1).c_str());
-      const double xv = xmin + (xmax - xmin) * t / 4.0;
-      cairo_move_to(c, X(xv) - 15, y0 + ph + 14);
-      cairo_show_text(c, fmt(xv, 0).c_str());
-    }
-    cairo_save(c);
-    cairo_move_to(c, left + 8, y0 + 16);
-    cairo_set_font_size(c, 12);
-    cairo_show_text(c, ylabels[k].c_str());
-    cairo_restore(c);
-    if (marker_x > xmin && marker_x < xmax) {
-      cairo_set_source_rgb(c, 0.6, 0.6, 0.6);
-      const double d[] = {3, 3};
-      cairo_set_dash(c, d, 2, 0);
-      cairo_move_to(c, X(marker_x), y0);
-      cairo_line_to(c, X(marker_x), y0 + ph);
-      cairo_stroke(c);
-      cairo_set_dash(c, nullptr, 0, 0);
-    }
-    int legend = 0;
-    for (const auto& l : panels[k]) {
-      cairo_set_source_rgb(c, l.r, l.g, l.b);
-      cairo_set_line_width(c, 1.5);
-      if (l.dashed) {
-        const double d[] = {6, 3};
-        cairo_set_dash(c, d, 2, 0);
-      }
-      for (std::size_t i = 0; i < l.x.size(); ++i) {
-        if (i == 0)
-          cairo_move_to(c, X(l.x[i]), Y(l.y[i]));
-        else
-          cairo_line_to(c, X(l.x[i]), Y(l.y[i]));
-      }
-      cairo_stroke(c);
-      cairo_set_dash(c, nullptr, 0, 0);
-      if (k == 0) {
-        const double lx = W - right - 230, ly = y0 + 16 + 15 * legend++;
-        cairo_move_to(c, lx, ly - 4);
-        cairo_line_to(c, lx + 20, ly - 4);
-        cairo_stroke(c);
-        cairo_move_to(c, lx + 25, ly);
-        cairo_set_font_size(c, 11);
-        cairo_show_text(c, l.label.c_str());
-      }
-    }
-  }
-  cairo_set_source_rgb(c, 0, 0, 0);
-  cairo_set_font_size(c, 12);
-  cairo_move_to(c, W / 2.0 - 20, H - 8);
-  cairo_show_text(c, "step");
-  auto png = io::detail::encode_png(s);
-  cairo_destroy(c);
-  cairo_surface_destroy(s);
-  return png.ok() ? std::move(png).value() : std::string();
-}
-
 /// The VLU map (grey: low = dark) with the landmarks (red: selected, yellow: not), the true
-/// outbound trajectory, the revisit positions (green) and the tour (red dashed).
-std::string map_png(const revisit::StatePlan& sp, bool overlay) {
-  const auto& g = sp.map.geometry;
-  const double x0 = g.x0 - 3, y0 = g.y0 - 3, x1 = g.x0 + g.width * g.resolution + 3,
-               y1 = g.y0 + g.height * g.resolution + 3;
-  const double scale = 12.0;
-  const int W = static_cast<int>((x1 - x0) * scale), H = static_cast<int>((y1 - y0) * scale) + 24;
-  cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, W, H);
-  cairo_t* c = cairo_create(s);
-  cairo_set_source_rgb(c, 1, 1, 1);
-  cairo_paint(c);
-  auto X = [&](double x) { return (x - x0) * scale; };
-  auto Y = [&](double y) { return 24 + (y1 - y) * scale; };
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (double v : sp.map.vlu.data()) lo = std::min(lo, v), hi = std::max(hi, v);
-  for (int j = 0; j < g.height; ++j)
-    for (int i = 0; i < g.width; ++i) {
-      const double t = hi > lo ? (sp.map.vlu(i, j) - lo) / (hi - lo) : 0.0;
-      cairo_set_source_rgb(c, 0.15 + 0.8 * t, 0.15 + 0.8 * t, 0.2 + 0.75 * t);
-      const double cx = g.x0 + i * g.resolution, cy = g.y0 + (j + 1) * g.resolution;
-      cairo_rectangle(c, X(cx), Y(cy), g.resolution * scale + 0.5, g.resolution * scale + 0.5);
-      cairo_fill(c);
-    }
-  cairo_select_font_face(c, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-  cairo_set_font_size(c, 13);
-  cairo_set_source_rgb(c, 0, 0, 0);
-  cairo_move_to(c, 8, 17);
-  const std::string title =
+/// outbound trajectory (every 5th step), the revisit positions (green) and the tour (red dashed).
+Result<std::string> map_png(const revisit::StatePlan& sp, bool overlay) {
+  io::GridMapPicture p;
+  p.map = &sp.map.vlu;
+  p.title =
       "state " + std::to_string(sp.state + 1) + ": VLU map (dark = low)" +
       (overlay ? ", landmarks (red: selected, yellow: not), positions (green), tour (red)" : "");
-  cairo_show_text(c, title.c_str());
-  if (overlay) {
-    cairo_set_source_rgb(c, 0.3, 0.7, 1.0);
-    cairo_set_line_width(c, 1);
-    for (std::size_t k = 0; k < sp.outbound_trajectory.size(); k += 5) {
-      const auto& p = sp.outbound_trajectory[k];
-      if (k == 0)
-        cairo_move_to(c, X(p.x()), Y(p.y()));
-      else
-        cairo_line_to(c, X(p.x()), Y(p.y()));
-    }
-    cairo_stroke(c);
-    for (std::size_t k = 0; k < sp.landmarks.size(); ++k) {
-      const bool sel = std::find(sp.selection.landmarks.begin(), sp.selection.landmarks.end(),
-                                 static_cast<int>(k)) != sp.selection.landmarks.end();
-      if (sel)
-        cairo_set_source_rgb(c, 0.9, 0.1, 0.1);
-      else
-        cairo_set_source_rgb(c, 1.0, 0.85, 0.1);
-      const auto& m = sp.landmarks[k].mean;
-      cairo_rectangle(c, X(m.x()) - 3, Y(m.y()) - 3, 6, 6);
-      cairo_fill(c);
-    }
-    if (sp.best_order.size() == sp.nodes.size()) {
-      cairo_set_source_rgb(c, 0.9, 0.1, 0.1);
-      cairo_set_line_width(c, 1.5);
-      const double d[] = {5, 3};
-      cairo_set_dash(c, d, 2, 0);
-      for (std::size_t p = 0; p <= sp.best_order.size(); ++p) {
-        const auto& q = sp.nodes[static_cast<std::size_t>(sp.best_order[p % sp.best_order.size()])];
-        if (p == 0)
-          cairo_move_to(c, X(q.x()), Y(q.y()));
-        else
-          cairo_line_to(c, X(q.x()), Y(q.y()));
-      }
-      cairo_stroke(c);
-      cairo_set_dash(c, nullptr, 0, 0);
-    }
-    cairo_set_source_rgb(c, 0.1, 0.8, 0.2);
-    for (const auto& q : sp.selection.positions) {
-      cairo_rectangle(c, X(q.x()) - 4, Y(q.y()) - 4, 8, 8);
-      cairo_fill(c);
-    }
-    cairo_set_source_rgb(c, 1, 1, 1);
-    cairo_arc(c, X(sp.nodes[0].x()), Y(sp.nodes[0].y()), 5, 0, 6.2832);
-    cairo_fill(c);
+  p.overlay = overlay;
+  for (std::size_t k = 0; k < sp.outbound_trajectory.size(); k += 5)
+    p.trajectory.push_back(sp.outbound_trajectory[k]);
+  for (std::size_t k = 0; k < sp.landmarks.size(); ++k) {
+    p.landmarks.push_back(sp.landmarks[k].mean);
+    p.selected.push_back(std::find(sp.selection.landmarks.begin(), sp.selection.landmarks.end(),
+                                   static_cast<int>(k)) != sp.selection.landmarks.end());
   }
-  auto png = io::detail::encode_png(s);
-  cairo_destroy(c);
-  cairo_surface_destroy(s);
-  return png.ok() ? std::move(png).value() : std::string();
+  if (!sp.best_order.empty() && sp.best_order.size() == sp.nodes.size())
+    for (std::size_t k = 0; k <= sp.best_order.size(); ++k)
+      p.tour.push_back(sp.nodes[static_cast<std::size_t>(sp.best_order[k % sp.best_order.size()])]);
+  p.positions = sp.selection.positions;
+  if (!sp.nodes.empty()) p.start = sp.nodes[0];
+  return io::grid_map_png(p);
 }
 
 // ------------------------------------------------------------------ CSV
@@ -347,13 +185,13 @@ std::string matrix_csv(const std::vector<std::vector<double>>& m) {
   return o.str();
 }
 
-std::vector<Line> lines_for(const StudyResult& r,
-                            const std::function<double(const revisit::StepRecord&)>& f,
-                            bool with_outbound) {
-  std::vector<Line> out;
+std::vector<io::PlotLine> lines_for(const StudyResult& r,
+                                    const std::function<double(const revisit::StepRecord&)>& f,
+                                    bool with_outbound) {
+  std::vector<io::PlotLine> out;
   for (const Execution& e : r.executions) {
     if (e.state != 0 || e.run != 0) continue;
-    Line l;
+    io::PlotLine l;
     l.label = revisit::to_string(e.method);
     colour_of(e.method, l.r, l.g, l.b, l.dashed);
     if (with_outbound)
@@ -660,57 +498,50 @@ Result<RevisitStudyReport> run_revisit_study(const RevisitStudyOptions& options,
   rep.tables_markdown = revisit_tables_markdown(r);
   rep.summary_json = revisit_summary_json(r, rep.consistency ? &*rep.consistency : nullptr);
   const std::string& d = options.out_dir;
-  std::vector<std::pair<std::string, std::string>> files;
-  files.emplace_back(d + "/table1_reduction.csv", table_csv(r, false, false));
-  files.emplace_back(d + "/table2_reduction_backtracking.csv", table_csv(r, false, true));
-  files.emplace_back(d + "/table3_ratio.csv", table_csv(r, true, false));
-  files.emplace_back(d + "/table4_ratio_backtracking.csv", table_csv(r, true, true));
-  files.emplace_back(d + "/tables.md", rep.tables_markdown);
-  files.emplace_back(d + "/series.csv", series_csv(r));
-  files.emplace_back(d + "/executions.csv", executions_csv(r));
-  files.emplace_back(d + "/cost_matrix_state1.csv", matrix_csv(r.states.front().cost));
-  files.emplace_back(d + "/summary.json", rep.summary_json);
-  files.emplace_back(d + "/timings.json",
-                     revisit_timings_json(r, rep.consistency ? &*rep.consistency : nullptr));
+  // All or nothing (io::OutputSet): every target is checked before any file is written, and a
+  // picture that cannot be encoded is an error, not an empty file. timings.json, the one file
+  // that differs between identical runs, may replace scantour's own timings file of an earlier
+  // run (io::OutputSet::add_timings).
+  io::OutputSet out(d, options.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo);
+  out.add("table1_reduction.csv", table_csv(r, false, false));
+  out.add("table2_reduction_backtracking.csv", table_csv(r, false, true));
+  out.add("table3_ratio.csv", table_csv(r, true, false));
+  out.add("table4_ratio_backtracking.csv", table_csv(r, true, true));
+  out.add("tables.md", rep.tables_markdown);
+  out.add("series.csv", series_csv(r));
+  out.add("executions.csv", executions_csv(r));
+  out.add("cost_matrix_state1.csv", matrix_csv(r.states.front().cost));
+  out.add("summary.json", rep.summary_json);
+  out.add_timings("timings.json",
+                  revisit_timings_json(r, rep.consistency ? &*rep.consistency : nullptr));
   double bt_end = -1;
   for (const Execution& e : r.executions)
     if (e.state == 0 && e.method == Method::kBacktrack)
       bt_end = r.states.front().planning_step + e.steps;
-  files.emplace_back(
-      d + "/figure10.png",
-      plot_png("Fig. 10 counterpart (state 1, run 1): the dotted line is where backtracking ends",
-               {"largest landmark trace, m^2", "trace sum of the planning-time landmarks, m^2",
-                "robot covariance trace"},
-               {lines_for(
-                    r, [](const revisit::StepRecord& s) { return s.max_trace; }, true),
-                lines_for(
-                    r, [](const revisit::StepRecord& s) { return s.planned_trace_sum; }, true),
-                lines_for(
-                    r, [](const revisit::StepRecord& s) { return s.robot_trace; }, true)},
-               bt_end));
-  files.emplace_back(
-      d + "/figure11.png",
-      plot_png("Fig. 11 counterpart (state 1, run 1): registered landmarks", {"landmarks"},
-               {lines_for(
-                   r, [](const revisit::StepRecord& s) { return static_cast<double>(s.landmarks); },
-                   true)},
-               bt_end));
-  files.emplace_back(d + "/figure5_state1.png", map_png(r.states.front(), false));
+  out.add("figure10.png",
+          io::stacked_lines_png(
+              "Fig. 10 counterpart (state 1, run 1): the dotted line is where backtracking ends",
+              {"largest landmark trace, m^2", "trace sum of the planning-time landmarks, m^2",
+               "robot covariance trace"},
+              {lines_for(
+                   r, [](const revisit::StepRecord& s) { return s.max_trace; }, true),
+               lines_for(
+                   r, [](const revisit::StepRecord& s) { return s.planned_trace_sum; }, true),
+               lines_for(
+                   r, [](const revisit::StepRecord& s) { return s.robot_trace; }, true)},
+              bt_end, "step"));
+  out.add("figure11.png",
+          io::stacked_lines_png(
+              "Fig. 11 counterpart (state 1, run 1): registered landmarks", {"landmarks"},
+              {lines_for(
+                  r, [](const revisit::StepRecord& s) { return static_cast<double>(s.landmarks); },
+                  true)},
+              bt_end, "step"));
+  out.add("figure5_state1.png", map_png(r.states.front(), false));
   for (const auto& sp : r.states)
-    files.emplace_back(d + "/figure8_state" + std::to_string(sp.state + 1) + ".png",
-                       map_png(sp, true));
-  const io::Overwrite ow = options.overwrite ? io::Overwrite::kYes : io::Overwrite::kNo;
-  // All or nothing (io::OutputSet). timings.json, the one file that differs between identical
-  // runs, follows the rule of every other file, except that scantour's own timings file of an
-  // earlier run may be replaced (timings_file.hpp).
-  io::OutputSet out(d, ow);
-  for (auto& [path, bytes] : files) {
-    const std::string name = path.substr(d.size() + 1);
-    const io::Overwrite rule = name == "timings.json" ? timings_overwrite(path, bytes, ow) : ow;
-    out.add(name, bytes, rule);
-  }
+    out.add("figure8_state" + std::to_string(sp.state + 1) + ".png", map_png(sp, true));
+  rep.files = out.paths();
   if (Status s = out.commit(); !s.ok()) return s;
-  for (const auto& f : files) rep.files.push_back(f.first);
   return rep;
 }
 
