@@ -4,6 +4,7 @@
 #include <cairo.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -263,6 +264,50 @@ TEST(Render, TourCostHistogramHasBarsAndALineAtOursAndThePapers) {
   const auto none = io::tour_cost_histogram_png({}, 1.0, 2.0, "none");
   ASSERT_FALSE(none.ok());
   EXPECT_EQ(none.status().code(), StatusCode::kInvalidInput);
+}
+
+TEST(Render, StackedLinePlotsAndGridMapPicturesDrawAndRefuseBadInput) {
+  // Two panels 270 pixels apart: 900 x 600. A red line at y = 1 over x 0..10 in the first
+  // panel: its y axis ends at 1.05, so the line sits at pixel row 40 + 230 - 230 / 1.05 = 51.
+  io::PlotLine red{"red", {0.0, 10.0}, {1.0, 1.0}, 1.0, 0.0, 0.0, false};
+  io::PlotLine grey{"grey", {0.0, 10.0}, {0.0, 2.0}, 0.5, 0.5, 0.5, true};
+  const auto png = io::stacked_lines_png("t", {"a", "b"}, {{red}, {grey}}, 5.0, "step");
+  ASSERT_TRUE(png.ok()) << png.status().message();
+  const Image im = decode(*png);
+  EXPECT_EQ(im.w, 900);
+  EXPECT_EQ(im.h, 600);
+  int reddest = 0;
+  for (int y = 48; y <= 54; ++y) {
+    const std::uint32_t p = im.at(300, y);
+    reddest = std::max(reddest, static_cast<int>(p >> 16) - static_cast<int>((p >> 8) & 0xff));
+  }
+  EXPECT_GT(reddest, 100) << "the red line at y = 1";
+  EXPECT_EQ(*io::stacked_lines_png("t", {"a", "b"}, {{red}, {grey}}, 5.0, "step"), *png);
+  EXPECT_FALSE(io::stacked_lines_png("t", {"a"}, {{red}, {grey}}, 5.0, "step").ok());
+  io::PlotLine bad = red;
+  bad.y.pop_back();
+  EXPECT_FALSE(io::stacked_lines_png("t", {"a"}, {{bad}}, 5.0, "step").ok());
+
+  // A 10 x 10 grid of 1 m cells: (10 + 2 * 3) m at 12 pixels, plus the 24-pixel title line.
+  Grid2D<double> g(GridGeometry{0.0, 0.0, 1.0, 10, 10}, 0.0);
+  g(9, 9) = 1.0;  // the lightest cell, top right
+  io::GridMapPicture pic;
+  pic.map = &g;
+  pic.title = "map";
+  const auto map = io::grid_map_png(pic);
+  ASSERT_TRUE(map.ok()) << map.status().message();
+  const Image mi = decode(*map);
+  EXPECT_EQ(mi.w, 192);
+  EXPECT_EQ(mi.h, 216);
+  EXPECT_GT(mi.at(36 + 9 * 12 + 6, 24 + 36 + 6) & 0xff, mi.at(36 + 6, 24 + 36 + 9 * 12 + 6) & 0xff)
+      << "cell (9, 9) is lighter than cell (0, 0)";
+  pic.overlay = true;
+  pic.landmarks = {Vec2d(2.0, 2.0)};
+  EXPECT_FALSE(io::grid_map_png(pic).ok()) << "a landmark without its selection flag";
+  pic.selected = {true};
+  EXPECT_TRUE(io::grid_map_png(pic).ok());
+  pic.map = nullptr;
+  EXPECT_FALSE(io::grid_map_png(pic).ok());
 }
 
 }  // namespace
