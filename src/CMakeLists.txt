@@ -83,6 +83,8 @@ scantour_library(scantour_revisit SOURCES
   revisit/ekf_slam.cpp
   revisit/ordering.cpp
   revisit/plan.cpp
+  revisit/slam_consistency.cpp
+  revisit/slam_world.cpp
   revisit/study.cpp
   revisit/vlu.cpp)
 target_link_libraries(scantour_revisit PUBLIC scantour_core scantour_tour Eigen3::Eigen)

@@ -1,3 +1,6 @@
+// The EKF-SLAM filter: its configuration, the unicycle model, prediction, the (iterated) Joseph
+// update, landmark initialisation and data association. The simulated world and drive are in
+// slam_world.cpp, NEES and the covariance-shape checks in slam_consistency.cpp.
 #include "scantour/revisit/ekf_slam.hpp"
 
 #include <Eigen/Cholesky>
@@ -8,43 +11,9 @@
 #include <numbers>
 #include <string>
 
-#include "bearing.hpp"
+#include "slam_detail.hpp"
 
 namespace scantour::revisit {
-
-namespace {
-
-Status positive(const char* what, const char* name, double v) {
-  if (!std::isfinite(v) || v <= 0.0)
-    return Status::Invalid(std::string(what) + ": " + name + " = " + std::to_string(v) +
-                           " must be positive and finite");
-  return Status::Ok();
-}
-
-}  // namespace
-
-Status WorldOptions::validate() const {
-  for (auto [n, v] : {std::pair{"half_size", half_size}, {"spacing", spacing}})
-    if (Status s = positive("world options", n, v); !s.ok()) return s;
-  if (!std::isfinite(jitter) || jitter < 0.0 || jitter >= spacing / 2)
-    return Status::Invalid("world options: jitter = " + std::to_string(jitter) +
-                           " must be in [0, spacing / 2)");
-  return Status::Ok();
-}
-
-Result<World> make_world(const WorldOptions& o) {
-  if (Status s = o.validate(); !s.ok()) return s;
-  World w;
-  Rng rng(o.seed);
-  const int per_side = static_cast<int>(std::floor(2.0 * o.half_size / o.spacing + 1e-9)) + 1;
-  for (int j = 0; j < per_side; ++j)
-    for (int i = 0; i < per_side; ++i) {
-      const double x = -o.half_size + i * o.spacing + rng.uniform(-o.jitter, o.jitter);
-      const double y = -o.half_size + j * o.spacing + rng.uniform(-o.jitter, o.jitter);
-      w.landmarks.emplace_back(x, y);
-    }
-  return w;
-}
 
 Status SlamConfig::validate() const {
   for (auto [n, v] : {std::pair{"dt", dt},
@@ -59,7 +28,7 @@ Status SlamConfig::validate() const {
                       {"gate_associate", gate_associate},
                       {"gate_new", gate_new},
                       {"filter_noise_scale", filter_noise_scale}})
-    if (Status s = positive("SLAM config", n, v); !s.ok()) return s;
+    if (Status s = detail::positive_finite("SLAM config", n, v); !s.ok()) return s;
   if (observe_every < 1 || observe_every > 100000)
     return Status::Invalid("SLAM config: observe_every = " + std::to_string(observe_every) +
                            " must be in [1, 100000]");
@@ -319,157 +288,6 @@ double EkfSlam::min_eigenvalue() const {
 
 double EkfSlam::max_asymmetry() const {
   return (P_ - P_.transpose()).cwiseAbs().maxCoeff();
-}
-
-Simulation::Simulation(const World& world, const SlamConfig& config, std::uint64_t noise_seed)
-    : world_(&world),
-      cfg_(config),
-      rng_(noise_seed),
-      ekf_(config, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Zero()) {
-  trajectory_.emplace_back(0.0, 0.0);
-}
-
-std::vector<Observation> Simulation::sense() {
-  std::vector<Observation> out;
-  const auto& L = world_->landmarks;
-  for (std::size_t i = 0; i < L.size(); ++i) {
-    const double dx = L[i].x() - truth_.x(), dy = L[i].y() - truth_.y();
-    const double r = std::hypot(dx, dy);
-    if (r >= cfg_.max_range || r < cfg_.min_range) continue;
-    Observation o;
-    o.range = r + rng_.normal(0.0, cfg_.sigma_range);
-    o.bearing = detail::wrap_angle_shifted(std::atan2(dy, dx) - truth_.z() +
-                                           rng_.normal(0.0, cfg_.sigma_bearing));
-    o.truth = static_cast<int>(i);
-    out.push_back(o);
-  }
-  return out;
-}
-
-StepRecord Simulation::snapshot(int tracked) const {
-  StepRecord r;
-  r.step = steps_;
-  r.landmarks = ekf_.num_landmarks();
-  const Eigen::Matrix3d Pr = ekf_.pose_cov();
-  r.robot_trace = Pr.trace();
-  for (int k = 0; k < ekf_.num_landmarks(); ++k) {
-    const double t = ekf_.landmark_trace(k);
-    r.max_trace = std::max(r.max_trace, t);
-    if (k < tracked) r.planned_trace_sum += t;
-  }
-  return r;
-}
-
-void Simulation::observe(bool allow_new) {
-  const UpdateStats s = ekf_.update(sense(), allow_new);
-  totals_.associated += s.associated;
-  totals_.added += s.added;
-  totals_.rejected += s.rejected;
-}
-
-void Simulation::drive(const std::vector<Eigen::Vector2d>& waypoints, bool allow_new, int tracked,
-                       std::vector<StepRecord>* record) {
-  if (steps_ == 0 && cfg_.observe_at_start && !observed_at_start_) {
-    // Bailey's simulator reads the sensor before the robot moves: the first landmarks are
-    // registered with the measurement noise alone (the robot's covariance is still 0).
-    observed_at_start_ = true;
-    observe(true);
-    if (record) record->push_back(snapshot(tracked));
-  }
-  // Within this distance of a waypoint the robot finishes the stretch in one straight step.
-  const double finish = std::min(0.05, 0.5 * cfg_.speed * cfg_.dt);
-  for (const Eigen::Vector2d& wp : waypoints) {
-    for (int guard = 0; guard < 100000; ++guard) {
-      const Eigen::Vector2d d = wp - truth_.head<2>();
-      const double dist = d.norm();
-      if (dist < 1e-6) break;
-      const double err = detail::wrap_angle_shifted(std::atan2(d.y(), d.x()) - truth_.z());
-      double w = std::clamp(err / cfg_.dt, -cfg_.max_turn_rate, cfg_.max_turn_rate);
-      double v = 0.0;
-      if (std::abs(err) < 0.5) v = std::min(cfg_.speed, dist / cfg_.dt);
-      if (dist < finish) {  // close enough: finish the stretch straight
-        v = dist / cfg_.dt;
-        w = 0.0;
-      }
-      const Eigen::Vector3d before = truth_;
-      truth_ = unicycle(truth_, v, w, cfg_.dt);
-      if (dist < finish) truth_.head<2>() = wp;
-      distance_ += (truth_.head<2>() - before.head<2>()).norm();
-      ekf_.predict(v + rng_.normal(0.0, cfg_.sigma_speed), w + rng_.normal(0.0, cfg_.sigma_turn),
-                   cfg_.dt);
-      ++steps_;
-      if (steps_ % cfg_.observe_every == 0) observe(allow_new);
-      trajectory_.push_back(truth_.head<2>());
-      if (record) record->push_back(snapshot(tracked));
-    }
-  }
-}
-
-RigidShare rigid_motion_share(const Eigen::MatrixXd& P, const std::vector<Eigen::Vector2d>& m) {
-  RigidShare r;
-  const Eigen::Index N = static_cast<Eigen::Index>(m.size());
-  if (N == 0 || P.rows() != 2 * N || P.cols() != 2 * N) return r;
-  r.trace = P.trace();
-  if (!(r.trace > 0.0)) return r;
-  Eigen::Vector2d c = Eigen::Vector2d::Zero();
-  for (const auto& p : m) c += p / static_cast<double>(N);
-  Eigen::VectorXd u(2 * N);
-  for (Eigen::Index k = 0; k < N; ++k) {
-    const Eigen::Vector2d d = m[static_cast<std::size_t>(k)] - c;
-    u(2 * k) = -d.y();
-    u(2 * k + 1) = d.x();
-  }
-  double sxx = 0.0, syy = 0.0;
-  for (Eigen::Index i = 0; i < N; ++i)
-    for (Eigen::Index j = 0; j < N; ++j) {
-      sxx += P(2 * i, 2 * j);
-      syy += P(2 * i + 1, 2 * j + 1);
-    }
-  r.translation = (sxx + syy) / (static_cast<double>(N) * r.trace);
-  const double uu = u.squaredNorm();
-  if (uu > 1e-18 * static_cast<double>(N)) r.rotation = u.dot(P * u) / (uu * r.trace);
-  r.rigid = r.translation + r.rotation;
-  return r;
-}
-
-RigidShare rigid_motion_share(const EkfSlam& f, int count) {
-  count = std::clamp(count, 0, f.num_landmarks());
-  std::vector<Eigen::Vector2d> means;
-  for (int k = 0; k < count; ++k) means.push_back(f.landmark(k));
-  return rigid_motion_share(f.cov().block(3, 3, 2 * count, 2 * count), means);
-}
-
-double robot_nees(const EkfSlam& f, const Eigen::Vector3d& truth) {
-  Eigen::Vector3d e = truth - f.pose();
-  e(2) = detail::wrap_angle_shifted(e(2));
-  return e.dot(f.pose_cov().ldlt().solve(e));
-}
-
-double landmark_nees(const EkfSlam& f, const World& w, int count) {
-  if (count <= 0) return 0.0;
-  const Eigen::Index m = 2 * count;
-  Eigen::VectorXd e(m);
-  for (int k = 0; k < count; ++k)
-    e.segment<2>(2 * k) =
-        w.landmarks[static_cast<std::size_t>(f.landmark_truth(k))] - f.landmark(k);
-  const Eigen::MatrixXd P = f.cov().block(3, 3, m, m);
-  return e.dot(P.ldlt().solve(e));
-}
-
-double chi2_quantile(double p, double dof) {
-  // Standard normal quantile by bisection on erfc, then Wilson-Hilferty.
-  double lo = -10.0, hi = 10.0;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    if (0.5 * std::erfc(-mid / std::numbers::sqrt2) < p)
-      lo = mid;
-    else
-      hi = mid;
-  }
-  const double z = 0.5 * (lo + hi);
-  const double a = 2.0 / (9.0 * dof);
-  const double t = 1.0 - a + z * std::sqrt(a);
-  return dof * t * t * t;
 }
 
 }  // namespace scantour::revisit

@@ -1,10 +1,22 @@
 #pragma once
-// Internal to src/revisit: the angle wrap the EKF-SLAM world, filter and NEES code use.
+// Internal to src/revisit: helpers the EKF-SLAM filter (ekf_slam.cpp), the simulated world
+// (slam_world.cpp) and the consistency checks (slam_consistency.cpp) share.
 
 #include <cmath>
 #include <numbers>
+#include <string>
+
+#include "scantour/core/status.hpp"
 
 namespace scantour::revisit::detail {
+
+/// Ok when `v` is positive and finite; else "WHAT: NAME = V must be positive and finite".
+inline Status positive_finite(const char* what, const char* name, double v) {
+  if (!std::isfinite(v) || v <= 0.0)
+    return Status::Invalid(std::string(what) + ": " + name + " = " + std::to_string(v) +
+                           " must be positive and finite");
+  return Status::Ok();
+}
 
 /// Wraps an angle to (-pi, pi] like core's wrap_angle (both send -pi and pi to pi), but through
 /// fmod(a + pi, 2 pi) - pi, so a + pi rounds first: for most inputs the result differs from
