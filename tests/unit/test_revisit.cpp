@@ -26,6 +26,7 @@
 #include "scantour/revisit/study.hpp"
 #include "scantour/revisit/vlu.hpp"
 #include "scantour/tour/atsp.hpp"
+#include "test_helpers.hpp"
 
 using namespace scantour;
 using namespace scantour::revisit;
@@ -846,8 +847,8 @@ TEST(Study, BudgetsValidateAndACancelledStudySaysSo) {
 TEST(Cli, RevisitRefusesBadSimulatorOptions) {
   const std::string cli = SCANTOUR_CLI;
   if (!std::filesystem::exists(cli)) GTEST_SKIP() << "the scantour CLI is not built: " << cli;
-  const auto dir = std::filesystem::temp_directory_path() / "scantour-test-revisit-bad";
-  std::filesystem::remove_all(dir);
+  const test::TempDir tmp;
+  const std::filesystem::path dir = tmp.file("out");
   for (const char* bad : {"--dt -0.1", "--dt nan", "--sigma-bearing 0", "--update-iterations 0",
                           "--min-range 9", "--filter-noise-scale -2", "--gate 30"}) {
     const std::string cmd = cli + " --quiet revisit --states 1 --runs 1 " + bad + " -o " +
@@ -860,8 +861,8 @@ TEST(Cli, RevisitRefusesBadSimulatorOptions) {
 TEST(Cli, RevisitOneStateOneRun) {
   const std::string cli = SCANTOUR_CLI;
   if (!std::filesystem::exists(cli)) GTEST_SKIP() << "the scantour CLI is not built: " << cli;
-  const auto dir = std::filesystem::temp_directory_path() / "scantour-test-revisit";
-  std::filesystem::remove_all(dir);
+  const test::TempDir tmp;
+  const std::filesystem::path dir = tmp.file("out");
   const std::string cmd = cli + " --quiet revisit --states 1 --runs 1 --no-controls --seed 3 -o " +
                           dir.string() + " > /dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
@@ -876,5 +877,4 @@ TEST(Cli, RevisitOneStateOneRun) {
                             dir.string() + " 2> /dev/null";
   EXPECT_EQ(WEXITSTATUS(std::system(other.c_str())), 1);
   EXPECT_EQ(std::system((other + " --overwrite").c_str()), 0);
-  std::filesystem::remove_all(dir);
 }
