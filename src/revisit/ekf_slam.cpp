@@ -1,3 +1,6 @@
+// The EKF-SLAM filter: its configuration, the unicycle model, prediction, the (iterated) Joseph
+// update, landmark initialisation and data association. The simulated world and drive are in
+// slam_world.cpp, NEES and the covariance-shape checks in slam_consistency.cpp.
 #include "scantour/revisit/ekf_slam.hpp"
 
 #include <Eigen/Cholesky>
@@ -8,41 +11,9 @@
 #include <numbers>
 #include <string>
 
+#include "slam_detail.hpp"
+
 namespace scantour::revisit {
-
-namespace {
-
-Status positive(const char* what, const char* name, double v) {
-  if (!std::isfinite(v) || v <= 0.0)
-    return Status::Invalid(std::string(what) + ": " + name + " = " + std::to_string(v) +
-                           " must be positive and finite");
-  return Status::Ok();
-}
-
-}  // namespace
-
-Status WorldOptions::validate() const {
-  for (auto [n, v] : {std::pair{"half_size", half_size}, {"spacing", spacing}})
-    if (Status s = positive("world options", n, v); !s.ok()) return s;
-  if (!std::isfinite(jitter) || jitter < 0.0 || jitter >= spacing / 2)
-    return Status::Invalid("world options: jitter = " + std::to_string(jitter) +
-                           " must be in [0, spacing / 2)");
-  return Status::Ok();
-}
-
-Result<World> make_world(const WorldOptions& o) {
-  if (Status s = o.validate(); !s.ok()) return s;
-  World w;
-  Rng rng(o.seed);
-  const int per_side = static_cast<int>(std::floor(2.0 * o.half_size / o.spacing + 1e-9)) + 1;
-  for (int j = 0; j < per_side; ++j)
-    for (int i = 0; i < per_side; ++i) {
-      const double x = -o.half_size + i * o.spacing + rng.uniform(-o.jitter, o.jitter);
-      const double y = -o.half_size + j * o.spacing + rng.uniform(-o.jitter, o.jitter);
-      w.landmarks.emplace_back(x, y);
-    }
-  return w;
-}
 
 Status SlamConfig::validate() const {
   for (auto [n, v] : {std::pair{"dt", dt},
@@ -57,7 +28,7 @@ Status SlamConfig::validate() const {
                       {"gate_associate", gate_associate},
                       {"gate_new", gate_new},
                       {"filter_noise_scale", filter_noise_scale}})
-    if (Status s = positive("SLAM config", n, v); !s.ok()) return s;
+    if (Status s = detail::positive_finite("SLAM config", n, v); !s.ok()) return s;
   if (observe_every < 1 || observe_every > 100000)
     return Status::Invalid("SLAM config: observe_every = " + std::to_string(observe_every) +
                            " must be in [1, 100000]");
@@ -73,15 +44,9 @@ Status SlamConfig::validate() const {
   return Status::Ok();
 }
 
-double wrap_angle(double a) {
-  a = std::fmod(a + std::numbers::pi, 2.0 * std::numbers::pi);
-  if (a <= 0.0) a += 2.0 * std::numbers::pi;
-  return a - std::numbers::pi;
-}
-
 Eigen::Vector3d unicycle(const Eigen::Vector3d& p, double v, double w, double dt) {
   return {p.x() + v * dt * std::cos(p.z()), p.y() + v * dt * std::sin(p.z()),
-          wrap_angle(p.z() + w * dt)};
+          detail::wrap_angle_shifted(p.z() + w * dt)};
 }
 
 EkfSlam::EkfSlam(const SlamConfig& config, const Eigen::Vector3d& pose,
@@ -129,11 +94,12 @@ void EkfSlam::joseph_update(int k, const Eigen::Vector2d& z) {
     const double dx = y(3) - y(0), dy = y(4) - y(1);
     const double q = dx * dx + dy * dy, r = std::sqrt(q);
     *H << -dx / r, -dy / r, 0.0, dx / r, dy / r, dy / q, -dx / q, -1.0, -dy / q, dx / q;
-    return Eigen::Vector2d(z(0) - r, wrap_angle(z(1) - (std::atan2(dy, dx) - y(2))));
+    return Eigen::Vector2d(z(0) - r,
+                           detail::wrap_angle_shifted(z(1) - (std::atan2(dy, dx) - y(2))));
   };
   const auto minus = [](const Vec5& a, const Vec5& b) {  // a - b, yaw wrapped
     Vec5 d = a - b;
-    d(2) = wrap_angle(d(2));
+    d(2) = detail::wrap_angle_shifted(d(2));
     return d;
   };
   // The linearised innovation at y: z - h(y) - H (y0 - y).
@@ -170,7 +136,7 @@ void EkfSlam::joseph_update(int k, const Eigen::Vector2d& z) {
       }
       if (Jn > Jy) break;
       y += alpha * step;
-      y(2) = wrap_angle(y(2));
+      y(2) = detail::wrap_angle_shifted(y(2));
       const bool converged = Jy - Jn <= 1e-12 * (1.0 + Jy);
       Jy = Jn;
       if (converged) break;
@@ -185,7 +151,7 @@ void EkfSlam::joseph_update(int k, const Eigen::Vector2d& z) {
   const Eigen::Matrix2d S = Hr * PHt.topRows<3>() + Hl * PHt.middleRows(li, 2) + R;
   const Eigen::MatrixXd K = PHt * S.inverse();
   x_.noalias() += K * nu;
-  x_(2) = wrap_angle(x_(2));
+  x_(2) = detail::wrap_angle_shifted(x_(2));
   // Joseph form: P+ = (I - K H) P (I - K H)^T + K R K^T, applied as
   // A = P - K (H P); P+ = A - (A H^T) K^T + K R K^T.
   P_.noalias() -= K * PHt.transpose();  // A (H P = PHt^T since P is symmetric)
@@ -204,7 +170,7 @@ void EkfSlam::joseph_update(int k, const Eigen::Vector2d& z) {
 
 void EkfSlam::add_landmark(const Observation& o) {
   const Eigen::Index n = x_.size();
-  const double a = wrap_angle(o.bearing + x_(2));
+  const double a = detail::wrap_angle_shifted(o.bearing + x_(2));
   const double c = std::cos(a), s = std::sin(a);
   Eigen::Matrix<double, 2, 3> Gx;
   Gx << 1.0, 0.0, -o.range * s, 0.0, 1.0, o.range * c;
@@ -251,7 +217,8 @@ std::pair<int, double> EkfSlam::nearest(const Eigen::Vector2d& z) const {
     Pl.bottomLeftCorner<2, 3>() = P_.block<2, 3>(li, 0);
     Pl.bottomRightCorner<2, 2>() = P_.block<2, 2>(li, li);
     const Eigen::Matrix2d S = H * Pl * H.transpose() + R;
-    const Eigen::Vector2d nu(z(0) - r, wrap_angle(z(1) - (std::atan2(dy, dx) - x_(2))));
+    const Eigen::Vector2d nu(z(0) - r,
+                             detail::wrap_angle_shifted(z(1) - (std::atan2(dy, dx) - x_(2))));
     const double d2 = nu.dot(S.ldlt().solve(nu));
     if (d2 < best) best = d2, best_k = k;
   }
@@ -321,156 +288,6 @@ double EkfSlam::min_eigenvalue() const {
 
 double EkfSlam::max_asymmetry() const {
   return (P_ - P_.transpose()).cwiseAbs().maxCoeff();
-}
-
-Simulation::Simulation(const World& world, const SlamConfig& config, std::uint64_t noise_seed)
-    : world_(&world),
-      cfg_(config),
-      rng_(noise_seed),
-      ekf_(config, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Zero()) {
-  trajectory_.emplace_back(0.0, 0.0);
-}
-
-std::vector<Observation> Simulation::sense() {
-  std::vector<Observation> out;
-  const auto& L = world_->landmarks;
-  for (std::size_t i = 0; i < L.size(); ++i) {
-    const double dx = L[i].x() - truth_.x(), dy = L[i].y() - truth_.y();
-    const double r = std::hypot(dx, dy);
-    if (r >= cfg_.max_range || r < cfg_.min_range) continue;
-    Observation o;
-    o.range = r + rng_.normal(0.0, cfg_.sigma_range);
-    o.bearing = wrap_angle(std::atan2(dy, dx) - truth_.z() + rng_.normal(0.0, cfg_.sigma_bearing));
-    o.truth = static_cast<int>(i);
-    out.push_back(o);
-  }
-  return out;
-}
-
-StepRecord Simulation::snapshot(int tracked) const {
-  StepRecord r;
-  r.step = steps_;
-  r.landmarks = ekf_.num_landmarks();
-  const Eigen::Matrix3d Pr = ekf_.pose_cov();
-  r.robot_trace = Pr.trace();
-  for (int k = 0; k < ekf_.num_landmarks(); ++k) {
-    const double t = ekf_.landmark_trace(k);
-    r.max_trace = std::max(r.max_trace, t);
-    if (k < tracked) r.planned_trace_sum += t;
-  }
-  return r;
-}
-
-void Simulation::observe(bool allow_new) {
-  const UpdateStats s = ekf_.update(sense(), allow_new);
-  totals_.associated += s.associated;
-  totals_.added += s.added;
-  totals_.rejected += s.rejected;
-}
-
-void Simulation::drive(const std::vector<Eigen::Vector2d>& waypoints, bool allow_new, int tracked,
-                       std::vector<StepRecord>* record) {
-  if (steps_ == 0 && cfg_.observe_at_start && !observed_at_start_) {
-    // Bailey's simulator reads the sensor before the robot moves: the first landmarks are
-    // registered with the measurement noise alone (the robot's covariance is still 0).
-    observed_at_start_ = true;
-    observe(true);
-    if (record) record->push_back(snapshot(tracked));
-  }
-  // Within this distance of a waypoint the robot finishes the stretch in one straight step.
-  const double finish = std::min(0.05, 0.5 * cfg_.speed * cfg_.dt);
-  for (const Eigen::Vector2d& wp : waypoints) {
-    for (int guard = 0; guard < 100000; ++guard) {
-      const Eigen::Vector2d d = wp - truth_.head<2>();
-      const double dist = d.norm();
-      if (dist < 1e-6) break;
-      const double err = wrap_angle(std::atan2(d.y(), d.x()) - truth_.z());
-      double w = std::clamp(err / cfg_.dt, -cfg_.max_turn_rate, cfg_.max_turn_rate);
-      double v = 0.0;
-      if (std::abs(err) < 0.5) v = std::min(cfg_.speed, dist / cfg_.dt);
-      if (dist < finish) {  // close enough: finish the stretch straight
-        v = dist / cfg_.dt;
-        w = 0.0;
-      }
-      const Eigen::Vector3d before = truth_;
-      truth_ = unicycle(truth_, v, w, cfg_.dt);
-      if (dist < finish) truth_.head<2>() = wp;
-      distance_ += (truth_.head<2>() - before.head<2>()).norm();
-      ekf_.predict(v + rng_.normal(0.0, cfg_.sigma_speed), w + rng_.normal(0.0, cfg_.sigma_turn),
-                   cfg_.dt);
-      ++steps_;
-      if (steps_ % cfg_.observe_every == 0) observe(allow_new);
-      trajectory_.push_back(truth_.head<2>());
-      if (record) record->push_back(snapshot(tracked));
-    }
-  }
-}
-
-RigidShare rigid_motion_share(const Eigen::MatrixXd& P, const std::vector<Eigen::Vector2d>& m) {
-  RigidShare r;
-  const Eigen::Index N = static_cast<Eigen::Index>(m.size());
-  if (N == 0 || P.rows() != 2 * N || P.cols() != 2 * N) return r;
-  r.trace = P.trace();
-  if (!(r.trace > 0.0)) return r;
-  Eigen::Vector2d c = Eigen::Vector2d::Zero();
-  for (const auto& p : m) c += p / static_cast<double>(N);
-  Eigen::VectorXd u(2 * N);
-  for (Eigen::Index k = 0; k < N; ++k) {
-    const Eigen::Vector2d d = m[static_cast<std::size_t>(k)] - c;
-    u(2 * k) = -d.y();
-    u(2 * k + 1) = d.x();
-  }
-  double sxx = 0.0, syy = 0.0;
-  for (Eigen::Index i = 0; i < N; ++i)
-    for (Eigen::Index j = 0; j < N; ++j) {
-      sxx += P(2 * i, 2 * j);
-      syy += P(2 * i + 1, 2 * j + 1);
-    }
-  r.translation = (sxx + syy) / (static_cast<double>(N) * r.trace);
-  const double uu = u.squaredNorm();
-  if (uu > 1e-18 * static_cast<double>(N)) r.rotation = u.dot(P * u) / (uu * r.trace);
-  r.rigid = r.translation + r.rotation;
-  return r;
-}
-
-RigidShare rigid_motion_share(const EkfSlam& f, int count) {
-  count = std::clamp(count, 0, f.num_landmarks());
-  std::vector<Eigen::Vector2d> means;
-  for (int k = 0; k < count; ++k) means.push_back(f.landmark(k));
-  return rigid_motion_share(f.cov().block(3, 3, 2 * count, 2 * count), means);
-}
-
-double robot_nees(const EkfSlam& f, const Eigen::Vector3d& truth) {
-  Eigen::Vector3d e = truth - f.pose();
-  e(2) = wrap_angle(e(2));
-  return e.dot(f.pose_cov().ldlt().solve(e));
-}
-
-double landmark_nees(const EkfSlam& f, const World& w, int count) {
-  if (count <= 0) return 0.0;
-  const Eigen::Index m = 2 * count;
-  Eigen::VectorXd e(m);
-  for (int k = 0; k < count; ++k)
-    e.segment<2>(2 * k) =
-        w.landmarks[static_cast<std::size_t>(f.landmark_truth(k))] - f.landmark(k);
-  const Eigen::MatrixXd P = f.cov().block(3, 3, m, m);
-  return e.dot(P.ldlt().solve(e));
-}
-
-double chi2_quantile(double p, double dof) {
-  // Standard normal quantile by bisection on erfc, then Wilson-Hilferty.
-  double lo = -10.0, hi = 10.0;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    if (0.5 * std::erfc(-mid / std::numbers::sqrt2) < p)
-      lo = mid;
-    else
-      hi = mid;
-  }
-  const double z = 0.5 * (lo + hi);
-  const double a = 2.0 / (9.0 * dof);
-  const double t = 1.0 - a + z * std::sqrt(a);
-  return dof * t * t * t;
 }
 
 }  // namespace scantour::revisit

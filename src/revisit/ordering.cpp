@@ -1,15 +1,14 @@
 #include "scantour/revisit/ordering.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <numeric>
 #include <optional>
-#include <thread>
 
+#include "scantour/core/parallel.hpp"
 #include "scantour/core/random.hpp"
 
 namespace scantour::revisit {
@@ -18,24 +17,6 @@ namespace {
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-/// fn(0..count-1) on `threads` threads, each index once; results go to slots by index.
-template <class Fn>
-void parallel_for(std::size_t count, int threads, Fn&& fn) {
-  const std::size_t t = std::max<std::size_t>(
-      1, std::min<std::size_t>(count, static_cast<std::size_t>(std::max(1, threads))));
-  if (t == 1) {
-    for (std::size_t i = 0; i < count; ++i) fn(i);
-    return;
-  }
-  std::atomic<std::size_t> next{0};
-  std::vector<std::thread> pool;
-  for (std::size_t k = 0; k < t; ++k)
-    pool.emplace_back([&] {
-      for (std::size_t i = next++; i < count; i = next++) fn(i);
-    });
-  for (auto& th : pool) th.join();
 }
 
 double normal_quantile(double p) {
@@ -141,7 +122,11 @@ Result<LineFit> fit_line(const std::vector<double>& x, const std::vector<double>
   return f;
 }
 
-Result<tour::AtspRoute> worst_closed_tour(const tour::AtspMatrix& m, std::uint64_t seed) {
+Result<tour::AtspRoute> worst_closed_tour(const tour::AtspMatrix& m, std::uint64_t seed,
+                                          double seconds) {
+  if (!(seconds > 0.0) || !std::isfinite(seconds))
+    return Status::Invalid("worst_closed_tour: seconds = " + std::to_string(seconds) +
+                           " must be a positive number");
   const int n = m.size();
   double big = 0.0;
   for (int i = 0; i < n; ++i)
@@ -164,13 +149,13 @@ Result<tour::AtspRoute> worst_closed_tour(const tour::AtspMatrix& m, std::uint64
     tour::LocalOptions lo;
     lo.seed = seed;
     auto local = tour::solve_local(*flipped, tour::RouteShape::kClosed, lo,
-                                   StopCondition::after_seconds(30.0));
+                                   StopCondition::after_seconds(seconds));
     if (!local.ok()) return local.status();
     found.push_back(*local);
     tour::GaOptions ga;
     ga.seed = seed ^ 0x5bd1e995ULL;
-    auto g =
-        tour::solve_ga(*flipped, tour::RouteShape::kClosed, ga, StopCondition::after_seconds(30.0));
+    auto g = tour::solve_ga(*flipped, tour::RouteShape::kClosed, ga,
+                            StopCondition::after_seconds(seconds));
     if (!g.ok()) return g.status();
     found.push_back(*g);
   }
@@ -223,6 +208,9 @@ Status OrderingOptions::validate() const {
     return Status::Invalid("ordering options: random_orders = " + std::to_string(random_orders) +
                            " must be in 1..100000");
   if (threads < 1) return Status::Invalid("ordering options: threads must be at least 1");
+  if (!(worst_seconds > 0.0) || !std::isfinite(worst_seconds))
+    return Status::Invalid("ordering options: worst_seconds = " + std::to_string(worst_seconds) +
+                           " must be a positive number of seconds");
   return study.validate();
 }
 
@@ -262,15 +250,15 @@ Result<OrderingResult> run_ordering(const OrderingOptions& o, const Progress& pr
     const int n = m->size();
     tour::GaOptions ga = o.study.ga;
     ga.seed = derive_seed(seed, 2, su, 0);  // the study's run 0
-    auto route =
-        tour::solve_ga(*m, tour::RouteShape::kClosed, ga, StopCondition::after_seconds(60.0));
+    auto route = tour::solve_ga(*m, tour::RouteShape::kClosed, ga,
+                                StopCondition::after_seconds(o.study.ga_seconds));
     if (!route.ok()) return route.status();
     const std::uint64_t exec_seed = derive_seed(seed, 3, su, 0);  // the study's run 0
     OrderRun g = drive_order(sim, sp.nodes, tracked, route->order, exec_seed, -1);
     g.kind = OrderKind::kGa;
     const int budget = g.steps;
 
-    auto worst = worst_closed_tour(*m, derive_seed(seed, 22, su, 0));
+    auto worst = worst_closed_tour(*m, derive_seed(seed, 22, su, 0), o.worst_seconds);
     if (!worst.ok()) return worst.status();
     std::vector<std::vector<int>> orders;
     for (int k = 0; k < o.random_orders; ++k) {

@@ -8,6 +8,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -17,6 +18,7 @@
 #include <set>
 #include <string>
 
+#include "scantour/core/geometry.hpp"
 #include "scantour/core/random.hpp"
 #include "scantour/revisit/ekf_slam.hpp"
 #include "scantour/revisit/ordering.hpp"
@@ -24,6 +26,7 @@
 #include "scantour/revisit/study.hpp"
 #include "scantour/revisit/vlu.hpp"
 #include "scantour/tour/atsp.hpp"
+#include "test_helpers.hpp"
 
 using namespace scantour;
 using namespace scantour::revisit;
@@ -359,12 +362,12 @@ TEST(Ekf, IteratedUpdateReachesTheMapEstimate) {
     const double dx = x(3) - x(0), dy = x(4) - x(1), q = dx * dx + dy * dy, r = std::sqrt(q);
     Eigen::MatrixXd H(2, 5);
     H << -dx / r, -dy / r, 0, dx / r, dy / r, dy / q, -dx / q, -1, -dy / q, dx / q;
-    const Eigen::Vector2d nu(z(0) - r, revisit::wrap_angle(z(1) - (std::atan2(dy, dx) - x(2))));
+    const Eigen::Vector2d nu(z(0) - r, scantour::wrap_angle(z(1) - (std::atan2(dy, dx) - x(2))));
     const Eigen::Matrix2d Rinv = Eigen::Vector2d(1.0 / (c.sigma_range * c.sigma_range),
                                                  1.0 / (c.sigma_bearing * c.sigma_bearing))
                                      .asDiagonal();
     Eigen::VectorXd d = x - x0;
-    d(2) = revisit::wrap_angle(d(2));
+    d(2) = scantour::wrap_angle(d(2));
     const Eigen::VectorXd grad = P0.ldlt().solve(d) - H.transpose() * Rinv * nu;
     return grad.norm() / (H.transpose() * Rinv * nu).norm();
   };
@@ -813,11 +816,39 @@ TEST(Study, SmallStudyIsDeterministicAcrossThreadCounts) {
   }
 }
 
+TEST(Study, BudgetsValidateAndACancelledStudySaysSo) {
+  StudyOptions o;
+  EXPECT_TRUE(o.validate().ok());
+  for (double bad : {0.0, -1.0, std::nan("")}) {
+    StudyOptions b = o;
+    b.ga_seconds = bad;
+    EXPECT_FALSE(b.validate().ok());
+    b = o;
+    b.local_seconds = bad;
+    EXPECT_FALSE(b.validate().ok());
+    b = o;
+    b.coverage_seconds = bad;
+    EXPECT_FALSE(b.validate().ok());
+    OrderingOptions oo;
+    oo.worst_seconds = bad;
+    EXPECT_FALSE(oo.validate().ok());
+  }
+  EXPECT_TRUE(OrderingOptions().validate().ok());
+  o.states = 1;
+  o.runs = 1;
+  o.controls = false;
+  o.ga.generations = 50;
+  std::atomic<bool> cancel{true};
+  auto r = run_study(o, {}, StopCondition::never().with_cancel(&cancel));
+  ASSERT_FALSE(r.ok());
+  EXPECT_TRUE(r.status().cancelled()) << r.status().message();
+}
+
 TEST(Cli, RevisitRefusesBadSimulatorOptions) {
   const std::string cli = SCANTOUR_CLI;
   if (!std::filesystem::exists(cli)) GTEST_SKIP() << "the scantour CLI is not built: " << cli;
-  const auto dir = std::filesystem::temp_directory_path() / "scantour-test-revisit-bad";
-  std::filesystem::remove_all(dir);
+  const test::TempDir tmp;
+  const std::filesystem::path dir = tmp.file("out");
   for (const char* bad : {"--dt -0.1", "--dt nan", "--sigma-bearing 0", "--update-iterations 0",
                           "--min-range 9", "--filter-noise-scale -2", "--gate 30"}) {
     const std::string cmd = cli + " --quiet revisit --states 1 --runs 1 " + bad + " -o " +
@@ -830,8 +861,8 @@ TEST(Cli, RevisitRefusesBadSimulatorOptions) {
 TEST(Cli, RevisitOneStateOneRun) {
   const std::string cli = SCANTOUR_CLI;
   if (!std::filesystem::exists(cli)) GTEST_SKIP() << "the scantour CLI is not built: " << cli;
-  const auto dir = std::filesystem::temp_directory_path() / "scantour-test-revisit";
-  std::filesystem::remove_all(dir);
+  const test::TempDir tmp;
+  const std::filesystem::path dir = tmp.file("out");
   const std::string cmd = cli + " --quiet revisit --states 1 --runs 1 --no-controls --seed 3 -o " +
                           dir.string() + " > /dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
@@ -846,5 +877,4 @@ TEST(Cli, RevisitOneStateOneRun) {
                             dir.string() + " 2> /dev/null";
   EXPECT_EQ(WEXITSTATUS(std::system(other.c_str())), 1);
   EXPECT_EQ(std::system((other + " --overwrite").c_str()), 0);
-  std::filesystem::remove_all(dir);
 }

@@ -1,0 +1,33 @@
+#pragma once
+// Internal to src/revisit: helpers the EKF-SLAM filter (ekf_slam.cpp), the simulated world
+// (slam_world.cpp) and the consistency checks (slam_consistency.cpp) share.
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "scantour/core/status.hpp"
+
+namespace scantour::revisit::detail {
+
+/// Ok when `v` is positive and finite; else "WHAT: NAME = V must be positive and finite".
+inline Status positive_finite(const char* what, const char* name, double v) {
+  if (!std::isfinite(v) || v <= 0.0)
+    return Status::Invalid(std::string(what) + ": " + name + " = " + std::to_string(v) +
+                           " must be positive and finite");
+  return Status::Ok();
+}
+
+/// Wraps an angle to (-pi, pi] like core's wrap_angle (both send -pi and pi to pi), but through
+/// fmod(a + pi, 2 pi) - pi, so a + pi rounds first: for most inputs the result differs from
+/// core's in the last bits (core's returns angles already in (-pi, pi] unchanged; this one sends
+/// the doubles just below pi to pi and -0 to +0). The study's published numbers were made with
+/// this rounding, and its outputs are kept byte-identical, so the filter keeps it under its own
+/// name rather than shadowing core's wrap_angle.
+inline double wrap_angle_shifted(double a) {
+  a = std::fmod(a + std::numbers::pi, 2.0 * std::numbers::pi);
+  if (a <= 0.0) a += 2.0 * std::numbers::pi;
+  return a - std::numbers::pi;
+}
+
+}  // namespace scantour::revisit::detail
