@@ -10,6 +10,7 @@
 
 #include "scantour/core/parallel.hpp"
 #include "scantour/core/random.hpp"
+#include "slam_detail.hpp"
 
 namespace scantour::revisit {
 
@@ -19,17 +20,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-double normal_quantile(double p) {
-  double lo = -10.0, hi = 10.0;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    if (0.5 * std::erfc(-mid / std::numbers::sqrt2) < p)
-      lo = mid;
-    else
-      hi = mid;
-  }
-  return 0.5 * (lo + hi);
-}
+using detail::normal_quantile;
 
 std::vector<Eigen::Vector2d> closed_stops(const std::vector<Eigen::Vector2d>& nodes,
                                           const std::vector<int>& order) {

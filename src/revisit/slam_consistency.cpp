@@ -63,16 +63,8 @@ double landmark_nees(const EkfSlam& f, const World& w, int count) {
 }
 
 double chi2_quantile(double p, double dof) {
-  // Standard normal quantile by bisection on erfc, then Wilson-Hilferty.
-  double lo = -10.0, hi = 10.0;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    if (0.5 * std::erfc(-mid / std::numbers::sqrt2) < p)
-      lo = mid;
-    else
-      hi = mid;
-  }
-  const double z = 0.5 * (lo + hi);
+  // Wilson-Hilferty on the standard normal quantile.
+  const double z = detail::normal_quantile(p);
   const double a = 2.0 / (9.0 * dof);
   const double t = 1.0 - a + z * std::sqrt(a);
   return dof * t * t * t;

@@ -30,4 +30,18 @@ inline double wrap_angle_shifted(double a) {
   return a - std::numbers::pi;
 }
 
+/// The standard normal quantile: the z with P(Z < z) = p, by bisection on erfc (200 halvings of
+/// [-10, 10]); shared by the chi-square bounds and the ordering benchmark's intervals.
+inline double normal_quantile(double p) {
+  double lo = -10.0, hi = 10.0;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (0.5 * std::erfc(-mid / std::numbers::sqrt2) < p)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
 }  // namespace scantour::revisit::detail
