@@ -47,6 +47,7 @@ scantour_test(test_unobservable SOURCES unit/test_unobservable.cpp LIBS scantour
 scantour_test(test_motion SOURCES unit/test_motion.cpp LIBS scantour::scantour)
 scantour_test(test_drive SOURCES unit/test_drive.cpp LIBS scantour::scantour)
 scantour_test(test_tour SOURCES unit/test_tour.cpp LIBS scantour::scantour_tour)
+scantour_test(test_atsp SOURCES unit/test_atsp.cpp LIBS scantour::scantour_tour)
 scantour_test(test_tour_state SOURCES unit/test_tour_state.cpp
               LIBS scantour::scantour_tour scantour::scantour_motion)
 scantour_test(test_search SOURCES unit/test_search.cpp LIBS scantour::scantour)
@@ -54,7 +55,6 @@ scantour_test(test_instances SOURCES unit/test_instances.cpp LIBS scantour::scan
 scantour_test(test_plan SOURCES unit/test_plan.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)
 add_dependencies(test_plan scantour_cli)
 scantour_test(test_revisit SOURCES unit/test_revisit.cpp LIBS scantour::scantour_revisit scantour::scantour_tour)
-add_dependencies(test_revisit scantour_cli)
 scantour_test(test_render SOURCES unit/test_render.cpp LIBS scantour::scantour PkgConfig::CAIRO)
 scantour_test(test_district SOURCES unit/test_district.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)
 add_dependencies(test_district scantour_cli)

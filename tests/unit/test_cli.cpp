@@ -422,5 +422,41 @@ TEST(Cli, BenchPaperTakesOverwriteAndKeepsAUsersFileWithoutIt) {
   EXPECT_NE(h.out.find("--overwrite"), std::string::npos) << h.out;
 }
 
+// The revisit command (the revisit layer itself is tested in test_revisit.cpp).
+TEST(Cli, RevisitRefusesBadSimulatorOptions) {
+  const std::string cli = SCANTOUR_CLI;
+  if (!std::filesystem::exists(cli)) GTEST_SKIP() << "the scantour CLI is not built: " << cli;
+  const test::TempDir tmp;
+  const std::filesystem::path dir = tmp.file("out");
+  for (const char* bad : {"--dt -0.1", "--dt nan", "--sigma-bearing 0", "--update-iterations 0",
+                          "--min-range 9", "--filter-noise-scale -2", "--gate 30"}) {
+    const std::string cmd = cli + " --quiet revisit --states 1 --runs 1 " + bad + " -o " +
+                            dir.string() + " > /dev/null 2>&1";
+    EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 2) << bad;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir)) << "nothing is written on bad options";
+}
+
+TEST(Cli, RevisitOneStateOneRun) {
+  const std::string cli = SCANTOUR_CLI;
+  if (!std::filesystem::exists(cli)) GTEST_SKIP() << "the scantour CLI is not built: " << cli;
+  const test::TempDir tmp;
+  const std::filesystem::path dir = tmp.file("out");
+  const std::string cmd = cli + " --quiet revisit --states 1 --runs 1 --no-controls --seed 3 -o " +
+                          dir.string() + " > /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  for (const char* f : {"table1_reduction.csv", "table3_ratio.csv", "series.csv", "executions.csv",
+                        "summary.json", "figure10.png", "figure8_state1.png"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  // The same run again writes the same bytes (allowed); another seed would change the files, so
+  // it is refused without --overwrite (exit 1) and accepted with it.
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  const std::string other = cli +
+                            " --quiet revisit --states 1 --runs 1 --no-controls --seed 4 -o " +
+                            dir.string() + " 2> /dev/null";
+  EXPECT_EQ(WEXITSTATUS(std::system(other.c_str())), 1);
+  EXPECT_EQ(std::system((other + " --overwrite").c_str()), 0);
+}
+
 }  // namespace
 }  // namespace scantour

@@ -1,7 +1,8 @@
-// The revisit planner: the asymmetric TSP solvers (GA against the exact optimum), the VLU map
-// (FFT against brute force and against the direct counts of Eq. 1-2), Algorithm 1, the EKF-SLAM
-// filter (Joseph update, symmetric positive definite covariance, NEES over Monte Carlo runs), the
-// covariance cost matrix, and the `scantour revisit` command.
+// The revisit planner: the VLU map (FFT against brute force and against the direct counts of
+// Eq. 1-2), Algorithm 1, the EKF-SLAM filter (Joseph update, symmetric positive definite
+// covariance, NEES over Monte Carlo runs), the covariance cost matrix, the ordering benchmark's
+// pieces and the study. The ATSP solvers are tested in test_atsp.cpp, the `scantour revisit`
+// command in test_cli.cpp.
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -42,124 +43,7 @@ std::vector<std::vector<double>> random_asymmetric(Rng& rng, int n) {
   return c;
 }
 
-double brute_force(const AtspMatrix& m, RouteShape shape) {
-  std::vector<int> o(static_cast<std::size_t>(m.size()));
-  std::iota(o.begin(), o.end(), 0);
-  double best = std::numeric_limits<double>::infinity();
-  do {
-    best = std::min(best, route_cost(m, o, shape));
-  } while (std::next_permutation(o.begin() + 1, o.end()));
-  return best;
-}
-
 }  // namespace
-
-TEST(Atsp, MatrixRejectsBadInput) {
-  EXPECT_FALSE(AtspMatrix::from_rows({}).ok());
-  EXPECT_FALSE(AtspMatrix::from_rows({{0, 1}, {1}}).ok());
-  EXPECT_FALSE(AtspMatrix::from_rows({{0, -1}, {1, 0}}).ok());
-  auto bad = AtspMatrix::from_rows({{0, std::nan("")}, {1, 0}});
-  ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.status().message().find("(0, 1)"), std::string::npos);
-  EXPECT_TRUE(AtspMatrix::from_rows({{7, 1}, {1, 7}}).ok());  // the diagonal is ignored
-}
-
-TEST(Atsp, OptionsValidate) {
-  GaOptions g;
-  EXPECT_TRUE(g.validate().ok());
-  g.population = 10;
-  EXPECT_FALSE(g.validate().ok());
-  g.population = 8;
-  g.generations = 0;
-  EXPECT_FALSE(g.validate().ok());
-  LocalOptions l;
-  l.restarts = -1;
-  EXPECT_FALSE(l.validate().ok());
-}
-
-TEST(Atsp, ExactMatchesBruteForce) {
-  Rng rng(5);
-  for (int n = 1; n <= 8; ++n)
-    for (RouteShape shape : {RouteShape::kClosed, RouteShape::kOpen}) {
-      auto m = AtspMatrix::from_rows(random_asymmetric(rng, n));
-      ASSERT_TRUE(m.ok());
-      auto ex = solve_exact(*m, shape);
-      ASSERT_TRUE(ex.ok());
-      EXPECT_TRUE(is_valid_route(ex->order, n));
-      EXPECT_NEAR(ex->cost, brute_force(*m, shape), 1e-9) << "n " << n;
-      EXPECT_TRUE(ex->proved_optimal);
-    }
-  Rng big(1);
-  auto m = AtspMatrix::from_rows(random_asymmetric(big, kMaxExactNodes + 1));
-  ASSERT_TRUE(m.ok());
-  EXPECT_FALSE(solve_exact(*m, RouteShape::kClosed).ok());
-}
-
-TEST(Atsp, GaMatchesExactForMostSeedsAndIsNeverInvalid) {
-  int trials = 0, matched = 0;
-  for (int n = 3; n <= 9; ++n)
-    for (std::uint64_t seed = 1; seed <= 10; ++seed) {
-      Rng rng(seed * 100 + static_cast<std::uint64_t>(n));
-      auto m = AtspMatrix::from_rows(random_asymmetric(rng, n));
-      ASSERT_TRUE(m.ok());
-      for (RouteShape shape : {RouteShape::kClosed, RouteShape::kOpen}) {
-        auto ex = solve_exact(*m, shape);
-        GaOptions o;  // the shipped defaults
-        o.seed = seed;
-        auto ga = solve_ga(*m, shape, o, StopCondition::after_seconds(30));
-        ASSERT_TRUE(ex.ok() && ga.ok());
-        ASSERT_TRUE(is_valid_route(ga->order, n)) << "n " << n << " seed " << seed;
-        EXPECT_NEAR(ga->cost, route_cost(*m, ga->order, shape), 1e-9);
-        EXPECT_GE(ga->cost, ex->cost - 1e-9);
-        ++trials;
-        if (ga->cost <= ex->cost + 1e-9) ++matched;
-      }
-    }
-  RecordProperty("ga_matched_exact", matched);
-  RecordProperty("trials", trials);
-  std::cout << "GA matched the exact optimum on " << matched << " of " << trials << " instances\n";
-  EXPECT_GE(matched, trials * 9 / 10) << matched << " of " << trials;
-}
-
-TEST(Atsp, GaIsDeterministicForASeed) {
-  Rng rng(3);
-  auto m = AtspMatrix::from_rows(random_asymmetric(rng, 20));
-  ASSERT_TRUE(m.ok());
-  GaOptions o;
-  o.seed = 9;
-  auto a = solve_ga(*m, RouteShape::kClosed, o, StopCondition::after_iterations(1u << 30));
-  auto b = solve_ga(*m, RouteShape::kClosed, o, StopCondition::after_iterations(1u << 30));
-  ASSERT_TRUE(a.ok() && b.ok());
-  EXPECT_EQ(a->order, b->order);
-}
-
-TEST(Atsp, LocalSearchNeverWorsensAndMatchesExactOften) {
-  int trials = 0, matched = 0;
-  for (int n = 4; n <= 9; ++n)
-    for (std::uint64_t seed = 1; seed <= 8; ++seed) {
-      Rng rng(seed + 1000 * static_cast<std::uint64_t>(n));
-      auto m = AtspMatrix::from_rows(random_asymmetric(rng, n));
-      ASSERT_TRUE(m.ok());
-      for (RouteShape shape : {RouteShape::kClosed, RouteShape::kOpen}) {
-        const AtspRoute nn = nearest_neighbour(*m, shape);
-        const AtspRoute ls = local_search(*m, shape, nn, StopCondition::after_seconds(10));
-        EXPECT_TRUE(is_valid_route(ls.order, n));
-        EXPECT_LE(ls.cost, nn.cost + 1e-9);
-        EXPECT_NEAR(ls.cost, route_cost(*m, ls.order, shape), 1e-9);
-        LocalOptions lo;
-        lo.seed = seed;
-        auto ils = solve_local(*m, shape, lo, StopCondition::after_seconds(10));
-        ASSERT_TRUE(ils.ok());
-        EXPECT_TRUE(is_valid_route(ils->order, n));
-        EXPECT_LE(ils->cost, ls.cost + 1e-9);
-        ++trials;
-        if (ils->cost <= solve_exact(*m, shape)->cost + 1e-9) ++matched;
-      }
-    }
-  EXPECT_GE(matched, trials * 8 / 10) << matched << " of " << trials;
-}
-
-// ---------------------------------------------------------------- VLU map
 
 TEST(Vlu, FftConvolutionMatchesDirect) {
   GridGeometry g;
@@ -842,39 +726,4 @@ TEST(Study, BudgetsValidateAndACancelledStudySaysSo) {
   auto r = run_study(o, {}, StopCondition::never().with_cancel(&cancel));
   ASSERT_FALSE(r.ok());
   EXPECT_TRUE(r.status().cancelled()) << r.status().message();
-}
-
-TEST(Cli, RevisitRefusesBadSimulatorOptions) {
-  const std::string cli = SCANTOUR_CLI;
-  if (!std::filesystem::exists(cli)) GTEST_SKIP() << "the scantour CLI is not built: " << cli;
-  const test::TempDir tmp;
-  const std::filesystem::path dir = tmp.file("out");
-  for (const char* bad : {"--dt -0.1", "--dt nan", "--sigma-bearing 0", "--update-iterations 0",
-                          "--min-range 9", "--filter-noise-scale -2", "--gate 30"}) {
-    const std::string cmd = cli + " --quiet revisit --states 1 --runs 1 " + bad + " -o " +
-                            dir.string() + " > /dev/null 2>&1";
-    EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 2) << bad;
-  }
-  EXPECT_FALSE(std::filesystem::exists(dir)) << "nothing is written on bad options";
-}
-
-TEST(Cli, RevisitOneStateOneRun) {
-  const std::string cli = SCANTOUR_CLI;
-  if (!std::filesystem::exists(cli)) GTEST_SKIP() << "the scantour CLI is not built: " << cli;
-  const test::TempDir tmp;
-  const std::filesystem::path dir = tmp.file("out");
-  const std::string cmd = cli + " --quiet revisit --states 1 --runs 1 --no-controls --seed 3 -o " +
-                          dir.string() + " > /dev/null";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  for (const char* f : {"table1_reduction.csv", "table3_ratio.csv", "series.csv", "executions.csv",
-                        "summary.json", "figure10.png", "figure8_state1.png"})
-    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
-  // The same run again writes the same bytes (allowed); another seed would change the files, so
-  // it is refused without --overwrite (exit 1) and accepted with it.
-  EXPECT_EQ(std::system(cmd.c_str()), 0);
-  const std::string other = cli +
-                            " --quiet revisit --states 1 --runs 1 --no-controls --seed 4 -o " +
-                            dir.string() + " 2> /dev/null";
-  EXPECT_EQ(WEXITSTATUS(std::system(other.c_str())), 1);
-  EXPECT_EQ(std::system((other + " --overwrite").c_str()), 0);
 }
