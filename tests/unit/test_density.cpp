@@ -17,27 +17,15 @@
 #include "scantour/planner/map_job.hpp"
 #include "scantour/synthetic/scenes.hpp"
 #include "test_helpers.hpp"
+#include "test_scenes.hpp"
 
 namespace scantour {
 namespace {
 
-std::string dataset(const std::string& name) {
-  return std::string(SCANTOUR_SOURCE_DIR) + "/datasets/" + name;
-}
-std::string real(const std::string& rel) {
-  return std::string(SCANTOUR_SHARED_DIR) + "/data/real/" + rel;
-}
-bool have_real() {
-  return std::filesystem::exists(real("SOURCES.md"));
-}
-
-planner::MapJob run_scene(const synthetic::Scene& scene) {
-  auto sc = io::read_scenario(dataset(scene.name + ".scenario.yaml"));
-  EXPECT_TRUE(sc.ok()) << sc.status().message();
-  auto job = planner::run_map_job(dataset(scene.name + ".ply"), *sc, {});
-  EXPECT_TRUE(job.ok()) << job.status().message();
-  return std::move(job).value();
-}
+using test::dataset;
+using test::have_real;
+using test::real;
+using test::run_scene;
 
 TEST(BadInput, BtFilesThatAreTruncatedOrLie) {
   if (!have_real()) GTEST_SKIP() << "no ../shared/data/real";

@@ -37,6 +37,19 @@ class TempDir {
   std::filesystem::path path_;
 };
 
+/// A file of the repo's datasets/ folder.
+inline std::string dataset(const std::string& name) {
+  return std::string(SCANTOUR_SOURCE_DIR) + "/datasets/" + name;
+}
+/// A file of ../shared/data/real (real scans made by others; see have_real()).
+inline std::string real(const std::string& rel) {
+  return std::string(SCANTOUR_SHARED_DIR) + "/data/real/" + rel;
+}
+/// Whether ../shared/data/real is beside the repo (tests that need it skip without it).
+inline bool have_real() {
+  return std::filesystem::exists(real("SOURCES.md"));
+}
+
 inline void write_bytes(const std::string& path, const std::string& bytes) {
   std::ofstream out(path, std::ios::binary);
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));

@@ -28,6 +28,7 @@
 #include "scantour/revisit/vlu.hpp"
 #include "scantour/tour/atsp.hpp"
 #include "test_helpers.hpp"
+#include "test_matrices.hpp"
 
 using namespace scantour;
 using namespace scantour::revisit;
@@ -35,13 +36,7 @@ using namespace scantour::tour;
 
 namespace {
 
-std::vector<std::vector<double>> random_asymmetric(Rng& rng, int n) {
-  std::vector<std::vector<double>> c(static_cast<std::size_t>(n),
-                                     std::vector<double>(static_cast<std::size_t>(n), 0.0));
-  for (auto& row : c)
-    for (auto& v : row) v = rng.uniform(1.0, 100.0);
-  return c;
-}
+using test::random_asymmetric;
 
 }  // namespace
 

@@ -19,29 +19,17 @@
 #include "scantour/synthetic/scenes.hpp"
 #include "scantour/tour/coverage_state.hpp"
 #include "test_helpers.hpp"
+#include "test_scenes.hpp"
 
 namespace scantour {
 namespace {
 
 using visibility::ViewpointKind;
 
-std::string dataset(const std::string& name) {
-  return std::string(SCANTOUR_SOURCE_DIR) + "/datasets/" + name;
-}
-std::string real(const std::string& rel) {
-  return std::string(SCANTOUR_SHARED_DIR) + "/data/real/" + rel;
-}
-bool have_real() {
-  return std::filesystem::exists(real("SOURCES.md"));
-}
-
-planner::MapJob run_scene(const synthetic::Scene& scene) {
-  auto sc = io::read_scenario(dataset(scene.name + ".scenario.yaml"));
-  EXPECT_TRUE(sc.ok()) << sc.status().message();
-  auto job = planner::run_map_job(dataset(scene.name + ".ply"), *sc, {});
-  EXPECT_TRUE(job.ok()) << job.status().message();
-  return std::move(job).value();
-}
+using test::dataset;
+using test::have_real;
+using test::real;
+using test::run_scene;
 
 /// Every entry of the computed visibility matrix against the analytic walls.
 void expect_matrix_matches_analytic(const synthetic::Scene& scene, const planner::MapJob& job) {
