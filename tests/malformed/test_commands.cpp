@@ -308,17 +308,7 @@ void PrintTo(const Case& c, std::ostream* os) {
 }
 
 // The time limit is for the release build; the sanitizers run about four times slower.
-#if defined(__SANITIZE_ADDRESS__)
-constexpr double kSlowdown = 4.0;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr double kSlowdown = 4.0;
-#else
-constexpr double kSlowdown = 1.0;
-#endif
-#else
-constexpr double kSlowdown = 1.0;
-#endif
+using test::kSlowdown;
 
 class Commands : public ::testing::TestWithParam<Case> {};
 

@@ -50,8 +50,8 @@ TEST(Budget, SolveExactStopsAtItsTimeLimitOnLargeInstances) {
        {bench + "pcb442.tsp", bench + "pr1002.tsp", tmp.file("rand2000.tsp")}) {
     const auto [secs, code] = timed("--json solve " + f + " --method exact --time-limit 1", tmp);
     // The command's own clock (from reading the file on) within 1.3 s; the wall clock with some
-    // room for a loaded machine (the tests run two at a time).
-    EXPECT_LT(secs, 3.0) << f << " (exit " << code << ")";
+    // room for a loaded machine (the tests run two at a time) and for the sanitizers.
+    EXPECT_LT(secs, 3.0 * test::kSlowdown) << f << " (exit " << code << ")";
     const std::string out = test::read_bytes(tmp.file("stdout.txt"));
     if (code == 0) {
       const auto j = nlohmann::json::parse(out);

@@ -37,6 +37,20 @@ class TempDir {
   std::filesystem::path path_;
 };
 
+/// How much slower the sanitizer build runs than the release build that wall-clock limits in
+/// tests are set for (about four times).
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr double kSlowdown = 4.0;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+inline constexpr double kSlowdown = 4.0;
+#else
+inline constexpr double kSlowdown = 1.0;
+#endif
+#else
+inline constexpr double kSlowdown = 1.0;
+#endif
+
 /// A file of the repo's datasets/ folder.
 inline std::string dataset(const std::string& name) {
   return std::string(SCANTOUR_SOURCE_DIR) + "/datasets/" + name;
