@@ -187,6 +187,7 @@ std::string plan_json(const planner::Plan& plan, const planner::MapJob& job) {
         {"proved_optimal", plan.proof.proved()},
         {"tours_checked", plan.proof.tours_checked},
         {"arcs_planned", plan.proof.arcs},
+        {"skipped", plan.proof.skipped.empty() ? json() : json(plan.proof.skipped)},
         {"local_search_cost", plan.local_search_cost}}},
       {"arcs_planned", plan.arcs_planned},
       {"arcs_full_graph", plan.arcs_full_graph},

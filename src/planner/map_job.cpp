@@ -312,6 +312,23 @@ MapJobRun run_map_job_partial(cloud::PointCloud cloud, const std::optional<Scena
     }
   }
   if (spent(opt)) return out_of_time(std::nullopt, job.source, "octree", opt);
+  // A limit that cannot hold the octree and navigability steps fails now, not after them.
+  if (opt.stop)
+    if (const auto left = opt.stop->remaining_seconds()) {
+      const double need = map_steps_seconds(static_cast<double>(cloud.points.size()));
+      if (*left < need) {
+        char msg[320];
+        std::snprintf(msg, sizeof msg,
+                      ": the time limit leaves %.2f s, and the map stage's octree and "
+                      "navigability steps need about %.2f s (%zu points at %.0f M points a "
+                      "second each, a fast machine's rate); nothing was planned",
+                      *left, need, cloud.points.size(), kMapPointsPerSecond / 1e6);
+        MapJobRun r;
+        r.out_of_time = "octree";
+        r.status = Status::BudgetSpent(job.source + msg);
+        return r;
+      }
+    }
   if (opt.on_step) opt.on_step("octree");
   auto t1 = std::chrono::steady_clock::now();
   auto m = opt.ray_origin ? density::OccupancyMap::from_rays(

@@ -270,12 +270,20 @@ Result<Plan> Planner::run_stages(Run& r, Plan plan) {
   plan.local_search_cost = outcome.local_search_cost;
   plan.stages.push_back({"tour", false, outcome.seconds, tour::to_string(t.status)});
   const ProofStage proof(options_);
+  // The proof's budget: its own seconds when given (with the plan's stop), else a tenth of the
+  // tour stage's (within what is left of it).
+  const double proof_seconds = options_.prove_seconds.value_or(0.1 * tour_seconds);
+  const double arc_seconds =
+      outcome.seconds / static_cast<double>(std::max<std::size_t>(1, arcs_->cache().planned()));
+  if (!r.stop.cancelled() && proof.applies(*arcs_, t) && !tour_stop.expired())
+    plan.proof.skipped = proof.skip_reason(*arcs_, t, proof_seconds, arc_seconds);
   if (!r.stop.cancelled() && proof.applies(*arcs_, t) && !tour_stop.expired() &&
-      report("proof", 0.75)) {
-    // The proof's budget: its own seconds when given (and the plan's stop), else what is left
-    // of the tour stage's; its steps; the cancel flag either way.
+      plan.proof.skipped.empty() && report("proof", 0.75)) {
+    // Its steps and the cancel flag bound it too.
     const StopCondition proof_stop =
-        (options_.prove_seconds ? r.stage_stop(*options_.prove_seconds) : tour_stop)
+        (options_.prove_seconds
+             ? r.stage_stop(*options_.prove_seconds)
+             : StopCondition::any_of({tour_stop, StopCondition::after_seconds(proof_seconds)}))
             .with_iterations(options_.prove_steps);
     ProofOutcome po = proof.run(*arcs_, std::move(t), {proof_stop, sink(to_plan, 0.75, 0.88)});
     plan.seconds.proof = po.seconds;

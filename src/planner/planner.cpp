@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 
 #include "planner_run.hpp"
 #include "scantour/core/bytes.hpp"
@@ -76,6 +78,25 @@ Result<Plan> Planner::plan(const std::string& scan, const StopCondition& stop) {
   Run r;
   if (auto s = begin(r, stop); !s.ok()) return s;
   if (!report("load", 0.0)) return cancelled_in("load");
+  // A limit that cannot hold the map stage fails before the scan is read (unless the store
+  // holds the stage).
+  if (const auto left = r.stop.remaining_seconds(); left && !r.store) {
+    std::error_code ec;
+    const auto bytes = std::filesystem::file_size(scan, ec);
+    const double need = ec ? 0.0 : map_stage_seconds_from_bytes(static_cast<double>(bytes));
+    if (!ec && *left < need) {
+      char msg[320];
+      std::snprintf(msg, sizeof msg,
+                    ": the time limit leaves %.2f s, and the map stage (load, octree, "
+                    "navigability) needs about %.2f s for a scan of %.1f MB (at %.0f MB a second "
+                    "to load and %.0f M points a second a step, a fast machine's rates); nothing "
+                    "was planned",
+                    *left, need, static_cast<double>(bytes) / 1e6, kMapBytesPerSecond / 1e6,
+                    kMapPointsPerSecond / 1e6);
+      out_of_time_ = "load";
+      return Status::BudgetSpent(scan + msg);
+    }
+  }
   std::string hash;
   if (r.store) {
     auto h = file_hash(scan);

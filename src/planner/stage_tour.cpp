@@ -159,6 +159,50 @@ bool ProofStage::applies(ArcTable& arcs, const tour::Tour& t) const {
          options_.prove_steps > 0 && static_cast<int>(viewpoints) <= options_.prove_max_nodes;
 }
 
+std::string ProofStage::skip_reason(ArcTable& arcs, const tour::Tour& t, double budget_seconds,
+                                    double arc_seconds) const {
+  (void)t;
+  // The proof's nodes: the start and every candidate that sees a POI (the others never add
+  // coverage, so no tour of the proof visits them).
+  const auto& vis = arcs.problem().visibility;
+  const std::size_t n = arcs.num_nodes();
+  std::vector<char> in(n, 0);
+  in[0] = 1;
+  std::size_t m = 1;
+  for (std::size_t v = 1; v < n; ++v)
+    if (!vis.row(ViewpointId(v - 1)).empty()) {
+      in[v] = 1;
+      ++m;
+    }
+  // The ordered pairs of them planned already in some heading.
+  std::vector<char> done(n * n, 0);
+  std::size_t planned_pairs = 0;
+  for (const auto& [key, arc] : arcs.cache().planned_arcs()) {
+    if (key >> 63) continue;  // from a start pose, not a node
+    int from = 0, bin = 0, to = 0;
+    tour::ArcCache::key_parts(key, from, bin, to);
+    if (from < 0 || to < 0 || static_cast<std::size_t>(from) >= n ||
+        static_cast<std::size_t>(to) >= n || !in[static_cast<std::size_t>(from)] ||
+        !in[static_cast<std::size_t>(to)])
+      continue;
+    char& d = done[static_cast<std::size_t>(from) * n + static_cast<std::size_t>(to)];
+    planned_pairs += d == 0;
+    d = 1;
+  }
+  const std::size_t pairs = m * (m - 1);
+  const std::size_t new_arcs =
+      std::min(options_.prove_arcs, pairs - std::min(pairs, planned_pairs));
+  const double estimate = static_cast<double>(new_arcs) * arc_seconds;
+  if (estimate <= budget_seconds) return "";
+  std::ostringstream s;
+  s << std::setprecision(3) << "estimated " << estimate << " s (" << new_arcs << " new arcs of the "
+    << pairs - std::min(pairs, planned_pairs) << " pairs of its " << m
+    << " nodes not planned yet, at most prove_arcs " << options_.prove_arcs << ", at "
+    << arc_seconds << " s an arc as in the tour stage) is over its budget of " << budget_seconds
+    << " s";
+  return s.str();
+}
+
 ProofOutcome ProofStage::run(ArcTable& arcs, tour::Tour t, const StageControl& control) const {
   const auto t0 = Clock::now();
   ProofOutcome out;

@@ -192,5 +192,73 @@ TEST(Budget, AGridBeyondTheMemoryBudgetIsRefusedBeforeTheWork) {
   EXPECT_NE(m.find("use a resolution of at least"), std::string::npos) << m;
 }
 
+TEST(Budget, ALimitTooShortForTheMapStageFailsAtOnceNamingTheTimeItNeeds) {
+  auto sc = io::read_scenario(ds("nine-rooms.scenario.yaml"));
+  ASSERT_TRUE(sc.ok());
+  // A scan file of 2 GB (sparse: nothing in it is read): its map stage needs some 40 s.
+  test::TempDir tmp;
+  const std::string big = tmp.file("big.ply");
+  test::write_bytes(big, "ply\n");
+  std::filesystem::resize_file(big, 2'000'000'000);
+  PlannerOptions o;
+  o.time_limit = 1.0;
+  {
+    Planner planner(*sc, o);
+    const auto t0 = std::chrono::steady_clock::now();
+    auto plan = planner.plan(big);
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.5);
+    ASSERT_FALSE(plan.ok());
+    EXPECT_EQ(plan.status().code(), StatusCode::kBudgetSpent) << plan.status().message();
+    const std::string m = plan.status().message();
+    EXPECT_NE(m.find("map stage"), std::string::npos) << m;
+    EXPECT_NE(m.find("needs about"), std::string::npos) << m;
+  }
+  // Three million points in memory (the nine rooms' extent): the octree and navigability
+  // steps need about 0.6 s, more than a limit of 0.1 s leaves; refused before the octree.
+  cloud::PointCloud c;
+  c.source = "random cloud";
+  std::uint64_t x = 7;
+  auto next = [&] {
+    x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<float>(static_cast<double>(x >> 11) / 9007199254740992.0);
+  };
+  for (int k = 0; k < 3'000'000; ++k) c.points.emplace_back(45 * next(), 45 * next(), 3 * next());
+  c.bounds.min = Vec3d(0, 0, 0);
+  c.bounds.max = Vec3d(45, 45, 3);
+  o.time_limit = 0.1;
+  Planner planner(*sc, o);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto plan = planner.plan(std::move(c));
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+            0.1 * 1.1 + 0.5);
+  ASSERT_FALSE(plan.ok());
+  EXPECT_EQ(plan.status().code(), StatusCode::kBudgetSpent) << plan.status().message();
+  const std::string m = plan.status().message();
+  EXPECT_NE(m.find("octree and navigability steps need about"), std::string::npos) << m;
+  EXPECT_EQ(planner.out_of_time(), "octree");
+}
+
+TEST(Budget, AProofOverItsEstimatedBudgetIsSkippedWithAReason) {
+  auto sc = io::read_scenario(ds("nine-rooms.scenario.yaml"));
+  ASSERT_TRUE(sc.ok());
+  // One round of the search leaves a tour for the proof to settle.
+  PlannerOptions o;
+  o.search_iterations = 1;
+  Planner with(*sc, o);
+  auto a = with.plan(ds("nine-rooms.ply"));
+  ASSERT_TRUE(a.ok()) << a.status().message();
+  ASSERT_TRUE(a->proof.ran) << "the proof must apply here for the test to mean anything";
+  EXPECT_TRUE(a->proof.skipped.empty()) << a->proof.skipped;
+  // A budget no arc fits in: the proof is not started, and the plan says why.
+  o.prove_seconds = 1e-9;
+  Planner without(*sc, o);
+  auto b = without.plan(ds("nine-rooms.ply"));
+  ASSERT_TRUE(b.ok()) << b.status().message();
+  EXPECT_FALSE(b->proof.ran);
+  EXPECT_NE(b->proof.skipped.find("estimated"), std::string::npos) << b->proof.skipped;
+  EXPECT_NE(b->proof.skipped.find("over its budget"), std::string::npos) << b->proof.skipped;
+  EXPECT_EQ(b->seconds.proof, 0.0);
+}
+
 }  // namespace
 }  // namespace scantour

@@ -20,6 +20,20 @@
 
 namespace scantour::planner {
 
+/// The map stage's steps on `points` points: a quick estimate of the seconds they need at least
+/// (octree and navigability, each at kMapPointsPerSecond, the rate of a fast 2-core machine;
+/// a slower or busier machine takes longer), so that a time limit that cannot hold them fails
+/// at once instead of after a step. `bytes`: the scan file's size, for the load before it
+/// (kMapBytesPerSecond; 16 bytes a point).
+inline constexpr double kMapPointsPerSecond = 10e6;
+inline constexpr double kMapBytesPerSecond = 100e6;
+inline double map_steps_seconds(double points) {
+  return 2.0 * points / kMapPointsPerSecond;
+}
+inline double map_stage_seconds_from_bytes(double bytes) {
+  return bytes / kMapBytesPerSecond + map_steps_seconds(bytes / 16.0);
+}
+
 struct MapJobOptions {
   /// Octree and grid resolution; unset: the scenario's map.resolution.
   std::optional<double> resolution;

@@ -121,6 +121,8 @@ struct PlanProof {
   tour::TourStatus status = tour::TourStatus::kInfeasible;
   std::size_t tours_checked = 0;
   std::size_t arcs = 0;  ///< arcs the proof planned
+  /// Why a proof that applied was not started (its estimate over its budget); empty otherwise.
+  std::string skipped;
   bool proved() const { return ran && status == tour::TourStatus::kOptimal; }
 };
 

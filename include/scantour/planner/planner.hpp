@@ -71,8 +71,9 @@ struct PlannerOptions {
   std::size_t prove_steps = 2'000'000;
   std::size_t prove_arcs = 400;
   /// The proof's own wall-time budget (s), from when it begins; it also ends with the plan's
-  /// time_limit and a cancel. Unset (the default): what is left of the tour stage's budget
-  /// (tour_seconds), as before this option existed.
+  /// time_limit and a cancel. Unset (the default): a tenth of the tour stage's budget
+  /// (tour_seconds, capped by the time limit), within what is left of it. Either way a proof
+  /// whose estimated time is over its budget is not started (Plan::proof.skipped says why).
   std::optional<double> prove_seconds;
   std::optional<double> resolution;  ///< overrides the scenario's map.resolution
   /// Smoothing of the final drive (motion/smoother.hpp); the tour's lengths and costs, its

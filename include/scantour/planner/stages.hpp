@@ -165,6 +165,12 @@ class ProofStage {
   explicit ProofStage(const PlannerOptions& options);
   /// Whether the proof runs on this tour (ours, a covering tour not proved yet, small enough).
   bool applies(ArcTable& arcs, const tour::Tour& tour) const;
+  /// Why the proof is not started although it applies (empty: it starts): its estimated time,
+  /// the real arcs it may plan (the ordered pairs of its nodes and the start not planned yet in
+  /// any heading, at most PlannerOptions::prove_arcs) times `arc_seconds` (the tour stage's
+  /// mean seconds per arc planned), over `budget_seconds`.
+  std::string skip_reason(ArcTable& arcs, const tour::Tour& tour, double budget_seconds,
+                          double arc_seconds) const;
   ProofOutcome run(ArcTable& arcs, tour::Tour tour, const StageControl& control) const;
 
  private:
