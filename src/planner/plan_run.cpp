@@ -273,10 +273,8 @@ Result<Plan> Planner::run_stages(Run& r, Plan plan) {
   // The proof's budget: its own seconds when given (with the plan's stop), else a tenth of the
   // tour stage's (within what is left of it).
   const double proof_seconds = options_.prove_seconds.value_or(0.1 * tour_seconds);
-  const double arc_seconds =
-      outcome.seconds / static_cast<double>(std::max<std::size_t>(1, arcs_->cache().planned()));
   if (!r.stop.cancelled() && proof.applies(*arcs_, t) && !tour_stop.expired())
-    plan.proof.skipped = proof.skip_reason(*arcs_, t, proof_seconds, arc_seconds);
+    plan.proof.skipped = proof.skip_reason(*arcs_, proof_seconds);
   if (!r.stop.cancelled() && proof.applies(*arcs_, t) && !tour_stop.expired() &&
       plan.proof.skipped.empty() && report("proof", 0.75)) {
     // Its steps and the cancel flag bound it too.

@@ -15,6 +15,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+/// Hybrid A* expansions a second, a conservative rate (a busy 2-core machine), for the
+/// proof's estimate.
+constexpr double kExpansionsPerSecond = 50e3;
+
 /// Maps the search's progress onto the tour stage, at most ten reports a second: descent, the
 /// rounds to 55%, the refinement with real arcs to 100%. Each phase's share done is the larger
 /// of its own measure (rounds, real arcs of the budget) and its time of the time it may still
@@ -159,9 +163,7 @@ bool ProofStage::applies(ArcTable& arcs, const tour::Tour& t) const {
          options_.prove_steps > 0 && static_cast<int>(viewpoints) <= options_.prove_max_nodes;
 }
 
-std::string ProofStage::skip_reason(ArcTable& arcs, const tour::Tour& t, double budget_seconds,
-                                    double arc_seconds) const {
-  (void)t;
+std::string ProofStage::skip_reason(ArcTable& arcs, double budget_seconds) const {
   // The proof's nodes: the start and every candidate that sees a POI (the others never add
   // coverage, so no tour of the proof visits them).
   const auto& vis = arcs.problem().visibility;
@@ -176,8 +178,11 @@ std::string ProofStage::skip_reason(ArcTable& arcs, const tour::Tour& t, double 
     }
   // The ordered pairs of them planned already in some heading.
   std::vector<char> done(n * n, 0);
-  std::size_t planned_pairs = 0;
+  std::size_t planned_pairs = 0, planned = 0;
+  double expansions = 0.0;
   for (const auto& [key, arc] : arcs.cache().planned_arcs()) {
+    expansions += static_cast<double>(arc->expansions);
+    ++planned;
     if (key >> 63) continue;  // from a start pose, not a node
     int from = 0, bin = 0, to = 0;
     tour::ArcCache::key_parts(key, from, bin, to);
@@ -192,14 +197,19 @@ std::string ProofStage::skip_reason(ArcTable& arcs, const tour::Tour& t, double 
   const std::size_t pairs = m * (m - 1);
   const std::size_t new_arcs =
       std::min(options_.prove_arcs, pairs - std::min(pairs, planned_pairs));
+  // Seconds an arc: the mean search expansions of the arcs planned so far at a fast machine's
+  // rate (a count, not a clock: the same plan on every machine).
+  const double arc_seconds =
+      expansions / static_cast<double>(std::max<std::size_t>(1, planned)) / kExpansionsPerSecond;
   const double estimate = static_cast<double>(new_arcs) * arc_seconds;
   if (estimate <= budget_seconds) return "";
   std::ostringstream s;
   s << std::setprecision(3) << "estimated " << estimate << " s (" << new_arcs << " new arcs of the "
     << pairs - std::min(pairs, planned_pairs) << " pairs of its " << m
     << " nodes not planned yet, at most prove_arcs " << options_.prove_arcs << ", at "
-    << arc_seconds << " s an arc as in the tour stage) is over its budget of " << budget_seconds
-    << " s";
+    << arc_seconds << " s an arc: the arcs so far took "
+    << expansions / static_cast<double>(std::max<std::size_t>(1, planned))
+    << " expansions each, at 50,000 a second) is over its budget of " << budget_seconds << " s";
   return s.str();
 }
 
