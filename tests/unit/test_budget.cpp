@@ -72,7 +72,8 @@ TEST(Budget, PlanTimeLimitEndsTheMapStageAndSaysWhere) {
   auto plan = planner.plan(ds("nine-rooms.ply"));
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 2.0);
   ASSERT_FALSE(plan.ok());
-  EXPECT_EQ(planner.out_of_time(), "octree");
+  // Refused before the scan is read: the limit cannot hold the map stage's estimate.
+  EXPECT_EQ(planner.out_of_time(), "load");
   EXPECT_NE(plan.status().message().find("time limit"), std::string::npos);
   EXPECT_NE(plan.status().message().find("nine-rooms.ply"), std::string::npos);
   // A generous limit changes nothing.
@@ -88,13 +89,14 @@ TEST(Budget, PlanTimeLimitEndsTheMapStageAndSaysWhere) {
 
 TEST(Budget, PlanCommandOutOfTimeInTheMapStageExitsPartial) {
   test::TempDir tmp;
-  // 0.01 s: spent before the octree is built (reading the scan takes longer).
+  // 0.01 s: under the map stage's estimate (0.04 s for the 1.9 MB scan): refused at once.
   const test::Run r = test::run_cli("plan " + ds("nine-rooms.ply") + " --scenario " +
                                         ds("nine-rooms.scenario.yaml") + " -o " + tmp.file("o") +
                                         " --time-limit 0.01",
                                     tmp);
   EXPECT_EQ(r.code, 3) << r.err;
-  EXPECT_NE(r.err.find("time limit ran out before the octree step"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the map stage (load, octree, navigability) needs about"), std::string::npos)
+      << r.err;
   EXPECT_FALSE(std::filesystem::exists(tmp.file("o/plan.json")));
 }
 
