@@ -18,6 +18,8 @@ using Clock = std::chrono::steady_clock;
 /// Hybrid A* expansions a second, a conservative rate (a busy 2-core machine), for the
 /// proof's estimate.
 constexpr double kExpansionsPerSecond = 50e3;
+/// Headings a proof plans the arc of a pair in, about.
+constexpr std::size_t kHeadingsPerPair = 3;
 
 /// Maps the search's progress onto the tour stage, at most ten reports a second: descent, the
 /// rounds to 55%, the refinement with real arcs to 100%. Each phase's share done is the larger
@@ -195,9 +197,11 @@ std::string ProofStage::skip_reason(ArcTable& arcs, double budget_seconds) const
     d = 1;
   }
   const std::size_t pairs = m * (m - 1);
+  // Each pair in about kHeadingsPerPair headings (the proofs on FR-079 plan some 230 arcs for
+  // 72 pairs).
   const std::size_t new_arcs =
-      std::min(options_.prove_arcs, pairs - std::min(pairs, planned_pairs));
-  // Seconds an arc: the mean search expansions of the arcs planned so far at a fast machine's
+      std::min(options_.prove_arcs, kHeadingsPerPair * (pairs - std::min(pairs, planned_pairs)));
+  // Seconds an arc: the mean search expansions of the arcs planned so far at a conservative
   // rate (a count, not a clock: the same plan on every machine).
   const double arc_seconds =
       expansions / static_cast<double>(std::max<std::size_t>(1, planned)) / kExpansionsPerSecond;
@@ -206,8 +210,9 @@ std::string ProofStage::skip_reason(ArcTable& arcs, double budget_seconds) const
   std::ostringstream s;
   s << std::setprecision(3) << "estimated " << estimate << " s (" << new_arcs << " new arcs of the "
     << pairs - std::min(pairs, planned_pairs) << " pairs of its " << m
-    << " nodes not planned yet, at most prove_arcs " << options_.prove_arcs << ", at "
-    << arc_seconds << " s an arc: the arcs so far took "
+    << " nodes not planned yet, in about " << kHeadingsPerPair
+    << " headings each, at most prove_arcs " << options_.prove_arcs << ", at " << arc_seconds
+    << " s an arc: the arcs so far took "
     << expansions / static_cast<double>(std::max<std::size_t>(1, planned))
     << " expansions each, at 50,000 a second) is over its budget of " << budget_seconds << " s";
   return s.str();
