@@ -17,7 +17,7 @@ using Clock = std::chrono::steady_clock;
 
 /// Hybrid A* expansions a second, a conservative rate (a busy 2-core machine), for the
 /// proof's estimate.
-constexpr double kExpansionsPerSecond = 50e3;
+constexpr double kExpansionsPerSecond = 35e3;
 /// Headings a proof plans the arc of a pair in, about.
 constexpr std::size_t kHeadingsPerPair = 3;
 
@@ -214,7 +214,7 @@ std::string ProofStage::skip_reason(ArcTable& arcs, double budget_seconds) const
     << " headings each, at most prove_arcs " << options_.prove_arcs << ", at " << arc_seconds
     << " s an arc: the arcs so far took "
     << expansions / static_cast<double>(std::max<std::size_t>(1, planned))
-    << " expansions each, at 50,000 a second) is over its budget of " << budget_seconds << " s";
+    << " expansions each, at 35,000 a second) is over its budget of " << budget_seconds << " s";
   return s.str();
 }
 

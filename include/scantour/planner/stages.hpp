@@ -167,9 +167,9 @@ class ProofStage {
   bool applies(ArcTable& arcs, const tour::Tour& tour) const;
   /// Why the proof is not started although it applies (empty: it starts): its estimated time,
   /// the real arcs it may plan (the ordered pairs of its nodes and the start not planned yet in
-  /// any heading, about three headings each, at most PlannerOptions::prove_arcs) times the mean search expansions of the
-  /// arcs planned so far at 50,000 a second (a count, so the same on every machine), over
-  /// `budget_seconds`.
+  /// any heading, about three headings each, at most PlannerOptions::prove_arcs) times the mean
+  /// search expansions of the arcs planned so far at 35,000 a second (a count, so the same on every
+  /// machine), over `budget_seconds`.
   std::string skip_reason(ArcTable& arcs, double budget_seconds) const;
   ProofOutcome run(ArcTable& arcs, tour::Tour tour, const StageControl& control) const;
 
