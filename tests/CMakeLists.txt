@@ -46,6 +46,7 @@ scantour_test(test_density SOURCES unit/test_density.cpp LIBS scantour::scantour
 scantour_test(test_unobservable SOURCES unit/test_unobservable.cpp LIBS scantour::scantour)
 scantour_test(test_motion SOURCES unit/test_motion.cpp LIBS scantour::scantour)
 scantour_test(test_drive SOURCES unit/test_drive.cpp LIBS scantour::scantour)
+scantour_test(test_reverse SOURCES unit/test_reverse.cpp LIBS scantour::scantour)
 scantour_test(test_tour SOURCES unit/test_tour.cpp LIBS scantour::scantour_tour)
 scantour_test(test_atsp SOURCES unit/test_atsp.cpp LIBS scantour::scantour_tour)
 scantour_test(test_tour_state SOURCES unit/test_tour_state.cpp

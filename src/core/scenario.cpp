@@ -74,6 +74,15 @@ Status VehicleParams::validate() const {
   if (speed > 50.0)
     return Status::Invalid("vehicle.speed must be at most 50 m/s (got " + num(speed) + ")");
   if (auto s = need_at_least("vehicle.speed", speed, 0.01, 50.0, "m/s"); !s.ok()) return s;
+  if (max_reverse) {
+    if (auto s = need_normal("vehicle.max_reverse", *max_reverse); !s.ok()) return s;
+    if (*max_reverse > 1e4)
+      return Status::Invalid("vehicle.max_reverse must be at most 10000 m (got " +
+                             num(*max_reverse) + "; leave it out for no limit)");
+  }
+  if (!std::isfinite(reverse_cost) || reverse_cost < 0.0 || reverse_cost > 1e6)
+    return Status::Invalid("vehicle.reverse_cost must be a finite number within [0, 1e6] (got " +
+                           num(reverse_cost) + ")");
   return Status::Ok();
 }
 

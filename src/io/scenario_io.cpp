@@ -151,7 +151,8 @@ void parse_start(const YAML::Node& root, const Reader& r, Scenario& s) {
 
 void parse_vehicle(const YAML::Node& v, const Reader& r, VehicleParams& vehicle) {
   r.only_keys(v, "vehicle",
-              {"length", "width", "height", "min_turning_radius", "can_reverse", "speed"});
+              {"length", "width", "height", "min_turning_radius", "can_reverse", "speed",
+               "max_reverse", "reverse_cost"});
   VehicleParams d;
   vehicle.length = r.number(v, "vehicle", "length", d.length);
   vehicle.width = r.number(v, "vehicle", "width", d.width);
@@ -159,6 +160,9 @@ void parse_vehicle(const YAML::Node& v, const Reader& r, VehicleParams& vehicle)
   vehicle.min_turning_radius = r.number(v, "vehicle", "min_turning_radius", d.min_turning_radius);
   vehicle.can_reverse = r.boolean(v, "vehicle", "can_reverse", d.can_reverse);
   vehicle.speed = r.number(v, "vehicle", "speed", d.speed);
+  if (v["max_reverse"].IsDefined())
+    vehicle.max_reverse = r.number(v, "vehicle", "max_reverse", std::nullopt);
+  vehicle.reverse_cost = r.number(v, "vehicle", "reverse_cost", d.reverse_cost);
 }
 
 void parse_sensor(const YAML::Node& v, const Reader& r, SensorParams& sensor) {
@@ -383,6 +387,9 @@ std::string format_platform(const Scenario& s) {
     << ", min_turning_radius: " << d(s.vehicle.min_turning_radius)
     << ", can_reverse: " << (s.vehicle.can_reverse ? "true" : "false");
   if (s.vehicle.speed != VehicleParams{}.speed) o << ", speed: " << d(s.vehicle.speed);
+  if (s.vehicle.max_reverse) o << ", max_reverse: " << d(*s.vehicle.max_reverse);
+  if (s.vehicle.reverse_cost != VehicleParams{}.reverse_cost)
+    o << ", reverse_cost: " << d(s.vehicle.reverse_cost);
   o << "}\n";
   o << "sensor: {height: " << d(s.sensor.height) << ", max_range: " << d(s.sensor.max_range);
   if (s.sensor.min_elevation) o << ", min_elevation: " << d(*s.sensor.min_elevation);

@@ -152,6 +152,37 @@ bool walk_curve(const Pose2& a, const Curve& c, double radius, double step,
   return true;
 }
 
+double longest_reverse(const Curve& c, double lead) {
+  double longest = 0.0, run = 0.0;
+  bool started = false;  // a segment of some length seen (lead joins only the first)
+  for (int k = 0; k < c.segments; ++k) {
+    const double len = c.length[k];
+    if (std::abs(len) < 1e-9) continue;  // walk_curve() drives no pose on it
+    if (len < 0) {
+      if (!started) run = lead;
+      run += -len;
+      longest = std::max(longest, run);
+    } else {
+      run = 0.0;
+    }
+    started = true;
+  }
+  return longest;
+}
+
+double longest_reverse(const std::vector<PathPose>& path) {
+  double longest = 0.0, run = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    if (!path[i].reverse) {
+      run = 0.0;
+      continue;
+    }
+    run += std::hypot(path[i].x - path[i - 1].x, path[i].y - path[i - 1].y);
+    longest = std::max(longest, run);
+  }
+  return longest;
+}
+
 void sample_curve(const Pose2& a, const Curve& c, double radius, double step,
                   std::vector<PathPose>& out) {
   walk_curve(a, c, radius, step, [&](const PathPose& q) {

@@ -25,15 +25,22 @@ struct Node {
   std::int32_t parent = -1;
   std::int8_t primitive = 0;  ///< the motion primitive that led here
   bool reverse = false;
+  /// Steps of the reverse stretch this node ends (0 driving forward), when max_reverse is set
+  /// (saturating: the limit is at most kMaxReverseSteps steps).
+  std::uint16_t reverse_steps = 0;
 };
+
+constexpr int kMaxReverseSteps = 65534;
+/// m a curve's reverse stretch may exceed max_reverse by (rounding of its segment lengths).
+constexpr double kReverseSlack = 1e-9;
+/// State buckets over the reverse stretch's steps (besides the one of driving forward).
+constexpr int kReverseBuckets = 15;
 
 }  // namespace
 
 Status HybridAStarOptions::validate() const {
   if (heading_bins < 8 || heading_bins > 720)
     return Status::Invalid("hybrid A*: heading_bins must be 8 to 720");
-  if (!(reverse_factor >= 1.0) || !std::isfinite(reverse_factor))
-    return Status::Invalid("hybrid A*: reverse_factor must be >= 1");
   if (!(steer_factor >= 1.0) || !std::isfinite(steer_factor))
     return Status::Invalid("hybrid A*: steer_factor must be >= 1");
   if (!(gear_change_cost >= 0.0) || !std::isfinite(gear_change_cost))
@@ -320,13 +327,17 @@ class Search {
         goal_(goal),
         radius_(vehicle.min_turning_radius),
         can_reverse_(vehicle.can_reverse),
+        reverse_factor_(1.0 + vehicle.reverse_cost),
+        max_reverse_(vehicle.max_reverse.value_or(INFINITY)),
+        max_steps_(max_reverse_steps(vehicle, opt.step)),
+        buckets_(max_steps_ > 0 ? std::min(max_steps_, kReverseBuckets) + 1 : 1),
         bins_(opt.heading_bins),
         step_(opt.step),
         primitives_(make_primitives(step_, opt.sample_step, 1.0 / radius_, can_reverse_)) {
     nodes_.reserve(4096);
     best_g_.reserve(1 << 14);
     nodes_.push_back({q.from, 0.0, -1, 0, false});
-    best_g_[state_of(q.from)] = 0.0;
+    best_g_[state_of(q.from, 0)] = 0.0;
     open_.emplace(opt_.heuristic_weight * h(q.from), 0);
   }
 
@@ -340,7 +351,7 @@ class Search {
       // weighted estimate).
       if (f >= best_total_) break;
       const Node n = nodes_[static_cast<std::size_t>(id)];
-      const std::int64_t sid = state_of(n.pose);
+      const std::int64_t sid = state_of(n.pose, n.reverse_steps);
       if (auto it = best_g_.find(sid); it != best_g_.end() && n.g > it->second + 1e-9) continue;
       if (stop.should_stop(expansions_) || nodes_.size() >= opt_.max_nodes) {
         if (best_node_ >= 0) break;
@@ -387,15 +398,32 @@ class Search {
   }
 
  private:
-  std::int64_t state_of(const Pose2& p) const {
+  /// The most reverse steps in one stretch (-1: no limit).
+  static int max_reverse_steps(const VehicleParams& v, double step) {
+    if (!v.max_reverse) return -1;
+    // A limit below one step allows none (reversing only on analytic curves).
+    const double k = std::floor(*v.max_reverse / step + 1e-9);
+    return static_cast<int>(std::clamp(k, 0.0, static_cast<double>(kMaxReverseSteps)));
+  }
+
+  /// The pruning state of a pose: its cell and heading bin, and (with max_reverse) the bucket of
+  /// the reverse stretch it ends (`reverse_steps` steps; 0 driving forward).
+  std::int64_t state_of(const Pose2& p, int reverse_steps) const {
     const auto c = g_.cell_of(p.x, p.y);
     if (!c) return -1;
     // The heading's bin by the grid's tie rule (core/grid2d.hpp): an edge belongs to the bin
     // above.
     int b = static_cast<int>(cell_floor((wrap_angle(p.yaw) + std::numbers::pi) / kTwoPi * bins_));
     b = std::clamp(b, 0, bins_ - 1);
-    return static_cast<std::int64_t>(g_.index(c->first, c->second)) * bins_ + b;
+    const std::int64_t s = static_cast<std::int64_t>(g_.index(c->first, c->second)) * bins_ + b;
+    if (buckets_ == 1) return s;
+    const int bucket =
+        reverse_steps == 0 ? 0 : 1 + (reverse_steps - 1) * (buckets_ - 1) / max_steps_;
+    return s * buckets_ + bucket;
   }
+
+  /// The reverse stretch (m) a node ends: 0 driving forward.
+  double stretch_of(const Node& n) const { return n.reverse ? n.reverse_steps * step_ : 0.0; }
 
   double h(const Pose2& p) const {
     const double euclid = std::hypot(q_.to.x() - p.x, q_.to.y() - p.y);
@@ -410,8 +438,7 @@ class Search {
 
   double step_cost(const Pose2& at, double len, bool reverse, bool steer) const {
     const double u = std::clamp(checker_.utility_at(at.x, at.y), 0.0, 1.0);
-    return len * (reverse ? opt_.reverse_factor : 1.0) * (steer ? opt_.steer_factor : 1.0) *
-           (2.0 - u);
+    return len * (reverse ? reverse_factor_ : 1.0) * (steer ? opt_.steer_factor : 1.0) * (2.0 - u);
   }
 
   /// Cost of following a curve from a node, or infinity if it collides (checked pose by pose,
@@ -459,6 +486,9 @@ class Search {
     for (double yaw : cands) {
       const Curve c = shortest_curve(n.pose, {q_.to.x(), q_.to.y(), yaw}, radius_, can_reverse_);
       if (n.g + c.total >= best_total_) continue;
+      if (std::isfinite(max_reverse_) &&
+          longest_reverse(c, stretch_of(n)) > max_reverse_ + kReverseSlack)
+        continue;
       const double cc = curve_cost(n.pose, n.reverse, id != 0, c);
       if (n.g + cc < best_total_) {
         best_total_ = n.g + cc;
@@ -483,16 +513,22 @@ class Search {
         if (!(ok = checker_.free(p.x, p.y, p.yaw))) break;
       }
       if (!ok) continue;
+      int steps = 0;
+      if (reverse && max_steps_ >= 0) {
+        steps = (n.reverse ? n.reverse_steps : 0) + 1;
+        if (steps > max_steps_) continue;
+      }
       double g2 = n.g + step_cost(p, step_, reverse, steer != 0);
       if (id != 0 && reverse != n.reverse) g2 += opt_.gear_change_cost;
-      const std::int64_t s2 = state_of(p);
+      const std::int64_t s2 = state_of(p, steps);
       if (s2 < 0) continue;
       auto [it, fresh] = best_g_.try_emplace(s2, g2);
       if (!fresh) {
         if (g2 >= it->second - 1e-9) continue;
         it->second = g2;
       }
-      nodes_.push_back({p, g2, id, static_cast<std::int8_t>(prim.index), reverse});
+      nodes_.push_back({p, g2, id, static_cast<std::int8_t>(prim.index), reverse,
+                        static_cast<std::uint16_t>(steps)});
       open_.emplace(g2 + opt_.heuristic_weight * h(p),
                     static_cast<std::int32_t>(nodes_.size() - 1));
     }
@@ -506,6 +542,10 @@ class Search {
   const GoalHeadings& goal_;
   const double radius_;
   const bool can_reverse_;
+  const double reverse_factor_;  ///< f_d: 1 + vehicle.reverse_cost
+  const double max_reverse_;     ///< m; infinity: no limit
+  const int max_steps_;          ///< reverse steps per stretch; -1: no limit
+  const int buckets_;            ///< pruning buckets of the reverse stretch (1: no limit)
   const int bins_;
   const double step_;
   const std::vector<Primitive> primitives_;

@@ -100,6 +100,36 @@ double max_curvature(const std::vector<PathPose>& path) {
   return k;
 }
 
+namespace {
+
+/// Puts back the planned poses of every reverse stretch the smoothing made longer than
+/// `max_reverse` (m) when it was not so before. A stretch runs between cusps or ends, whose poses
+/// and their neighbours the smoother does not move, so the stretch's segments come back as
+/// planned, and nothing else changes.
+void keep_reverse_limit(std::vector<PathPose>& path, const std::vector<PathPose>& orig,
+                        double max_reverse) {
+  const std::size_t n = path.size();
+  for (std::size_t a = 1; a < n;) {
+    if (!path[a].reverse) {
+      ++a;
+      continue;
+    }
+    std::size_t b = a;
+    double now = 0.0, before = 0.0;
+    for (; b < n && path[b].reverse; ++b) {
+      now += std::hypot(path[b].x - path[b - 1].x, path[b].y - path[b - 1].y);
+      before += std::hypot(orig[b].x - orig[b - 1].x, orig[b].y - orig[b - 1].y);
+    }
+    if (now > std::max(max_reverse, before))
+      std::copy(orig.begin() + static_cast<std::ptrdiff_t>(a - 1),
+                orig.begin() + static_cast<std::ptrdiff_t>(b),
+                path.begin() + static_cast<std::ptrdiff_t>(a - 1));
+    a = b;
+  }
+}
+
+}  // namespace
+
 SmoothingStats smooth_path(std::vector<PathPose>& path, const FootprintChecker& checker,
                            const SmootherOptions& opt) {
   SmoothingStats st;
@@ -215,6 +245,7 @@ SmoothingStats smooth_path(std::vector<PathPose>& path, const FootprintChecker& 
       if (!any) break;
     }
   }
+  if (const auto& limit = checker.vehicle().max_reverse) keep_reverse_limit(path, orig, *limit);
   for (std::size_t i = 0; i < n; ++i) st.moved += moved_pose(i) ? 1 : 0;
   return finish();
 }

@@ -25,6 +25,13 @@ void add_optional(Hasher& h, const std::optional<Vec3d>& v) {
 void add_vehicle(Hasher& h, const VehicleParams& v) {
   h.add(v.length).add(v.width).add(v.height).add(v.min_turning_radius);
   h.add<std::uint8_t>(v.can_reverse ? 1 : 0).add(v.speed);
+  // The reversing limits, hashed only when set apart from their defaults (stores made before
+  // they existed keep their keys).
+  if (v.max_reverse || v.reverse_cost != VehicleParams{}.reverse_cost) {
+    h.text("reverse");
+    add_optional(h, v.max_reverse);
+    h.add(v.reverse_cost);
+  }
 }
 
 void add_sensor(Hasher& h, const SensorParams& s) {

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <numbers>
+#include <numeric>
 #include <queue>
 #include <thread>
 
@@ -250,6 +251,130 @@ TEST(HybridAStar, StatusesForImpossibleQueries) {
   EXPECT_EQ(wall_start.status, ArcStatus::kStartInCollision);
   auto nan = planner.plan({{NAN, 5, 0}, {5, 5}, std::nullopt}, StopCondition::after_seconds(10));
   EXPECT_NE(nan.status, ArcStatus::kFound);
+}
+
+/// Every stretch a path drives in reverse (m): summed chords between consecutive poses marked
+/// reverse (a pose's mark is the gear of the step ending at it). Written here, apart from
+/// motion::longest_reverse, as the check.
+std::vector<double> reverse_stretches(const std::vector<PathPose>& path) {
+  std::vector<double> out;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    if (!path[i].reverse) continue;
+    if (!path[i - 1].reverse || i == 1) out.push_back(0.0);
+    out.back() += std::hypot(path[i].x - path[i - 1].x, path[i].y - path[i - 1].y);
+  }
+  return out;
+}
+
+double longest(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+}
+
+double total(const std::vector<double>& v) {
+  return std::accumulate(v.begin(), v.end(), 0.0);
+}
+
+/// A hall in the west, one in the east, joined by two corridors 1.4 m wide (too narrow to turn
+/// in): the car stands 2 m into the southern corridor facing east, the goal lies in the west
+/// hall. The short way backs 5 m out of the corridor into the hall; the way forward goes round
+/// through the east hall and back up the northern corridor (about 40 m).
+struct ReverseOrRound {
+  VehicleParams v;
+  World w;
+  ArcQuery q{{8.0, 5.3, 0.0}, {3.0, 5.3}, std::nullopt};
+  ReverseOrRound()
+      : w(make_world(
+            box_room(0, 0, 24, 12,
+                     {Box3d{{6, 0, -1}, {18, 4.6, 3}}, Box3d{{6, 6.0, -1}, {18, 10.6, 3}}}),
+            v)) {}
+  ArcResult plan(const VehicleParams& vehicle) const {
+    HybridAStar planner(*w.grid, vehicle);
+    return planner.plan(q, StopCondition::after_seconds(60));
+  }
+};
+
+TEST(HybridAStar, MaxReverseBoundsEveryStretchWhereTheShortWayBacksOutFar) {
+  const ReverseOrRound m;
+  const ArcResult free = m.plan(m.v);
+  ASSERT_TRUE(free.found()) << free.message;
+  expect_path_on_free_ground(*m.w.grid, m.v, free);
+  const double free_longest = longest(reverse_stretches(free.path));
+  EXPECT_GT(free_longest, 4.0) << "the unlimited search should back out of the corridor";
+  EXPECT_NEAR(motion::longest_reverse(free.path), free_longest, 1e-9);
+
+  for (double limit : {3.0, 1.0}) {
+    VehicleParams v = m.v;
+    v.max_reverse = limit;
+    const ArcResult r = m.plan(v);
+    ASSERT_TRUE(r.found()) << "max_reverse " << limit << ": " << r.message;
+    expect_path_on_free_ground(*m.w.grid, v, r);
+    const auto stretches = reverse_stretches(r.path);
+    for (std::size_t k = 0; k < stretches.size(); ++k)
+      EXPECT_LE(stretches[k], limit + 1e-6) << "max_reverse " << limit << ", stretch " << k;
+    EXPECT_GE(r.cost, free.cost - 1e-9) << "a limit can only make the drive dearer";
+    EXPECT_NEAR(r.arrival.x, m.q.to.x(), 1e-6);
+    EXPECT_NEAR(r.arrival.y, m.q.to.y(), 1e-6);
+  }
+
+  // A limit below one search step still lets analytic curves reverse within it, never more.
+  VehicleParams tiny = m.v;
+  tiny.max_reverse = 0.05;
+  const ArcResult t = m.plan(tiny);
+  if (t.found()) {
+    EXPECT_LE(longest(reverse_stretches(t.path)), 0.05 + 1e-6);
+  }
+
+  // The cost of reversing: dearer reversing drives fewer metres in reverse; free reversing
+  // costs a reversed metre what a forward one does.
+  VehicleParams dear = m.v;
+  dear.reverse_cost = 20.0;
+  const ArcResult d = m.plan(dear);
+  ASSERT_TRUE(d.found()) << d.message;
+  EXPECT_LT(total(reverse_stretches(d.path)), total(reverse_stretches(free.path)));
+  VehicleParams cheap = m.v;
+  cheap.reverse_cost = 0.0;
+  const ArcResult c = m.plan(cheap);
+  ASSERT_TRUE(c.found()) << c.message;
+  EXPECT_LT(c.cost, free.cost);
+}
+
+TEST(HybridAStar, UnsetReverseLimitsPlanAsBefore) {
+  // The defaults (no max_reverse, reverse_cost 1) are the search without the limit: the same
+  // arcs as a vehicle whose limit is longer than any drive on the map (the limit changes only
+  // the pruning buckets, which then never split a state).
+  const ReverseOrRound m;
+  VehicleParams v = m.v;
+  const ArcResult a = m.plan(v);
+  v.reverse_cost = 1.0;
+  const ArcResult b = m.plan(v);
+  expect_same_arc(a, b, "reverse_cost 1 given");
+  ASSERT_TRUE(a.found());
+  // f_d = 1 + reverse_cost: reverse_cost 1 is the search's former factor 2, so a straight
+  // reversal of 3 m costs 6 m-equivalent on full utility.
+  World open = make_world(box_room(0, 0, 20, 20), m.v);
+  HybridAStar planner(*open.grid, m.v);
+  const ArcResult back = planner.plan({{10, 10, 0}, {7, 10}, 0.0}, StopCondition::after_seconds(5));
+  ASSERT_TRUE(back.found()) << back.message;
+  EXPECT_NEAR(back.length, 3.0, 0.02);
+  EXPECT_NEAR(back.cost, 6.0, 0.04);
+}
+
+TEST(Curves, LongestReverseJoinsConsecutiveReverseSegmentsAndTheLead) {
+  motion::Curve c;
+  c.segments = 4;
+  c.type = {'L', 'S', 'R', 'S', 0};
+  c.length = {-1.0, -2.0, 0.5, -0.75, 0.0};
+  EXPECT_DOUBLE_EQ(motion::longest_reverse(c), 3.0);
+  EXPECT_DOUBLE_EQ(motion::longest_reverse(c, 4.0), 7.0);  // begins in reverse: joins the lead
+  c.length = {1.0, -2.0, -0.5, 0.0, 0.0};
+  EXPECT_DOUBLE_EQ(motion::longest_reverse(c, 4.0), 2.5);  // begins forward: the lead ends
+  c.length = {1.0, 2.0, 0.5, 1.0, 0.0};
+  EXPECT_DOUBLE_EQ(motion::longest_reverse(c, 4.0), 0.0);
+  const auto back = motion::shortest_curve({0, 0, 0}, {-3, 0, 0}, 1.5, true);
+  EXPECT_NEAR(motion::longest_reverse(back), 3.0, 1e-9);
+  std::vector<PathPose> path = {
+      {0, 0, 0, false}, {-1, 0, 0, true}, {-2, 0, 0, true}, {-1, 0, 0, false}, {-1.5, 0, 0, true}};
+  EXPECT_DOUBLE_EQ(motion::longest_reverse(path), 2.0);
 }
 
 class HybridAStarScene : public ::testing::TestWithParam<std::string> {};

@@ -338,7 +338,7 @@ TEST(Options, EveryOptionsStructsDefaultsValidateAndABadValueIsNamed) {
   defaults_validate_and_one_bad_value_is_named<PlannerOptions>(
       "PlannerOptions (search)", [](auto& o) { o.threads = 300; }, "threads");
   defaults_validate_and_one_bad_value_is_named<motion::HybridAStarOptions>(
-      "HybridAStarOptions", [](auto& o) { o.reverse_factor = 0.5; }, "reverse_factor");
+      "HybridAStarOptions", [](auto& o) { o.steer_factor = 0.5; }, "steer_factor");
   defaults_validate_and_one_bad_value_is_named<MapJobOptions>(
       "MapJobOptions", [](auto& o) { o.stride = 0; }, "stride");
   defaults_validate_and_one_bad_value_is_named<tour::ExhaustiveOptions>(

@@ -79,7 +79,34 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"pois:", "pois: 3\nunused:", "unused"},
         BadCase{"  - {id: P1", "  - {id: P1 ]", "not valid YAML"},
         BadCase{"resolution: 0.2", "resolution: 0.2, max_voxels: 2.5", "map.max_voxels"},
-        BadCase{"resolution: 0.2", "resolution: 0.2, max_voxels: 0", "map.max_voxels"}));
+        BadCase{"resolution: 0.2", "resolution: 0.2, max_voxels: 0", "map.max_voxels"},
+        BadCase{"width: 1.0", "width: 1.0, max_reverse: 0", "vehicle.max_reverse"},
+        BadCase{"width: 1.0", "width: 1.0, max_reverse: -2", "vehicle.max_reverse"},
+        BadCase{"width: 1.0", "width: 1.0, max_reverse: .inf", "vehicle.max_reverse"},
+        BadCase{"width: 1.0", "width: 1.0, max_reverse: 1e-310", "vehicle.max_reverse"},
+        BadCase{"width: 1.0", "width: 1.0, max_reverse: ten", "vehicle.max_reverse"},
+        BadCase{"width: 1.0", "width: 1.0, reverse_cost: -0.5", "vehicle.reverse_cost"},
+        BadCase{"width: 1.0", "width: 1.0, reverse_cost: .nan", "vehicle.reverse_cost"}));
+
+TEST(Scenario, ReverseLimitsAreReadAndWrittenBack) {
+  auto plain = io::parse_scenario(kGood, "good.yaml");
+  ASSERT_TRUE(plain.ok()) << plain.status().message();
+  EXPECT_FALSE(plain->vehicle.max_reverse.has_value());  // unlimited by default
+  EXPECT_EQ(plain->vehicle.reverse_cost, 1.0);
+  const std::string text = io::format_scenario(*plain);
+  EXPECT_EQ(text.find("max_reverse"), std::string::npos) << "defaults are not written";
+  EXPECT_EQ(text.find("reverse_cost"), std::string::npos) << "defaults are not written";
+  auto r = io::parse_scenario(
+      replace(kGood, "width: 1.0", "width: 1.0, max_reverse: 10, reverse_cost: 0.25"), "good.yaml");
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_TRUE(r->vehicle.max_reverse.has_value());
+  EXPECT_EQ(*r->vehicle.max_reverse, 10.0);
+  EXPECT_EQ(r->vehicle.reverse_cost, 0.25);
+  auto again = io::parse_scenario(io::format_scenario(*r), "again.yaml");
+  ASSERT_TRUE(again.ok()) << again.status().message();
+  EXPECT_EQ(again->vehicle.max_reverse, r->vehicle.max_reverse);
+  EXPECT_EQ(again->vehicle.reverse_cost, 0.25);
+}
 
 TEST(Scenario, NamesAndIdsThatNeedQuotesRoundTrip) {
   for (const std::string name : {"\tfr079", " lead", "trail ", "a: b", "#x", "q\"uote", "back\\s",

@@ -35,6 +35,12 @@ struct VehicleParams {
   double min_turning_radius = 1.5;  ///< m, of the rear-axle centre
   bool can_reverse = true;
   double speed = 3.0;  ///< m/s while scanning on the move (drive-by observation)
+  /// m: the longest stretch driven in reverse in one go (between two gear changes, or a gear
+  /// change and a leg's end). Unset: unlimited. Finite and > 0 when set.
+  std::optional<double> max_reverse;
+  /// Extra cost of a metre driven in reverse, in metres of driving forward (>= 0): the drive
+  /// planner's cost of a reversed step is its forward cost times 1 + reverse_cost.
+  double reverse_cost = 1.0;
 
   /// Empty if the numbers describe a vehicle that can exist; else names the bad field.
   Status validate() const;

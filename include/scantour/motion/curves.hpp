@@ -37,6 +37,16 @@ struct Curve {
 /// longer than that is not computed (no segments, total infinity): never an abort.
 Curve shortest_curve(const Pose2& a, const Pose2& b, double radius, bool reverse);
 
+/// The longest stretch (m) the curve drives in reverse in one go: consecutive reverse segments
+/// summed, the first of them lengthened by `lead` (the reverse stretch the vehicle is on when the
+/// curve begins) if the curve begins in reverse. 0 when it never reverses (and `lead` is ignored).
+double longest_reverse(const Curve& c, double lead = 0.0);
+
+/// The longest stretch (m) a path drives in reverse in one go: the summed chords between
+/// consecutive poses of each run of poses marked `reverse` (a pose's gear is that of the step
+/// ending at it), the first pose's mark not counted (it has no step before it).
+double longest_reverse(const std::vector<PathPose>& path);
+
 /// Poses along the curve every `step` metres (and at its end), starting after `a`.
 void sample_curve(const Pose2& a, const Curve& c, double radius, double step,
                   std::vector<PathPose>& out);

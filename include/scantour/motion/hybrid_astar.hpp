@@ -10,9 +10,17 @@
 // (resumed only until the cell asked for is settled) and kept per goal in a cache with a byte
 // budget (least recently used fields dropped first).
 //
-// Cost of a step of length d: d * f_d * f_o * (2 - utility), f_d when reversing, f_o when
-// steering, utility sampled under the vehicle (1 = full); plus `gear_change_cost` each time the
-// vehicle switches between forward and reverse.
+// Cost of a step of length d: d * f_d * f_o * (2 - utility), f_d = 1 + vehicle.reverse_cost when
+// reversing, f_o when steering, utility sampled under the vehicle (1 = full); plus
+// `gear_change_cost` each time the vehicle switches between forward and reverse.
+//
+// vehicle.max_reverse (when set) bounds every stretch driven in reverse: a node records the
+// steps of the reverse stretch it ends (0 driving forward), a reverse step that would make the
+// stretch longer than the limit is not taken, and an analytic curve whose reverse segments (with
+// the stretch the node ends, when the curve begins in reverse) make a longer stretch is not
+// taken either. States are then pruned per (cell, heading bin, reverse bucket): up to 16
+// buckets over the allowed stretch, so that a node with a longer stretch does not shut out a
+// dearer one with a shorter stretch. Unset, the search is the one without the limit.
 //
 // Time and memory. A plan costs its expansions (each: up to 6 primitives checked, a hash lookup,
 // a heap push) plus the growth of the goal's 2-D field up to the farthest cell the search reads
@@ -34,7 +42,6 @@ namespace scantour::motion {
 struct HybridAStarOptions {
   int heading_bins = 72;
   double step = 0.0;              ///< m per expansion; 0: 1.5 cell diagonals, at least 0.2 m
-  double reverse_factor = 2.0;    ///< f_d > 1
   double steer_factor = 1.1;      ///< f_o > 1
   double gear_change_cost = 3.0;  ///< m-equivalent per switch between forward and reverse
   double sample_step = 0.0;       ///< m between collision checks on curves; 0: one cell

@@ -18,7 +18,9 @@
 // the rules, so the result does (the search's own poses do). The ends of the drive, each cusp
 // (gear change) and the poses next to them do not move, so the start pose, the arrival heading
 // and every reversal stay as planned. Headings of moved poses follow the tangent (turned by pi
-// on reverse stretches).
+// on reverse stretches). With vehicle.max_reverse set, a reverse stretch that the smoothing made
+// longer than the limit (and than it was planned) gets its planned poses back, so the smoothed
+// drive keeps the limit wherever the search's did.
 //
 // Time: O(levels x rounds x poses x h) footprint checks at most (passes end once nothing
 // moves); memory: O(poses).
