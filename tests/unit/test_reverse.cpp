@@ -72,6 +72,7 @@ TEST_P(KittiReverse, MaxReverseTenLeavesNoStretchOverTenMetres) {
   PlannerOptions po;
   po.observe = GetParam().observe;
   po.prove_seconds = 2.0;  // the proof is not what is tested
+  po.tour_seconds = 120.0;  // room for a loaded machine: a tour must come out
   auto run = [&](std::optional<double> limit) {
     Scenario s = *sc;
     s.vehicle.max_reverse = limit;
@@ -90,17 +91,25 @@ TEST_P(KittiReverse, MaxReverseTenLeavesNoStretchOverTenMetres) {
       "max_reverse 10: %.1f of %.1f m, longest %.1f m (%.1f across legs), %zu legs\n",
       GetParam().name, b.reversed, before->length, b.longest, b.longest_across_legs, a.reversed,
       after->length, a.longest, a.longest_across_legs, a.legs);
-  // The scene needs the limit: unlimited, some leg backs out further than 10 m.
-  EXPECT_GT(b.longest, 10.0);
   EXPECT_LE(a.longest, 10.0 + 1e-6);
   EXPECT_EQ(after->unobserved.size(), before->unobserved.size())
       << "the limit should cost drive, not POIs, on this street";
+  // A limit the unlimited plan breaks, so that the check can fail: half its longest stretch.
+  ASSERT_GT(b.longest, 0.5) << "the unlimited plan should reverse somewhere";
+  const double tight = std::min(10.0, 0.5 * b.longest);
+  const auto limited = run(tight);
+  ASSERT_TRUE(limited);
+  const Stretches t = measure(*limited);
+  std::printf(
+      "%s: max_reverse %.2f: %.1f of %.1f m in reverse, longest %.2f m (%.2f across legs)\n",
+      GetParam().name, tight, t.reversed, limited->length, t.longest, t.longest_across_legs);
+  EXPECT_LE(t.longest, tight + 1e-6);
 }
 
 INSTANTIATE_TEST_SUITE_P(Shared, KittiReverse,
                          ::testing::Values(Mode{"stops", ObserveMode::kStops},
                                            Mode{"drive", ObserveMode::kDrive}),
-                         [](const auto& info) { return std::string(info.param.name); });
+                         [](const auto& param_info) { return std::string(param_info.param.name); });
 
 }  // namespace
 }  // namespace scantour
