@@ -57,6 +57,7 @@ scantour_library(scantour_visibility SOURCES
   visibility/drive_observation.cpp
   visibility/embree_occlusion.cpp
   visibility/viewpoints.cpp
+  visibility/sight_lines.cpp
   visibility/voxel_march.cpp)
 target_link_libraries(scantour_visibility PUBLIC scantour_core scantour_density PRIVATE embree Threads::Threads)
 
@@ -124,6 +125,7 @@ target_link_libraries(scantour_io PUBLIC scantour_core
 scantour_library(scantour_planner SOURCES
   planner/artefacts.cpp
   planner/map_job.cpp
+  planner/start_pose.cpp
   planner/options.cpp
   planner/plan.cpp
   planner/plan_run.cpp

@@ -204,6 +204,7 @@ Status run_visibility(MapJob& job, const MapJobOptions& opt, std::string* out_of
   vo.message_origin = job.origin;
   vo.reachable_from_start = opt.reachable_from_start;
   vo.cluster_block = opt.cluster_block;
+  vo.drive = opt.observe.value_or(job.scenario.observe) == ObserveMode::kDrive;
   if (spent(opt)) return budget("viewpoints");
   const Vec2d start = Vec2d(job.scenario.start.x, job.scenario.start.y) - job.origin.head<2>();
   auto t4 = std::chrono::steady_clock::now();

@@ -16,6 +16,7 @@ MapJobOptions PlannerOptions::map_job_options() const {
   mo.clean = clean;
   mo.reachable_from_start = reachable_from_start;
   mo.cluster_block = cluster_block;
+  mo.observe = observe;
   return mo;
 }
 

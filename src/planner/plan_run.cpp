@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "planner_run.hpp"
 #include "scantour/core/timing.hpp"
@@ -65,6 +66,10 @@ Result<Plan> Planner::plan_job(MapJobRun run, Run& r) {
   // the visibility stage names the nearest navigable cells.
   if (options_.reachable_from_start && job_->start_suggestions.empty())
     job_->start_suggestions = start_suggestions(*job_);
+  // The start checked with the drive planner's own footprint check before any work: a start the
+  // vehicle cannot leave is an input error naming the nearest free poses.
+  if (options_.reachable_from_start)
+    if (auto s = check_start_pose(*job_, options_.hybrid_astar.heading_bins); !s.ok()) return s;
   if (auto s = visibility_stage(r, plan); !s.ok()) return s;
   plan.seconds.load = job_->times.load;
   plan.seconds.octree = job_->times.octree;
@@ -205,9 +210,79 @@ void Planner::store_arcs(Run& r, Plan& plan) {
 namespace scantour::planner {
 namespace {
 
+std::string xy(const Vec2d& local, const Vec3d& origin) {
+  char b[64];
+  std::snprintf(b, sizeof b, "(%.2f, %.2f)", local.x() + origin.x(), local.y() + origin.y());
+  return b;
+}
+
+/// The first cell from `from` towards `to` (steps of half a cell) that fails `blocks`.
+template <class Blocks>
+std::optional<Vec2d> first_on_line(const GridGeometry& g, const Vec2d& from, const Vec2d& to,
+                                   Blocks blocks) {
+  const double len = (to - from).norm(), step = 0.5 * g.resolution;
+  for (double s = 0.0; s <= len; s += step) {
+    const Vec2d p = len > 0.0 ? Vec2d(from + (to - from) * (s / len)) : from;
+    const auto c = g.cell_of(p.x(), p.y());
+    if (c && blocks(c->first, c->second)) return g.center(c->first, c->second);
+  }
+  return std::nullopt;
+}
+
+/// Why no drive reaches POI q's viewpoints: the one nearest the start (scan frame) and the cell
+/// that blocks it: where the footprint fits in no heading, the nearest cell that is not free
+/// ground; else the first cell on the straight line from it towards the start that the vehicle
+/// cannot pass (too little clearance, an obstacle or unscanned ground).
+std::string why_no_drive(const MapJob& job, const motion::HybridAStar& astar,
+                         const VisibilityMatrix& m, PoiId q, int bins) {
+  const auto& vps = job.viewpoints->viewpoints;
+  const Vec2d start = Vec2d(job.scenario.start.x, job.scenario.start.y) - job.origin.head<2>();
+  const auto col = m.column(q);
+  std::size_t v = col.front().index();
+  for (ViewpointId c : col)
+    if ((vps[c.index()].sensor.head<2>() - start).norm() < (vps[v].sensor.head<2>() - start).norm())
+      v = c.index();
+  const Vec2d at = vps[v].sensor.head<2>();
+  const density::NavigabilityGrid& g = *job.grid;
+  const GridGeometry& geo = g.geometry();
+  std::string s = "no drive from the start reaches the " + std::to_string(col.size()) +
+                  " viewpoint(s) that see it; the nearest to the start, at " + xy(at, job.origin);
+  bool fits = false;
+  for (int k = 0; k < bins && !fits; ++k)
+    fits = astar.checker().free(at.x(), at.y(), -M_PI + (k + 0.5) * 2.0 * M_PI / bins);
+  if (!fits) {
+    const double reach = std::hypot(job.scenario.vehicle.length, job.scenario.vehicle.width);
+    std::optional<Vec2d> near;
+    for (double r = 0.0; r <= reach && !near; r += 0.5 * geo.resolution)
+      for (int a = 0; a < 64 && !near; ++a) {
+        const Vec2d p = at + r * Vec2d(std::cos(a * M_PI / 32), std::sin(a * M_PI / 32));
+        const auto c = geo.cell_of(p.x(), p.y());
+        if (!c || g.state(c->first, c->second) != density::Traversability::kFree)
+          near = c ? geo.center(c->first, c->second) : p;
+      }
+    s += ", is one where the vehicle's footprint fits in no heading (the drive's goal check)";
+    if (near)
+      s += "; the cell that blocks it, the nearest that is not free ground, is at " +
+           xy(*near, job.origin);
+    return s;
+  }
+  const auto blocked =
+      first_on_line(geo, at, start, [&](int i, int j) { return !g.passable(i, j); });
+  s += ", lies on ground the hybrid A* found no way to";
+  if (blocked)
+    s += "; on the straight line from it to the start, the first cell the vehicle cannot pass is "
+         "at " +
+         xy(*blocked, job.origin);
+  else
+    s += " (the straight line to the start is passable: the footprint cannot turn or pass "
+         "somewhere along the way)";
+  return s;
+}
+
 /// The POIs a viewpoint sees but the tour leaves unobserved: for want of a drive or of time.
 void unobserved_by_tour(const Scenario& sc, const VisibilityMatrix& m, const tour::Tour& t,
-                        double tour_seconds, Plan& plan) {
+                        double tour_seconds, const MapJob& job, const ArcTable& arcs, int bins,
+                        Plan& plan) {
   if (!t.feasible()) {
     // No tour: every POI a viewpoint sees stays unobserved for want of a drive.
     const bool out_of_time = t.status == tour::TourStatus::kBudgetSpent;
@@ -215,16 +290,16 @@ void unobserved_by_tour(const Scenario& sc, const VisibilityMatrix& m, const tou
       if (!m.column(PoiId(q)).empty())
         plan.unobserved.push_back(
             {sc.pois[q].id, out_of_time ? UnobservedReason::kTimeLimit : UnobservedReason::kNoDrive,
-             out_of_time ? "the tour stage's time limit (" + std::to_string(tour_seconds) +
-                               " s) ran out before every leg of a tour was planned"
-                         : "no drive reaches a viewpoint that sees it: " + t.message});
+             out_of_time
+                 ? "the tour stage's time limit (" + std::to_string(tour_seconds) +
+                       " s) ran out before every leg of a tour was planned"
+                 : why_no_drive(job, arcs.planner(), m, PoiId(q), bins) + " (" + t.message + ")"});
     return;
   }
   for (PoiId q : t.unobserved) {
     if (m.column(q).empty()) continue;  // already reported by the visibility stage
-    plan.unobserved.push_back(
-        {sc.pois[q.index()].id, UnobservedReason::kNoDrive,
-         "the viewpoints that see it cannot be reached by a drive from the start"});
+    plan.unobserved.push_back({sc.pois[q.index()].id, UnobservedReason::kNoDrive,
+                               why_no_drive(job, arcs.planner(), m, q, bins)});
   }
 }
 
@@ -296,7 +371,8 @@ Result<Plan> Planner::run_stages(Run& r, Plan plan) {
   plan.bound_method = t.bound_method;
   plan.stop_and_go_cost = t.feasible() ? t.cost : 0.0;
   plan.arcs_planned = arcs_->cache().planned();
-  unobserved_by_tour(scenario_, job_->viewpoints->matrix, t, tour_seconds, plan);
+  unobserved_by_tour(scenario_, job_->viewpoints->matrix, t, tour_seconds, *job_, *arcs_,
+                     options_.hybrid_astar.heading_bins, plan);
   if (!t.feasible()) {
     store_arcs(r, plan);
     plan.seconds.total = seconds_since(r.t0);

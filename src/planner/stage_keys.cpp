@@ -119,6 +119,7 @@ StageKeys stage_keys(const Scenario& sc, const PlannerOptions& o, const std::str
   if (mo.reachable_from_start) vis.add(sc.start.x).add(sc.start.y);  // a tile reads no start
   vis.add<int>(static_cast<int>(mo.geometry)).add<int>(mo.stride);
   vis.add<std::uint8_t>(mo.reachable_from_start ? 1 : 0).add(mo.cluster_block);
+  if (drive) vis.text("drive");  // drive-by viewpoints: seen from ground the car passes
   k.visibility = vis.hex();
   // The pass-by candidates: the visibility, their spacing, the drive-by observer's options
   // (the sensor, the vehicle's speed).

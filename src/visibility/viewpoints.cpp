@@ -38,54 +38,6 @@ std::pair<int, int> cell_span(double lo, double hi, double x0, double res, int n
 
 }  // namespace
 
-int sight_lines(const Vec3d& eye, const Vec3d& poi, double res, bool poi_voxel_occupied,
-                Segment out[2]) {
-  if (!poi_voxel_occupied || !eye.allFinite() || !poi.allFinite()) {
-    out[0] = {eye.cast<float>(), poi.cast<float>()};
-    return 1;
-  }
-  const Vec3d lo = (poi / res).array().floor().matrix() * res;
-  const Vec3d hi = lo + Vec3d::Constant(res);
-  const double stop = res / 64.0;
-  // (1) The point of the (convex) voxel nearest the eye: the segment to it meets the voxel
-  // only there, on a face (edge, corner) facing the eye.
-  const Vec3d near = eye.cwiseMax(lo).cwiseMin(hi);
-  const Vec3d d = near - eye;
-  const double len = d.norm();
-  if (len <= stop) {
-    out[0] = {eye.cast<float>(), eye.cast<float>()};
-    return 1;
-  }
-  out[0] = {eye.cast<float>(), Vec3d(eye + d * ((len - stop) / len)).cast<float>()};
-  // (2) Towards the POI, to where the line enters its voxel (slabs: the last entry).
-  const Vec3d e = poi - eye;
-  double t_in = 0.0;
-  for (int k = 0; k < 3; ++k) {
-    if (e[k] == 0.0) continue;
-    const double ta = (lo[k] - eye[k]) / e[k], tb = (hi[k] - eye[k]) / e[k];
-    t_in = std::max(t_in, std::min(ta, tb));
-  }
-  const double t_end = std::max(0.0, t_in - stop / e.norm());
-  out[1] = {eye.cast<float>(), Vec3d(eye + e * t_end).cast<float>()};
-  return 2;
-}
-
-Segment sight_line(const Vec3d& eye, const Vec3d& poi, double res, bool poi_voxel_occupied) {
-  Segment s[2];
-  sight_lines(eye, poi, res, poi_voxel_occupied, s);
-  return s[0];
-}
-
-bool poi_enclosed(const density::OccupancyMap& map, const Vec3d& poi) {
-  if (!poi.allFinite()) return false;
-  const density::VoxelIndex v = map.voxel_of(poi);
-  if (!map.is_occupied(v)) return false;
-  constexpr int kFace[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-  for (const auto& f : kFace)
-    if (!map.is_occupied({v.x + f[0], v.y + f[1], v.z + f[2]})) return false;
-  return true;
-}
-
 const char* to_string(ViewpointKind k) {
   return k == ViewpointKind::kDirect     ? "direct"
          : k == ViewpointKind::kIndirect ? "indirect"
@@ -223,6 +175,8 @@ struct Scratch {  // buffers kept per worker
   std::vector<std::uint32_t> cells;
   std::vector<double> dists;
   std::vector<std::uint8_t> out, out2;
+  std::vector<std::uint8_t> ground_only;  ///< per sight line: from reachable ground, not standable
+  std::vector<std::uint32_t> ground_seen;
   std::vector<std::pair<std::size_t, Segment>> second;
   std::vector<Segment> segs2;
 };
@@ -256,16 +210,19 @@ void collect_sight_lines(const ViewContext& sc, const Vec3d& q, PerPoi& pp, Scra
           pp.d_reachable_ground = dist;
           pp.nearest_reachable_ground = cell;
         }
-        continue;
+        // A drive-by plan's car need not stand: it sees from ground it passes (sort_seers).
+        if (!sc.opt.drive) continue;
+      } else {
+        if (dist < pp.d_standable) {
+          pp.d_standable = dist;
+          pp.nearest_standable = cell;
+        }
+        if (sc.reachable(i, j) && dist < pp.d_reachable) {
+          pp.d_reachable = dist;
+          pp.nearest_reachable = cell;
+        }
       }
-      if (dist < pp.d_standable) {
-        pp.d_standable = dist;
-        pp.nearest_standable = cell;
-      }
-      if (sc.reachable(i, j) && dist < pp.d_reachable) {
-        pp.d_reachable = dist;
-        pp.nearest_reachable = cell;
-      }
+      w.ground_only.push_back(standable ? 0 : 1);
       Segment two[2];
       const int n = sight_lines(eye, q, sc.res, pp.occupied_voxel, two);
       w.segs.push_back(two[0]);
@@ -300,18 +257,24 @@ void cast_sight_lines(const ViewContext& sc, PerPoi& pp, Scratch& w) {
 /// one aside. Tight cells (the vehicle fits in some headings only) see a POI only when no open
 /// cell (room to stand in any heading) does: a drive to a tight cell is a hard manoeuvre, and
 /// open cells keep the tour's arcs cheap (issue 13's narrow streets need the tight ones).
-void sort_seers(const ViewContext& sc, PerPoi& pp, const Scratch& w) {
+void sort_seers(const ViewContext& sc, PerPoi& pp, Scratch& w) {
   const density::NavigabilityGrid& grid = sc.grid;
+  w.ground_seen.clear();
   for (std::size_t k = 0; k < w.segs.size(); ++k) {
     if (w.out[k]) continue;
     const std::uint32_t cell = w.cells[k];
-    if (sc.reachable(sc.cell_i(cell), sc.cell_j(cell))) {
+    if (w.ground_only[k]) {
+      w.ground_seen.push_back(cell);
+    } else if (sc.reachable(sc.cell_i(cell), sc.cell_j(cell))) {
       pp.seen_by.push_back(cell);
     } else if (w.dists[k] < pp.d_unreachable_seen) {
       pp.d_unreachable_seen = w.dists[k];
       pp.nearest_unreachable_seen = cell;
     }
   }
+  // Drive-by plans: reachable ground where the car cannot stand sees a POI only when no
+  // standable cell does (the drive passes there; the hybrid A* checks its footprint at the goal).
+  if (pp.seen_by.empty()) pp.seen_by.swap(w.ground_seen);
   auto open = [&](std::uint32_t c) {
     return grid.clearance(sc.cell_i(c), sc.cell_j(c)) >= grid.options().stand_radius;
   };
@@ -327,6 +290,7 @@ void sight_poi(const ViewContext& sc, const Vec3d& q, PerPoi& pp, Scratch& w) {
   w.cells.clear();
   w.dists.clear();
   w.second.clear();
+  w.ground_only.clear();
   if (!q.allFinite()) return;
   pp.occupied_voxel = sc.map.is_occupied(sc.map.voxel_of(q));
   collect_sight_lines(sc, q, pp, w);
@@ -455,11 +419,43 @@ void add_nudge(const ViewContext& sc, UnobservedPoi& u, const Vec3d& q) {
   }
 }
 
+/// The reachable standable cell nearest q (by the horizontal distance of its centre; rings of
+/// cells around q's column, ended once no nearer cell can follow): "; the nearest position the
+/// vehicle can reach is ..., D m from it", or "" when it can reach none. O((D / cell)^2) cells.
+std::string nearest_reachable_text(const ViewContext& sc, const Vec3d& q) {
+  const GridGeometry& geo = sc.geo;
+  const double res = geo.resolution;
+  const double ci = std::clamp(std::floor((q.x() - geo.x0) / res), 0.0, geo.width - 1.0);
+  const double cj = std::clamp(std::floor((q.y() - geo.y0) / res), 0.0, geo.height - 1.0);
+  const int i0 = static_cast<int>(ci), j0 = static_cast<int>(cj);
+  const int rmax = std::max({i0, geo.width - 1 - i0, j0, geo.height - 1 - j0});
+  double best = INFINITY;
+  std::int64_t at = -1;
+  for (int r = 0; r <= rmax; ++r) {
+    if ((r - 1) * res > best) break;
+    for (int j = j0 - r; j <= j0 + r; ++j)
+      for (int i = i0 - r; i <= i0 + r; ++i) {
+        if (std::max(std::abs(i - i0), std::abs(j - j0)) != r || !geo.contains(i, j)) continue;
+        if (!sc.grid.standable(i, j) || !sc.reachable(i, j)) continue;
+        const double d = (geo.center(i, j) - q.head<2>()).norm();
+        if (d < best) {
+          best = d;
+          at = geo.index(i, j);
+        }
+      }
+  }
+  if (at < 0) return "; the vehicle can reach no standable position on this map";
+  const Vec3d p = sensor_of(sc, at);
+  return "; the nearest position the vehicle can reach is " + sc.xyzo(p) + ", " +
+         f2((p - q).norm()) + " m from it";
+}
+
 /// kOccluded: every sight line from a reachable position in range is blocked; the message names
 /// the first occupied voxel met from the nearest position.
-void explain_occluded(const ViewContext& sc, const PerPoi& pp, const Vec3d& q, UnobservedPoi& u) {
+void explain_occluded(const ViewContext& sc, const PerPoi& pp, std::int64_t nearest, const Vec3d& q,
+                      UnobservedPoi& u) {
   u.reason = Unobservable::kOccluded;
-  u.nearest_position = sensor_of(sc, pp.nearest_reachable);
+  u.nearest_position = sensor_of(sc, nearest);
   u.message = "every sight line from a reachable position in range is blocked";
   Segment segs_near[2];
   const int n = sight_lines(*u.nearest_position, q, sc.res, pp.occupied_voxel, segs_near);
@@ -494,7 +490,14 @@ UnobservedPoi explain(const ViewContext& sc, const PerPoi& pp, const Vec3d& q, P
     u.message =
         "it is visible only from ground the vehicle cannot reach from the start; the "
         "nearest such position is " +
-        sc.xyzo(*u.nearest_position) + ", " + f2(pp.d_unreachable_seen) + " m from it";
+        sc.xyzo(*u.nearest_position) + ", " + f2(pp.d_unreachable_seen) + " m from it" +
+        nearest_reachable_text(sc, q);
+    return u;
+  }
+  // A drive-by plan's car need not stand: reachable ground in range whose every sight line is
+  // blocked makes the POI occluded, never short of standing room.
+  if (sc.opt.drive && pp.nearest_reachable < 0 && pp.nearest_reachable_ground >= 0) {
+    explain_occluded(sc, pp, pp.nearest_reachable_ground, q, u);
     return u;
   }
   if (pp.nearest_reachable < 0 && pp.nearest_reachable_ground >= 0) {
@@ -506,20 +509,27 @@ UnobservedPoi explain(const ViewContext& sc, const PerPoi& pp, const Vec3d& q, P
                 "there in no heading";
     return u;
   }
-  if (pp.nearest_reachable < 0) {
-    u.reason = Unobservable::kOutOfRange;
-    u.message = "no navigable position the vehicle can reach lies within the sensor's range (" +
-                f2(sc.opt.max_range) + " m" +
-                (sc.opt.min_elevation || sc.opt.max_elevation ? " and field of view" : "") + ")";
-    if (pp.nearest_standable >= 0) {
-      u.nearest_position = sensor_of(sc, pp.nearest_standable);
-      u.message += "; the standable positions in range (the nearest " +
-                   sc.xyzo(*u.nearest_position) +
-                   ") cannot be reached from the start and do not see it";
-    }
+  const std::string range =
+      f2(sc.opt.max_range) + " m" +
+      (sc.opt.min_elevation || sc.opt.max_elevation ? " and field of view" : "");
+  if (pp.nearest_reachable < 0 && pp.nearest_standable >= 0) {
+    // Positions in range exist, but the vehicle cannot get to them: a matter of reach.
+    u.reason = Unobservable::kNotReachable;
+    u.nearest_position = sensor_of(sc, pp.nearest_standable);
+    u.message = "standable positions lie within the sensor's range (" + range + "; the nearest " +
+                sc.xyzo(*u.nearest_position) + ", " + f2(pp.d_standable) +
+                " m from it), but the vehicle cannot reach them from the start (and they do "
+                "not see it)" +
+                nearest_reachable_text(sc, q);
     return u;
   }
-  explain_occluded(sc, pp, q, u);
+  if (pp.nearest_reachable < 0) {
+    u.reason = Unobservable::kOutOfRange;
+    u.message = "no position the vehicle can stand on lies within the sensor's range (" + range +
+                ")" + nearest_reachable_text(sc, q);
+    return u;
+  }
+  explain_occluded(sc, pp, pp.nearest_reachable, q, u);
   return u;
 }
 

@@ -38,6 +38,9 @@ struct MapJobOptions {
   /// clusters within blocks of this many metres).
   bool reachable_from_start = true;
   double cluster_block = 0.0;
+  /// Overrides the scenario's `observe` for the viewpoints (ViewpointOptions::drive: in drive
+  /// mode the car need not stand to see).
+  std::optional<ObserveMode> observe;
   /// Told the name of each step as it begins: "load", "octree", "navigability", "visibility"
   /// (may be empty).
   std::function<void(const char* step)> on_step;
@@ -73,7 +76,8 @@ struct MapJob {
   /// The occlusion query the viewpoints were found with (Embree), kept for drive-by observation.
   std::shared_ptr<const visibility::OcclusionQuery> occlusion;
   /// When the start is not on navigable ground: the standable cells nearest it (local frame),
-  /// nearest first; the last one lies in the largest drivable area when that is another.
+  /// nearest first; the last one lies in the largest drivable area when that is another. When
+  /// the start is in collision (check_start_pose): the positions of the free poses nearest it.
   std::vector<Vec2d> start_suggestions;
   StageTimes times;
 };
@@ -122,5 +126,14 @@ Status build_occlusion(MapJob& job, const MapJobOptions& options);
 /// (local frame, nearest first; the last one in the largest drivable area when that is
 /// another), else none.
 std::vector<Vec2d> start_suggestions(const MapJob& job);
+
+/// The start pose checked with the drive planner's collision model (motion::FootprintChecker
+/// with `heading_bins`, the hybrid A*'s start check): kInvalidInput when the start lies on
+/// passable ground but the vehicle's footprint does not fit there at the start's heading, naming
+/// the nearest free poses (the nearest position at that heading, on a lattice of a quarter cell
+/// within max(2 m, the vehicle's diagonal); the start's position in the nearest heading that
+/// fits), which become job.start_suggestions (map.png rings them). Ok otherwise: a start off
+/// passable ground is the visibility stage's to refuse (run_visibility).
+Status check_start_pose(MapJob& job, int heading_bins);
 
 }  // namespace scantour::planner

@@ -26,8 +26,10 @@ const char* to_string(Method m);
 std::ostream& operator<<(std::ostream& os, Method m);
 
 /// Why a POI is left unobserved. The first five come from the visibility stage
-/// (visibility::Unobservable); kNoDrive: the viewpoints that see it cannot be reached by a
-/// drive; kTimeLimit: the tour stage's time ran out before a tour was found. Spelt as in
+/// (visibility::Unobservable: kOutOfRange only when no position in range exists, kNotReachable
+/// when positions in range exist but cannot be reached, kNoStandingRoom never in drive mode);
+/// kNoDrive: the viewpoints that see it cannot be reached by a drive (the message names the
+/// viewpoint nearest the start and the cell that blocks it); kTimeLimit: the tour stage's time ran out before a tour was found. Spelt as in
 /// plan.json: inside_obstacle, out_of_range, not_reachable, occluded, no_standing_room,
 /// no_drive, time_limit.
 enum class UnobservedReason {

@@ -55,6 +55,10 @@ struct ViewpointOptions : SensorReach {
   /// anchored at the local origin, so that each cluster, and its hot spot, depends only on the
   /// cells near it (a tile computes the untiled scan's). 0: clusters are unbounded (a plan's).
   double cluster_block = 0.0;
+  /// A drive-by plan's viewpoints (observe: drive): the car need not stand to see, so a POI no
+  /// standable reachable cell sees may be seen from reachable passable ground (a viewpoint there;
+  /// the drive checks the footprint at it), and no POI is `no_standing_room`.
+  bool drive = false;
 
   static ViewpointOptions from_scenario(const Scenario& s);
   Status validate() const;
@@ -78,11 +82,13 @@ struct Viewpoint {
 /// - kInsideObstacle: the POI is enclosed: its voxel and its six face neighbours are occupied,
 ///   so a sight line could only reach the voxel through an edge or a corner (grazing).
 /// - kNotReachable: some standable position in range sees it, but none the vehicle can reach
-///   from the start (another component of the grid).
-/// - kNoStandingRoom: ground the vehicle can reach lies within range, but none of it is
+///   from the start (another component of the grid); or standable positions lie in range (none
+///   seeing it) and none of them is reachable. The message names the nearest reachable one.
+/// - kNoStandingRoom (not in drive mode, ViewpointOptions::drive, where such a POI is
+///   occluded or seen): ground the vehicle can reach lies within range, but none of it is
 ///   standable (the vehicle fits there in no heading with the clearance `stand_radius`).
-/// - kOutOfRange: no reachable standable position lies within the sensor's range (and field of
-///   view), and no reachable ground either.
+/// - kOutOfRange: no standable position lies within the sensor's range (and field of view),
+///   and no reachable ground either; the message names the nearest reachable position.
 /// - kOccluded: reachable standable positions lie within range, and every sight line from them
 ///   meets an occupied voxel; the message names the first one met from the nearest position.
 enum class Unobservable { kInsideObstacle, kOutOfRange, kNotReachable, kOccluded, kNoStandingRoom };
