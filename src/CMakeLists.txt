@@ -57,7 +57,7 @@ scantour_library(scantour_visibility SOURCES
   visibility/drive_observation.cpp
   visibility/embree_occlusion.cpp
   visibility/viewpoints.cpp
-  visibility/voxel_march.cpp)
+  visibility/voxel_march.cpp visibility/sensor.cpp)
 target_link_libraries(scantour_visibility PUBLIC scantour_core scantour_density PRIVATE embree Threads::Threads)
 
 scantour_library(scantour_motion SOURCES

@@ -60,6 +60,8 @@ scantour_test(test_campaign SOURCES unit/test_campaign.cpp LIBS scantour::scanto
 add_dependencies(test_plan scantour_cli)
 scantour_test(test_revisit SOURCES unit/test_revisit.cpp LIBS scantour::scantour_revisit scantour::scantour_tour)
 scantour_test(test_render SOURCES unit/test_render.cpp LIBS scantour::scantour PkgConfig::CAIRO)
+scantour_test(test_surface SOURCES unit/test_surface.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)
+add_dependencies(test_surface scantour_cli)
 scantour_test(test_district SOURCES unit/test_district.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)
 add_dependencies(test_district scantour_cli)
 scantour_test(test_city SOURCES unit/test_city.cpp

@@ -122,6 +122,12 @@ Status SensorParams::validate() const {
     return Status::Invalid("sensor.line_rate must be at most 10000 Hz (got " + num(line_rate) +
                            ")");
   if (auto s = need_at_least("sensor.line_rate", line_rate, 0.01, 1e4, "Hz"); !s.ok()) return s;
+  if (surface_tolerance && (!std::isfinite(*surface_tolerance) || !(*surface_tolerance >= 0.0) ||
+                            (*surface_tolerance > 0.0 && !std::isnormal(*surface_tolerance))))
+    return Status::Invalid(
+        "sensor.surface_tolerance must be a finite distance >= 0 m, and not a denormal "
+        "number (got " +
+        num(*surface_tolerance) + ")");
   return Status::Ok();
 }
 

@@ -162,9 +162,10 @@ void parse_vehicle(const YAML::Node& v, const Reader& r, VehicleParams& vehicle)
 }
 
 void parse_sensor(const YAML::Node& v, const Reader& r, SensorParams& sensor) {
-  r.only_keys(v, "sensor",
-              {"height", "max_range", "min_elevation", "max_elevation", "sample_spacing",
-               "max_incidence", "max_point_spacing", "angular_resolution", "line_rate"});
+  r.only_keys(
+      v, "sensor",
+      {"height", "max_range", "min_elevation", "max_elevation", "sample_spacing", "max_incidence",
+       "max_point_spacing", "angular_resolution", "line_rate", "surface_tolerance"});
   SensorParams d;
   sensor.height = r.number(v, "sensor", "height", d.height);
   sensor.max_range = r.number(v, "sensor", "max_range", d.max_range);
@@ -179,6 +180,8 @@ void parse_sensor(const YAML::Node& v, const Reader& r, SensorParams& sensor) {
     sensor.max_point_spacing = r.number(v, "sensor", "max_point_spacing", std::nullopt);
   sensor.angular_resolution = r.number(v, "sensor", "angular_resolution", d.angular_resolution);
   sensor.line_rate = r.number(v, "sensor", "line_rate", d.line_rate);
+  if (v["surface_tolerance"].IsDefined())
+    sensor.surface_tolerance = r.number(v, "sensor", "surface_tolerance", std::nullopt);
 }
 
 /// A list of three numbers, [x, y, z], under `key`.
@@ -395,6 +398,7 @@ std::string format_platform(const Scenario& s) {
   if (s.sensor.angular_resolution != ds.angular_resolution)
     o << ", angular_resolution: " << d(s.sensor.angular_resolution);
   if (s.sensor.line_rate != ds.line_rate) o << ", line_rate: " << d(s.sensor.line_rate);
+  if (s.sensor.surface_tolerance) o << ", surface_tolerance: " << d(*s.sensor.surface_tolerance);
   o << "}\n";
   o << "map: {resolution: " << d(s.map.resolution)
     << ", max_ground_slope: " << d(s.map.max_ground_slope) << ", max_step: " << d(s.map.max_step);

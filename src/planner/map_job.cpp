@@ -199,6 +199,7 @@ Status run_visibility(MapJob& job, const MapJobOptions& opt, std::string* out_of
   std::vector<Vec3d> pois;
   for (const Poi& p : job.scenario.pois) pois.push_back(p.position - job.origin);
   auto vo = visibility::ViewpointOptions::from_scenario(job.scenario);
+  for (const Poi& p : job.scenario.pois) vo.normals.push_back(p.normal);
   vo.threads = opt.threads;
   vo.stride = opt.stride;
   vo.message_origin = job.origin;

@@ -208,9 +208,7 @@ PlanStop make_stop(const MapJob& job, int to, const ArcResult& arc, double along
     stop.observes.push_back(pois[q.index()].id);
     if (!observer) continue;
     const Vec3d d = pois[q.index()].position - stop.sensor;
-    const auto& nrm = observer->normal(q);
-    const double inc =
-        nrm ? std::acos(std::min(1.0, std::abs(nrm->dot(d)) / std::max(d.norm(), 1e-12))) : -1.0;
+    const double inc = observer->options().quality(d, observer->normal(q), 0.0).incidence;
     observations.push_back({pois[q.index()].id, false, stop_index, -1, along, stop.sensor,
                             stop.arrival_yaw, d.norm(), inc});
   }

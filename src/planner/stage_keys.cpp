@@ -35,6 +35,7 @@ void add_sensor(Hasher& h, const SensorParams& s) {
   add_optional(h, s.max_incidence);
   add_optional(h, s.max_point_spacing);
   h.add(s.angular_resolution).add(s.line_rate);
+  add_optional(h, s.surface_tolerance);
 }
 
 void add_map(Hasher& h, const MapParams& m) {
@@ -82,8 +83,9 @@ void add_hybrid(Hasher& h, const motion::HybridAStarOptions& o) {
 }
 
 /// The stages' format and algorithms' version: a change that makes a stored stage read back
-/// differ from the stage computed raises it, so that old stores are computed again.
-constexpr int kStageVersion = 1;
+/// differ from the stage computed raises it, so that old stores are computed again (2: the
+/// surface tolerance of sight lines, and the sensor's quality limits at stops).
+constexpr int kStageVersion = 2;
 
 }  // namespace
 

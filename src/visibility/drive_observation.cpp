@@ -14,9 +14,6 @@ DriveObservationOptions DriveObservationOptions::from_scenario(const Scenario& s
   DriveObservationOptions o;
   static_cast<SensorReach&>(o) = SensorReach::from_scenario(s);
   o.sample_spacing = s.sensor.sample_spacing;
-  o.max_incidence = s.sensor.max_incidence;
-  o.max_point_spacing = s.sensor.max_point_spacing;
-  o.angular_resolution = s.sensor.angular_resolution;
   o.line_rate = s.sensor.line_rate;
   o.speed = s.vehicle.speed;
   return o;
@@ -33,6 +30,7 @@ Status DriveObservationOptions::validate() const {
   s.sensor.max_point_spacing = max_point_spacing;
   s.sensor.angular_resolution = angular_resolution;
   s.sensor.line_rate = line_rate;
+  s.sensor.surface_tolerance = surface_tolerance;
   s.vehicle.speed = speed;
   if (auto st = s.sensor.validate(); !st.ok()) return st.with_context("drive observation");
   if (auto st = s.vehicle.validate(); !st.ok()) return st.with_context("drive observation");
@@ -82,11 +80,7 @@ DriveObserver::DriveObserver(const density::NavigabilityGrid& grid,
   normals_.resize(pois_.size());
   for (std::size_t p = 0; p < pois_.size(); ++p) {
     poi_occupied_[p] = pois_[p].allFinite() && map.is_occupied(map.voxel_of(pois_[p]));
-    if (const auto u = p < normals.size() && normals[p] ? unit_vector(*normals[p]) : std::nullopt) {
-      normals_[p] = *u;
-    } else {
-      normals_[p] = estimate_normal(map, pois_[p], 2.5 * map.resolution());
-    }
+    normals_[p] = poi_normal(map, pois_[p], p < normals.size() ? normals[p] : std::nullopt);
   }
   cell_ = std::max(opt_.max_range, 1.0);
   Box3d b;
@@ -145,19 +139,10 @@ bool DriveObserver::geometry_ok(const Vec3d& eye, std::size_t p, bool moving,
   o.poi = PoiId(p);
   o.eye = eye;
   o.range = range;
-  double cos_inc = 1.0;
-  if (normals_[p] && range > 1e-9) {
-    cos_inc = std::min(1.0, std::abs(normals_[p]->dot(d) / range));
-    o.incidence = std::acos(cos_inc);
-    if (opt_.max_incidence && o.incidence > *opt_.max_incidence) return false;
-  } else {
-    o.incidence = -1.0;
-  }
-  const double across = range * opt_.angular_resolution / std::max(cos_inc, 1e-3);
-  const double along = moving ? opt_.speed / opt_.line_rate : 0.0;
-  o.spacing = std::max(across, along);
-  if (opt_.max_point_spacing && o.spacing > *opt_.max_point_spacing) return false;
-  return true;
+  const ViewQuality q = opt_.quality(d, normals_[p], moving ? opt_.speed / opt_.line_rate : 0.0);
+  o.incidence = q.incidence;
+  o.spacing = q.spacing;
+  return opt_.within_limits(q);
 }
 
 bool DriveObserver::observes(const Vec2d& at, double yaw, PoiId poi, bool moving,
@@ -170,7 +155,8 @@ bool DriveObserver::observes(const Vec2d& at, double yaw, PoiId poi, bool moving
   o.yaw = yaw;
   if (!geometry_ok(*eye, p, moving, o)) return false;
   Segment segs[2];
-  const int ns = sight_lines(*eye, pois_[p], map_->resolution(), poi_occupied_[p] != 0, segs);
+  const int ns = sight_lines(*eye, pois_[p], map_->resolution(), poi_occupied_[p] != 0,
+                             opt_.tolerance(map_->resolution()), segs);
   std::uint8_t occ[2] = {1, 1};
   occlusion_->occluded(std::span<const Segment>(segs, static_cast<std::size_t>(ns)),
                        std::span<std::uint8_t>(occ, static_cast<std::size_t>(ns)));
@@ -232,7 +218,8 @@ std::vector<PoiObservation> DriveObserver::along_path(std::span<const PathPose> 
       o.along = s.along;
       if (!geometry_ok(*eye, p, true, o)) continue;
       Segment two[2];
-      const int ns = sight_lines(*eye, pois_[p], map_->resolution(), poi_occupied_[p] != 0, two);
+      const int ns = sight_lines(*eye, pois_[p], map_->resolution(), poi_occupied_[p] != 0,
+                                 opt_.tolerance(map_->resolution()), two);
       pending.emplace_back(segs.size(), o);
       for (int k = 0; k < 2; ++k) segs.push_back(two[k < ns ? k : 0]);
     }

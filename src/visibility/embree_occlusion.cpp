@@ -13,6 +13,7 @@
 
 #include "scantour/core/radix_sort.hpp"
 #include "scantour/visibility/occlusion.hpp"
+#include "voxel_dda.hpp"
 
 namespace scantour::visibility {
 namespace {
@@ -234,33 +235,18 @@ class EmbreeOcclusion final : public OcclusionQuery {
         out[i] = 1;
         continue;
       }
-      const Vec3f d = s.to - s.from;
-      if (d.squaredNorm() == 0.0f) {
-        out[i] = point_in_box(s.from);
-        continue;
-      }
-      RTCRay ray;
-      ray.org_x = s.from.x();
-      ray.org_y = s.from.y();
-      ray.org_z = s.from.z();
-      ray.dir_x = d.x();
-      ray.dir_y = d.y();
-      ray.dir_z = d.z();
-      ray.tnear = 0.0f;
-      ray.tfar = 1.0f;
-      ray.time = 0.0f;
-      ray.mask = 0xFFFFFFFFu;
-      ray.id = 0;
-      ray.flags = 0;
-      rtcOccluded1(scene_, &ctx, &ray);
-      std::uint8_t hit = ray.tfar < 0.0f;
-      // Quads are only the faces: a segment that starts inside a voxel and ends inside it or
-      // in a neighbour meets no face; the voxel holding `from` counts by contract. Nor does one
-      // that slips into a solid through a crack between two faces (exactly along an edge, where
-      // Embree need not be watertight across quads) and ends inside it: the voxel holding `to`
-      // is met too.
-      if (!hit && geometry_ == EmbreeGeometry::kExposedQuads)
-        hit = point_in_box(s.from) || point_in_box(s.to);
+      // A tolerance: Embree up to where no voxel it excuses can lie, then the last stretch
+      // voxel by voxel with the voxel march's own walk and rule.
+      const float f = detail::untolerated_fraction(s, resolution_);
+      const Vec3f mid = f < 1.0f ? Vec3f(s.from + f * (s.to - s.from)) : s.to;
+      std::uint8_t hit = f > 0.0f ? trace(s.from, mid, ctx) : 0;
+      if (!hit && f < 1.0f)
+        hit = detail::first_blocking(Segment{mid, s.to, s.tolerance}, resolution_,
+                                     [this](std::int64_t x, std::int64_t y, std::int64_t z) {
+                                       return occupied(x, y, z);
+                                     })
+                  ? 1
+                  : 0;
       out[i] = hit;
     }
   }
@@ -270,6 +256,7 @@ class EmbreeOcclusion final : public OcclusionQuery {
     auto self = std::unique_ptr<EmbreeOcclusion>(new EmbreeOcclusion());
     self->geometry_ = opt.geometry;
     self->res_ = static_cast<float>(map.resolution());
+    self->resolution_ = map.resolution();
     const std::string config = "threads=" + std::to_string(std::max(1, opt.build_threads));
     self->device_ = rtcNewDevice(config.c_str());
     if (!self->device_)
@@ -344,17 +331,52 @@ class EmbreeOcclusion final : public OcclusionQuery {
  private:
   EmbreeOcclusion() = default;
 
-  std::uint8_t point_in_box(const Vec3f& p) const {
-    const density::VoxelIndex v{static_cast<std::int32_t>(std::floor(p.x() / res_)),
-                                static_cast<std::int32_t>(std::floor(p.y() / res_)),
-                                static_cast<std::int32_t>(std::floor(p.z() / res_))};
+  /// One segment without a tolerance, by Embree (its ends finite).
+  std::uint8_t trace(const Vec3f& from, const Vec3f& to, RTCIntersectContext& ctx) const {
+    const Vec3f d = to - from;
+    if (d.squaredNorm() == 0.0f) return point_in_box(from);
+    RTCRay ray;
+    ray.org_x = from.x();
+    ray.org_y = from.y();
+    ray.org_z = from.z();
+    ray.dir_x = d.x();
+    ray.dir_y = d.y();
+    ray.dir_z = d.z();
+    ray.tnear = 0.0f;
+    ray.tfar = 1.0f;
+    ray.time = 0.0f;
+    ray.mask = 0xFFFFFFFFu;
+    ray.id = 0;
+    ray.flags = 0;
+    rtcOccluded1(scene_, &ctx, &ray);
+    std::uint8_t hit = ray.tfar < 0.0f;
+    // Quads are only the faces: a segment that starts inside a voxel and ends inside it or
+    // in a neighbour meets no face; the voxel holding `from` counts by contract. Nor does one
+    // that slips into a solid through a crack between two faces (exactly along an edge, where
+    // Embree need not be watertight across quads) and ends inside it: the voxel holding `to`
+    // is met too.
+    if (!hit && geometry_ == EmbreeGeometry::kExposedQuads)
+      hit = point_in_box(from) || point_in_box(to);
+    return hit;
+  }
+
+  bool occupied(std::int64_t x, std::int64_t y, std::int64_t z) const {
+    const density::VoxelIndex v{static_cast<std::int32_t>(x), static_cast<std::int32_t>(y),
+                                static_cast<std::int32_t>(z)};
     return std::binary_search(occupied_.begin(), occupied_.end(), density::pack(v));
+  }
+
+  std::uint8_t point_in_box(const Vec3f& p) const {
+    return occupied(static_cast<std::int64_t>(std::floor(p.x() / res_)),
+                    static_cast<std::int64_t>(std::floor(p.y() / res_)),
+                    static_cast<std::int64_t>(std::floor(p.z() / res_)));
   }
 
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;
   EmbreeGeometry geometry_ = EmbreeGeometry::kExposedQuads;
   float res_ = 0.1f;
+  double resolution_ = 0.1;  // the map's, for the voxel walk (as the voxel march's)
   Boxes boxes_;
   ErrorLog log_;
   std::vector<std::uint64_t> occupied_;  // a copy: the query may outlive the map

@@ -21,6 +21,18 @@ std::string f2(double v) {
   return s.str();
 }
 
+/// The sensor's quality limits that are set, for the message of an out_of_range POI.
+std::string limits_text(const SensorReach& r) {
+  std::string t;
+  if (r.max_incidence) t += ", incidence at most " + f2(*r.max_incidence) + " rad";
+  if (r.max_point_spacing) {
+    std::ostringstream s;
+    s << *r.max_point_spacing;
+    t += ", point spacing at most " + s.str() + " m";
+  }
+  return t;
+}
+
 std::string xyz(const Vec3d& p) {
   return "(" + f2(p.x()) + ", " + f2(p.y()) + ", " + f2(p.z()) + ")";
 }
@@ -39,9 +51,10 @@ std::pair<int, int> cell_span(double lo, double hi, double x0, double res, int n
 }  // namespace
 
 int sight_lines(const Vec3d& eye, const Vec3d& poi, double res, bool poi_voxel_occupied,
-                Segment out[2]) {
+                double surface_tolerance, Segment out[2]) {
   if (!poi_voxel_occupied || !eye.allFinite() || !poi.allFinite()) {
-    out[0] = {eye.cast<float>(), poi.cast<float>()};
+    out[0] = {eye.cast<float>(), poi.cast<float>(),
+              poi_voxel_occupied ? 0.0f : static_cast<float>(surface_tolerance)};
     return 1;
   }
   const Vec3d lo = (poi / res).array().floor().matrix() * res;
@@ -70,9 +83,10 @@ int sight_lines(const Vec3d& eye, const Vec3d& poi, double res, bool poi_voxel_o
   return 2;
 }
 
-Segment sight_line(const Vec3d& eye, const Vec3d& poi, double res, bool poi_voxel_occupied) {
+Segment sight_line(const Vec3d& eye, const Vec3d& poi, double res, bool poi_voxel_occupied,
+                   double surface_tolerance) {
   Segment s[2];
-  sight_lines(eye, poi, res, poi_voxel_occupied, s);
+  sight_lines(eye, poi, res, poi_voxel_occupied, surface_tolerance, s);
   return s[0];
 }
 
@@ -108,15 +122,6 @@ const char* to_string(Unobservable r) {
   return "?";
 }
 
-SensorReach SensorReach::from_scenario(const Scenario& s) {
-  SensorReach r;
-  r.sensor_height = s.sensor.height;
-  r.max_range = s.sensor.max_range;
-  r.min_elevation = s.sensor.min_elevation;
-  r.max_elevation = s.sensor.max_elevation;
-  return r;
-}
-
 ViewpointOptions ViewpointOptions::from_scenario(const Scenario& s) {
   ViewpointOptions o;
   static_cast<SensorReach&>(o) = SensorReach::from_scenario(s);
@@ -134,6 +139,8 @@ Status ViewpointOptions::validate() const {
     return Status::Invalid("viewpoints: the message origin must be finite");
   if (!(direct_radius >= 0.0) || !std::isfinite(direct_radius))
     return Status::Invalid("viewpoints: direct radius must be >= 0");
+  if (surface_tolerance && (!(*surface_tolerance >= 0.0) || !std::isfinite(*surface_tolerance)))
+    return Status::Invalid("viewpoints: the surface tolerance must be >= 0 m and finite");
   if (!(cluster_block >= 0.0) || !std::isfinite(cluster_block))
     return Status::Invalid("viewpoints: cluster block must be >= 0 and finite (0: unbounded)");
   return Status::Ok();
@@ -151,6 +158,7 @@ struct ViewContext {
   int start_comp;  ///< the start's component: the reachable cells (unless opt.reachable_from_start
                    ///< is off)
   double res;      ///< the voxels' edge
+  double tolerance;  ///< m, the sight lines' surface tolerance (SensorReach::surface_tolerance)
 
   /// The vehicle can reach cell (i, j) (ViewpointOptions::reachable_from_start).
   bool reachable(int i, int j) const {
@@ -215,6 +223,7 @@ struct PerPoi {
   double d_standable = INFINITY, d_reachable = INFINITY, d_unreachable_seen = INFINITY;
   double d_reachable_ground = INFINITY;
   bool occupied_voxel = false;
+  std::optional<Vec3d> normal;  ///< unit; only where a quality limit is set
   std::size_t rays = 0;
 };
 
@@ -250,6 +259,8 @@ void collect_sight_lines(const ViewContext& sc, const Vec3d& q, PerPoi& pp, Scra
       const double dist = d.norm();
       if (dist > R) continue;
       if (sc.out_of_view(d)) continue;
+      // The quality limits, as for a drive sample standing still (SensorReach::quality).
+      if (sc.opt.has_limits() && !sc.opt.within_limits(sc.opt.quality(d, pp.normal, 0.0))) continue;
       const auto cell = static_cast<std::uint32_t>(geo.index(i, j));
       if (!standable) {
         if (dist < pp.d_reachable_ground) {
@@ -267,7 +278,7 @@ void collect_sight_lines(const ViewContext& sc, const Vec3d& q, PerPoi& pp, Scra
         pp.nearest_reachable = cell;
       }
       Segment two[2];
-      const int n = sight_lines(eye, q, sc.res, pp.occupied_voxel, two);
+      const int n = sight_lines(eye, q, sc.res, pp.occupied_voxel, sc.tolerance, two);
       w.segs.push_back(two[0]);
       if (n == 2) w.second.push_back({w.segs.size() - 1, two[1]});
       w.cells.push_back(cell);
@@ -322,13 +333,15 @@ void sort_seers(const ViewContext& sc, PerPoi& pp, const Scratch& w) {
 }
 
 /// Who sees POI q, into pp (w: this worker's buffers).
-void sight_poi(const ViewContext& sc, const Vec3d& q, PerPoi& pp, Scratch& w) {
+void sight_poi(const ViewContext& sc, const Vec3d& q, const std::optional<Vec3d>& given, PerPoi& pp,
+               Scratch& w) {
   w.segs.clear();
   w.cells.clear();
   w.dists.clear();
   w.second.clear();
   if (!q.allFinite()) return;
   pp.occupied_voxel = sc.map.is_occupied(sc.map.voxel_of(q));
+  if (sc.opt.has_limits()) pp.normal = poi_normal(sc.map, q, given);
   collect_sight_lines(sc, q, pp, w);
   cast_sight_lines(sc, pp, w);
   sort_seers(sc, pp, w);
@@ -432,7 +445,7 @@ std::optional<std::pair<Vec3d, Vec3d>> nudge(const ViewContext& sc, const Vec3d&
       if (d.norm() > sc.opt.max_range) continue;
       if (sc.out_of_view(d)) continue;
       Segment two[2];
-      const int n = sight_lines(eyes[e].second, c, res, occ, two);
+      const int n = sight_lines(eyes[e].second, c, res, occ, sc.tolerance, two);
       for (int k = 0; k < n; ++k) {
         segs.push_back(two[k]);
         eye_of.push_back(e);
@@ -462,7 +475,8 @@ void explain_occluded(const ViewContext& sc, const PerPoi& pp, const Vec3d& q, U
   u.nearest_position = sensor_of(sc, pp.nearest_reachable);
   u.message = "every sight line from a reachable position in range is blocked";
   Segment segs_near[2];
-  const int n = sight_lines(*u.nearest_position, q, sc.res, pp.occupied_voxel, segs_near);
+  const int n =
+      sight_lines(*u.nearest_position, q, sc.res, pp.occupied_voxel, sc.tolerance, segs_near);
   if (const auto hit = first_occupied_voxel(sc.map, segs_near[n - 1])) {
     u.blocked_at = sc.map.center_of(*hit);
     u.message += "; from the nearest, " + sc.xyzo(*u.nearest_position) +
@@ -510,7 +524,8 @@ UnobservedPoi explain(const ViewContext& sc, const PerPoi& pp, const Vec3d& q, P
     u.reason = Unobservable::kOutOfRange;
     u.message = "no navigable position the vehicle can reach lies within the sensor's range (" +
                 f2(sc.opt.max_range) + " m" +
-                (sc.opt.min_elevation || sc.opt.max_elevation ? " and field of view" : "") + ")";
+                (sc.opt.min_elevation || sc.opt.max_elevation ? " and field of view" : "") +
+                limits_text(sc.opt) + ")";
     if (pp.nearest_standable >= 0) {
       u.nearest_position = sensor_of(sc, pp.nearest_standable);
       u.message += "; the standable positions in range (the nearest " +
@@ -609,14 +624,22 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
   Result<int> start_comp = -1;
   if (opt.reachable_from_start) start_comp = start_component(grid, start);
   if (!start_comp.ok()) return start_comp.status();
-  const ViewContext sc{grid, map, occlusion, opt, grid.geometry(), *start_comp, map.resolution()};
+  const ViewContext sc{grid,
+                       map,
+                       occlusion,
+                       opt,
+                       grid.geometry(),
+                       *start_comp,
+                       map.resolution(),
+                       opt.tolerance(map.resolution())};
   const std::size_t np = pois.size();
 
   std::vector<PerPoi> per(np);
   std::vector<Scratch> scratch(parallel_workers(np, opt.threads));
   const auto t0 = std::chrono::steady_clock::now();
   parallel_for(np, opt.threads, [&](std::size_t p, std::size_t worker) {
-    sight_poi(sc, pois[p], per[p], scratch[worker]);
+    sight_poi(sc, pois[p], p < opt.normals.size() ? opt.normals[p] : std::nullopt, per[p],
+              scratch[worker]);
   });
   ViewpointSet out;
   out.ray_seconds = seconds_since(t0);

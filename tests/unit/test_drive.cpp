@@ -11,9 +11,9 @@
 
 #include "scantour/cloud/cloud.hpp"
 #include "scantour/density/navigability.hpp"
+#include "scantour/io/plan_files.hpp"
 #include "scantour/io/scenario_io.hpp"
 #include "scantour/planner/planner.hpp"
-#include "scantour/io/plan_files.hpp"
 #include "scantour/synthetic/district.hpp"
 #include "scantour/visibility/drive_observation.hpp"
 #include "scantour/visibility/occlusion.hpp"
@@ -82,8 +82,8 @@ std::vector<PathPose> drive(double x0, double x1, double y = 3.0) {
 bool march_clear(const density::OccupancyMap& map, const visibility::OcclusionQuery& march,
                  const Vec3d& eye, const Vec3d& poi) {
   visibility::Segment segs[2];
-  const int n =
-      visibility::sight_lines(eye, poi, map.resolution(), map.is_occupied(map.voxel_of(poi)), segs);
+  const int n = visibility::sight_lines(eye, poi, map.resolution(),
+                                        map.is_occupied(map.voxel_of(poi)), map.resolution(), segs);
   std::uint8_t out[2] = {1, 1};
   march.occluded(std::span<const visibility::Segment>(segs, static_cast<std::size_t>(n)),
                  std::span<std::uint8_t>(out, static_cast<std::size_t>(n)));

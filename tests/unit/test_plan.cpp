@@ -272,10 +272,12 @@ TEST_P(RealScanPlan, DriveIsDrivableAndEveryObservationIsReal) {
       const Vec3d eye = stop.sensor - job.origin, poi = it->position - job.origin;
       const double dist = (poi - eye).norm();
       EXPECT_LE(dist, sc->sensor.max_range + 1e-6) << id;
-      // The planner's rule: a sight line reaches the POI's voxel (see sight_lines).
+      // The planner's rule: a sight line reaches the POI's voxel (see sight_lines; the default
+      // surface tolerance, one voxel).
       visibility::Segment segs[2];
       const int n = visibility::sight_lines(eye, poi, job.map->resolution(),
-                                            job.map->is_occupied(job.map->voxel_of(poi)), segs);
+                                            job.map->is_occupied(job.map->voxel_of(poi)),
+                                            job.map->resolution(), segs);
       std::uint8_t blocked[2] = {1, 1};
       march->occluded({segs, static_cast<std::size_t>(n)}, {blocked, static_cast<std::size_t>(n)});
       EXPECT_TRUE(blocked[0] == 0 || (n == 2 && blocked[1] == 0))

@@ -325,6 +325,10 @@ TEST(SurfacePoi, SightLineEndsOutsideThePoiVoxelOnTheSideFacingTheEye) {
   // A POI in a free voxel is judged by the segment to the POI itself.
   const auto free = visibility::sight_line(Vec3d(0, 0, 1), poi, kRes, false);
   EXPECT_EQ(free.to, poi.cast<float>());
+  EXPECT_EQ(free.tolerance, 0.0f);
+  // It carries the surface tolerance; a POI in an occupied voxel's segments carry none.
+  EXPECT_EQ(visibility::sight_line(Vec3d(0, 0, 1), poi, kRes, false, 0.25).tolerance, 0.25f);
+  EXPECT_EQ(visibility::sight_line(Vec3d(0, 0, 1), poi, kRes, true, 0.25).tolerance, 0.0f);
 }
 
 // ---- Real scans: POIs taken from the clouds' own points --------------------------------------

@@ -59,6 +59,10 @@ struct SensorParams {
   std::optional<double> max_point_spacing;
   double angular_resolution = 0.0035;  ///< rad between neighbouring beams or scan points
   double line_rate = 10.0;             ///< Hz: scan lines (or rotations) per second
+  /// m: a sight line to a POI in free space (not in an occupied voxel) that meets occupied
+  /// voxels only closer than this to the POI has reached the POI's own surface and sees it
+  /// (visibility::sight_lines). Unset: one voxel edge of the map (map.resolution).
+  std::optional<double> surface_tolerance;
 
   Status validate() const;
 };

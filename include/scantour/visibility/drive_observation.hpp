@@ -15,7 +15,8 @@
 // surface seen at a slant), and the spacing along the drive, speed / line_rate (the distance
 // driven between two scan lines); at a stop only the first counts. A POI without a known normal
 // (none given and no surface around it in the map) has no incidence limit, and its spacing is
-// taken at a = 0.
+// taken at a = 0. The formula and the limits are SensorReach::quality and within_limits, which
+// the stops' viewpoints apply too (a scanner standing still has the same incidence).
 //
 // Time: O(samples x POIs within range of a sample) sight lines, found through a grid of POIs
 // with cells of the sensor's range; memory O(POIs) plus the observations.
@@ -39,9 +40,6 @@ namespace scantour::visibility {
 
 struct DriveObservationOptions : SensorReach {
   double sample_spacing = 1.0;
-  std::optional<double> max_incidence;
-  std::optional<double> max_point_spacing;
-  double angular_resolution = 0.0035;
   double line_rate = 10.0;
   double speed = 3.0;  ///< m/s while driving
   /// A POI must be in view from consecutive samples over a stretch of the drive at least

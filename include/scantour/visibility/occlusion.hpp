@@ -19,6 +19,9 @@ namespace scantour::visibility {
 struct Segment {
   Vec3f from = Vec3f::Zero();
   Vec3f to = Vec3f::Zero();
+  /// m: occupied voxels closer than this to `to` do not block the segment (a sight line that
+  /// reaches the surface a POI stands on: sensor.surface_tolerance). 0: every voxel counts.
+  float tolerance = 0.0f;
 };
 
 /// Contract, for every implementation:
@@ -26,6 +29,10 @@ struct Segment {
 ///   meets segment i between `from` and `to` (the voxels holding `from` and `to` count); else 0.
 ///   Segments that touch a voxel only at a face, edge or corner may go either way: two exact
 ///   implementations can differ on such grazing segments.
+/// - With a tolerance t > 0: voxels whose distance (closed cube to point) to `to` is below t
+///   are left out, for that segment only; every other voxel it meets counts as above. Every
+///   implementation walks the last t + one voxel diagonal of such a segment voxel by voxel
+///   with the same code (voxel_dda.hpp), so they apply the rule alike.
 /// - A segment with a non-finite end is never traced; it is reported occluded (1), so that a
 ///   bad input can never make something look visible. A zero-length segment is occluded only
 ///   when its point lies in an occupied voxel.
@@ -46,7 +53,8 @@ class OcclusionQuery {
 std::unique_ptr<OcclusionQuery> make_voxel_march(const density::OccupancyMap& map);
 
 /// The first occupied voxel the segment meets, walking from `from` (its own voxel first) to
-/// `to`, by the same voxel march; nullopt when it meets none or an end is not finite. For
+/// `to`, by the same voxel march (leaving out those its tolerance excuses); nullopt when it
+/// meets none or an end is not finite. For
 /// reports ("blocked by what and where") and tests: O(voxels crossed x log occupied).
 std::optional<density::VoxelIndex> first_occupied_voxel(const density::OccupancyMap& map,
                                                         const Segment& segment);

@@ -27,16 +27,46 @@
 
 namespace scantour::visibility {
 
+/// How a POI looks from the sensor: the angle between the sight line and the POI's surface
+/// normal, and the expected spacing of the scan's points on that surface.
+struct ViewQuality {
+  double incidence = -1.0;  ///< rad; negative when the POI's normal is not known
+  double spacing = 0.0;     ///< m
+};
+
 /// Where the sensor sits and what it reaches, shared by the stops (ViewpointOptions) and the
-/// drive (DriveObservationOptions): its height above the ground under the vehicle, its range and
-/// its vertical field of view. from_scenario: the scenario's sensor.
+/// drive (DriveObservationOptions): its height above the ground under the vehicle, its range,
+/// its vertical field of view, the quality limits of an observation, and the surface tolerance
+/// of its sight lines. from_scenario: the scenario's sensor.
 struct SensorReach {
   double sensor_height = 1.2;
   double max_range = 30.0;
   std::optional<double> min_elevation, max_elevation;  ///< rad from horizontal
+  /// Limits of a good observation, at a stop as along the drive (unset: none): the incidence
+  /// (rad) and the expected point spacing (m), see quality().
+  std::optional<double> max_incidence, max_point_spacing;
+  double angular_resolution = 0.0035;  ///< rad between neighbouring beams
+  /// m (sensor.surface_tolerance): see sight_lines; unset: one voxel edge of the map.
+  std::optional<double> surface_tolerance;
 
   static SensorReach from_scenario(const Scenario& s);
+  /// The surface tolerance on a map of voxels of edge `resolution`.
+  double tolerance(double resolution) const { return surface_tolerance.value_or(resolution); }
+  /// The incidence and spacing of a POI seen along `d` (sensor to POI) on a surface of unit
+  /// normal `normal` (unset: incidence unknown, spacing taken at incidence 0), the sensor moving
+  /// `along` m between two scan lines (0 at a stop): spacing = max(|d| angular_resolution /
+  /// cos(incidence), along). The one formula of stops and drive samples.
+  ViewQuality quality(const Vec3d& d, const std::optional<Vec3d>& normal, double along) const;
+  /// Whether the quality is within max_incidence and max_point_spacing (those set).
+  bool within_limits(const ViewQuality& q) const;
+  /// Whether a limit is set (the normals and quality are needed at all).
+  bool has_limits() const { return max_incidence.has_value() || max_point_spacing.has_value(); }
 };
+
+/// The normal the quality limits use for a POI: the given one made unit length, else the one
+/// estimate_normal finds in the map around it (2.5 voxels), else unset.
+std::optional<Vec3d> poi_normal(const density::OccupancyMap& map, const Vec3d& poi,
+                                const std::optional<Vec3d>& given);
 
 struct ViewpointOptions : SensorReach {
   /// Direct viewpoints are chosen among positions this close to their POI (m, sensor to POI).
@@ -55,6 +85,9 @@ struct ViewpointOptions : SensorReach {
   /// anchored at the local origin, so that each cluster, and its hot spot, depends only on the
   /// cells near it (a tile computes the untiled scan's). 0: clusters are unbounded (a plan's).
   double cluster_block = 0.0;
+  /// The POIs' surface normals as given (any length; unset or missing: estimated from the map,
+  /// see poi_normal), in POI order; read only when a quality limit is set (has_limits).
+  std::vector<std::optional<Vec3d>> normals;
 
   static ViewpointOptions from_scenario(const Scenario& s);
   Status validate() const;
@@ -116,10 +149,16 @@ struct UnobservedPoi {
 ///   angle, where (2) would cross the surface's neighbouring voxel; (2) is the line to the POI
 ///   itself. The eye inside the POI's voxel: one zero-length segment at the eye.
 /// Returns the number of segments written to `out` (1 or 2).
+/// - The surface tolerance (m, SensorReach::tolerance) goes with the segment of a POI in a free
+///   voxel (Segment::tolerance): occupied voxels closer than it to the POI do not block it, so
+///   that a sight line which reaches the surface the POI stands in front of (a facade POI 0.1 m
+///   off a wall at 0.5 m voxels, whose line clips the wall's voxel beside the POI's) sees it.
+///   A POI in an occupied voxel already is on its surface: its segments carry none.
 int sight_lines(const Vec3d& eye, const Vec3d& poi, double resolution, bool poi_voxel_occupied,
-                Segment out[2]);
+                double surface_tolerance, Segment out[2]);
 /// The first of sight_lines' segments.
-Segment sight_line(const Vec3d& eye, const Vec3d& poi, double resolution, bool poi_voxel_occupied);
+Segment sight_line(const Vec3d& eye, const Vec3d& poi, double resolution, bool poi_voxel_occupied,
+                   double surface_tolerance = 0.0);
 
 /// True when the POI's voxel and its six face neighbours are occupied.
 bool poi_enclosed(const density::OccupancyMap& map, const Vec3d& poi);
