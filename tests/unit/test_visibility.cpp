@@ -14,8 +14,8 @@
 #include "scantour/core/random.hpp"
 #include "scantour/density/navigability.hpp"
 #include "scantour/io/map_io.hpp"
-#include "scantour/io/scenario_io.hpp"
 #include "scantour/io/plan_files.hpp"
+#include "scantour/io/scenario_io.hpp"
 #include "scantour/planner/map_job.hpp"
 #include "scantour/synthetic/scenes.hpp"
 #include "scantour/tour/coverage_state.hpp"
@@ -150,6 +150,31 @@ TEST(Occlusion, EmbreeAgreesWithTheVoxelMarchOnARealScan) {
     EXPECT_GE(rate, 0.999) << (*embree)->name();
     EXPECT_GT(blocked, segs.size() / 10) << "the rays must meet walls to test anything";
     EXPECT_LT(blocked, segs.size() * 9 / 10) << "and miss them too";
+  }
+  // With a surface tolerance on every segment (0 to 1 m, sensor.surface_tolerance): the same
+  // agreement, and the tolerance clears some segments the plain ones found blocked.
+  std::vector<visibility::Segment> tol(segs.begin(), segs.begin() + 200000);
+  Rng rng(6);
+  for (auto& s : tol) s.tolerance = static_cast<float>(rng.uniform(0.0, 1.0));
+  std::vector<std::uint8_t> tref(tol.size());
+  march->occluded(tol, tref);
+  std::size_t cleared = 0;
+  for (std::size_t i = 0; i < tol.size(); ++i) cleared += ref[i] && !tref[i];
+  EXPECT_GT(cleared, tol.size() / 100) << "the tolerance must decide some segments";
+  for (auto geometry :
+       {visibility::EmbreeGeometry::kExposedQuads, visibility::EmbreeGeometry::kUserBoxes}) {
+    visibility::EmbreeOptions eo;
+    eo.geometry = geometry;
+    auto embree = visibility::make_embree_occlusion(*map, eo);
+    ASSERT_TRUE(embree.ok()) << embree.status().message();
+    std::vector<std::uint8_t> got(tol.size());
+    (*embree)->occluded(tol, got);
+    std::size_t agree = 0;
+    for (std::size_t i = 0; i < tol.size(); ++i) agree += got[i] == tref[i];
+    std::cout << (*embree)->name() << " with tolerances agrees on " << agree << " of " << tol.size()
+              << " segments (" << cleared << " cleared by the tolerance)\n";
+    EXPECT_GE(static_cast<double>(agree) / static_cast<double>(tol.size()), 0.999)
+        << (*embree)->name();
   }
 }
 
