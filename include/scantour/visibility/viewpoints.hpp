@@ -2,8 +2,10 @@
 // Viewpoints: from where the POIs can be seen. Candidate positions are the cells of the
 // NavigabilityGrid where the vehicle can stand; the sensor sits `sensor_height` above their
 // ground. A POI is seen from a position when it lies within the sensor's range (and vertical
-// field of view, when set) and a sight line from the sensor reaches the POI's voxel (see
-// sight_line): a POI in free space is seen when the segment to it is clear; a POI on a surface
+// field of view, and quality limits, when set: SensorReach) and a sight line from the sensor
+// reaches the POI's voxel (see sight_lines): a POI in free space is seen when the segment to it
+// is clear up to the surface tolerance (occupied voxels that close to it are its surface); a
+// POI on a surface
 // (in an occupied voxel, as a point taken from the scan is) when a segment from the sensor to
 // the POI's voxel (to its point nearest the sensor, or along the line to the POI up to the
 // voxel) meets no other occupied voxel.
