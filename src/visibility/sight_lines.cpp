@@ -7,9 +7,10 @@
 namespace scantour::visibility {
 
 int sight_lines(const Vec3d& eye, const Vec3d& poi, double res, bool poi_voxel_occupied,
-                Segment out[2]) {
+                double surface_tolerance, Segment out[2]) {
   if (!poi_voxel_occupied || !eye.allFinite() || !poi.allFinite()) {
-    out[0] = {eye.cast<float>(), poi.cast<float>()};
+    out[0] = {eye.cast<float>(), poi.cast<float>(),
+              poi_voxel_occupied ? 0.0f : static_cast<float>(surface_tolerance)};
     return 1;
   }
   const Vec3d lo = (poi / res).array().floor().matrix() * res;
@@ -38,9 +39,10 @@ int sight_lines(const Vec3d& eye, const Vec3d& poi, double res, bool poi_voxel_o
   return 2;
 }
 
-Segment sight_line(const Vec3d& eye, const Vec3d& poi, double res, bool poi_voxel_occupied) {
+Segment sight_line(const Vec3d& eye, const Vec3d& poi, double res, bool poi_voxel_occupied,
+                   double surface_tolerance) {
   Segment s[2];
-  sight_lines(eye, poi, res, poi_voxel_occupied, s);
+  sight_lines(eye, poi, res, poi_voxel_occupied, surface_tolerance, s);
   return s[0];
 }
 

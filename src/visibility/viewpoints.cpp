@@ -21,6 +21,18 @@ std::string f2(double v) {
   return s.str();
 }
 
+/// The sensor's quality limits that are set, for the message of an out_of_range POI.
+std::string limits_text(const SensorReach& r) {
+  std::string t;
+  if (r.max_incidence) t += ", incidence at most " + f2(*r.max_incidence) + " rad";
+  if (r.max_point_spacing) {
+    std::ostringstream s;
+    s << *r.max_point_spacing;
+    t += ", point spacing at most " + s.str() + " m";
+  }
+  return t;
+}
+
 std::string xyz(const Vec3d& p) {
   return "(" + f2(p.x()) + ", " + f2(p.y()) + ", " + f2(p.z()) + ")";
 }
@@ -60,15 +72,6 @@ const char* to_string(Unobservable r) {
   return "?";
 }
 
-SensorReach SensorReach::from_scenario(const Scenario& s) {
-  SensorReach r;
-  r.sensor_height = s.sensor.height;
-  r.max_range = s.sensor.max_range;
-  r.min_elevation = s.sensor.min_elevation;
-  r.max_elevation = s.sensor.max_elevation;
-  return r;
-}
-
 ViewpointOptions ViewpointOptions::from_scenario(const Scenario& s) {
   ViewpointOptions o;
   static_cast<SensorReach&>(o) = SensorReach::from_scenario(s);
@@ -86,6 +89,8 @@ Status ViewpointOptions::validate() const {
     return Status::Invalid("viewpoints: the message origin must be finite");
   if (!(direct_radius >= 0.0) || !std::isfinite(direct_radius))
     return Status::Invalid("viewpoints: direct radius must be >= 0");
+  if (surface_tolerance && (!(*surface_tolerance >= 0.0) || !std::isfinite(*surface_tolerance)))
+    return Status::Invalid("viewpoints: the surface tolerance must be >= 0 m and finite");
   if (!(cluster_block >= 0.0) || !std::isfinite(cluster_block))
     return Status::Invalid("viewpoints: cluster block must be >= 0 and finite (0: unbounded)");
   return Status::Ok();
@@ -103,6 +108,7 @@ struct ViewContext {
   int start_comp;  ///< the start's component: the reachable cells (unless opt.reachable_from_start
                    ///< is off)
   double res;      ///< the voxels' edge
+  double tolerance;  ///< m, the sight lines' surface tolerance (SensorReach::surface_tolerance)
 
   /// The vehicle can reach cell (i, j) (ViewpointOptions::reachable_from_start).
   bool reachable(int i, int j) const {
@@ -167,6 +173,7 @@ struct PerPoi {
   double d_standable = INFINITY, d_reachable = INFINITY, d_unreachable_seen = INFINITY;
   double d_reachable_ground = INFINITY;
   bool occupied_voxel = false;
+  std::optional<Vec3d> normal;  ///< unit; only where a quality limit is set
   std::size_t rays = 0;
 };
 
@@ -204,6 +211,8 @@ void collect_sight_lines(const ViewContext& sc, const Vec3d& q, PerPoi& pp, Scra
       const double dist = d.norm();
       if (dist > R) continue;
       if (sc.out_of_view(d)) continue;
+      // The quality limits, as for a drive sample standing still (SensorReach::quality).
+      if (sc.opt.has_limits() && !sc.opt.within_limits(sc.opt.quality(d, pp.normal, 0.0))) continue;
       const auto cell = static_cast<std::uint32_t>(geo.index(i, j));
       if (!standable) {
         if (dist < pp.d_reachable_ground) {
@@ -224,7 +233,7 @@ void collect_sight_lines(const ViewContext& sc, const Vec3d& q, PerPoi& pp, Scra
       }
       w.ground_only.push_back(standable ? 0 : 1);
       Segment two[2];
-      const int n = sight_lines(eye, q, sc.res, pp.occupied_voxel, two);
+      const int n = sight_lines(eye, q, sc.res, pp.occupied_voxel, sc.tolerance, two);
       w.segs.push_back(two[0]);
       if (n == 2) w.second.push_back({w.segs.size() - 1, two[1]});
       w.cells.push_back(cell);
@@ -285,7 +294,8 @@ void sort_seers(const ViewContext& sc, PerPoi& pp, Scratch& w) {
 }
 
 /// Who sees POI q, into pp (w: this worker's buffers).
-void sight_poi(const ViewContext& sc, const Vec3d& q, PerPoi& pp, Scratch& w) {
+void sight_poi(const ViewContext& sc, const Vec3d& q, const std::optional<Vec3d>& given, PerPoi& pp,
+               Scratch& w) {
   w.segs.clear();
   w.cells.clear();
   w.dists.clear();
@@ -293,6 +303,7 @@ void sight_poi(const ViewContext& sc, const Vec3d& q, PerPoi& pp, Scratch& w) {
   w.ground_only.clear();
   if (!q.allFinite()) return;
   pp.occupied_voxel = sc.map.is_occupied(sc.map.voxel_of(q));
+  if (sc.opt.has_limits()) pp.normal = poi_normal(sc.map, q, given);
   collect_sight_lines(sc, q, pp, w);
   cast_sight_lines(sc, pp, w);
   sort_seers(sc, pp, w);
@@ -396,7 +407,7 @@ std::optional<std::pair<Vec3d, Vec3d>> nudge(const ViewContext& sc, const Vec3d&
       if (d.norm() > sc.opt.max_range) continue;
       if (sc.out_of_view(d)) continue;
       Segment two[2];
-      const int n = sight_lines(eyes[e].second, c, res, occ, two);
+      const int n = sight_lines(eyes[e].second, c, res, occ, sc.tolerance, two);
       for (int k = 0; k < n; ++k) {
         segs.push_back(two[k]);
         eye_of.push_back(e);
@@ -458,7 +469,8 @@ void explain_occluded(const ViewContext& sc, const PerPoi& pp, std::int64_t near
   u.nearest_position = sensor_of(sc, nearest);
   u.message = "every sight line from a reachable position in range is blocked";
   Segment segs_near[2];
-  const int n = sight_lines(*u.nearest_position, q, sc.res, pp.occupied_voxel, segs_near);
+  const int n =
+      sight_lines(*u.nearest_position, q, sc.res, pp.occupied_voxel, sc.tolerance, segs_near);
   if (const auto hit = first_occupied_voxel(sc.map, segs_near[n - 1])) {
     u.blocked_at = sc.map.center_of(*hit);
     u.message += "; from the nearest, " + sc.xyzo(*u.nearest_position) +
@@ -511,7 +523,8 @@ UnobservedPoi explain(const ViewContext& sc, const PerPoi& pp, const Vec3d& q, P
   }
   const std::string range =
       f2(sc.opt.max_range) + " m" +
-      (sc.opt.min_elevation || sc.opt.max_elevation ? " and field of view" : "");
+      (sc.opt.min_elevation || sc.opt.max_elevation ? " and field of view" : "") +
+      limits_text(sc.opt);
   if (pp.nearest_reachable < 0 && pp.nearest_standable >= 0) {
     // Positions in range exist, but the vehicle cannot get to them: a matter of reach.
     u.reason = Unobservable::kNotReachable;
@@ -619,14 +632,22 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
   Result<int> start_comp = -1;
   if (opt.reachable_from_start) start_comp = start_component(grid, start);
   if (!start_comp.ok()) return start_comp.status();
-  const ViewContext sc{grid, map, occlusion, opt, grid.geometry(), *start_comp, map.resolution()};
+  const ViewContext sc{grid,
+                       map,
+                       occlusion,
+                       opt,
+                       grid.geometry(),
+                       *start_comp,
+                       map.resolution(),
+                       opt.tolerance(map.resolution())};
   const std::size_t np = pois.size();
 
   std::vector<PerPoi> per(np);
   std::vector<Scratch> scratch(parallel_workers(np, opt.threads));
   const auto t0 = std::chrono::steady_clock::now();
   parallel_for(np, opt.threads, [&](std::size_t p, std::size_t worker) {
-    sight_poi(sc, pois[p], per[p], scratch[worker]);
+    sight_poi(sc, pois[p], p < opt.normals.size() ? opt.normals[p] : std::nullopt, per[p],
+              scratch[worker]);
   });
   ViewpointSet out;
   out.ray_seconds = seconds_since(t0);
