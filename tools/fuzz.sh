@@ -10,6 +10,7 @@
 #        FUZZ_BUILD    build folder (default build-fuzz)  FUZZ_JSON  results file ("" = none)
 #        FUZZ_MAX_LEN  largest input in bytes (default 16384)
 #        FUZZ_ARGS     further libFuzzer options, e.g. "-seed=1"
+#        FUZZ_ASAN_OPTIONS  further ASan options, appended (e.g. malloc_context_size=30)
 #        CCACHE_DIR    when set, the build goes through ccache
 # A target's working corpus (build-fuzz/fuzz-run/TARGET/corpus) starts from the seeds in
 # tests/fuzz/corpus/TARGET and is kept between runs; the seeds themselves are never written.
@@ -52,8 +53,13 @@ run_one() {
   local t0
   t0=$(date +%s)
   # shellcheck disable=SC2086
+  # malloc_context_size=1: ASan's fast unwinder reads garbage frames through libraries built
+  # without frame pointers (yaml-cpp), so nearly every allocation stored a new stack in the
+  # never-freed StackDepot (360,000 in 18,000 runs of fuzz_scenario: its RSS grew to the 500 MB
+  # limit). One frame keeps the depot at a few ids; reproduce a finding without these options
+  # for full stacks. quarantine_size_mb=64 bounds the freed memory held back (default 256).
   TMPDIR="$d/tmp" \
-  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=0 \
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=0:malloc_context_size=1:quarantine_size_mb=64${FUZZ_ASAN_OPTIONS:+:$FUZZ_ASAN_OPTIONS} \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   LSAN_OPTIONS="suppressions=$root/.ci/lsan.supp" \
     "$build/bin/fuzz_$t" -max_total_time="$seconds" -rss_limit_mb=500 -timeout=5 \
@@ -108,7 +114,7 @@ if [ -n "$json" ]; then
     echo "  \"context\": {\"date\": \"$(date -u +%Y-%m-%dT%H:%M:%S+00:00)\", \"host_name\": \"$(hostname)\","
     echo "    \"num_cpus\": $(nproc), \"jobs\": $jobs, \"seconds_per_target\": $seconds,"
     echo "    \"compiler\": \"$(clang++ --version | head -1)\","
-    echo "    \"options\": \"-fsanitize=fuzzer,address,undefined -rss_limit_mb=500 -timeout=5 -max_len=$max_len ${FUZZ_ARGS:-}\"},"
+    echo "    \"options\": \"-fsanitize=fuzzer,address,undefined ASAN_OPTIONS=malloc_context_size=1:quarantine_size_mb=64 -rss_limit_mb=500 -timeout=5 -max_len=$max_len ${FUZZ_ARGS:-}\"},"
     echo "  \"targets\": ["
     for i in "${!rows[@]}"; do
       sep=,; [ "$i" -eq $((${#rows[@]} - 1)) ] && sep=

@@ -153,9 +153,10 @@ Status MapParams::validate() const {
                            ")");
   if (!std::isfinite(max_gap) || max_gap < 0.0 || max_gap > 50.0)
     return Status::Invalid("map.max_gap must be within [0, 50] m (got " + num(max_gap) + ")");
-  if (max_voxels && (*max_voxels < 1 || *max_voxels > (std::uint64_t{1} << 40)))
-    return Status::Invalid("map.max_voxels must be within [1, 2^40] (got " +
-                           std::to_string(*max_voxels) + ")");
+  if (max_voxels && (*max_voxels < 1 || *max_voxels > kMaxVoxelsCap))
+    return Status::Invalid("map.max_voxels must be within [1, " + std::to_string(kMaxVoxelsCap) +
+                           "] (got " + std::to_string(*max_voxels) +
+                           "; each voxel takes memory in every map stage)");
   return Status::Ok();
 }
 

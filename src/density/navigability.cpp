@@ -2,10 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <limits>
+#include <sstream>
+#include <string>
 
 namespace scantour::density {
 namespace {
+
+std::string fmt(double v) {
+  std::ostringstream o;
+  o << std::setprecision(6) << v;
+  return o.str();
+}
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
@@ -420,6 +429,17 @@ Result<NavigabilityGrid> NavigabilityGrid::build(const OccupancyMap& map,
     return Status::Invalid("navigability: the grid would have " +
                            std::to_string(static_cast<long long>(geo.width) * geo.height) +
                            " cells; crop the scan or use a coarser resolution");
+  // A sweep's sensor saw its scan around it: one far outside would size the ring-gap tables
+  // (1 m range bins) by its distance, not by the scan (1e7 m took 2.4 GB).
+  if (opt.sensor && !opt.require_blind_circle) {
+    const double dx = std::max({b.min.x() - opt.sensor->x(), opt.sensor->x() - b.max.x(), 0.0});
+    const double dy = std::max({b.min.y() - opt.sensor->y(), opt.sensor->y() - b.max.y(), 0.0});
+    if (!(std::hypot(dx, dy) <= kMaxSensorOffset))
+      return Status::Invalid(
+          "map.sensor_origin: the sweep's sensor lies " + fmt(std::hypot(dx, dy)) +
+          " m from the scan's extent (" + fmt(b.size().x()) + " x " + fmt(b.size().y()) +
+          " m); with map.ground sweep it must lie within " + fmt(kMaxSensorOffset) + " m of it");
+  }
   const VoxelIndex v0 = map.voxel_of(Vec3d(b.min.x() + r / 2, b.min.y() + r / 2, 0));
   // Without points the ground is quantised to voxel faces: heights are a voxel less exact.
   const double quantum = points.empty() ? r : 0.0;

@@ -18,6 +18,7 @@
 
 #include "scantour/core/input_file.hpp"
 #include "scantour/core/radix_sort.hpp"
+#include "scantour/core/scenario.hpp"
 
 namespace scantour::density {
 namespace {
@@ -287,8 +288,10 @@ Result<OccupancyMap> OccupancyMap::from_rays(std::span<const Vec3f> points, cons
 
 std::uint64_t bt_voxel_budget(std::uint64_t file_bytes) {
   const std::uint64_t cap = std::numeric_limits<std::uint64_t>::max() / kBtVoxelsPerByte;
-  return std::max(kBtMinVoxels, std::min(file_bytes, cap) * kBtVoxelsPerByte);
+  return std::min(kBtMaxVoxels,
+                  std::max(kBtMinVoxels, std::min(file_bytes, cap) * kBtVoxelsPerByte));
 }
+static_assert(kBtMaxVoxels == MapParams::kMaxVoxelsCap, "one voxel cap for the scenario and .bt");
 
 Result<OccupancyMap> OccupancyMap::read_bt(const std::string& path, const BtReadOptions& opt) {
   auto read = read_input_file(path, "octree file");
@@ -296,8 +299,9 @@ Result<OccupancyMap> OccupancyMap::read_bt(const std::string& path, const BtRead
   const std::string bytes = std::move(read).value();
   double res = 0.0;
   if (auto s = check_bt(bytes, path, res); !s.ok()) return s;
-  if (opt.max_voxels && *opt.max_voxels == 0)
-    return Status::Invalid("map.max_voxels must be at least 1");
+  if (opt.max_voxels && (*opt.max_voxels == 0 || *opt.max_voxels > kBtMaxVoxels))
+    return Status::Invalid("map.max_voxels must be within [1, " + std::to_string(kBtMaxVoxels) +
+                           "] (got " + std::to_string(*opt.max_voxels) + ")");
   const std::uint64_t limit = opt.max_voxels.value_or(bt_voxel_budget(bytes.size()));
   // The checked stream has at most 4 nodes per byte: OctoMap's tree is bounded by the file.
   auto impl = std::make_unique<Impl>(res);
@@ -312,12 +316,12 @@ Result<OccupancyMap> OccupancyMap::read_bt(const std::string& path, const BtRead
   const std::uint64_t count = impl->count_occupied(limit, shallowest);
   if (count > limit) {
     const std::uint64_t leaf = std::uint64_t{1} << (3 * (kTreeDepth - shallowest));
-    const std::string why = opt.max_voxels
-                                ? "map.max_voxels"
-                                : "the budget for a file of " + std::to_string(bytes.size()) +
-                                      " bytes, max(" + std::to_string(kBtMinVoxels) + ", " +
-                                      std::to_string(kBtVoxelsPerByte) +
-                                      " per byte); map.max_voxels sets another";
+    const std::string why =
+        opt.max_voxels ? "map.max_voxels"
+                       : "the budget for a file of " + std::to_string(bytes.size()) +
+                             " bytes, max(" + std::to_string(kBtMinVoxels) + ", " +
+                             std::to_string(kBtVoxelsPerByte) + " per byte) up to " +
+                             std::to_string(kBtMaxVoxels) + "; map.max_voxels sets another";
     return Status::Invalid(path + ": OctoMap .bt tree expands to more than " +
                            std::to_string(limit) + " occupied voxels (its shallowest occupied " +
                            "leaf, at depth " + std::to_string(shallowest) +

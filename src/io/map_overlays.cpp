@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -132,9 +133,24 @@ void draw_grid_lines(cairo_t* c, const MapDrawing& d, const MapLayout& L) {
   cairo_set_dash(c, nullptr, 0, 0);
 }
 
+/// Whether the line from pixel (x0, y0) to (x1, y1) is drawn for the first time (to a tenth of
+/// a pixel): colocated POIs and viewpoints draw one line, so a picture holds at most one sight
+/// line per place seen from and POI place (1,000 POIs at one point drew a million).
+class LineSet {
+ public:
+  bool first(double x0, double y0, double x1, double y1) {
+    auto q = [](double v) { return static_cast<long long>(std::llround(v * 10.0)); };
+    return seen_.insert({q(x0), q(y0), q(x1), q(y1)}).second;
+  }
+
+ private:
+  std::set<std::array<long long, 4>> seen_;
+};
+
 /// Sight lines from the viewpoints to the POIs they see, under the markers.
 void draw_view_lines(cairo_t* c, const MapDrawing& d, const MapLayout& L) {
   cairo_set_line_width(c, 1.2);
+  LineSet drawn;
   for (const auto& v : d.views) {
     if (v.direct) {
       cairo_set_source_rgba(c, 0.15, 0.35, 0.9, 0.55);
@@ -143,6 +159,9 @@ void draw_view_lines(cairo_t* c, const MapDrawing& d, const MapLayout& L) {
     }
     for (int p : v.sees) {
       if (p < 0 || static_cast<std::size_t>(p) >= d.pois.size()) continue;
+      if (!drawn.first(px(L, v.position), py(L, v.position), px(L, d.pois[p].position),
+                       py(L, d.pois[p].position)))
+        continue;
       cairo_move_to(c, px(L, v.position), py(L, v.position));
       cairo_line_to(c, px(L, d.pois[p].position), py(L, d.pois[p].position));
       cairo_stroke(c);
@@ -190,7 +209,9 @@ void draw_viewpoints(cairo_t* c, const MapDrawing& d, const MapLayout& L) {
 void draw_markers(cairo_t* c, const MapDrawing& d, const MapLayout& L, Taken& taken) {
   cairo_set_source_rgba(c, 0.0, 0.6, 0.65, 0.8);
   cairo_set_line_width(c, 1.2);
+  LineSet drawn;
   for (const auto& [from, to] : d.sight_lines) {
+    if (!drawn.first(px(L, from), py(L, from), px(L, to), py(L, to))) continue;
     cairo_move_to(c, px(L, from), py(L, from));
     cairo_line_to(c, px(L, to), py(L, to));
     cairo_stroke(c);

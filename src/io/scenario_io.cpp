@@ -221,8 +221,10 @@ void parse_map(const YAML::Node& v, const Reader& r, MapParams& map) {
     map.self_radius = r.number(v, "map", "self_radius", std::nullopt);
   if (v["max_voxels"].IsDefined()) {
     const double m = r.number(v, "map", "max_voxels", std::nullopt);
-    if (m != std::floor(m) || m < 1.0 || m > 1099511627776.0)
-      r.fail(v["max_voxels"], "map.max_voxels", "must be a whole number from 1 to 2^40");
+    if (m != std::floor(m) || m < 1.0 || m > static_cast<double>(MapParams::kMaxVoxelsCap))
+      r.fail(v["max_voxels"], "map.max_voxels",
+             "must be a whole number from 1 to " + std::to_string(MapParams::kMaxVoxelsCap) +
+                 " (each voxel takes memory in every map stage)");
     map.max_voxels = static_cast<std::uint64_t>(m);
   }
 }
@@ -441,8 +443,8 @@ std::string format_scenario(const Scenario& s, const std::string& comment) {
   if (!s.zones.empty()) {
     o << "zones:\n";
     for (const Zone& z : s.zones) {
-      o << "  - {name: " << (z.name.empty() ? "zone" : z.name) << ", utility: " << d(z.utility)
-        << ", polygon: [";
+      o << "  - {name: " << yaml_string(z.name.empty() ? "zone" : z.name)
+        << ", utility: " << d(z.utility) << ", polygon: [";
       for (std::size_t k = 0; k < z.polygon.size(); ++k)
         o << (k ? ", " : "") << "[" << d(z.polygon[k].x()) << ", " << d(z.polygon[k].y()) << "]";
       o << "]}\n";

@@ -62,8 +62,9 @@ Vec3d Wall::at(double u, double z, double out) const {
 
 Status DistrictParams::validate() const {
   auto bad = [](const std::string& m) { return Status::Invalid("district: " + m); };
-  if (blocks < 1 || blocks > 30)
-    return bad("blocks must be 1 to 30 (got " + std::to_string(blocks) + ")");
+  if (blocks < 1 || blocks > kMaxDistrictBlocks)
+    return bad("blocks must be 1 to " + std::to_string(kMaxDistrictBlocks) + " (got " +
+               std::to_string(blocks) + ")");
   if (pois < 1 || pois > 20000)
     return bad("pois must be 1 to 20000 (got " + std::to_string(pois) + ")");
   return validate_layout();

@@ -6,8 +6,10 @@
 // more than a few seconds.
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <functional>
@@ -51,13 +53,17 @@ struct Case {
   std::vector<std::string> err_has;
   /// Checks afterwards on the folder and the run (optional).
   std::function<void(const std::string&, const test::Run&)> after;
+  /// s, the longest the run may take in the release build (kSlowdown times that under the
+  /// sanitizers).
+  double seconds = 10.0;
 };
 
 void add(std::vector<Case>& c, std::string name, std::function<void(const std::string&)> setup,
          std::string args, int code, std::vector<std::string> err_has,
-         std::function<void(const std::string&, const test::Run&)> after = {}) {
+         std::function<void(const std::string&, const test::Run&)> after = {},
+         double seconds = 10.0) {
   c.push_back({std::move(name), std::move(setup), std::move(args), code, std::move(err_has),
-               std::move(after)});
+               std::move(after), seconds});
 }
 
 std::string expand(std::string s, const std::string& dir) {
@@ -224,6 +230,80 @@ void issue28_cases(std::vector<Case>& c) {
       {"vehicle.can_reverse: ", "quoted"});
   add(c, "scenario_hex_number", scenario(scenario_with("x: 1.0, y: 1.0", "x: 0x1, y: 1.0")), info_s,
       1, {"pois[0].x: ", "not a number"});
+}
+
+/// Issue 28, item 4: memory bounded by the data, not by the values. Each case runs under the
+/// table's 4 GiB limit (AddressLimit below) and its own time limit.
+void issue28_memory_cases(std::vector<Case>& c) {
+  const std::string plan_s = "plan " + kScan + " --scenario {d}/s.yaml -o {d}/out";
+  auto scenario = [](std::string yaml) {
+    return [yaml](const std::string& d) { write(d + "/s.yaml", yaml); };
+  };
+  // A sweep's sensor far from its scan sized the ring-gap tables by its distance: 1e7 m took
+  // 2.4 GB and 11 s, 3e7 m ran out of memory, 1e308 asked for a vector beyond max_size().
+  for (const char* x : {"1e7", "3e7", "1e308", "-1e308", "1100"})
+    add(c, std::string("plan_sweep_sensor_origin_") + x,
+        scenario(scenario_with("max_step: 0.1}", std::string("max_step: 0.1, ground: sweep, "
+                                                             "sensor_origin: [") +
+                                                     x + ", 0, 0]}")),
+        plan_s, 1, {"map.sensor_origin", "from the scan's extent", "within 1000 m"});
+  // Within the limit (and as map.ground auto, where a far sensor is no sweep): plans.
+  for (const char* g : {"sweep, sensor_origin: [900, 0, 0]", "auto, sensor_origin: [1e308, 0, 0]"})
+    add(c, std::string("plan_sensor_origin_") + g,
+        scenario(scenario_with("max_step: 0.1}", std::string("max_step: 0.1, ground: ") + g + "}")),
+        plan_s, 0, {});
+  // map.max_voxels: the documented maximum (2^40) with a 67-byte tree of 2^36 voxels ran out
+  // of memory in 0.1 s; the maximum is now 2^26 and the tree is refused before it is expanded.
+  const auto tree67 = [](const std::string& d) {
+    std::string bt = "# Octomap OcTree binary file\nid OcTree\nsize 5\nres 0.1\ndata\n";
+    for (int k = 1; k < 4; ++k) bt += std::string("\x03\x00", 2);
+    bt += std::string("\x02\x00", 2);  // an occupied leaf at depth 4: 8^12 voxels
+    ASSERT_EQ(bt.size(), 67u);
+    write(d + "/t.bt", bt);
+  };
+  const std::string bt_scenario =
+      "start: {x: 0, y: 0}\nvehicle: {length: 1.2, width: 0.8, height: 1.6, min_turning_radius: "
+      "1.5}\nmap: {resolution: 0.1, max_voxels: ";
+  const std::string pois = "}\npois:\n  - {id: P, x: 1, y: 1, z: 0.5}\n";
+  add(c, "map_max_voxels_2pow40_bt_67_bytes",
+      [=](const std::string& d) {
+        tree67(d);
+        write(d + "/s.yaml", bt_scenario + "1099511627776" + pois);
+      },
+      "map {d}/t.bt --scenario {d}/s.yaml -o {d}/out", 1, {"s.yaml", "map.max_voxels", "67108864"});
+  add(c, "map_max_voxels_2pow26_bt_67_bytes",
+      [=](const std::string& d) {
+        tree67(d);
+        write(d + "/s.yaml", bt_scenario + "67108864" + pois);
+      },
+      "map {d}/t.bt --scenario {d}/s.yaml -o {d}/out", 1,
+      {"t.bt", "expands to more than 67108864", "map.max_voxels"});
+  // Colocated POIs: a picture draws one sight line per place seen from and POI place (1,000
+  // POIs at one point of the 2 x 2 district wrote a 206 MB plan.svg of a million paths).
+  add(
+      c, "plan_300_colocated_pois_svg_bounded",
+      [](const std::string& d) {
+        std::string more;
+        for (int k = 0; k < 300; ++k)
+          more += "\n  - {id: C" + std::to_string(k) + ", x: 1.0, y: 1.0, z: 0.8}";
+        write(d + "/s.yaml",
+              scenario_with("x: 1.0, y: 1.0, z: 0.8}", "x: 1.0, y: 1.0, z: 0.8}" + more));
+      },
+      plan_s, 0, {},
+      [](const std::string& d, const test::Run&) {
+        const std::string svg = test::read_bytes(d + "/out/plan.svg");
+        std::size_t paths = 0;
+        for (auto at = svg.find("<path"); at != std::string::npos; at = svg.find("<path", at + 1))
+          ++paths;
+        // The room, the drive and the markers, plus at most one line per stop and POI place.
+        EXPECT_LT(paths, 2000u) << "plan.svg holds " << paths << " paths";
+        const auto j = nlohmann::json::parse(test::read_bytes(d + "/out/plan.json"));
+        EXPECT_TRUE(j["unobserved"].empty()) << "each POI keeps its id and is observed";
+      },
+      30.0);
+  // The district's documented maximum ran out of memory after 21 s; see docs/cli.md.
+  add(c, "dataset_district_blocks_over_the_maximum", [](const std::string&) {},
+      "dataset district --blocks 30 -o {d}/out", 2, {"--blocks", "not in range 1 to 20"});
 }
 
 std::vector<Case> cases() {
@@ -444,6 +524,7 @@ std::vector<Case> cases() {
         EXPECT_FALSE(fs::exists(d + "/out/summary.json"));
       });
   issue28_cases(c);
+  issue28_memory_cases(c);
   return c;
 }
 
@@ -453,6 +534,30 @@ void PrintTo(const Case& c, std::ostream* os) {
 
 // The time limit is for the release build; the sanitizers run about four times slower.
 using test::kSlowdown;
+
+/// Every run of the table gets at most 4 GiB of address space (issue 28: a value must not
+/// size the memory), set on the test process around the run and inherited by the CLI. Not
+/// under the sanitizers, whose shadow memory is address space of its own; there the peak RSS
+/// is checked instead (as it is in every build).
+constexpr rlim_t kMemoryLimit = rlim_t{4} << 30;
+class AddressLimit {
+ public:
+  AddressLimit() {
+    if (kSlowdown != 1.0 || ::getrlimit(RLIMIT_AS, &old_) != 0) return;
+    rlimit lim = old_;
+    lim.rlim_cur = std::min(old_.rlim_max, kMemoryLimit);
+    set_ = ::setrlimit(RLIMIT_AS, &lim) == 0;
+  }
+  ~AddressLimit() {
+    if (set_) ::setrlimit(RLIMIT_AS, &old_);
+  }
+  AddressLimit(const AddressLimit&) = delete;
+  AddressLimit& operator=(const AddressLimit&) = delete;
+
+ private:
+  rlimit old_{};
+  bool set_ = false;
+};
 
 class Commands : public ::testing::TestWithParam<Case> {};
 
@@ -464,12 +569,20 @@ TEST_P(Commands, ExitCodeMessageAndNoCrash) {
   c.setup(d);
   if (HasFatalFailure()) return;
   const auto t0 = std::chrono::steady_clock::now();
-  const test::Run r = test::run_cli(expand(c.args, d), tmp);
+  const test::Run r = [&] {
+    AddressLimit limit;
+    return test::run_cli(expand(c.args, d), tmp);
+  }();
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   SCOPED_TRACE("scantour " + expand(c.args, d) + "\nstderr:\n" + r.err);
   EXPECT_EQ(r.code, c.code);
-  EXPECT_LT(seconds, 10.0 * kSlowdown) << "the run took " << seconds << " s";
+  EXPECT_LT(seconds, c.seconds * kSlowdown) << "the run took " << seconds << " s";
+  // The largest child waited for (the setup's runs included): under the limit either way.
+  rusage use{};
+  ASSERT_EQ(::getrusage(RUSAGE_CHILDREN, &use), 0);
+  EXPECT_LT(static_cast<double>(use.ru_maxrss) * 1024.0, static_cast<double>(kMemoryLimit))
+      << "a run's peak RSS was " << use.ru_maxrss / 1024 << " MB";
   for (const char* bad : {"internal:", "Sanitizer", "runtime error", "Assertion", "terminate"})
     EXPECT_EQ(r.err.find(bad), std::string::npos) << "stderr holds '" << bad << "'";
   if (c.code == 1 || c.code == 2) {

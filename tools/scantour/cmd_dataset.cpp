@@ -209,8 +209,10 @@ Runner add_dataset(CLI::App& app, const GlobalOptions& g) {
   auto only = [&](CLI::Option* opt, std::vector<std::string> scenes) {
     o->scene_options.emplace_back(opt, std::move(scenes));
   };
-  only(app.add_option("--blocks", o->blocks, "district: N x N blocks (1 to 30; default 4)")
-           ->check(CLI::Range(1, 30)),
+  only(app.add_option("--blocks", o->blocks,
+                      "district: N x N blocks (1 to " +
+                          std::to_string(synthetic::kMaxDistrictBlocks) + "; default 4)")
+           ->check(CLI::Range(1, synthetic::kMaxDistrictBlocks)),
        {"district"});
   CLI::Option* pois = app.add_option("--pois", o->pois,
                                      "district, city: number of POIs (district 1 to 20000, "

@@ -94,9 +94,12 @@ struct MapParams {
   /// half the vehicle's diagonal plus 0.5 m. A parked car that close is dropped too.
   std::optional<double> self_radius;
   /// The most occupied voxels an OctoMap .bt scan may expand to (its pruned leaves count
-  /// 8^(16-depth) each); unset: max(4,194,304, 64 per byte of the file). Scenario key
-  /// map.max_voxels (docs/formats.md).
+  /// 8^(16-depth) each); unset: max(4,194,304, 64 per byte of the file). At most
+  /// kMaxVoxelsCap. Scenario key map.max_voxels (docs/formats.md).
   std::optional<std::uint64_t> max_voxels;
+  /// The largest map.max_voxels: 2^26 voxels, whose keys alone take 512 MiB and whose map
+  /// stages (ground columns, distance fields, occlusion) stay under 4 GB (docs/formats.md).
+  static constexpr std::uint64_t kMaxVoxelsCap = std::uint64_t{1} << 26;
 
   Status validate() const;
 };

@@ -47,6 +47,12 @@ namespace scantour::density {
 
 enum class Traversability : std::uint8_t { kUnknown = 0, kFree = 1, kObstacle = 2 };
 
+/// m: how far a sweep's sensor (NavigabilityOptions::sensor, map.sensor_origin) may lie from
+/// the scan's horizontal extent when the scan must be a sweep (require_blind_circle false);
+/// the ring-gap tables grow with its distance. Farther is an error; with require_blind_circle
+/// such a sensor has no blind circle and the scan is not taken for a sweep.
+inline constexpr double kMaxSensorOffset = 1000.0;
+
 struct NavigabilityOptions {
   double vehicle_height = 1.6;  ///< m of empty space needed above the ground
   double max_slope = 0.26;      ///< rad

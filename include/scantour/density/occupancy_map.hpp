@@ -38,11 +38,15 @@ struct BtReadOptions {
 };
 
 /// The default voxel budget of a .bt file of `file_bytes` bytes: max(kBtMinVoxels,
-/// kBtVoxelsPerByte x file_bytes). An unpruned tree holds at most 4 voxels per byte (2 bytes
-/// per node of the last inner level, 8 children); OctoMap's own maps of real scans hold about
-/// 1 (fr079: 185,673 voxels in 208,986 bytes).
+/// kBtVoxelsPerByte x file_bytes), at most kBtMaxVoxels. An unpruned tree holds at most 4 voxels
+/// per byte (2 bytes per node of the last inner level, 8 children); OctoMap's own maps of real
+/// scans hold about 1 (fr079: 185,673 voxels in 208,986 bytes).
 inline constexpr std::uint64_t kBtMinVoxels = std::uint64_t{1} << 22;  // 4,194,304: 32 MB
 inline constexpr std::uint64_t kBtVoxelsPerByte = 64;
+/// The most voxels any .bt tree may expand to, whatever the file's size or map.max_voxels
+/// says (MapParams::kMaxVoxelsCap): 2^26, whose keys take 512 MiB; the map stages after it
+/// stay under 4 GB. bt_voxel_budget is at most this.
+inline constexpr std::uint64_t kBtMaxVoxels = std::uint64_t{1} << 26;
 std::uint64_t bt_voxel_budget(std::uint64_t file_bytes);
 
 class OccupancyMap {

@@ -22,9 +22,16 @@
 
 namespace scantour::synthetic {
 
+/// The most blocks along a side. The points (12 bytes each) and the encoded .ply (as many
+/// again, 36 bytes with --pcd) are held in memory: 10 x 10 blocks are 14.2 million points and
+/// 382 MB at peak; 20 x 20 are 55.8 million points and 2.0 GB with --pcd (measured, 129 s on
+/// a loaded 2-core machine); 30 x 30 (the former maximum) about 125 million points and 3.4 to
+/// 4.5 GB, past a 4 GB machine (it ran out of memory after 21 s).
+inline constexpr int kMaxDistrictBlocks = 20;
+
 /// What to build. Every length in metres. validate() names the first bad field.
 struct DistrictParams {
-  int blocks = 4;           ///< N: the district has N x N blocks (1 to 30)
+  int blocks = 4;           ///< N: the district has N x N blocks (1 to kMaxDistrictBlocks)
   int pois = 100;           ///< K POIs (1 to 20000)
   std::uint64_t seed = 1;   ///< every random choice (layout, sampling) derives from it
   double resolution = 0.5;  ///< the scenario's map resolution; surfaces are sampled at half of it
