@@ -299,9 +299,10 @@ Result<OccupancyMap> OccupancyMap::read_bt(const std::string& path, const BtRead
   const std::string bytes = std::move(read).value();
   double res = 0.0;
   if (auto s = check_bt(bytes, path, res); !s.ok()) return s;
-  if (opt.max_voxels && (*opt.max_voxels == 0 || *opt.max_voxels > kBtMaxVoxels))
-    return Status::Invalid("map.max_voxels must be within [1, " + std::to_string(kBtMaxVoxels) +
-                           "] (got " + std::to_string(*opt.max_voxels) + ")");
+  // A user's map.max_voxels is checked against kBtMaxVoxels by the scenario; the planner's
+  // stored stages read back their own map (made under the limits) without one.
+  if (opt.max_voxels && *opt.max_voxels == 0)
+    return Status::Invalid("map.max_voxels must be at least 1");
   const std::uint64_t limit = opt.max_voxels.value_or(bt_voxel_budget(bytes.size()));
   // The checked stream has at most 4 nodes per byte: OctoMap's tree is bounded by the file.
   auto impl = std::make_unique<Impl>(res);

@@ -114,11 +114,6 @@ TEST(BadInput, BtVoxelsAreCountedBeforeTheyAreMadeAndCapped) {
   // Issue 28: never past the cap, whatever the file's size or the user's map.max_voxels.
   EXPECT_EQ(density::bt_voxel_budget(std::uint64_t{1} << 30), density::kBtMaxVoxels);
   test::write_bytes(tmp.file("d4.bt"), bt_single_leaf(4));
-  auto over = density::OccupancyMap::read_bt(tmp.file("d4.bt"), {density::kBtMaxVoxels + 1});
-  ASSERT_FALSE(over.ok());
-  EXPECT_NE(over.status().message().find("map.max_voxels must be within [1, 67108864]"),
-            std::string::npos)
-      << over.status().message();
   auto at_cap = density::OccupancyMap::read_bt(tmp.file("d4.bt"), {density::kBtMaxVoxels});
   ASSERT_FALSE(at_cap.ok());
   EXPECT_NE(at_cap.status().message().find("expands to more than 67108864"), std::string::npos)
