@@ -20,6 +20,10 @@ add_executable(bench_tour bench_tour.cpp)
 target_link_libraries(bench_tour PRIVATE scantour::scantour_tour scantour::scantour_io nlohmann_json::nlohmann_json)
 scantour_warnings(bench_tour)
 
+add_executable(bench_sparse bench_sparse.cpp)
+target_link_libraries(bench_sparse PRIVATE scantour::scantour_tour scantour::scantour_io nlohmann_json::nlohmann_json)
+scantour_warnings(bench_sparse)
+
 add_executable(bench_plan bench_plan.cpp)
 target_link_libraries(bench_plan PRIVATE scantour::scantour nlohmann_json::nlohmann_json)
 target_compile_definitions(bench_plan PRIVATE SCANTOUR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -83,10 +83,13 @@ scantour_library(scantour_tour SOURCES
   tour/exact.cpp
   tour/lk.cpp
   tour/local_search.cpp
+  tour/nearest.cpp
   tour/paper.cpp
   tour/problem.cpp
   tour/refine.cpp
   tour/search.cpp
+  tour/sparse_bound.cpp
+  tour/sparse_cost.cpp
   tour/tsp_bound.cpp
   tour/tsp_search.cpp)
 target_link_libraries(scantour_tour PUBLIC scantour_core PRIVATE Threads::Threads)

@@ -51,6 +51,7 @@ scantour_test(test_atsp SOURCES unit/test_atsp.cpp LIBS scantour::scantour_tour)
 scantour_test(test_tour_state SOURCES unit/test_tour_state.cpp
               LIBS scantour::scantour_tour scantour::scantour_motion)
 scantour_test(test_search SOURCES unit/test_search.cpp LIBS scantour::scantour)
+scantour_test(test_sparse SOURCES unit/test_sparse.cpp LIBS scantour::scantour)
 scantour_test(test_lk SOURCES unit/test_lk.cpp LIBS scantour::scantour_tour scantour::scantour_io)
 scantour_test(test_instances SOURCES unit/test_instances.cpp LIBS scantour::scantour_tour scantour::scantour_io)
 scantour_test(test_plan SOURCES unit/test_plan.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)

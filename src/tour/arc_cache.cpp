@@ -5,10 +5,12 @@
 #include <numbers>
 #include <span>
 
+#include "nearest.hpp"
+
 namespace scantour::tour {
 
 ArcCache::ArcCache(std::shared_ptr<const ArcPlanner> planner, std::vector<Vec2d> nodes,
-                   int heading_bins)
+                   int heading_bins, BoundRows rows)
     : planner_(std::move(planner)),
       nodes_(std::move(nodes)),
       bins_(std::max(1, heading_bins)),
@@ -17,20 +19,39 @@ ArcCache::ArcCache(std::shared_ptr<const ArcPlanner> planner, std::vector<Vec2d>
       row_in_flight_(nodes_.size(), 0) {
   for (std::size_t k = 0; k < nodes_.size(); ++k)
     rows_[k].store(nullptr, std::memory_order_relaxed);
+  const bool sparse =
+      rows == BoundRows::kSparse || (rows == BoundRows::kAuto && nodes_.size() > kSparseRowNodes);
+  if (sparse) {
+    width_ = std::min(kSparseRowWidth, std::max<std::size_t>(nodes_.size(), 2) - 1);
+    near_ = detail::nearest_points(nodes_, {}, width_);
+  }
+}
+
+long ArcCache::entry(std::size_t from, std::size_t to) const {
+  const int* row = &near_[from * width_];
+  for (std::size_t t = 0; t < width_ && row[t] >= 0; ++t)
+    if (static_cast<std::size_t>(row[t]) == to) return static_cast<long>(t);
+  return -1;
 }
 
 double ArcCache::lower_bound(NodeIndex from, NodeIndex to) const {
   if (from == to) return 0.0;
   const double* row = rows_[from.index()].load(std::memory_order_acquire);
   if (!row) row = fill_row(from.index());
-  return row[to.index()];
+  if (!width_) return row[to.index()];
+  if (const long t = entry(from.index(), to.index()); t >= 0)
+    return row[static_cast<std::size_t>(t)];
+  return planner_->lower_bound(nodes_[from.index()], nodes_[to.index()]);
 }
 
 std::optional<double> ArcCache::known_lower_bound(NodeIndex from, NodeIndex to) const {
   if (from == to) return 0.0;
   const double* row = rows_[from.index()].load(std::memory_order_acquire);
   if (!row) return std::nullopt;
-  return row[to.index()];
+  if (!width_) return row[to.index()];
+  if (const long t = entry(from.index(), to.index()); t >= 0)
+    return row[static_cast<std::size_t>(t)];
+  return std::nullopt;
 }
 
 const double* ArcCache::fill_row(std::size_t from) const {
@@ -42,16 +63,26 @@ const double* ArcCache::fill_row(std::size_t from) const {
   }
   row_in_flight_[from] = 1;
   lock.unlock();
-  auto row = std::make_unique<double[]>(nodes_.size());
+  const std::size_t len = width_ ? width_ : nodes_.size();
+  auto row = std::make_unique<double[]>(len);
   try {
-    planner_->lower_bounds(nodes_[from], nodes_, std::span<double>(row.get(), nodes_.size()));
+    if (width_) {
+      // The nearest only (past a short list's end: the node itself, bound 0).
+      std::vector<Vec2d> to(width_, nodes_[from]);
+      for (std::size_t t = 0; t < width_; ++t)
+        if (const int u = near_[from * width_ + t]; u >= 0)
+          to[t] = nodes_[static_cast<std::size_t>(u)];
+      planner_->lower_bounds(nodes_[from], to, std::span<double>(row.get(), len));
+    } else {
+      planner_->lower_bounds(nodes_[from], nodes_, std::span<double>(row.get(), len));
+    }
   } catch (...) {
     lock.lock();
     row_in_flight_[from] = 0;
     row_cv_.notify_all();
     throw;
   }
-  row[from] = 0.0;
+  if (!width_) row[from] = 0.0;
   lock.lock();
   const double* published = row.get();
   row_store_[from] = std::move(row);

@@ -92,11 +92,23 @@ void Engine::build_lists() {
   nb_out_.assign(static_cast<std::size_t>(n_) * L_, -1);
   nb_in_.assign(static_cast<std::size_t>(n_) * L_, -1);
   std::vector<std::pair<double, int>> cand;
+  const std::vector<int>* near = opt_.near;
+  const std::size_t W = opt_.near_width;
   for (int v : pool) {
     for (int dir = 0; dir < (sym_ ? 1 : 2); ++dir) {
       cand.clear();
-      for (int u : pool)
-        if (u != v) cand.emplace_back(dir == 0 ? d(v, u) : d(u, v), u);
+      if (near) {
+        // Sparse mode: from the given nearest only (O(n W log W) for all lists).
+        for (std::size_t t = 0; t < W; ++t) {
+          const int u = (*near)[static_cast<std::size_t>(v) * W + t];
+          if (u < 0) break;
+          if (u != v && (u == 0 || eligible_[static_cast<std::size_t>(u)]))
+            cand.emplace_back(dir == 0 ? d(v, u) : d(u, v), u);
+        }
+      } else {
+        for (int u : pool)
+          if (u != v) cand.emplace_back(dir == 0 ? d(v, u) : d(u, v), u);
+      }
       const std::size_t take = std::min(L_, cand.size());
       std::partial_sort(cand.begin(), cand.begin() + static_cast<std::ptrdiff_t>(take), cand.end());
       int* out = &(dir == 0 ? nb_out_ : nb_in_)[static_cast<std::size_t>(v) * L_];

@@ -21,7 +21,8 @@ namespace scantour::tour::detail {
 /// Costs at or above this are "no arc": kept finite so that deltas stay defined.
 inline constexpr double kBig = 1e12;
 
-/// The working cost: a dense row-major array (doubles or floats), or a callback.
+/// The working cost: a dense row-major array (doubles or floats), or a callback (the sparse
+/// mode's, tour/sparse_cost.hpp: n nodes without an n x n table).
 class WorkingCost {
  public:
   WorkingCost() = default;
@@ -37,16 +38,28 @@ class WorkingCost {
     w.n_ = n;
     return w;
   }
+  /// fn(context, a, b) for every pair (the context must outlive the copies).
+  using Callback = double (*)(const void* context, int a, int b);
+  static WorkingCost callback(Callback fn, const void* context, std::size_t n) {
+    WorkingCost w;
+    w.fn_ = fn;
+    w.ctx_ = context;
+    w.n_ = n;
+    return w;
+  }
   double operator()(int a, int b) const {
     const std::size_t k = static_cast<std::size_t>(a) * n_ + static_cast<std::size_t>(b);
-    const double c = d_ ? d_[k] : static_cast<double>(f_[k]);
+    const double c = d_ ? d_[k] : f_ ? static_cast<double>(f_[k]) : fn_(ctx_, a, b);
     return c < kBig ? c : kBig;
   }
+  bool is_dense() const { return d_ || f_; }
   std::size_t size() const { return n_; }
 
  private:
   const double* d_ = nullptr;
   const float* f_ = nullptr;
+  Callback fn_ = nullptr;
+  const void* ctx_ = nullptr;
   std::size_t n_ = 0;
 };
 
@@ -62,6 +75,11 @@ struct EngineOptions {
   double turn_weight = 0.0;
   double start_yaw = 0.0;
   std::vector<Vec2d> positions;
+  /// Sparse mode: the nodes each node's candidate lists are chosen from (row v of a
+  /// n x near_width row-major array, -1 padded; e.g. its nearest by position), instead of a scan
+  /// over every node (O(n^2)). Not owned; must outlive the engine's construction.
+  const std::vector<int>* near = nullptr;
+  std::size_t near_width = 0;
 };
 
 /// The search state and its moves. Node 0 (the start) is always at position 0 of `seq`; the tour

@@ -95,31 +95,35 @@ Tour Refiner::done(Tour best, bool in_budget) {
 }
 
 Tour Refiner::drop_redundant(Tour best, bool evaluate_each) {
+  evaluate_each = evaluate_each && best.nodes.size() <= kEvaluateEachStops;
+  auto without = [&](std::size_t i) {
+    std::vector<int> ns(seq_.begin() + 1, seq_.end());
+    ns.erase(ns.begin() + static_cast<std::ptrdiff_t>(i) - 1);
+    return ns;
+  };
   while (true) {
     set_tour(best);
     Tour pick;
     double pick_screen = INFINITY;
-    std::vector<int> pick_nodes;
+    std::size_t pick_at = 0;
     for (std::size_t i = 1; i < seq_.size(); ++i) {
       bool removable = true;
       for (PoiId q : row(seq_[i])) removable = removable && (!e_.needed(q) || cnt_[q.index()] >= 2);
       if (!removable) continue;
-      std::vector<int> ns(seq_.begin() + 1, seq_.end());
-      ns.erase(ns.begin() + static_cast<std::ptrdiff_t>(i) - 1);
       if (evaluate_each) {
-        Tour t = evaluate(p_, ns);
+        Tour t = evaluate(p_, without(i));
         if (t.feasible() && (!pick.feasible() || t.cost < pick.cost)) pick = std::move(t);
       } else {
-        // Out of budget: judged by the bound of the leg that replaces its two.
+        // Out of budget (or a long tour): judged by the bound of the leg that replaces its two.
         const int ii = static_cast<int>(i);
         const double screen = lb_(at(ii - 1), at(ii + 1)) - real(ii - 1) - real(ii);
         if (screen < pick_screen) {
           pick_screen = screen;
-          pick_nodes = std::move(ns);
+          pick_at = i;
         }
       }
     }
-    if (!evaluate_each && !pick_nodes.empty()) pick = evaluate(p_, pick_nodes);
+    if (!evaluate_each && pick_at > 0) pick = evaluate(p_, without(pick_at));
     if (!pick.feasible()) return best;
     best = std::move(pick);
   }

@@ -27,6 +27,9 @@ class Refiner {
  public:
   static constexpr std::size_t kMaxTries = 64;  ///< screened candidates planned per node
   static constexpr std::size_t kBatch = 4;      ///< candidates evaluated together
+  /// Longer tours drop redundant stops by screening only (evaluating every removal's whole tour
+  /// is O(k^2) arcs a step: minutes at 3 x 10^4 stops).
+  static constexpr std::size_t kEvaluateEachStops = 2000;
   /// `subset`: drop and swap moves too; `via`: via points allowed (else redundant stops go).
   Refiner(CoverageProblem& p, const Engine& e, const WorkingCost& lb, Moves moves, bool subset,
           bool via, int neighbours, int threads = 1)

@@ -13,6 +13,7 @@
 #include "refine.hpp"
 #include "scantour/core/timing.hpp"
 #include "scantour/tour/solvers.hpp"
+#include "sparse_cost.hpp"
 #include "tsp_search.hpp"
 
 namespace scantour::tour {
@@ -48,6 +49,8 @@ struct Setup {
   bool integral = true;            ///< every finite cost is a whole number (bounds round up)
   bool one_seer = true;            ///< TSP-like: every POI has one seer and every seer sees one POI
   std::vector<PoiId> unreachable;  ///< seen by candidates, none of which can be reached
+  /// Sparse mode (sparse_cost.hpp): the working cost's lists and bounds; `cost` reads them.
+  std::shared_ptr<const detail::SparseCost> sparse;
 };
 
 /// `via`: nodes that observe nothing may be visited too (as via points). Once `stop` has
@@ -112,6 +115,25 @@ Setup prepare(CoverageProblem& p, bool via = false,
   }
   for (std::size_t v = 1; v < n && s.one_seer; ++v)
     if (p.visibility.row(ViewpointId(v - 1)).size() > 1) s.one_seer = false;
+  return s;
+}
+
+/// prepare(), or its sparse form (no n x n table) where detail::use_sparse() says so.
+Setup prepare_for(CoverageProblem& p, const SearchOptions& opt, const StopCondition& stop) {
+  if (!detail::use_sparse(p, opt)) return prepare(p, opt.insert_moves, stop);
+  const std::size_t width = 3 * static_cast<std::size_t>(opt.neighbours) + 2;
+  detail::SparseSetup z = detail::prepare_sparse(p, opt.insert_moves, width, stop);
+  Setup s;
+  s.n = z.n;
+  s.eligible = std::move(z.eligible);
+  s.need = std::move(z.need);
+  s.exact = z.exact;
+  s.symmetric = z.symmetric;
+  s.integral = z.integral;
+  s.one_seer = z.one_seer;
+  s.unreachable = std::move(z.unreachable);
+  s.sparse = std::move(z.cost);
+  s.cost = s.sparse->working();
   return s;
 }
 
@@ -203,6 +225,11 @@ detail::EngineOptions engine_options(const CoverageProblem& p, const Setup& s,
   eo.seed = opt.seed;
   eo.neighbours = opt.neighbours;
   eo.max_removed = opt.max_removed;
+  if (s.sparse) {
+    eo.near = &s.sparse->near();
+    eo.near_width = s.sparse->width();
+    eo.insert_moves = opt.insert_moves && s.exact;  // via points without the closure table
+  }
   if (!s.exact && opt.turn_weight > 0.0) {
     eo.turn_weight = opt.turn_weight;
     eo.start_yaw = p.arcs->start_yaw();
@@ -225,6 +252,7 @@ LowerBound early_bound(CoverageProblem& p, const Setup& s, const SearchOptions& 
                        const StopCondition& stop) {
   LowerBound lb;
   if (!opt.bound || stop.cancelled()) return lb;
+  if (s.sparse) return detail::sparse_bound(p, s.eligible, s.need, stop);
   // Where every node is the one seer of its POIs and no via points are allowed, every stop
   // of every tour is needed, so the direct costs bound it; else chains of arcs do.
   const bool direct = s.exact && s.one_seer && !opt.insert_moves;
@@ -341,6 +369,7 @@ void set_status(Tour& t, const Setup& s, const LowerBound& lb, const StopConditi
   // Whole-number costs: the optimum is a whole number too, so the bound rounds up.
   t.bound = std::min(s.integral && lb.value > 0 ? std::ceil(lb.value - 1e-6) : lb.value, t.cost);
   t.bound_method = lb.method;
+  if (!lb.note.empty() && t.message.empty()) t.message = "no bound: " + lb.note;
   if (proves(s, lb, t.cost)) {
     t.status = TourStatus::kOptimal;
   } else if (stop.cancelled()) {
@@ -365,13 +394,13 @@ Tour search(CoverageProblem& p, const SearchOptions& opt, const StopCondition& s
     return fail;
   }
   if (detail::plain_tsp(p, opt)) return detail::tsp_search(p, opt, stop, start);
-  Setup s = prepare(p, opt.insert_moves, stop);
+  Setup s = prepare_for(p, opt, stop);
   const bool any_need = std::any_of(s.need.begin(), s.need.end(), [](char c) { return c != 0; });
   if (!any_need) return finish(nothing_to_observe(p, s), p, s, t0);
   // Via points on a matrix: the search runs on the cheapest chains (the closure) between nodes,
   // and each leg of its tour is then expanded into its chain; a descent with via moves on the
   // real costs finishes the tour.
-  const bool via = opt.insert_moves && s.exact;
+  const bool via = opt.insert_moves && s.exact && !s.sparse;
   std::vector<double> chains;
   detail::WorkingCost work = s.cost;
   if (via) {

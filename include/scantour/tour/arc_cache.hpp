@@ -27,8 +27,17 @@ namespace scantour::tour {
 /// is planned by one thread; others that ask for it meanwhile wait for that result.
 class ArcCache {
  public:
+  /// How the planner's lower bounds are kept. kFull: a row of all n nodes per node asked from
+  /// (n^2 doubles once every row is asked). kSparse: a row holds only the node's
+  /// kSparseRowWidth nearest nodes by position (found with a grid, O(n K)); a bound to any other
+  /// node is asked of the planner when needed and not kept, so memory stays O(n K). kAuto:
+  /// kSparse above kSparseRowNodes nodes (where n full rows of doubles would pass 128 MiB).
+  enum class BoundRows { kAuto, kFull, kSparse };
+  static constexpr std::size_t kSparseRowNodes = 4096;
+  static constexpr std::size_t kSparseRowWidth = 32;
+
   ArcCache(std::shared_ptr<const ArcPlanner> planner, std::vector<Vec2d> nodes,
-           int heading_bins = 72);
+           int heading_bins = 72, BoundRows rows = BoundRows::kAuto);
 
   /// The arc from node `from` (with heading `yaw`) to node `to`. The stop condition applies to
   /// a plan made now; a cached result is returned as it was. A spent budget is cached
@@ -43,8 +52,10 @@ class ArcCache {
 
   double bin_heading(double yaw) const;
   /// The planner's lower bound between two nodes (0 from a node to itself). The first query from
-  /// a node fills its whole row with one batched call (ArcPlanner::lower_bounds over all nodes);
-  /// rows are kept (8 bytes per node, rows only for nodes asked from). Thread-safe: a row is
+  /// a node fills its row with one batched call (ArcPlanner::lower_bounds over all nodes, or
+  /// over its nearest in sparse rows, where other pairs are asked of the planner one by one);
+  /// rows are kept (8 bytes per node of a row, rows only for nodes asked from). The same
+  /// numbers whichever way the rows are kept. Thread-safe: a row is
   /// computed by one thread, others asking meanwhile wait for it; reading a filled row takes no
   /// lock.
   double lower_bound(NodeIndex from, NodeIndex to) const;
@@ -52,6 +63,8 @@ class ArcCache {
   std::optional<double> known_lower_bound(NodeIndex from, NodeIndex to) const;
   /// Rows of lower bounds filled so far.
   std::size_t bound_rows() const;
+  /// True when rows hold only the nearest nodes (BoundRows::kSparse, or kAuto above the limit).
+  bool sparse_rows() const { return width_ > 0; }
   /// Distinct arcs (keys) asked for, whichever thread planned them.
   std::size_t planned() const;
   /// Requests for a key asked for before.
@@ -95,6 +108,10 @@ class ArcCache {
   std::size_t offered_used_ = 0;
   std::size_t hits_ = 0;
   const double* fill_row(std::size_t from) const;
+  /// The entry of `to` in sparse row `from`, or -1.
+  long entry(std::size_t from, std::size_t to) const;
+  std::size_t width_ = 0;  ///< sparse rows: nodes a row holds (0: full rows)
+  std::vector<int> near_;  ///< sparse rows: n x width_ nearest nodes, -1 padded
   /// Bound rows, published with release once filled; owned by row_store_.
   mutable std::unique_ptr<std::atomic<const double*>[]> rows_;
   mutable std::vector<std::unique_ptr<double[]>> row_store_;  ///< guarded by mutex_

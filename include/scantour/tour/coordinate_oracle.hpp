@@ -29,6 +29,9 @@ class CoordinateOracle final : public ArcOracle {
   double lower_bound(int from, int to) const override;
   bool heading_independent() const override { return true; }
   CostShape cost_shape() const override { return {true, true, true, true}; }
+  /// CEIL_2D only: its costs round up, so a chain costs at least the straight line (the other
+  /// metrics round to the nearest whole number or are not plane distances).
+  bool straight_line_bound() const override { return metric_ == PointMetric::kCeil2d; }
   /// Arcs asked for (nothing is planned: each is computed).
   std::size_t planned() const override { return asked_; }
   Vec2d position(int node) const override;

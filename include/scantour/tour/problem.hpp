@@ -69,6 +69,9 @@ class ArcOracle {
   /// A lower bound that costs next to nothing (no search), weaker than lower_bound(): for when
   /// the budget runs out before lower_bound() was asked for every pair. Default 0.
   virtual double cheap_lower_bound(int /*from*/, int /*to*/) const { return 0.0; }
+  /// True when the straight line between two nodes' positions is at most the cost of every
+  /// chain of arcs between them (the sparse search's bound, tour/search.hpp, relies on it).
+  virtual bool straight_line_bound() const { return false; }
   /// Heading of the vehicle at the start.
   virtual double start_yaw() const { return 0.0; }
   /// How many arcs have been planned (not looked up) so far.
@@ -144,6 +147,7 @@ class PlannerOracle final : public ArcOracle {
   double cheap_lower_bound(int from, int to) const override {
     return (position(to) - position(from)).norm();
   }
+  bool straight_line_bound() const override { return true; }
   double start_yaw() const override { return start_yaw_; }
   std::size_t planned() const override { return cache_->planned(); }
   Vec2d position(int node) const override {

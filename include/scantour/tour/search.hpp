@@ -3,9 +3,11 @@
 // are judged by cost deltas over K-nearest candidate lists, and a lower bound for every tour.
 //
 // Sizes: n candidate nodes, m POIs, k stops in the tour, K neighbours per node.
-//   memory  O(n K + m + nnz) for the search (nnz: the visibility matrix's entries), plus the
-//           oracle's own (a matrix instance holds its n x n costs; the planner's arc cache its
-//           arcs and bound rows);
+//   memory  O(n K + m + nnz) for the search (nnz: the visibility matrix's entries) in sparse
+//           mode (SearchOptions::cost_table; automatic above 4,096 nodes), plus the oracle's own
+//           (a matrix instance holds its n x n costs; the planner's arc cache its arcs and bound
+//           rows, sparse too above 4,096 nodes); the dense mode adds an n x n float table of the
+//           working cost and an m x m table for the bound;
 //   time    O(n K log n) for the candidate lists; one descent step O(K) per node looked at
 //           (2-opt and Or-opt deltas O(1) on symmetric costs, O(1) after an O(k) prefix sum on
 //           asymmetric ones; applying a move O(k)); one ruin-and-recreate round
@@ -75,6 +77,13 @@ struct SearchOptions {
   /// memory. Other problems are searched as without it. Off by default: `scantour solve` sets it,
   /// the planner does not (its coverage problems never qualify either).
   bool lin_kernighan = false;
+  /// The covering search's cost table. kAuto: dense (an n x n float table of the working cost,
+  /// candidate lists by a scan of every node) up to 4,096 nodes, sparse above (no n x n table
+  /// anywhere: the working cost on demand, candidate lists by a grid on the nodes' positions,
+  /// O(n K) memory), unless the oracle holds a dense cost array or no positions
+  /// (docs/algorithms.md, "Sparse mode"). kDense / kSparse force one.
+  enum class CostTable { kAuto, kDense, kSparse };
+  CostTable cost_table = CostTable::kAuto;
   /// Compute a lower bound of the optimum (Tour::bound) after the search.
   bool bound = true;
   /// The share of the stop condition's time the bound may take (it runs first, so that a bound
@@ -112,7 +121,8 @@ Tour descend(CoverageProblem& p, const Tour& start, Moves moves, const StopCondi
 
 struct LowerBound {
   double value = 0.0;  ///< never above the optimum over the coverable POIs
-  std::string method;  ///< "1-tree", "assignment", "exact" or "none"
+  std::string method;  ///< "1-tree", "assignment", "exact", "separation" (sparse) or "none"
+  std::string note;    ///< why there is none (method "none"), when known
   int iterations = 0;
   double seconds = 0.0;
 };
