@@ -182,7 +182,9 @@ std::string ProofStage::skip_reason(ArcTable& arcs, double budget_seconds) const
   std::vector<char> done(n * n, 0);
   std::size_t planned_pairs = 0, planned = 0;
   double expansions = 0.0;
-  for (const auto& [key, arc] : arcs.cache().planned_arcs()) {
+  // Only the arcs asked for so far: arcs offered from a store, and not asked for yet, would
+  // make a run from stored stages decide otherwise than the run that stored them.
+  for (const auto& [key, arc] : arcs.cache().planned_arcs(/*with_offered=*/false)) {
     expansions += static_cast<double>(arc->expansions);
     ++planned;
     if (key >> 63) continue;  // from a start pose, not a node

@@ -177,12 +177,14 @@ std::size_t ArcCache::planned() const {
   return asked_.size();
 }
 
-std::vector<ArcCache::KeyedArc> ArcCache::planned_arcs() const {
+std::vector<ArcCache::KeyedArc> ArcCache::planned_arcs(bool with_offered) const {
   std::vector<KeyedArc> out;
   std::lock_guard<std::mutex> lock(mutex_);
-  for (const auto* m : {&cache_, &offered_})
+  for (const auto* m : {&cache_, &offered_}) {
+    if (m == &offered_ && !with_offered) continue;
     for (const auto& [key, arc] : *m)
       if (arc && arc->status != ArcStatus::kBudgetSpent) out.emplace_back(key, arc);
+  }
   std::sort(out.begin(), out.end(),
             [](const KeyedArc& a, const KeyedArc& b) { return a.first < b.first; });
   return out;

@@ -336,7 +336,11 @@ TEST(DistrictCli, PlanCarriesItsBoundAndHonoursItsTimeLimit) {
   ASSERT_TRUE(cut.code == 0 || cut.code == 3) << cut.err;
   if (!std::filesystem::exists(tmp.file("q/plan.json"))) {
     EXPECT_EQ(cut.code, 3);
-    EXPECT_NE(cut.err.find("time limit ran out"), std::string::npos) << cut.err;
+    // Ran out in the map stage, or refused before it: the limit leaves less than it needs.
+    EXPECT_TRUE(cut.err.find("time limit ran out") != std::string::npos ||
+                cut.err.find("the map stage (load, octree, navigability) needs about") !=
+                    std::string::npos)
+        << cut.err;
     return;
   }
   const auto c = nlohmann::json::parse(test::read_bytes(tmp.file("q/plan.json")));

@@ -75,8 +75,10 @@ class ArcCache {
   using KeyedArc = std::pair<std::uint64_t, std::shared_ptr<const ArcResult>>;
   /// The arcs planned so far, in key order, without those a spent budget ended (they depend on
   /// the machine): what an arc table artefact stores. Arcs offered and not asked for yet are
-  /// kept too, so that a table read back and written again loses nothing.
-  std::vector<KeyedArc> planned_arcs() const;
+  /// kept too, so that a table read back and written again loses nothing, unless
+  /// `with_offered` is false: then only the arcs asked for so far, as a run without the offer
+  /// would hold them (what a decision on the run's own progress must count).
+  std::vector<KeyedArc> planned_arcs(bool with_offered = true) const;
   /// Offers arcs planned before by the same planner on the same nodes and heading bins (an
   /// arc table artefact whose manifest matched): a query for one of their keys takes it
   /// instead of planning. planned() and hits() count an offered arc as planned when it is
