@@ -62,6 +62,11 @@ PlannerOptions options_for(const Case& c, const std::string& store) {
   PlannerOptions o;
   o.observe = c.observe;
   o.artefacts = store;
+  // The proof's default budget is a tenth of the tour stage's, on the clock: under the
+  // sanitizers it can cut the proof of nine rooms in drive mode at another step in a run from
+  // stored stages (which reads its arcs back, and so gets further) than in the run that stored
+  // them. Without a clock the proof ends by its counts alone, the same in every run.
+  o.prove_seconds = 1e6;
   return o;
 }
 
