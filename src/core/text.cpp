@@ -1,5 +1,7 @@
 #include "scantour/core/text.hpp"
 
+#include <cstdio>
+
 namespace scantour {
 namespace {
 
@@ -60,6 +62,12 @@ std::string safe_text(std::string_view s) {
     ++i;
   }
   return out;
+}
+
+std::string fixed_text(double v, int decimals) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", decimals, v);
+  return b;
 }
 
 }  // namespace scantour

@@ -14,12 +14,6 @@
 namespace scantour::planner {
 namespace {
 
-std::string f2(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.2f", v);
-  return b;
-}
-
 /// The standable cells nearest `start` (local frame), and the nearest one in the largest
 /// passable component when that is another; empty when no cell is standable.
 std::vector<Vec2d> nearest_standable(const density::NavigabilityGrid& g, const Vec2d& start) {
@@ -69,8 +63,8 @@ std::string suggestion_text(const MapJob& job, const Vec2d& start) {
   std::string s = "; the nearest navigable cells (scan frame): ";
   for (std::size_t k = 0; k < job.start_suggestions.size(); ++k) {
     const Vec2d& p = job.start_suggestions[k];
-    s += (k ? "; " : "") + std::string("(") + f2(p.x() + job.origin.x()) + ", " +
-         f2(p.y() + job.origin.y()) + "), " + f2((p - start).norm()) + " m away";
+    s += (k ? "; " : "") + std::string("(") + fixed_text(p.x() + job.origin.x()) + ", " +
+         fixed_text(p.y() + job.origin.y()) + "), " + fixed_text((p - start).norm()) + " m away";
     if (k + 1 == job.start_suggestions.size() && k > 0) s += ", in the largest drivable area";
   }
   return s + " (map.png rings them)";
@@ -166,8 +160,9 @@ MapJobRun finish_job(MapJob job, const MapJobOptions& opt) {
     }
   if (job.has_scenario && opt.reachable_from_start) job.start_suggestions = start_suggestions(job);
   if (job.grid->count(density::Traversability::kFree) == 0) {
-    run.status = Status::Invalid(scan + ": no drivable ground found (no horizontal surface with " +
-                                 f2(job.scenario.vehicle.height) + " m of free space above it)");
+    run.status =
+        Status::Invalid(scan + ": no drivable ground found (no horizontal surface with " +
+                        fixed_text(job.scenario.vehicle.height) + " m of free space above it)");
     run.job.emplace(std::move(job));
     return run;
   }

@@ -4,17 +4,12 @@
 #include <cmath>
 #include <cstdio>
 
+#include "scantour/core/text.hpp"
 #include "scantour/motion/vehicle.hpp"
 #include "scantour/planner/map_job.hpp"
 
 namespace scantour::planner {
 namespace {
-
-std::string f2(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.2f", v);
-  return b;
-}
 
 /// The position nearest `start` (local frame) where the footprint fits at the start's heading:
 /// on a lattice of a quarter cell (the checker's sub-cells) around the start, out to `reach` m;
@@ -66,22 +61,25 @@ Status check_start_pose(MapJob& job, int heading_bins) {
   std::vector<Pose2> poses;
   if (auto p = nearest_free_position(fc, start, 0.25 * res, reach)) poses.push_back(*p);
   if (auto p = nearest_free_heading(fc, start, std::max(4, heading_bins))) poses.push_back(*p);
-  std::string msg = "the start (" + f2(job.scenario.start.x) + ", " + f2(job.scenario.start.y) +
-                    ", yaw " + f2(start.yaw) + ") is in collision: the vehicle's footprint (" +
-                    f2(v.length) + " x " + f2(v.width) +
+  std::string msg = "the start (" + fixed_text(job.scenario.start.x) + ", " +
+                    fixed_text(job.scenario.start.y) + ", yaw " + fixed_text(start.yaw) +
+                    ") is in collision: the vehicle's footprint (" + fixed_text(v.length) + " x " +
+                    fixed_text(v.width) +
                     " m) there covers cells that are not free ground (the drive planner's "
                     "footprint check; no drive can leave it)";
   if (poses.empty()) {
-    msg += "; no free pose lies within " + f2(reach) + " m at this heading, nor a heading here";
+    msg += "; no free pose lies within " + fixed_text(reach) +
+           " m at this heading, nor a heading here";
   } else {
     msg += "; the nearest free poses (scan frame): ";
     for (std::size_t k = 0; k < poses.size(); ++k) {
       const Pose2& p = poses[k];
       const double d = std::hypot(p.x - start.x, p.y - start.y);
-      msg += (k ? "; " : "") + std::string("(") + f2(p.x + job.origin.x()) + ", " +
-             f2(p.y + job.origin.y()) + ", yaw " + f2(p.yaw) + "), " +
-             (d > 1e-9 ? f2(d) + " m away"
-                       : "turned " + f2(std::remainder(p.yaw - start.yaw, 2 * M_PI)) + " rad");
+      msg +=
+          (k ? "; " : "") + std::string("(") + fixed_text(p.x + job.origin.x()) + ", " +
+          fixed_text(p.y + job.origin.y()) + ", yaw " + fixed_text(p.yaw) + "), " +
+          (d > 1e-9 ? fixed_text(d) + " m away"
+                    : "turned " + fixed_text(std::remainder(p.yaw - start.yaw, 2 * M_PI)) + " rad");
     }
     msg += " (map.png rings them)";
   }

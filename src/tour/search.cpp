@@ -106,15 +106,7 @@ Setup prepare(CoverageProblem& p, bool via = false,
     }
     s.eligible[v] = 1;
   }
-  s.need.assign(p.visibility.num_pois(), 0);
-  for (std::size_t q = 0; q < p.visibility.num_pois(); ++q) {
-    const auto col = p.visibility.column(PoiId(q));
-    for (ViewpointId v : col) s.need[q] = s.need[q] || s.eligible[v.index() + 1];
-    if (!col.empty() && !s.need[q]) s.unreachable.push_back(PoiId(q));
-    if (col.size() > 1) s.one_seer = false;
-  }
-  for (std::size_t v = 1; v < n && s.one_seer; ++v)
-    if (p.visibility.row(ViewpointId(v - 1)).size() > 1) s.one_seer = false;
+  detail::mark_needs(p.visibility, s.eligible, s.need, s.unreachable, s.one_seer);
   return s;
 }
 

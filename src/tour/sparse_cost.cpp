@@ -135,16 +135,21 @@ SparseSetup prepare_sparse(CoverageProblem& p, bool via, std::size_t width,
   s.symmetric = shape.known ? shape.symmetric : cost->sampled_symmetric();
   s.integral = s.exact && (shape.known ? shape.integral : cost->sampled_integral());
   s.cost = std::move(cost);
-  s.need.assign(p.visibility.num_pois(), 0);
-  for (std::size_t q = 0; q < p.visibility.num_pois(); ++q) {
-    const auto col = p.visibility.column(PoiId(q));
-    for (ViewpointId v : col) s.need[q] = s.need[q] || s.eligible[v.index() + 1];
-    if (!col.empty() && !s.need[q]) s.unreachable.push_back(PoiId(q));
-    if (col.size() > 1) s.one_seer = false;
-  }
-  for (std::size_t v = 1; v < n && s.one_seer; ++v)
-    if (p.visibility.row(ViewpointId(v - 1)).size() > 1) s.one_seer = false;
+  mark_needs(p.visibility, s.eligible, s.need, s.unreachable, s.one_seer);
   return s;
+}
+
+void mark_needs(const VisibilityMatrix& vis, const std::vector<char>& eligible,
+                std::vector<char>& need, std::vector<PoiId>& unreachable, bool& one_seer) {
+  need.assign(vis.num_pois(), 0);
+  for (std::size_t q = 0; q < vis.num_pois(); ++q) {
+    const auto col = vis.column(PoiId(q));
+    for (ViewpointId v : col) need[q] = need[q] || eligible[v.index() + 1];
+    if (!col.empty() && !need[q]) unreachable.push_back(PoiId(q));
+    if (col.size() > 1) one_seer = false;
+  }
+  for (std::size_t v = 1; v < eligible.size() && one_seer; ++v)
+    if (vis.row(ViewpointId(v - 1)).size() > 1) one_seer = false;
 }
 
 }  // namespace scantour::tour::detail

@@ -65,6 +65,12 @@ struct SparseSetup {
 SparseSetup prepare_sparse(CoverageProblem& p, bool via, std::size_t width,
                            const StopCondition& stop);
 
+/// Both set-ups' last step: the POIs to observe (`need[q]`: an eligible node sees q), those seen
+/// only by nodes that are not eligible (`unreachable`), and whether every POI has one seer and
+/// every seer sees one POI (`one_seer`: a plain TSP). Node v is viewpoint v - 1. O(rows).
+void mark_needs(const VisibilityMatrix& vis, const std::vector<char>& eligible,
+                std::vector<char>& need, std::vector<PoiId>& unreachable, bool& one_seer);
+
 /// The sparse mode's lower bound (docs/algorithms.md proves it): with the start (and its
 /// alternatives) and the needed POIs' eligible seers merged into components wherever they share
 /// a node, every component must be entered and left by the walk, so it costs at least the sum

@@ -8,23 +8,16 @@
 #include <tuple>
 
 #include "scantour/core/parallel.hpp"
+#include "scantour/core/text.hpp"
 #include "scantour/core/timing.hpp"
 
 namespace scantour::visibility {
 namespace {
 
-std::string f2(double v) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(2);
-  s << v;
-  return s.str();
-}
-
 /// The sensor's quality limits that are set, for the message of an out_of_range POI.
 std::string limits_text(const SensorReach& r) {
   std::string t;
-  if (r.max_incidence) t += ", incidence at most " + f2(*r.max_incidence) + " rad";
+  if (r.max_incidence) t += ", incidence at most " + fixed_text(*r.max_incidence) + " rad";
   if (r.max_point_spacing) {
     std::ostringstream s;
     s << *r.max_point_spacing;
@@ -34,7 +27,7 @@ std::string limits_text(const SensorReach& r) {
 }
 
 std::string xyz(const Vec3d& p) {
-  return "(" + f2(p.x()) + ", " + f2(p.y()) + ", " + f2(p.z()) + ")";
+  return "(" + fixed_text(p.x()) + ", " + fixed_text(p.y()) + ", " + fixed_text(p.z()) + ")";
 }
 
 /// The cells [first, last] along one axis of a grid of `n` cells from `x0` at `res` that a
@@ -147,17 +140,18 @@ struct ViewContext {
 Result<int> start_component(const density::NavigabilityGrid& grid, const Vec2d& start) {
   const auto start_cell = grid.geometry().cell_of(start.x(), start.y());
   if (!start_cell)
-    return Status::Invalid("the start (" + f2(start.x()) + ", " + f2(start.y()) +
+    return Status::Invalid("the start (" + fixed_text(start.x()) + ", " + fixed_text(start.y()) +
                            ") lies outside the map");
   if (!grid.passable(start_cell->first, start_cell->second)) {
     const auto st = grid.state(start_cell->first, start_cell->second);
     return Status::Invalid(
-        "the start (" + f2(start.x()) + ", " + f2(start.y()) + ") is not on navigable ground (" +
+        "the start (" + fixed_text(start.x()) + ", " + fixed_text(start.y()) +
+        ") is not on navigable ground (" +
         (st == density::Traversability::kUnknown ? std::string("no ground was scanned there")
          : st == density::Traversability::kObstacle
              ? std::string("an obstacle, a step or a keep-out zone")
-             : "clearance " + f2(grid.clearance(start_cell->first, start_cell->second)) +
-                   " m, the vehicle needs " + f2(grid.options().pass_radius) + " m") +
+             : "clearance " + fixed_text(grid.clearance(start_cell->first, start_cell->second)) +
+                   " m, the vehicle needs " + fixed_text(grid.options().pass_radius) + " m") +
         ")");
   }
   return grid.component(start_cell->first, start_cell->second);
@@ -425,7 +419,7 @@ std::optional<std::pair<Vec3d, Vec3d>> nudge(const ViewContext& sc, const Vec3d&
 void add_nudge(const ViewContext& sc, UnobservedPoi& u, const Vec3d& q) {
   if (const auto n = nudge(sc, q)) {
     u.nudge_to = n->first;
-    u.message += "; moved " + f2((n->first - q).norm()) + " m, to " + sc.xyzo(n->first) +
+    u.message += "; moved " + fixed_text((n->first - q).norm()) + " m, to " + sc.xyzo(n->first) +
                  ", it would be seen from " + sc.xyzo(n->second);
   }
 }
@@ -458,7 +452,7 @@ std::string nearest_reachable_text(const ViewContext& sc, const Vec3d& q) {
   if (at < 0) return "; the vehicle can reach no standable position on this map";
   const Vec3d p = sensor_of(sc, at);
   return "; the nearest position the vehicle can reach is " + sc.xyzo(p) + ", " +
-         f2((p - q).norm()) + " m from it";
+         fixed_text((p - q).norm()) + " m from it";
 }
 
 /// kOccluded: every sight line from a reachable position in range is blocked; the message names
@@ -475,7 +469,7 @@ void explain_occluded(const ViewContext& sc, const PerPoi& pp, std::int64_t near
     u.blocked_at = sc.map.center_of(*hit);
     u.message += "; from the nearest, " + sc.xyzo(*u.nearest_position) +
                  ", by the occupied voxel at " + sc.xyzo(*u.blocked_at) + ", " +
-                 f2((q - *u.blocked_at).norm()) + " m in front of it";
+                 fixed_text((q - *u.blocked_at).norm()) + " m in front of it";
   }
   add_nudge(sc, u, q);
 }
@@ -502,7 +496,7 @@ UnobservedPoi explain(const ViewContext& sc, const PerPoi& pp, const Vec3d& q, P
     u.message =
         "it is visible only from ground the vehicle cannot reach from the start; the "
         "nearest such position is " +
-        sc.xyzo(*u.nearest_position) + ", " + f2(pp.d_unreachable_seen) + " m from it" +
+        sc.xyzo(*u.nearest_position) + ", " + fixed_text(pp.d_unreachable_seen) + " m from it" +
         nearest_reachable_text(sc, q);
     return u;
   }
@@ -516,13 +510,13 @@ UnobservedPoi explain(const ViewContext& sc, const PerPoi& pp, const Vec3d& q, P
     u.reason = Unobservable::kNoStandingRoom;
     u.nearest_position = sensor_of(sc, pp.nearest_reachable_ground);
     u.message = "the vehicle can reach ground within the sensor's range (the nearest at " +
-                sc.xyzo(*u.nearest_position) + ", " + f2(pp.d_reachable_ground) +
+                sc.xyzo(*u.nearest_position) + ", " + fixed_text(pp.d_reachable_ground) +
                 " m from it) but cannot stand on any of it: the vehicle's footprint fits "
                 "there in no heading";
     return u;
   }
   const std::string range =
-      f2(sc.opt.max_range) + " m" +
+      fixed_text(sc.opt.max_range) + " m" +
       (sc.opt.min_elevation || sc.opt.max_elevation ? " and field of view" : "") +
       limits_text(sc.opt);
   if (pp.nearest_reachable < 0 && pp.nearest_standable >= 0) {
@@ -530,7 +524,7 @@ UnobservedPoi explain(const ViewContext& sc, const PerPoi& pp, const Vec3d& q, P
     u.reason = Unobservable::kNotReachable;
     u.nearest_position = sensor_of(sc, pp.nearest_standable);
     u.message = "standable positions lie within the sensor's range (" + range + "; the nearest " +
-                sc.xyzo(*u.nearest_position) + ", " + f2(pp.d_standable) +
+                sc.xyzo(*u.nearest_position) + ", " + fixed_text(pp.d_standable) +
                 " m from it), but the vehicle cannot reach them from the start (and they do "
                 "not see it)" +
                 nearest_reachable_text(sc, q);

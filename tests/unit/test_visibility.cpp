@@ -122,6 +122,27 @@ std::vector<visibility::Segment> random_segments(const density::OccupancyMap& ma
   return segs;
 }
 
+/// Each Embree geometry's answers for `segs`, with the geometry's name (none for a geometry that
+/// cannot be built: a failure).
+std::vector<std::pair<std::string, std::vector<std::uint8_t>>> embree_answers(
+    const density::OccupancyMap& map, const std::vector<visibility::Segment>& segs) {
+  std::vector<std::pair<std::string, std::vector<std::uint8_t>>> out;
+  for (auto geometry :
+       {visibility::EmbreeGeometry::kExposedQuads, visibility::EmbreeGeometry::kUserBoxes}) {
+    visibility::EmbreeOptions eo;
+    eo.geometry = geometry;
+    auto embree = visibility::make_embree_occlusion(map, eo);
+    if (!embree.ok()) {
+      ADD_FAILURE() << embree.status().message();
+      continue;
+    }
+    std::vector<std::uint8_t> got(segs.size());
+    (*embree)->occluded(segs, got);
+    out.emplace_back((*embree)->name(), std::move(got));
+  }
+  return out;
+}
+
 TEST(Occlusion, EmbreeAgreesWithTheVoxelMarchOnARealScan) {
   if (!have_real()) GTEST_SKIP() << "no ../shared/data/real";
   auto map = density::OccupancyMap::read_bt(real("fr079-corridor/geb079.bt"));
@@ -130,24 +151,19 @@ TEST(Occlusion, EmbreeAgreesWithTheVoxelMarchOnARealScan) {
   auto march = visibility::make_voxel_march(*map);
   std::vector<std::uint8_t> ref(segs.size());
   march->occluded(segs, ref);
-  for (auto geometry :
-       {visibility::EmbreeGeometry::kExposedQuads, visibility::EmbreeGeometry::kUserBoxes}) {
-    visibility::EmbreeOptions eo;
-    eo.geometry = geometry;
-    auto embree = visibility::make_embree_occlusion(*map, eo);
-    ASSERT_TRUE(embree.ok()) << embree.status().message();
-    std::vector<std::uint8_t> got(segs.size());
-    (*embree)->occluded(segs, got);
+  const auto plain = embree_answers(*map, segs);
+  EXPECT_EQ(plain.size(), 2u);
+  for (const auto& [name, got] : plain) {
     std::size_t agree = 0, blocked = 0;
     for (std::size_t i = 0; i < segs.size(); ++i) {
       agree += got[i] == ref[i];
       blocked += ref[i];
     }
     const double rate = static_cast<double>(agree) / static_cast<double>(segs.size());
-    RecordProperty((*embree)->name() + "_agreement", std::to_string(rate));
-    std::cout << (*embree)->name() << " agrees with the voxel march on " << agree << " of "
-              << segs.size() << " segments (" << rate * 100 << "%); " << blocked << " blocked\n";
-    EXPECT_GE(rate, 0.999) << (*embree)->name();
+    RecordProperty(name + "_agreement", std::to_string(rate));
+    std::cout << name << " agrees with the voxel march on " << agree << " of " << segs.size()
+              << " segments (" << rate * 100 << "%); " << blocked << " blocked\n";
+    EXPECT_GE(rate, 0.999) << name;
     EXPECT_GT(blocked, segs.size() / 10) << "the rays must meet walls to test anything";
     EXPECT_LT(blocked, segs.size() * 9 / 10) << "and miss them too";
   }
@@ -161,20 +177,14 @@ TEST(Occlusion, EmbreeAgreesWithTheVoxelMarchOnARealScan) {
   std::size_t cleared = 0;
   for (std::size_t i = 0; i < tol.size(); ++i) cleared += ref[i] && !tref[i];
   EXPECT_GT(cleared, tol.size() / 100) << "the tolerance must decide some segments";
-  for (auto geometry :
-       {visibility::EmbreeGeometry::kExposedQuads, visibility::EmbreeGeometry::kUserBoxes}) {
-    visibility::EmbreeOptions eo;
-    eo.geometry = geometry;
-    auto embree = visibility::make_embree_occlusion(*map, eo);
-    ASSERT_TRUE(embree.ok()) << embree.status().message();
-    std::vector<std::uint8_t> got(tol.size());
-    (*embree)->occluded(tol, got);
+  const auto tolerant = embree_answers(*map, tol);
+  EXPECT_EQ(tolerant.size(), 2u);
+  for (const auto& [name, got] : tolerant) {
     std::size_t agree = 0;
     for (std::size_t i = 0; i < tol.size(); ++i) agree += got[i] == tref[i];
-    std::cout << (*embree)->name() << " with tolerances agrees on " << agree << " of " << tol.size()
+    std::cout << name << " with tolerances agrees on " << agree << " of " << tol.size()
               << " segments (" << cleared << " cleared by the tolerance)\n";
-    EXPECT_GE(static_cast<double>(agree) / static_cast<double>(tol.size()), 0.999)
-        << (*embree)->name();
+    EXPECT_GE(static_cast<double>(agree) / static_cast<double>(tol.size()), 0.999) << name;
   }
 }
 

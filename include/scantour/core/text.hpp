@@ -20,6 +20,11 @@ bool is_safe_text(std::string_view s);
 /// becomes "caf\xE9". The result is valid UTF-8; is_safe_text holds for it. O(size).
 std::string safe_text(std::string_view s);
 
+/// `v` in fixed notation with `decimals` digits after the point ("%.*f"; "nan", "inf" as
+/// printf writes them): the numbers of messages, which name metres and seconds to the
+/// centimetre or the hundredth.
+std::string fixed_text(double v, int decimals = 2);
+
 /// A JSON value (nlohmann::json or a type with its interface) with every string in it, object
 /// keys included, passed through safe_text; numbers, booleans and nulls as they were. A value
 /// whose strings are all safe already is returned unchanged.
