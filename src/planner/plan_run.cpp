@@ -358,7 +358,12 @@ Result<Plan> Planner::run_stages(Run& r, Plan plan) {
              ? r.stage_stop(*options_.prove_seconds)
              : StopCondition::any_of({tour_stop, StopCondition::after_seconds(proof_seconds)}))
             .with_iterations(options_.prove_steps);
-    ProofOutcome po = proof.run(*arcs_, std::move(t), {proof_stop, sink(to_plan, 0.75, 0.88)});
+    // Without a proof budget of its own, the tenth of the tour stage becomes a count of new
+    // arcs (deterministic), the clock only its guard; with prove_seconds the clock decides.
+    const std::size_t max_arcs =
+        options_.prove_seconds ? options_.prove_arcs : proof.arc_budget(*arcs_, proof_seconds);
+    ProofOutcome po =
+        proof.run(*arcs_, std::move(t), {proof_stop, sink(to_plan, 0.75, 0.88)}, max_arcs);
     plan.seconds.proof = po.seconds;
     plan.proof = po.proof;
     t = std::move(po.tour);

@@ -165,7 +165,7 @@ bool ProofStage::applies(ArcTable& arcs, const tour::Tour& t) const {
          options_.prove_steps > 0 && static_cast<int>(viewpoints) <= options_.prove_max_nodes;
 }
 
-std::string ProofStage::skip_reason(ArcTable& arcs, double budget_seconds) const {
+ProofStage::Estimate ProofStage::estimate(ArcTable& arcs) const {
   // The proof's nodes: the start and every candidate that sees a POI (the others never add
   // coverage, so no tour of the proof visits them).
   const auto& vis = arcs.problem().visibility;
@@ -203,27 +203,45 @@ std::string ProofStage::skip_reason(ArcTable& arcs, double budget_seconds) const
   // 72 pairs).
   const std::size_t new_arcs =
       std::min(options_.prove_arcs, kHeadingsPerPair * (pairs - std::min(pairs, planned_pairs)));
+  Estimate e;
+  e.nodes = m;
+  e.pairs_left = pairs - std::min(pairs, planned_pairs);
+  e.new_arcs = new_arcs;
   // Seconds an arc: the mean search expansions of the arcs planned so far at a conservative
   // rate (a count, not a clock: the same plan on every machine).
-  const double arc_seconds =
-      expansions / static_cast<double>(std::max<std::size_t>(1, planned)) / kExpansionsPerSecond;
-  const double estimate = static_cast<double>(new_arcs) * arc_seconds;
-  if (estimate <= budget_seconds) return "";
+  e.expansions_per_arc = expansions / static_cast<double>(std::max<std::size_t>(1, planned));
+  e.arc_seconds = e.expansions_per_arc / kExpansionsPerSecond;
+  return e;
+}
+
+std::string ProofStage::skip_reason(ArcTable& arcs, double budget_seconds) const {
+  const Estimate e = estimate(arcs);
+  const double seconds = static_cast<double>(e.new_arcs) * e.arc_seconds;
+  if (seconds <= budget_seconds) return "";
   std::ostringstream s;
-  s << std::setprecision(3) << "estimated " << estimate << " s (" << new_arcs << " new arcs of the "
-    << pairs - std::min(pairs, planned_pairs) << " pairs of its " << m
+  s << std::setprecision(3) << "estimated " << seconds << " s (" << e.new_arcs
+    << " new arcs of the " << e.pairs_left << " pairs of its " << e.nodes
     << " nodes not planned yet, in about " << kHeadingsPerPair
-    << " headings each, at most prove_arcs " << options_.prove_arcs << ", at " << arc_seconds
-    << " s an arc: the arcs so far took "
-    << expansions / static_cast<double>(std::max<std::size_t>(1, planned))
+    << " headings each, at most prove_arcs " << options_.prove_arcs << ", at " << e.arc_seconds
+    << " s an arc: the arcs so far took " << e.expansions_per_arc
     << " expansions each, at 35,000 a second) is over its budget of " << budget_seconds << " s";
   return s.str();
 }
 
-ProofOutcome ProofStage::run(ArcTable& arcs, tour::Tour t, const StageControl& control) const {
+std::size_t ProofStage::arc_budget(ArcTable& arcs, double budget_seconds) const {
+  const Estimate e = estimate(arcs);
+  if (!(e.arc_seconds > 0.0)) return options_.prove_arcs;
+  const double affordable = std::floor(budget_seconds / e.arc_seconds);
+  if (affordable >= static_cast<double>(options_.prove_arcs)) return options_.prove_arcs;
+  return static_cast<std::size_t>(std::max(0.0, affordable));
+}
+
+ProofOutcome ProofStage::run(ArcTable& arcs, tour::Tour t, const StageControl& control,
+                             std::size_t max_new_arcs) const {
   const auto t0 = Clock::now();
   ProofOutcome out;
   tour::ExhaustiveOptions eo = options_.proof_options();
+  eo.max_new_arcs = std::min(eo.max_new_arcs, max_new_arcs);
   ProofReporter reporter(control, options_, arcs.cache());
   eo.progress = [&reporter](std::size_t steps, std::size_t tours) { reporter(steps, tours); };
   eo.incumbent = t.nodes;

@@ -171,9 +171,23 @@ class ProofStage {
   /// search expansions of the arcs planned so far at 35,000 a second (a count, so the same on every
   /// machine), over `budget_seconds`.
   std::string skip_reason(ArcTable& arcs, double budget_seconds) const;
-  ProofOutcome run(ArcTable& arcs, tour::Tour tour, const StageControl& control) const;
+  /// The new arcs `budget_seconds` affords at the same estimate (at most prove_arcs): a count,
+  /// so that the proof ends at the same step on every machine and at every load, the clock
+  /// being only its guard.
+  std::size_t arc_budget(ArcTable& arcs, double budget_seconds) const;
+  /// The proof from `tour`, planning at most `max_new_arcs` new arcs (and prove_arcs).
+  ProofOutcome run(ArcTable& arcs, tour::Tour tour, const StageControl& control,
+                   std::size_t max_new_arcs = static_cast<std::size_t>(-1)) const;
 
  private:
+  struct Estimate {
+    std::size_t nodes = 0;       ///< the start and the candidates that see a POI
+    std::size_t pairs_left = 0;  ///< their ordered pairs not planned yet in any heading
+    std::size_t new_arcs = 0;    ///< arcs the proof may plan (at most prove_arcs)
+    double expansions_per_arc = 0.0;
+    double arc_seconds = 0.0;  ///< at kExpansionsPerSecond
+  };
+  Estimate estimate(ArcTable& arcs) const;
   PlannerOptions options_;
 };
 
