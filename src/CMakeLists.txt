@@ -24,6 +24,7 @@ scantour_library(scantour_core SOURCES
   core/parallel.cpp
   core/point_metric.cpp
   core/random.cpp
+  core/duration.cpp
   core/scenario.cpp
   core/status.cpp
   core/text.cpp

@@ -199,8 +199,32 @@ bool inside_polygon(const std::vector<Vec2d>& poly, const Vec2d& p) {
   return in;
 }
 
+const char* to_string(TourEnd e) {
+  return e == TourEnd::kAnywhere ? "anywhere" : "start";
+}
+
+Status TimeParams::validate() const {
+  for (auto [k, v] :
+       {std::pair{"time.survey_speed", survey_speed}, {"time.transit_speed", transit_speed}}) {
+    if (!v) continue;
+    if (auto s = need_positive(k, *v); !s.ok()) return s;
+    if (auto s = need_at_least(k, *v, 1e-3, 100.0, "m/s"); !s.ok()) return s;
+    if (*v > 100.0)
+      return Status::Invalid(std::string(k) + " must be within [0.001, 100] m/s (got " + num(*v) +
+                             ")");
+  }
+  for (auto [k, v] : {std::pair{"time.stop_seconds", stop_seconds},
+                      {"time.gear_change_seconds", gear_change_seconds},
+                      {"time.shift_overhead_seconds", shift_overhead_seconds}})
+    if (!std::isfinite(v) || v < 0.0)
+      return Status::Invalid(std::string(k) + " must be a finite number >= 0 (s; got " + num(v) +
+                             ")");
+  return Status::Ok();
+}
+
 Status Scenario::validate() const {
   if (auto s = vehicle.validate(); !s.ok()) return s;
+  if (auto s = time.validate(); !s.ok()) return s;
   if (auto s = sensor.validate(); !s.ok()) return s;
   if (auto s = map.validate(); !s.ok()) return s;
   if (auto s = need_finite("start.x", start.x); !s.ok()) return s;

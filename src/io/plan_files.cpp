@@ -155,6 +155,7 @@ std::string plan_json(const planner::Plan& plan, const planner::MapJob& job) {
   for (const auto& l : plan.legs)
     legs.push_back({{"length", l.length},
                     {"cost", l.cost},
+                    {"duration_s", l.duration},
                     {"gear_changes", l.gear_changes},
                     {"first_pose", l.first_pose},
                     {"last_pose", l.last_pose}});
@@ -179,6 +180,12 @@ std::string plan_json(const planner::Plan& plan, const planner::MapJob& job) {
        {{"x", job.scenario.start.x}, {"y", job.scenario.start.y}, {"yaw", job.scenario.start.yaw}}},
       {"length", plan.length},
       {"cost", plan.cost},
+      {"duration_s", plan.duration},
+      {"duration",
+       {{"driving_s", plan.driving_seconds},
+        {"gear_changes_s", plan.gear_change_seconds},
+        {"stops_s", plan.stop_seconds},
+        {"overhead_s", plan.overhead_seconds}}},
       {"bound", plan.bound},
       {"gap", plan.gap},
       {"bound_method", plan.bound_method},
@@ -208,6 +215,10 @@ std::string plan_json(const planner::Plan& plan, const planner::MapJob& job) {
       {"drive", drive},
       {"unobserved", un},
       {"timings", "timings.json"}};
+  // Only with `end: anywhere`, so that other plans' files stay as they were.
+  if (job.scenario.end == TourEnd::kAnywhere) j["end"] = "anywhere";
+  // Only with --cost time, so that other plans' files stay as they were.
+  if (plan.cost_kind == planner::CostKind::kTime) j["cost_kind"] = "time";
   // Only when --time-limit cut a stage short, so that other plans' files stay as they were.
   if (!plan.time_limit_hit.empty()) j["time_limit_hit"] = plan.time_limit_hit;
   if (plan.observe == ObserveMode::kDrive) {

@@ -165,6 +165,38 @@ void parse_vehicle(const YAML::Node& v, const Reader& r, VehicleParams& vehicle)
   vehicle.reverse_cost = r.number(v, "vehicle", "reverse_cost", d.reverse_cost);
 }
 
+/// `end: start | anywhere`; a pose of its own is refused for now, naming what is read.
+void parse_end(const YAML::Node& root, const Reader& r, Scenario& s) {
+  const YAML::Node v = root["end"];
+  if (v.IsMap())
+    r.fail(v, "end",
+           "a pose of its own is not supported yet; give 'anywhere' (an open route that ends at "
+           "its last stop) or 'start' (back to the start, the default)");
+  const std::string e = r.text(root, "end", "end");
+  if (e == "start") {
+    s.end = TourEnd::kStart;
+  } else if (e == "anywhere") {
+    s.end = TourEnd::kAnywhere;
+  } else {
+    r.fail(v, "end", "'" + e + "' is not 'start' or 'anywhere'");
+  }
+}
+
+void parse_time(const YAML::Node& v, const Reader& r, TimeParams& time) {
+  r.only_keys(v, "time",
+              {"survey_speed", "transit_speed", "stop_seconds", "gear_change_seconds",
+               "shift_overhead_seconds"});
+  const TimeParams d;
+  if (v["survey_speed"].IsDefined())
+    time.survey_speed = r.number(v, "time", "survey_speed", std::nullopt);
+  if (v["transit_speed"].IsDefined())
+    time.transit_speed = r.number(v, "time", "transit_speed", std::nullopt);
+  time.stop_seconds = r.number(v, "time", "stop_seconds", d.stop_seconds);
+  time.gear_change_seconds = r.number(v, "time", "gear_change_seconds", d.gear_change_seconds);
+  time.shift_overhead_seconds =
+      r.number(v, "time", "shift_overhead_seconds", d.shift_overhead_seconds);
+}
+
 void parse_sensor(const YAML::Node& v, const Reader& r, SensorParams& sensor) {
   r.only_keys(
       v, "sensor",
@@ -288,14 +320,16 @@ Scenario parse(const YAML::Node& root, const Reader& r, const ScenarioPart& part
   const auto& extra_format = part.extra_format;
   Scenario s;
   if (!root.IsDefined() || root.IsNull()) r.fail(root, "(file)", "is empty");
-  std::set<std::string> keys = {"format", "name", "epsg", "start", "vehicle",
-                                "sensor", "map",  "pois", "zones", "observe"};
+  std::set<std::string> keys = {"format", "name", "epsg",  "start",   "vehicle", "sensor",
+                                "map",    "pois", "zones", "observe", "time",    "end"};
   keys.insert(extra_keys.begin(), extra_keys.end());
   r.only_keys(root, "", keys);
   parse_header(root, r, s, extra_format);
   parse_start(root, r, s);
   if (const YAML::Node v = root["vehicle"]; v.IsDefined()) parse_vehicle(v, r, s.vehicle);
   if (const YAML::Node v = root["sensor"]; v.IsDefined()) parse_sensor(v, r, s.sensor);
+  if (const YAML::Node v = root["time"]; v.IsDefined()) parse_time(v, r, s.time);
+  if (root["end"].IsDefined()) parse_end(root, r, s);
   if (const YAML::Node v = root["map"]; v.IsDefined()) parse_map(v, r, s.map);
   const bool pois_elsewhere = part.pois_in_file && root["pois"].IsScalar();
   if (!pois_elsewhere) parse_pois(root, r, s);
@@ -450,7 +484,19 @@ std::string format_scenario(const Scenario& s, const std::string& comment) {
   if (s.observe != ObserveMode::kStops) o << "observe: " << to_string(s.observe) << "\n";
   o << "start: {x: " << d(s.start.x) << ", y: " << d(s.start.y) << ", yaw: " << d(s.start.yaw)
     << "}\n";
-  o << format_platform(s) << format_pois(s.pois);
+  if (s.end != TourEnd::kStart) o << "end: " << to_string(s.end) << "\n";
+  o << format_platform(s);
+  const TimeParams& t = s.time;
+  if (t.survey_speed || t.transit_speed || t.stop_seconds != 0.0 || t.gear_change_seconds != 0.0 ||
+      t.shift_overhead_seconds != 0.0) {
+    o << "time: {stop_seconds: " << d(t.stop_seconds)
+      << ", gear_change_seconds: " << d(t.gear_change_seconds)
+      << ", shift_overhead_seconds: " << d(t.shift_overhead_seconds);
+    if (t.survey_speed) o << ", survey_speed: " << d(*t.survey_speed);
+    if (t.transit_speed) o << ", transit_speed: " << d(*t.transit_speed);
+    o << "}\n";
+  }
+  o << format_pois(s.pois);
   if (!s.zones.empty()) {
     o << "zones:\n";
     for (const Zone& z : s.zones) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "scantour/core/duration.hpp"
 #include "scantour/planner/planner.hpp"
 
 namespace scantour::planner {
@@ -36,6 +37,10 @@ tour::SearchOptions PlannerOptions::search_options(const Scenario& scenario, std
   // turn, which the penalties of reversing make no cheaper).
   so.turn_weight =
       turn_weight >= 0.0 ? turn_weight : std::numbers::pi * scenario.vehicle.min_turning_radius;
+  // Time as the cost: the turn's metres at the speed the search's arcs are driven at.
+  if (cost == CostKind::kTime)
+    so.turn_weight /= DurationModel::from(scenario).speed(observe.value_or(scenario.observe) ==
+                                                          ObserveMode::kDrive);
   return so;
 }
 

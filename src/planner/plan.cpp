@@ -18,6 +18,10 @@ const char* to_string(Method m) {
   return "?";
 }
 
+const char* to_string(CostKind c) {
+  return c == CostKind::kTime ? "time" : "length";
+}
+
 std::ostream& operator<<(std::ostream& os, Method m) {
   return os << to_string(m);
 }
@@ -71,6 +75,7 @@ PlanSummary Plan::summary() const {
   s.stops = stops.size();
   s.length = length;
   s.cost = cost;
+  s.duration = duration;
   s.bound = bound;
   s.gap = gap;
   s.observe = observe;

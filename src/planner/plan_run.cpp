@@ -172,6 +172,7 @@ Status Planner::pass_by_stage(Run& r, Plan& plan) {
 void Planner::arc_stage(Run& r, Plan& plan) {
   const auto t0 = Clock::now();
   arcs_ = std::make_unique<ArcTable>(*job_, scenario_, options_);
+  plan.cost_kind = options_.cost;
   const std::size_t n = arcs_->num_nodes();
   plan.arcs_full_graph = n * (n - 1) / 2;
   StageRun run{"arcs", false, 0.0, ""};

@@ -50,6 +50,11 @@ Status Planner::begin(Run& r, const StopCondition& stop) {
   arcs_.reset();
   if (auto s = options_.validate(); !s.ok()) return s;
   if (auto s = scenario_.validate(); !s.ok()) return s;
+  if (scenario_.end == TourEnd::kAnywhere &&
+      options_.observe.value_or(scenario_.observe) == ObserveMode::kDrive)
+    return Status::Unsupported(
+        "end: anywhere (an open route) is planned in stop-and-go mode only so far; give "
+        "observe: stops (or --observe stops), or leave end out");
   if (scenario_.epsg) {  // fail before the work, not when the files are written
     auto g = io::Georeference::from_epsg(*scenario_.epsg);
     if (!g.ok()) return g.status().with_context(scenario_.name + ": epsg");

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "scantour/core/duration.hpp"
 #include "scantour/core/timing.hpp"
 #include "scantour/motion/hybrid_astar.hpp"
 #include "scantour/planner/stages.hpp"
@@ -120,7 +121,15 @@ ArcTable::ArcTable(const MapJob& job, const Scenario& scenario, const PlannerOpt
       cache_(std::make_shared<tour::ArcCache>(planner_, tour_nodes(job))),
       oracle_(std::make_unique<tour::PlannerOracle>(cache_, scenario.start.yaw, options.arc_seconds,
                                                     options.arc_expansions)),
-      problem_{job.viewpoints->matrix, oracle_.get()} {}
+      problem_{job.viewpoints->matrix, oracle_.get()} {
+  // Time as the cost: seconds at survey speed in a drive-by plan (its legs may scan), else at
+  // transit speed.
+  oracle_->set_open_end(scenario.end == TourEnd::kAnywhere);
+  if (options.cost == CostKind::kTime)
+    oracle_->set_time_cost(
+        tour::TimeCost{DurationModel::from(scenario),
+                       options.observe.value_or(scenario.observe) == ObserveMode::kDrive});
+}
 
 ArcTable::~ArcTable() = default;
 
@@ -224,19 +233,23 @@ void DriveStage::run(ArcTable& arcs, const MapJob& job, const CreditOutcome& cre
   report.stage = "drive";
   control.report(report);
   const auto& pois = scenario_->pois;
+  const DurationModel time = DurationModel::from(*scenario_);
+  plan.cost_kind = arcs.oracle().time_cost() ? CostKind::kTime : CostKind::kLength;
   std::vector<char> observed(pois.size(), 0);
   std::vector<char> reported(pois.size(), 0);
   int at = 0;
   double yaw = scenario_->start.yaw;
   std::vector<int> seq = credit.route;
-  seq.push_back(0);
+  // An open route (end: anywhere) ends at its last stop: no leg back to the start.
+  if (scenario_->end != TourEnd::kAnywhere || seq.empty()) seq.push_back(0);
   double along = 0.0;  // m along the drive's poses
   for (std::size_t k = 0; k < seq.size(); ++k) {
     const int to = seq[k];
     const auto arc = arcs.oracle().full_arc(at, yaw, to);
     PlanLeg leg;
     leg.length = arc->length;
-    leg.cost = arc->cost;
+    const bool enters_stop = to != 0 && credit.stop[k];
+    leg.cost = arcs.oracle().cost_of(*arc, enters_stop);
     leg.gear_changes = arc->gear_changes;
     leg.first_pose = plan.drive.size();
     const auto& [path, smoothing] = smoothed.of(*arc);
@@ -247,12 +260,18 @@ void DriveStage::run(ArcTable& arcs, const MapJob& job, const CreditOutcome& cre
     if (k < credit.legs.size())
       for (const auto& o : credit.legs[k]) {
         if (reported[o.poi.index()]) continue;
+        leg.surveying = true;
         reported[o.poi.index()] = observed[o.poi.index()] = 1;
         plan.observations.push_back({pois[o.poi.index()].id, true, -1, static_cast<int>(k),
                                      along + o.along, o.eye + job.origin, o.yaw, o.range,
                                      o.incidence});
       }
     along += motion::path_length(path);
+    const PathMotion moved = measure_path(path);
+    leg.duration = time.drive_seconds(moved, leg.surveying);
+    plan.driving_seconds += moved.length() / time.speed(leg.surveying);
+    plan.gear_change_seconds += moved.gear_changes * time.gear_change_seconds;
+    if (enters_stop) plan.stop_seconds += time.stop_seconds;
     plan.legs.push_back(leg);
     plan.length += leg.length;
     plan.cost += leg.cost;
@@ -267,6 +286,9 @@ void DriveStage::run(ArcTable& arcs, const MapJob& job, const CreditOutcome& cre
     at = to;
     yaw = arc->arrival.yaw;
   }
+  plan.overhead_seconds = time.shift_overhead_seconds;
+  plan.duration =
+      plan.driving_seconds + plan.gear_change_seconds + plan.stop_seconds + plan.overhead_seconds;
 }
 
 }  // namespace scantour::planner

@@ -136,6 +136,15 @@ Vec2d MatrixOracle::position(int node) const {
   return pos_.empty() ? Vec2d::Zero() : pos_[static_cast<std::size_t>(node)];
 }
 
+double TimeCost::of(const ArcResult& arc, bool enters_stop) const {
+  return arc.cost / speed() + arc.gear_changes * model.gear_change_seconds +
+         (enters_stop ? model.stop_seconds : 0.0);
+}
+
+double TimeCost::bound(double metres, bool enters_stop) const {
+  return model.lower_bound_seconds(metres) + (enters_stop ? model.stop_seconds : 0.0);
+}
+
 PlannerOracle::PlannerOracle(std::shared_ptr<ArcCache> cache, double start_yaw,
                              double seconds_per_arc, std::size_t expansions_per_arc)
     : cache_(std::move(cache)),
@@ -144,6 +153,14 @@ PlannerOracle::PlannerOracle(std::shared_ptr<ArcCache> cache, double start_yaw,
       expansions_(expansions_per_arc) {}
 
 std::shared_ptr<const ArcResult> PlannerOracle::full_arc(int from, double yaw, int to) {
+  if (open_ && to == 0) {
+    auto r = std::make_shared<ArcResult>();
+    r->status = ArcStatus::kFound;
+    const Vec2d p = position(from);
+    r->path = {{p.x(), p.y(), yaw, false}};
+    r->arrival = {p.x(), p.y(), yaw};
+    return r;
+  }
   return cache_->arc(
       NodeIndex(from), yaw, NodeIndex(to),
       stop_ ? stop_->sub(seconds_, expansions_) : StopCondition::either(seconds_, expansions_));
@@ -152,11 +169,13 @@ std::shared_ptr<const ArcResult> PlannerOracle::full_arc(int from, double yaw, i
 Arc PlannerOracle::arc(int from, double yaw, int to) {
   const auto r = full_arc(from, yaw, to);
   if (!r->found()) return {};
-  return {r->cost, r->length, r->arrival.yaw};
+  return {cost_of(*r, to != 0), r->length, r->arrival.yaw};
 }
 
 double PlannerOracle::lower_bound(int from, int to) const {
-  return cache_->lower_bound(NodeIndex(from), NodeIndex(to));
+  if (open_ && to == 0) return 0.0;
+  const double b = cache_->lower_bound(NodeIndex(from), NodeIndex(to));
+  return time_ ? time_->bound(b, to != 0) : b;
 }
 
 std::vector<PoiId> CoverageProblem::uncoverable() const {

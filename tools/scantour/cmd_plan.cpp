@@ -18,6 +18,7 @@ namespace {
 
 struct PlanOptions : ScanArgs {
   std::string method = "ours";
+  std::string cost = "length";
   std::uint64_t seed = 1;
   int threads = 2;
   double time_limit = 3600.0;
@@ -85,6 +86,15 @@ extern "C" void on_interrupt(int) {
   if (Planner* p = g_planner.load()) p->cancel();
 }
 
+/// Seconds as h:mm:ss (rounded to the second).
+std::string clock_time(double seconds) {
+  const long long t = std::llround(std::max(0.0, seconds));
+  std::ostringstream s;
+  s << t / 3600 << ":" << std::setw(2) << std::setfill('0') << (t / 60) % 60 << ":" << std::setw(2)
+    << std::setfill('0') << t % 60;
+  return s.str();
+}
+
 std::string fixed2(double x) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(2) << x;
@@ -98,6 +108,7 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
   PlannerOptions po;
   po.clean = in.clean;
   po.method = o.method == "paper" ? PlannerOptions::Method::kPaper : PlannerOptions::Method::kOurs;
+  po.cost = o.cost == "time" ? planner::CostKind::kTime : planner::CostKind::kLength;
   po.seed = o.seed;
   po.threads = o.threads;
   // The whole plan's budget; the tour stage keeps its own 60 s unless the limit is given.
@@ -171,6 +182,7 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
                          {"status", p.complete() ? "complete" : "partial"},
                          {"length", p.length},
                          {"cost", p.cost},
+                         {"duration_s", p.duration},
                          {"stops", p.stops.size()},
                          {"tour_status", tour::to_string(p.tour_status)},
                          // A drive-by plan's bound is its stop-and-go tour's (plan.json).
@@ -194,7 +206,8 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
   } else if (!g.quiet) {
     std::cout << std::fixed << std::setprecision(2) << (p.complete() ? "complete" : "partial")
               << " plan (" << p.method << "): " << p.stops.size() << " stops, " << p.length
-              << " m (cost " << p.cost << ")"
+              << " m (cost " << p.cost << (p.cost_kind == planner::CostKind::kTime ? " s" : "")
+              << "), duration " << p.duration << " s (" << clock_time(p.duration) << ")"
               << (p.tour_status == tour::TourStatus::kOptimal ? ", proved optimal"
                   : drive ? ", " + std::string(tour::to_string(p.tour_status))
                           : ", " + std::string(tour::to_string(p.tour_status)) + ", bound " +
@@ -246,6 +259,10 @@ Runner add_plan(CLI::App& app, const GlobalOptions& g) {
                  "(nothing is written there)");
   app.add_option("--method", o->method, "paper (Gehrung et al. + 2-opt) or ours (default)")
       ->check(CLI::IsMember({"paper", "ours"}));
+  app.add_option("--cost", o->cost,
+                 "What the tour search minimises: length (the planner's metres, default) or time "
+                 "(seconds by the scenario's time: model)")
+      ->check(CLI::IsMember({"length", "time"}));
   app.add_option("--seed", o->seed, "Seed of our search");
   o->time_limit_given =
       app.add_option("--time-limit", o->time_limit,

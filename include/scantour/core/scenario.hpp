@@ -73,6 +73,29 @@ struct SensorParams {
   Status validate() const;
 };
 
+/// The duration model's numbers (scenario key `time:`; core/duration.hpp computes with them).
+/// Speeds in m/s, times in s.
+struct TimeParams {
+  /// Speed while the scanner records on the move (drive-by legs that observe something).
+  /// Unset: vehicle.speed, the speed the drive-by observation model assumes.
+  std::optional<double> survey_speed;
+  /// Speed on legs that observe nothing while driving (every leg of a stop-and-go plan).
+  /// Unset: the survey speed.
+  std::optional<double> transit_speed;
+  double stop_seconds = 0.0;            ///< scan time at each stop
+  double gear_change_seconds = 0.0;     ///< each switch between forward and reverse
+  double shift_overhead_seconds = 0.0;  ///< once per drive (e.g. IMU alignment at start and end)
+
+  /// Empty if the speeds are finite and > 0 (at most 100 m/s) and the times finite and >= 0;
+  /// else names the key (time.survey_speed, ...).
+  Status validate() const;
+};
+
+/// Where the drive ends (scenario key `end:`): back at the start (the default, a closed tour) or
+/// at its last stop (`anywhere`, an open route; stop-and-go plans only so far).
+enum class TourEnd { kStart, kAnywhere };
+const char* to_string(TourEnd e);
+
 /// How POIs count as observed: only at the plan's stops (the paper's model), or also from the
 /// drive between them, the scanner recording while the vehicle moves.
 enum class ObserveMode { kStops, kDrive };
@@ -137,6 +160,8 @@ struct Scenario {
   std::vector<Poi> pois;
   std::vector<Zone> zones;
   ObserveMode observe = ObserveMode::kStops;
+  TimeParams time;
+  TourEnd end = TourEnd::kStart;
 
   /// Checks the scenario on its own: every number finite and in range, POI ids unique.
   Status validate() const;

@@ -25,6 +25,12 @@ enum class Method { kPaper, kOurs };
 const char* to_string(Method m);
 std::ostream& operator<<(std::ostream& os, Method m);
 
+/// What the tour search minimises (`--cost`): the planner's cost of the arcs (metres with its
+/// penalties, the default and the paper's), or time (seconds, tour::TimeCost over the
+/// scenario's duration model). Spelt "length" and "time".
+enum class CostKind { kLength, kTime };
+const char* to_string(CostKind c);
+
 /// Why a POI is left unobserved. The first five come from the visibility stage
 /// (visibility::Unobservable: kOutOfRange only when no position in range exists, kNotReachable
 /// when positions in range exist but cannot be reached, kNoStandingRoom never in drive mode);
@@ -75,6 +81,10 @@ struct PlanPassBy {
 
 struct PlanLeg {
   double length = 0.0, cost = 0.0;
+  /// s: driving the leg's poses and its gear changes (core/duration.hpp), without the stop it
+  /// enters.
+  double duration = 0.0;
+  bool surveying = false;  ///< driven at survey speed (it observes something on the way)
   int gear_changes = 0;
   std::size_t first_pose = 0, last_pose = 0;  ///< into Plan::drive
 };
@@ -137,6 +147,7 @@ struct PlanSummary {
   std::size_t stops = 0;
   /// `bound` and `gap` as the plan's: in a drive-by plan those of its stop-and-go tour.
   double length = 0.0, cost = 0.0, bound = 0.0, gap = 1.0;
+  double duration = 0.0;  ///< s
   ObserveMode observe = ObserveMode::kStops;
   std::size_t pois = 0, unobserved = 0;
   std::size_t arcs_planned = 0;
@@ -150,7 +161,9 @@ struct PlanSummary {
 
 struct Plan {
   std::vector<PlanStop> stops;
-  std::vector<PlanLeg> legs;    ///< stops.size() + 1: start -> first ... last -> start
+  /// stops.size() + 1: start -> first ... last -> start; with the scenario's `end: anywhere`
+  /// stops.size() (no leg back). Drive-by plans: one more per pass-by node.
+  std::vector<PlanLeg> legs;
   std::vector<PathPose> drive;  ///< local frame, smoothed
   /// The drive's smoothing, summed over the legs (before = the planned arcs).
   motion::SmoothingStats smoothing;
@@ -167,6 +180,13 @@ struct Plan {
   std::size_t drive_credit_drops = 0;
   std::size_t pass_by_candidates = 0;  ///< pass-by candidates among the viewpoints
   double length = 0.0, cost = 0.0;
+  /// What the search minimised; `cost`, `bound` and the legs' costs are seconds with kTime.
+  CostKind cost_kind = CostKind::kLength;
+  /// The drive's duration by the scenario's model (core/duration.hpp), s: the legs' durations,
+  /// the stops' scan time and the shift's overhead, each also kept apart.
+  double duration = 0.0;
+  double driving_seconds = 0.0, gear_change_seconds = 0.0, stop_seconds = 0.0,
+         overhead_seconds = 0.0;
   std::size_t arcs_planned = 0;
   std::size_t arcs_full_graph =
       0;  ///< n (n - 1) / 2 for the n nodes with the start, as the paper counts

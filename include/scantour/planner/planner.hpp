@@ -41,6 +41,9 @@ struct StageControl;
 struct PlannerOptions {
   using Method = planner::Method;
   Method method = Method::kOurs;
+  /// What the tour search minimises (CostKind): the planner's metres (default) or seconds by
+  /// the scenario's duration model (`time:`).
+  CostKind cost = CostKind::kLength;
   std::uint64_t seed = 1;
   int threads = 2;  ///< ray casting threads (results do not depend on it)
   /// Budgets. The plan depends only on the counts (expansions, rounds, arcs: deterministic);

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "scantour/core/arc_planner.hpp"
+#include "scantour/core/duration.hpp"
 #include "scantour/core/stop_condition.hpp"
 #include "scantour/core/visibility_matrix.hpp"
 #include "scantour/tour/arc_cache.hpp"
@@ -130,8 +131,25 @@ class MatrixOracle final : public ArcOracle {
   mutable CostShape shape_;
 };
 
+/// Time as the cost (`--cost time`, docs/algorithms.md, "The duration model"): an arc into node
+/// `to` costs (the planner's cost, metres) / speed + gear changes * gear_change_seconds, plus
+/// stop_seconds when `to` is a stop (not node 0): the arc's duration at the leg's speed with
+/// the planner's penalties (cost - length, metres of forward driving) at that speed, and the
+/// stop it enters as a node cost folded into the arcs. With speed 1 and no stop or gear-change
+/// time it is the planner's cost, so the search takes the same steps as with length.
+struct TimeCost {
+  DurationModel model;
+  bool surveying = false;  ///< the arcs are driven at survey speed (drive-by plans), else transit
+  double speed() const { return model.speed(surveying); }
+  double of(const ArcResult& arc, bool enters_stop) const;
+  /// A lower bound of of() for an arc at least `metres` long: metres / the larger speed (the
+  /// planner's cost is at least the length it drives), and the stop time.
+  double bound(double metres, bool enters_stop) const;
+};
+
 /// An oracle over an ArcCache (heading-dependent arcs of a planner). Its lower bound is the
-/// planner's (ArcPlanner::lower_bounds), kept per row by the cache.
+/// planner's (ArcPlanner::lower_bounds), kept per row by the cache; with a TimeCost its costs
+/// and bounds are seconds (TimeCost::of and TimeCost::bound of the same arcs and bounds).
 class PlannerOracle final : public ArcOracle {
  public:
   /// Each arc is planned with at most `expansions_per_arc` expansions (deterministic) and
@@ -145,9 +163,28 @@ class PlannerOracle final : public ArcOracle {
   bool thread_safe() const override { return true; }
   /// The straight line: every ArcPlanner's cost is at least the length it drives.
   double cheap_lower_bound(int from, int to) const override {
-    return (position(to) - position(from)).norm();
+    if (open_ && to == 0) return 0.0;
+    const double d = (position(to) - position(from)).norm();
+    return time_ ? time_->bound(d, to != 0) : d;
   }
-  bool straight_line_bound() const override { return true; }
+  /// With a TimeCost only while no speed exceeds 1 m/s (a second is then at least a metre);
+  /// never with an open end.
+  bool straight_line_bound() const override {
+    return !open_ && (!time_ || time_->model.max_speed() <= 1.0);
+  }
+  /// An open route (the scenario's `end: anywhere`): the arc back to the start, node 0, costs
+  /// nothing and is not planned (full_arc gives a found arc of no length at `from`), so the
+  /// searches, bounds and proofs of the closed tour solve the open route unchanged.
+  void set_open_end(bool open) { open_ = open; }
+  bool open_end() const { return open_; }
+  /// Seconds instead of the planner's metres from now on (unset: back to metres). Set it before
+  /// the search; the arcs planned and cached stay as they are.
+  void set_time_cost(std::optional<TimeCost> t) { time_ = std::move(t); }
+  const std::optional<TimeCost>& time_cost() const { return time_; }
+  /// What arc() says of this arc, into a stop (`enters_stop`) or not: its cost, or its TimeCost.
+  double cost_of(const ArcResult& arc, bool enters_stop) const {
+    return time_ ? time_->of(arc, enters_stop) : arc.cost;
+  }
   double start_yaw() const override { return start_yaw_; }
   std::size_t planned() const override { return cache_->planned(); }
   Vec2d position(int node) const override {
@@ -168,6 +205,8 @@ class PlannerOracle final : public ArcOracle {
   double seconds_;
   std::size_t expansions_;
   std::optional<StopCondition> stop_;
+  std::optional<TimeCost> time_;
+  bool open_ = false;
 };
 
 struct CoverageProblem {
