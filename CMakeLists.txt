@@ -53,6 +53,8 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 pkg_check_modules(PROJ REQUIRED IMPORTED_TARGET proj)
+# GDAL/OGR reads POI layers (GeoPackage, GeoJSON, Shapefile): src/io/poi_layer_ogr.cpp only.
+find_package(GDAL 3 REQUIRED)
 # Open MPI for `scantour campaign` under mpirun (docs/cli.md); without it a campaign runs in one
 # process. SCANTOUR_MPI=OFF builds without it even where it is installed.
 option(SCANTOUR_MPI "Build the campaign's Open MPI engine when MPI is found" ON)

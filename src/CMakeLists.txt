@@ -117,13 +117,17 @@ scantour_library(scantour_io SOURCES
   io/georef.cpp
   io/instance_io.cpp
   io/las.cpp
+  io/las_crs.cpp
   io/map_io.cpp
   io/map_overlays.cpp
   io/plots.cpp
+  io/poi_csv.cpp
+  io/poi_layer.cpp
+  io/poi_layer_ogr.cpp
   io/render.cpp
   io/scenario_io.cpp)
 target_link_libraries(scantour_io PUBLIC scantour_core
-                      PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::CAIRO PkgConfig::PROJ)
+                      PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::CAIRO PkgConfig::PROJ GDAL::GDAL)
 
 scantour_library(scantour_planner SOURCES
   planner/artefacts.cpp
@@ -132,6 +136,7 @@ scantour_library(scantour_planner SOURCES
   planner/options.cpp
   planner/plan.cpp
   planner/plan_run.cpp
+  planner/scenario_inputs.cpp
   planner/planner.cpp
   planner/stage_drive.cpp
   planner/stage_keys.cpp

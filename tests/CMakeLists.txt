@@ -61,6 +61,9 @@ scantour_test(test_stages SOURCES unit/test_stages.cpp LIBS scantour::scantour n
 scantour_test(test_tiles SOURCES unit/test_tiles.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)
 scantour_test(test_campaign SOURCES unit/test_campaign.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)
 add_dependencies(test_plan scantour_cli)
+scantour_test(test_poi_layer SOURCES unit/test_poi_layer.cpp
+              LIBS scantour::scantour GDAL::GDAL nlohmann_json::nlohmann_json)
+add_dependencies(test_poi_layer scantour_cli)
 scantour_test(test_revisit SOURCES unit/test_revisit.cpp LIBS scantour::scantour_revisit scantour::scantour_tour)
 scantour_test(test_render SOURCES unit/test_render.cpp LIBS scantour::scantour PkgConfig::CAIRO)
 scantour_test(test_surface SOURCES unit/test_surface.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)

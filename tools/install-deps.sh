@@ -14,7 +14,7 @@ packages=(
   libembree-dev libtbb-dev
   libompl-dev libode-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
-  libcairo2-dev libproj-dev
+  libcairo2-dev libproj-dev libgdal-dev gdal-bin
   openmpi-bin libopenmpi-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )

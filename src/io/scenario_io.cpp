@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <optional>
@@ -13,6 +14,7 @@
 
 #include "scantour/core/input_file.hpp"
 #include "scantour/io/files.hpp"
+#include "scantour/io/poi_layer.hpp"
 
 namespace scantour::io {
 namespace {
@@ -346,10 +348,44 @@ Result<Scenario> parse_scenario(const std::string& text, const std::string& name
   }
 }
 
-Result<Scenario> read_scenario(const std::string& path) {
+Result<ScenarioSource> read_scenario_source(const std::string& path) {
   auto text = read_input_file(path, "scenario file");
   if (!text.ok()) return text.status();
-  return parse_scenario(*text, path);
+  ScenarioSource out;
+  ScenarioPart part;
+  part.pois_in_file = true;
+  auto s = parse_scenario(*text, path, part);
+  if (!s.ok()) return s.status();
+  out.scenario = std::move(s).value();
+  try {
+    const YAML::Node pois = YAML::Load(*text)["pois"];
+    if (pois.IsScalar()) {
+      std::filesystem::path p(pois.Scalar());
+      if (p.empty()) return Status::Invalid(path + ": pois: names no file");
+      if (p.is_relative()) p = std::filesystem::path(path).parent_path() / p;
+      out.pois_file = p.string();
+    }
+  } catch (const YAML::Exception& e) {  // parse_scenario read it: not reached
+    return Status::Invalid(path + ": not valid YAML (" + e.msg + ")");
+  }
+  return out;
+}
+
+Result<Scenario> read_scenario(const std::string& path) {
+  auto src = read_scenario_source(path);
+  if (!src.ok()) return src.status();
+  if (src->pois_file.empty()) return std::move(src->scenario);
+  Scenario s = std::move(src->scenario);
+  auto layer = read_poi_layer(src->pois_file, s.epsg);
+  if (!layer.ok()) return layer.status();
+  for (const LayerPoi& p : layer->pois)
+    if (!p.has_z)
+      return Status::Invalid(layer->path + ": " + p.feature + " (id '" + p.poi.id +
+                             "') is a 2-D point: its height comes from the scan, which plan, map "
+                             "and path read (or give its z)");
+  s.pois = layer->to_pois();
+  if (const Status st = s.validate(); !st.ok()) return st.with_context(path);
+  return s;
 }
 
 namespace {

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "scantour/io/scenario_io.hpp"
+#include "scantour/planner/scenario_inputs.hpp"
 
 namespace scantour::cli {
 namespace {
@@ -223,6 +224,9 @@ void add_scan_args(CLI::App& app, ScanArgs& a, bool scenario_required,
   app.add_option("--resolution", a.resolution,
                  "Octree and grid resolution in m, 0.01 to 5 (default: the scenario's)")
       ->check(finite_range(0.01, 5.0));
+  app.add_option("--pois", a.pois,
+                 "POIs from this file instead of the scenario's (GeoPackage, GeoJSON, Shapefile, "
+                 "CSV, YAML; docs/formats.md, \"POI layers\")");
   add_clean_flags(app, a.clean);
   app.add_flag("--whole-map", a.whole_map,
                "Draw the whole map in the pictures (default: the work area, i.e. the POIs, the "
@@ -252,7 +256,32 @@ int read_scan_inputs(const GlobalOptions& g, const ScanArgs& a, const std::strin
   if (auto s = in.clean.validate(); !s.ok())
     return usage_error(g, s.with_context("options"), command);
   if (auto s = filters_apply(a); !s.ok()) return usage_error(g, s, command);
-  return read_scenario_arg(g, a.scenario, in.scenario);
+  if (a.scenario.empty()) {
+    if (!a.pois.empty() && command != "plan")  // plan reads --from DIR's stored scenario
+      return usage_error(g, Status::Invalid("--pois replaces a scenario's POIs: give --scenario"),
+                         command);
+    return kExitOk;
+  }
+  return complete_scenario_arg(g, a.scenario, a, in);
+}
+
+int complete_scenario_arg(const GlobalOptions& g, const std::string& path, const ScanArgs& a,
+                          ScanInputs& in) {
+  auto src = io::read_scenario_source(path);
+  if (!src.ok()) return fail(g, src.status());
+  planner::ScenarioInputs si;
+  si.scenario_file = path;
+  si.pois_file = a.pois.empty() ? src->pois_file : a.pois;
+  si.scan = a.scan;
+  si.clean = in.clean;
+  auto done = planner::complete_scenario(std::move(src->scenario), si);
+  if (!done.ok()) return fail(g, done.status());
+  if (!g.quiet && !g.json)
+    for (const std::string& w : done->warnings)
+      std::cerr << "scantour: warning: " << safe_text(w) << "\n";
+  in.scenario = std::move(done->scenario);
+  in.scenario_changed = done->changed;
+  return kExitOk;
 }
 
 int fail_after_maps(const GlobalOptions& g, const planner::MapJob* job, const ScanArgs& a,

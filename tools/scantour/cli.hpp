@@ -98,6 +98,7 @@ cloud::CleanOptions clean_options(const CleanFlags& f);
 /// flags, the resolution, --overwrite and the pictures' extent.
 struct ScanArgs {
   std::string scan, scenario, out_dir;
+  std::string pois;  ///< --pois FILE: the POIs from this file instead of the scenario's
   CleanFlags clean;
   double resolution = 0.0;
   bool overwrite = false;
@@ -122,7 +123,15 @@ int read_scenario_arg(const GlobalOptions& g, const std::string& path,
 struct ScanInputs {
   cloud::CleanOptions clean;
   std::optional<Scenario> scenario;
+  /// The scenario differs from its file's text (POIs from a file, the scan's EPSG code).
+  bool scenario_changed = false;
 };
+/// Reads the scenario `path` and completes it (planner/scenario_inputs.hpp): the scan's CRS
+/// (a.scan, when given), the POIs from --pois or the scenario's POI file, 2-D POIs' heights from
+/// the scan cleaned by in.clean. Warnings go to stderr. The error is reported and its exit code
+/// returned; else kExitOk.
+int complete_scenario_arg(const GlobalOptions& g, const std::string& path, const ScanArgs& a,
+                          ScanInputs& in);
 /// Fills `in` from `a`: bad cleaning options, and filters with an OctoMap file, are usage
 /// errors of `command` (exit 2); an unreadable scenario is an error (exit 1). The error is
 /// reported and its exit code returned; else kExitOk.

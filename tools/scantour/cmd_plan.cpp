@@ -11,6 +11,7 @@
 #include "cli.hpp"
 #include "scantour/core/input_file.hpp"
 #include "scantour/io/plan_files.hpp"
+#include "scantour/io/scenario_io.hpp"
 #include "scantour/planner/planner.hpp"
 
 namespace scantour::cli {
@@ -59,16 +60,19 @@ int read_plan_inputs(const PlanOptions& o, const GlobalOptions& g, ScanInputs& i
                        "plan");
   if (const int rc = read_scan_inputs(g, o, "plan", in); rc != kExitOk) return rc;
   if (!in.scenario && !o.from.empty())
-    if (const int rc = read_scenario_arg(g, stored_scenario(o.from), in.scenario); rc != kExitOk)
+    if (const int rc = complete_scenario_arg(g, stored_scenario(o.from), o, in); rc != kExitOk)
       return rc;
   return kExitOk;
 }
 
 /// Keeps the scenario's text beside the stored stages, for `plan --from DIR`: replacing the
 /// store's own (a folder with a stored map stage), another file of the name only with
-/// --overwrite.
-Status store_scenario(const std::string& scenario_path, const std::string& dir, bool overwrite) {
-  auto text = read_input_file(scenario_path, "scenario");
+/// --overwrite. A scenario completed from other files (POIs from a file, the scan's CRS) is
+/// stored as completed, its POIs inline.
+Status store_scenario(const std::string& scenario_path, const ScanInputs& in,
+                      const std::string& dir, bool overwrite) {
+  auto text = in.scenario_changed ? Result<std::string>(io::format_scenario(*in.scenario))
+                                  : read_input_file(scenario_path, "scenario");
   if (!text.ok()) return text.status();
   std::error_code ec;
   const bool store = std::filesystem::exists(dir + "/map/manifest.json", ec);
@@ -110,7 +114,8 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
   if (o.resolution > 0) po.resolution = o.resolution;
   po.artefacts = o.artefacts;
   if (!o.artefacts.empty())
-    if (auto s = store_scenario(o.scenario, o.artefacts, o.overwrite); !s.ok()) return fail(g, s);
+    if (auto s = store_scenario(o.scenario, in, o.artefacts, o.overwrite); !s.ok())
+      return fail(g, s);
   Planner planner(sc, po);
   if (!g.quiet && !g.json) {
     planner.set_progress_report([](const ProgressReport& r) {

@@ -3,6 +3,7 @@
 // the files a GIS or a GPS reads (RFC 7946 GeoJSON, GPX). PROJ does the work, behind this header.
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,34 @@ class Georeference {
   std::unique_ptr<Impl> impl_;
   int epsg_ = 0;
   std::string name_;
+};
+
+/// A CRS given as text (WKT, PROJJSON, "EPSG:n", a PROJ string), as PROJ reads it.
+struct CrsId {
+  /// Its EPSG code: the CRS's own identifier, else PROJ's best match of 90% confidence or more.
+  /// Unset: no EPSG code matches it.
+  std::optional<int> epsg;
+  std::string name;  ///< as PROJ gives it, e.g. "ETRS89 / UTM zone 32N"
+};
+/// Fails with PROJ's message when the text is not a CRS.
+Result<CrsId> identify_crs(const std::string& text);
+
+/// Horizontal coordinates from one CRS to another (PROJ; longitude or easting first, whatever
+/// the CRSs' own axis order). Heights are left as they are.
+class CrsTransform {
+ public:
+  /// `from` and `to` as identify_crs takes them.
+  static Result<CrsTransform> between(const std::string& from, const std::string& to);
+  CrsTransform(CrsTransform&&) noexcept;
+  CrsTransform& operator=(CrsTransform&&) noexcept;
+  ~CrsTransform();
+  /// Fails when PROJ gives no finite result (a point outside what the CRSs cover).
+  Result<Vec2d> apply(const Vec2d& p) const;
+
+ private:
+  struct Impl;
+  CrsTransform() = default;
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace scantour::io

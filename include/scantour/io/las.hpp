@@ -13,6 +13,7 @@
 #include <string>
 
 #include "scantour/core/geometry.hpp"
+#include "scantour/core/scenario.hpp"
 #include "scantour/core/status.hpp"
 
 namespace scantour::io {
@@ -73,5 +74,28 @@ class LasFileWriter {
   std::string buffer_;
   Status error_;
 };
+
+/// The CRS a LAS file declares (docs/formats.md, "The scan's CRS"), from its variable-length
+/// records of user id LASF_Projection (the VLRs, and a LAS 1.4 file's extended VLRs): the OGC
+/// WKT (record 2112) or the GeoKeyDirectory (record 34735: ProjectedCSTypeGeoKey 3072, else
+/// GeographicTypeGeoKey 2048). When a file holds both, the WKT is taken if the header's global
+/// encoding says so (bit 4), else the GeoKeys.
+struct LasCrs {
+  std::optional<int> epsg;  ///< unset: no EPSG code (a user-defined CRS, a WKT PROJ cannot match)
+  std::string name;         ///< the CRS's name (the WKT's, or "EPSG:n")
+  std::string source;       ///< where it was read: "GeoKey 3072", "WKT VLR (record 2112)"
+  std::string wkt;          ///< the WKT when it came from one
+};
+/// Reads the header and the VLRs of `path` only. Unset: not a LAS file, or a LAS file that
+/// declares no CRS. A LAS file whose records run past its end, or whose WKT PROJ cannot read, is
+/// an error naming the file.
+Result<std::optional<LasCrs>> read_las_crs(const std::string& path);
+
+/// The scan's CRS into the scenario (`scenario_file` names it in messages): a LAS scan's EPSG
+/// code becomes the scenario's `epsg` when it has none; a scenario's `epsg:` that differs from
+/// the scan's is an error naming both. Returns a warning (empty: none) when the scan's CRS has
+/// no EPSG code to compare or adopt. Scans of other formats carry no CRS: nothing changes.
+Result<std::string> adopt_scan_crs(Scenario& scenario, const std::string& scenario_file,
+                                   const std::string& scan);
 
 }  // namespace scantour::io

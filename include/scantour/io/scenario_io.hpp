@@ -10,8 +10,20 @@
 namespace scantour::io {
 
 /// Parses a scenario file. Unknown keys, wrong types and values that fail
-/// Scenario::validate() are rejected with a message "PATH:LINE: key: problem".
+/// Scenario::validate() are rejected with a message "PATH:LINE: key: problem". `pois:` may
+/// name a POI file (io/poi_layer.hpp), relative to the scenario's folder, in the scenario's
+/// `epsg:` CRS or reprojected to it; a 2-D point in it needs the scan for its height
+/// (read_scenario_source and fill_poi_heights) and is refused here.
 Result<Scenario> read_scenario(const std::string& path);
+
+/// A scenario file whose POIs may be in a file of their own.
+struct ScenarioSource {
+  /// Validated when its POIs are inline; else without POIs and unvalidated, for the caller to
+  /// read them (read_poi_layer), give 2-D ones their height and validate it.
+  Scenario scenario;
+  std::string pois_file;  ///< `pois:`'s file (with the scenario's folder); empty: inline
+};
+Result<ScenarioSource> read_scenario_source(const std::string& path);
 /// Parses scenario text; `name` stands for the file in messages.
 Result<Scenario> parse_scenario(const std::string& text, const std::string& name);
 /// The scenario part of a file that holds more (a campaign file, io/campaign_io.hpp): the keys
