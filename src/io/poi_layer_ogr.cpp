@@ -142,7 +142,8 @@ Result<Fields> find_fields(OGRFeatureDefnH defn, const std::string& path,
 Result<RawLayer> read_ogr_layer(const std::string& path) {
   QuietGdal quiet;
   std::unique_ptr<void, CloseDataset> ds(
-      GDALOpenEx(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
+      GDALOpenEx(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY | GDAL_OF_VERBOSE_ERROR, nullptr,
+                 nullptr, nullptr));
   if (!ds)
     return Status::Invalid(path + ": GDAL cannot open it as a vector layer" + gdal_message() +
                            "; POIs are read from GeoPackage, GeoJSON, Shapefile, CSV or YAML");

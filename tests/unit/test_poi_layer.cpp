@@ -173,9 +173,15 @@ TEST(PoiLayer, GeoPackageInWgs84AndCsvInUtmGiveTheInlinePoisAndPlan) {
     csv += line;
   }
   write_layer(tmp.file("pois.gpkg"), "GPKG", 4326, wgs84);
+  write_layer(tmp.file("pois.geojson"), "GeoJSON", 4326, wgs84);
+  std::vector<Feature> utm;  // a Shapefile in the scan's own CRS
+  for (const Poi& p : u.scenario.pois)
+    utm.push_back({p.id, p.position.x(), p.position.y(), p.position.z(), 2.0});
+  std::filesystem::create_directories(tmp.file("shp"));
+  write_layer(tmp.file("shp/pois.shp"), "ESRI Shapefile", 25832, utm);
   test::write_bytes(tmp.file("pois.csv"), csv);
   test::write_bytes(tmp.file("pois.prj"), "EPSG:25832\n");
-  for (const char* file : {"pois.gpkg", "pois.csv"}) {
+  for (const char* file : {"pois.gpkg", "pois.geojson", "shp/pois.shp", "pois.csv"}) {
     auto layer = io::read_poi_layer(tmp.file(file), 25832);
     ASSERT_TRUE(layer.ok()) << layer.status().message();
     ASSERT_EQ(layer->pois.size(), u.scenario.pois.size()) << file;
