@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 
 #include "scantour/io/georef.hpp"
@@ -72,6 +73,8 @@ Result<LasCrs> from_wkt(const std::string& path, std::string wkt) {
 }  // namespace
 
 Result<std::optional<LasCrs>> read_las_crs(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return std::optional<LasCrs>();  // no FIFO
   std::ifstream in(path, std::ios::binary);
   if (!in) return std::optional<LasCrs>();  // the scan's reader says why
   const std::string h = read_at(in, 0, 375);

@@ -2,6 +2,8 @@
 
 #include "scantour/planner/scenario_inputs.hpp"
 
+#include <filesystem>
+
 #include "scantour/io/las.hpp"
 #include "scantour/io/poi_layer.hpp"
 
@@ -10,7 +12,11 @@ namespace scantour::planner {
 Result<CompletedScenario> complete_scenario(Scenario scenario, const ScenarioInputs& in) {
   CompletedScenario out;
   const std::optional<int> given = scenario.epsg;
-  if (!in.scan.empty() && !cloud::is_octomap_file(in.scan)) {
+  // Only a regular file is opened here (a FIFO would block the open): the scan's reader refuses
+  // the others with its own message.
+  std::error_code ec;
+  if (!in.scan.empty() && std::filesystem::is_regular_file(in.scan, ec) &&
+      !cloud::is_octomap_file(in.scan)) {
     auto w = io::adopt_scan_crs(scenario, in.scenario_file, in.scan);
     if (!w.ok()) return w.status();
     if (!w->empty()) out.warnings.push_back(*w);
