@@ -46,7 +46,7 @@ scantour_test(test_density SOURCES unit/test_density.cpp LIBS scantour::scantour
 scantour_test(test_unobservable SOURCES unit/test_unobservable.cpp LIBS scantour::scantour)
 scantour_test(test_reachability SOURCES unit/test_reachability.cpp LIBS scantour::scantour)
 scantour_test(test_motion SOURCES unit/test_motion.cpp LIBS scantour::scantour)
-scantour_test(test_drive SOURCES unit/test_drive.cpp LIBS scantour::scantour)
+scantour_test(test_drive SOURCES unit/test_drive.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)
 scantour_test(test_reverse SOURCES unit/test_reverse.cpp LIBS scantour::scantour)
 scantour_test(test_tour SOURCES unit/test_tour.cpp LIBS scantour::scantour_tour)
 scantour_test(test_atsp SOURCES unit/test_atsp.cpp LIBS scantour::scantour_tour)
@@ -66,6 +66,7 @@ scantour_test(test_render SOURCES unit/test_render.cpp LIBS scantour::scantour P
 scantour_test(test_surface SOURCES unit/test_surface.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)
 add_dependencies(test_surface scantour_cli)
 scantour_test(test_district SOURCES unit/test_district.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)
+scantour_test(test_arc_bounds SOURCES unit/test_arc_bounds.cpp LIBS scantour::scantour)
 add_dependencies(test_district scantour_cli)
 scantour_test(test_city SOURCES unit/test_city.cpp
               LIBS scantour::scantour yaml-cpp nlohmann_json::nlohmann_json)

@@ -11,6 +11,7 @@ FieldContext::FieldContext(const density::NavigabilityGrid& g) : grid(&g) {
   height = geo.height;
   step = static_cast<float>(geo.resolution);
   diag = step * std::sqrt(2.0f);
+  knight = step * std::sqrt(5.0f);
   passable.assign(geo.size(), 0);
   for (int j = 0; j < height; ++j)
     for (int i = 0; i < width; ++i) passable[geo.index(i, j)] = g.passable(i, j) ? 1 : 0;
@@ -121,14 +122,15 @@ void DistanceField::prefetch(const Entry* e) const {
   __builtin_prefetch(&t->v[offset(e->i, e->j)], 1);
 }
 
-DistanceField::DistanceField(FieldContext& map, int i, int j)
+DistanceField::DistanceField(FieldContext& map, int i, int j, bool sixteen)
     : map_(&map),
       ri_(i),
       rj_(j),
       tiles_x_((map.width + kTile - 1) >> kTileBits),
       tiles_y_((map.height + kTile - 1) >> kTileBits),
       table_(new std::atomic<Tile*>[static_cast<std::size_t>(tiles_x_) *
-                                    static_cast<std::size_t>(tiles_y_)]) {
+                                    static_cast<std::size_t>(tiles_y_)]),
+      sixteen_(sixteen) {
   const std::size_t n = static_cast<std::size_t>(tiles_x_) * static_cast<std::size_t>(tiles_y_);
   for (std::size_t k = 0; k < n; ++k) table_[k].store(nullptr, std::memory_order_relaxed);
   num_root_comps_ = map.root_components(i, j, root_comps_);
@@ -136,7 +138,7 @@ DistanceField::DistanceField(FieldContext& map, int i, int j)
   tile_for_write(i, j)->store(offset(i, j), 0.0f);
   settled_.store(1, std::memory_order_relaxed);
   expand(tile_for_write(i, j), i, j, 0.0f);
-  exhausted_ = queues_[0].empty() && queues_[1].empty();
+  exhausted_ = queues_[0].empty() && queues_[1].empty() && queues_[2].empty();
   update_bytes();
 }
 
@@ -162,7 +164,27 @@ Tile* DistanceField::tile_for_write(int i, int j) {
   return t;
 }
 
+void DistanceField::expand_long(int i, int j, float d) {
+  static constexpr int kSteps[8][2] = {{1, 2},   {2, 1},   {2, -1}, {1, -2},
+                                       {-1, -2}, {-2, -1}, {-2, 1}, {-1, 2}};
+  const int w = map_->width, h = map_->height;
+  const float nd = d + map_->knight;
+  for (const auto& s : kSteps) {
+    const int ni = i + s[0], nj = j + s[1];
+    if (ni < 0 || nj < 0 || ni >= w || nj >= h || !map_->is_passable(ni, nj) ||
+        !long_step_open(*map_, i, j, s[0], s[1]))
+      continue;
+    Tile* nt = tile_for_write(ni, nj);
+    const int c = offset(ni, nj);
+    const float v = nt->load(c);
+    if (v >= 0.0f || !(nd < -v)) continue;
+    nt->store(c, -nd);
+    queues_[2].push({nd, ni, nj});
+  }
+}
+
 void DistanceField::expand(Tile* t, int i, int j, float d) {
+  if (sixteen_) expand_long(i, j, d);
   const int w = map_->width, h = map_->height;
   const int li = i & (kTile - 1), lj = j & (kTile - 1);
   if (li > 0 && lj > 0 && li < kTile - 1 && lj < kTile - 1) {
@@ -223,11 +245,13 @@ void DistanceField::grow(int ti, int tj, double limit) {
     if (ti >= 0 && settled(ti, tj) >= 0.0f) break;
     const float k0 = queues_[0].empty() ? INFINITY : queues_[0].front().d;
     const float k1 = queues_[1].empty() ? INFINITY : queues_[1].front().d;
-    if (k0 == INFINITY && k1 == INFINITY) {
+    const float k2 = queues_[2].empty() ? INFINITY : queues_[2].front().d;
+    if (k0 == INFINITY && k1 == INFINITY && k2 == INFINITY) {
       exhausted_ = true;
       break;
     }
-    Queue& q = queues_[k1 < k0 ? 1 : 0];
+    // Ties: the straight steps first, then the diagonal ones (as with two queues), then the long.
+    Queue& q = queues_[k2 < std::min(k0, k1) ? 2 : k1 < k0 ? 1 : 0];
     const Entry e = q.front();
     if (static_cast<double>(e.d) > limit) break;
     q.pop();
@@ -235,6 +259,7 @@ void DistanceField::grow(int ti, int tj, double limit) {
     constexpr std::size_t kAhead = 8;
     prefetch(queues_[0].peek(kAhead));
     prefetch(queues_[1].peek(kAhead));
+    if (sixteen_) prefetch(queues_[2].peek(kAhead));
     Tile* t =
         table_[static_cast<std::size_t>((e.j >> kTileBits) * tiles_x_ + (e.i >> kTileBits))].load(
             std::memory_order_relaxed);
@@ -252,10 +277,11 @@ void DistanceField::grow(int ti, int tj, double limit) {
 
 void DistanceField::update_bytes() {
   const std::size_t n = static_cast<std::size_t>(tiles_x_) * static_cast<std::size_t>(tiles_y_);
-  bytes_.store(sizeof(*this) + n * sizeof(std::atomic<Tile*>) + owned_.capacity() * sizeof(Tile*) +
-                   owned_.size() * sizeof(Tile) +
-                   (queues_[0].capacity() + queues_[1].capacity()) * sizeof(Entry),
-               std::memory_order_relaxed);
+  bytes_.store(
+      sizeof(*this) + n * sizeof(std::atomic<Tile*>) + owned_.capacity() * sizeof(Tile*) +
+          owned_.size() * sizeof(Tile) +
+          (queues_[0].capacity() + queues_[1].capacity() + queues_[2].capacity()) * sizeof(Entry),
+      std::memory_order_relaxed);
 }
 
 float DistanceField::distance(int i, int j) {

@@ -1,17 +1,24 @@
 #pragma once
 // Internal to motion/: a lazily grown 2-D distance field (a Dijkstra from one root cell over the
-// passable cells of a NavigabilityGrid, 8-connected), resumed on demand and stored in tiles
-// allocated as the search front reaches them.
+// passable cells of a NavigabilityGrid, 8- or 16-connected), resumed on demand and stored in
+// tiles allocated as the search front reaches them.
 //
-// Values. Step costs are the cell size r and r sqrt 2, summed in float from the root outwards
-// (as the full Dijkstra of earlier versions did). A cell's settled value is the least such sum
-// over all paths, a fixed point that no order of resumption changes: settled values are exact and
-// the same whoever grew the field, how far, in which steps. Readers only ever see settled values;
-// tentative ones are kept apart (negated) and never returned.
+// Connectivity. 8-connected (the search's heuristic): steps r and r sqrt 2. 16-connected (the
+// arc lower bounds, docs/algorithms.md): also the eight long steps (+-1, +-2) and (+-2, +-1) of
+// r sqrt 5, each taken only where one of the two cells beside its middle (the cells an 8-connected
+// way of a straight and a diagonal step passes through) is passable: a long step is the
+// shortcut of such a pair, so the 16-connected field never crosses where the 8-connected one
+// cannot, and it reaches the same cells (the same components).
 //
-// Queue. Only two step costs exist, so the Dijkstra keeps two FIFO queues, one per step cost: the
-// keys entering each are non-decreasing (a settled key plus a constant), and taking the smaller
-// of the two heads pops every entry in key order, as a heap would, at O(1) per operation.
+// Values. Step costs are the cell size r, r sqrt 2 (and r sqrt 5), summed in float from the root
+// outwards (as the full Dijkstra of earlier versions did). A cell's settled value is the least such
+// sum over all paths, a fixed point that no order of resumption changes: settled values are exact
+// and the same whoever grew the field, how far, in which steps. Readers only ever see settled
+// values; tentative ones are kept apart (negated) and never returned.
+//
+// Queue. Only two (three) step costs exist, so the Dijkstra keeps one FIFO queue per step cost:
+// the keys entering each are non-decreasing (a settled key plus a constant), and taking the
+// smallest head pops every entry in key order, as a heap would, at O(1) per operation.
 //
 // Threads. Growing takes the field's mutex. A settled value is written once, atomically, and
 // never changes; tiles are published with release and read with acquire. So settled(), and the
@@ -61,7 +68,7 @@ class FieldContext {
 
   const density::NavigabilityGrid* grid;
   int width = 0, height = 0;
-  float step = 0.0f, diag = 0.0f;  ///< r and r sqrt 2, in float
+  float step = 0.0f, diag = 0.0f, knight = 0.0f;  ///< r, r sqrt 2 and r sqrt 5, in float
   std::vector<std::uint8_t> passable;
   bool is_passable(int i, int j) const {
     return passable[static_cast<std::size_t>(j) * static_cast<std::size_t>(width) +
@@ -93,13 +100,22 @@ class FieldContext {
 class DistanceField {
  public:
   /// The field rooted at cell (i, j) (which need not be passable): the root is settled at 0.
-  DistanceField(FieldContext& context, int i, int j);
+  /// `sixteen`: 16-connected (the long steps too), else 8-connected.
+  DistanceField(FieldContext& context, int i, int j, bool sixteen = false);
   ~DistanceField();
   DistanceField(const DistanceField&) = delete;
   DistanceField& operator=(const DistanceField&) = delete;
 
   int root_i() const { return ri_; }
   int root_j() const { return rj_; }
+  bool sixteen() const { return sixteen_; }
+  /// Whether the long step from (i, j) by (di, dj) (|di|, |dj| = 1, 2 or 2, 1) may be taken: one
+  /// of the two cells beside its middle is passable (the cells at either end are the caller's).
+  static bool long_step_open(const FieldContext& map, int i, int j, int di, int dj) {
+    if (di == 2 || di == -2)
+      return map.is_passable(i + di / 2, j) || map.is_passable(i + di / 2, j + dj);
+    return map.is_passable(i, j + dj / 2) || map.is_passable(i + di, j + dj / 2);
+  }
   /// Whether the Dijkstra ever settles (i, j): the root, or a passable cell in a component the
   /// root touches (its own, or, for a root off passable ground, those of its passable
   /// neighbours). Known at once from the grid's components.
@@ -165,6 +181,8 @@ class DistanceField {
   /// key exceeds `limit`, or the queues are empty.
   void grow(int ti, int tj, double limit);
   void expand(Tile* tile, int i, int j, float d);
+  /// The long steps of a 16-connected field.
+  void expand_long(int i, int j, float d);
   void prefetch(const Entry* e) const;
   void update_bytes();
 
@@ -175,7 +193,8 @@ class DistanceField {
   int tiles_x_, tiles_y_;
   std::unique_ptr<std::atomic<Tile*>[]> table_;
   std::vector<Tile*> owned_;
-  Queue queues_[2];  ///< [0]: straight steps, [1]: diagonal steps
+  Queue queues_[3];  ///< [0]: straight steps, [1]: diagonal steps, [2]: long steps
+  bool sixteen_ = false;
   bool exhausted_ = false;
   std::mutex mutex_;
   std::atomic<std::size_t> bytes_{0};

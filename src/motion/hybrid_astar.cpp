@@ -64,13 +64,13 @@ Status HybridAStarOptions::validate() const {
 /// (the only times it can have grown), so after every call has returned it is exact.
 struct HybridAStar::FieldCache {
   struct Entry {
-    std::uint32_t key;
+    std::uint64_t key;  ///< the root cell's index, times two, plus one for a 16-connected field
     std::shared_ptr<detail::DistanceField> field;
     std::size_t recorded;
   };
   std::mutex mutex;
   std::list<Entry> lru;
-  std::unordered_map<std::uint32_t, std::list<Entry>::iterator> index;
+  std::unordered_map<std::uint64_t, std::list<Entry>::iterator> index;
   std::size_t total = 0;
   std::size_t created = 0, evicted = 0, peak_bytes = 0;
   /// Drops least recently used fields while over `budget`, keeping `keep` entries at least.
@@ -118,15 +118,22 @@ HybridAStar::HybridAStar(const density::NavigabilityGrid& grid, const VehiclePar
 
 HybridAStar::~HybridAStar() = default;
 
-std::shared_ptr<detail::DistanceField> HybridAStar::field_for(int i, int j, bool& created) const {
+namespace {
+std::uint64_t field_key(const GridGeometry& g, int i, int j, bool sixteen) {
+  return 2 * static_cast<std::uint64_t>(g.index(i, j)) + (sixteen ? 1 : 0);
+}
+}  // namespace
+
+std::shared_ptr<detail::DistanceField> HybridAStar::field_for(int i, int j, bool& created,
+                                                              bool sixteen) const {
   created = false;
-  const auto key = static_cast<std::uint32_t>(grid_->geometry().index(i, j));
+  const auto key = field_key(grid_->geometry(), i, j, sixteen);
   std::lock_guard<std::mutex> lock(cache_->mutex);
   if (auto it = cache_->index.find(key); it != cache_->index.end()) {
     cache_->lru.splice(cache_->lru.begin(), cache_->lru, it->second);
     return it->second->field;
   }
-  auto field = std::make_shared<detail::DistanceField>(*context_, i, j);
+  auto field = std::make_shared<detail::DistanceField>(*context_, i, j, sixteen);
   cache_->lru.push_front({key, field, field->bytes()});
   cache_->index.emplace(key, cache_->lru.begin());
   cache_->total += field->bytes();
@@ -137,8 +144,7 @@ std::shared_ptr<detail::DistanceField> HybridAStar::field_for(int i, int j, bool
 }
 
 void HybridAStar::trim_cache(const detail::DistanceField& used) const {
-  const auto key =
-      static_cast<std::uint32_t>(grid_->geometry().index(used.root_i(), used.root_j()));
+  const auto key = field_key(grid_->geometry(), used.root_i(), used.root_j(), used.sixteen());
   std::lock_guard<std::mutex> lock(cache_->mutex);
   if (auto it = cache_->index.find(key);
       it != cache_->index.end() && it->second->field.get() == &used) {
@@ -199,23 +205,28 @@ double HybridAStar::bound_from(detail::DistanceField& field, const Vec2d& from,
     return INFINITY;
   } else {
     // The target is off passable ground: the field from it would step to a passable
-    // neighbour first; by symmetry, the least neighbour distance plus that step.
+    // neighbour first (one of the 16, a long step where it is open); by symmetry, the least
+    // neighbour distance plus that step.
     d = INFINITY;
-    for (int dj = -1; dj <= 1; ++dj)
-      for (int di = -1; di <= 1; ++di) {
+    for (int dj = -2; dj <= 2; ++dj)
+      for (int di = -2; di <= 2; ++di) {
         const int ni = ti + di, nj = tj + dj;
+        const bool along = std::abs(di) + std::abs(dj) == 3;  // a long step
+        if ((std::abs(di) > 1 || std::abs(dj) > 1) && !along) continue;
         if ((!di && !dj) || !g.contains(ni, nj) || !context_->is_passable(ni, nj)) continue;
+        if (along && !detail::DistanceField::long_step_open(*context_, ti, tj, di, dj)) continue;
         const double dn = field.truncated(ni, nj, radius);
         if (!std::isfinite(dn)) continue;
-        const float w = (di && dj) ? context_->diag : context_->step;
+        const float w = along ? context_->knight : (di && dj) ? context_->diag : context_->step;
         const double via = dn < radius ? static_cast<double>(static_cast<float>(dn) + w) : radius;
         d = std::min(d, std::min(via, radius));
       }
   }
   if (!std::isfinite(d)) return INFINITY;
-  // sqrt(4 - 2 sqrt(2)): the most an octile distance exceeds the straight line (at 22.5 deg).
-  constexpr double kOctileExcess = 1.0823922002923938;
-  return std::max(euclid, (d - 2.0 * std::sqrt(2.0) * g.resolution) / kOctileExcess);
+  // 1 / cos(atan(1/2) / 2): the most a 16-connected grid way exceeds the straight line (at
+  // 13.3 degrees off an axis, halfway between the straight and the long step; docs/algorithms.md).
+  constexpr double kSixteenExcess = 1.0274862967460157;
+  return std::max(euclid, (d - 2.0 * std::sqrt(2.0) * g.resolution) / kSixteenExcess);
 }
 
 double HybridAStar::lower_bound(const Vec2d& from, const Vec2d& to) const {
@@ -230,7 +241,7 @@ double HybridAStar::lower_bound(const Vec2d& from, const Vec2d& to) const {
     return context_->connected(c->first, c->second, t->first, t->second) ? euclid : INFINITY;
   }
   bool created;
-  const auto field = field_for(c->first, c->second, created);
+  const auto field = field_for(c->first, c->second, created, /*sixteen=*/true);
   TrimWhenGrown guard{*field, created, [this, &field] { trim_cache(*field); }};
   return bound_from(*field, from, to);
 }
@@ -246,7 +257,7 @@ void HybridAStar::lower_bounds(const Vec2d& from, std::span<const Vec2d> targets
     return;
   }
   bool created;
-  const auto field = field_for(c->first, c->second, created);
+  const auto field = field_for(c->first, c->second, created, /*sixteen=*/true);
   TrimWhenGrown guard{*field, created, [this, &field] { trim_cache(*field); }};
   field->grow_to(opt_.lower_bound_radius);
   for (std::size_t k = 0; k < targets.size(); ++k) out[k] = bound_from(*field, from, targets[k]);

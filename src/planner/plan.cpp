@@ -127,7 +127,8 @@ Status check_consistency(const Plan& plan) {
   const double tol = 1e-9 * std::max(1.0, std::abs(cost));
   if (bound > cost + tol)
     return contradiction(cost_name + " " + number(cost) + " is below its lower bound " +
-                         number(bound));
+                         number(bound) + " (" + plan.bound_method +
+                         "): the bound is wrong (a bug in scantour; please report it)");
   const double want = cost > 0.0 ? (cost - bound) / cost : 0.0;
   if (std::abs(gap - want) > 1e-9)
     return contradiction("the gap " + number(gap) +

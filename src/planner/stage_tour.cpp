@@ -144,7 +144,7 @@ TourOutcome TourStage::run(ArcTable& arcs, const StageControl& control) const {
     if (t.feasible()) t = tour::two_opt(arcs.problem(), t, control.stop);
     if (t.feasible()) {
       const auto lb = tour::lower_bound(arcs.problem(), t.cost, control.stop);
-      t.bound = std::min(lb.value, t.cost);
+      t.bound = lb.value;  // never cut to the cost: check_consistency() reports one above it
       t.bound_method = lb.method;
     }
   } else {
@@ -260,7 +260,9 @@ ProofOutcome ProofStage::run(ArcTable& arcs, tour::Tour t, const StageControl& c
     const auto status = t.status;
     t = proof;
     t.status = status;
-    t.bound = std::min(bound, t.cost);
+    // The bound holds for every tour, the proof's too: one above its cost is a bug, which
+    // check_consistency() reports before anything is written.
+    t.bound = bound;
     t.bound_method = method;
   }
   if (out.proof.proved()) {

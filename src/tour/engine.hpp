@@ -21,6 +21,16 @@ namespace scantour::tour::detail {
 /// Costs at or above this are "no arc": kept finite so that deltas stay defined.
 inline constexpr double kBig = 1e12;
 
+/// A lower bound narrowed to float, rounded down (toward -infinity), never to nearest: the float
+/// is at most `x`, so a bound kept as float stays a bound (rounding to nearest could raise it by
+/// up to 6e-8 relative). Infinity and kBig or more: infinity.
+inline float narrow_down(double x) {
+  if (!(x < kBig)) return INFINITY;
+  float f = static_cast<float>(x);
+  if (static_cast<double>(f) > x) f = std::nextafter(f, -INFINITY);
+  return f;
+}
+
 /// The working cost: a dense row-major array (doubles or floats), or a callback (the sparse
 /// mode's, tour/sparse_cost.hpp: n nodes without an n x n table).
 class WorkingCost {

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
 #include "dense_dijkstra.hpp"
 
@@ -28,6 +30,16 @@ double Tour::gap() const {
   if (status == TourStatus::kOptimal) return 0.0;
   if (!(bound > 0.0)) return cost > 0.0 ? 1.0 : 0.0;
   return std::max(0.0, (cost - bound) / cost);
+}
+
+Status bound_status(const Tour& t) {
+  if (!t.feasible() || !(t.bound > t.cost + 1e-9 * std::max(1.0, std::abs(t.cost))))
+    return Status::Ok();
+  std::ostringstream m;
+  m << std::setprecision(17) << "internal error: the tour's lower bound " << t.bound << " ("
+    << (t.bound_method.empty() ? "no method" : t.bound_method) << ") exceeds its cost " << t.cost
+    << ", so the bound is wrong; please report this with the input";
+  return Status::Internal(m.str());
 }
 
 MatrixOracle::MatrixOracle(const std::vector<std::vector<double>>& matrix,

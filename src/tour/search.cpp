@@ -51,6 +51,9 @@ struct Setup {
   std::vector<PoiId> unreachable;  ///< seen by candidates, none of which can be reached
   /// Sparse mode (sparse_cost.hpp): the working cost's lists and bounds; `cost` reads them.
   std::shared_ptr<const detail::SparseCost> sparse;
+  /// Nodes taken out after set-up (their arcs could not be planned): `eligible` and `need` say
+  /// so, and the bound computed before is recomputed on them.
+  std::size_t excluded = 0;
 };
 
 /// `via`: nodes that observe nothing may be visited too (as via points). Once `stop` has
@@ -75,7 +78,7 @@ Setup prepare(CoverageProblem& p, bool via = false,
                          : s.exact ? o.cost(ia, ib)
                          : cut     ? o.cheap_lower_bound(ia, ib)
                                    : o.lower_bound(ia, ib);
-        s.lb[a * n + b] = c < kBig ? static_cast<float>(c) : INFINITY;
+        s.lb[a * n + b] = detail::narrow_down(c);  // a bound stays a bound
       }
     }
     s.cost = detail::WorkingCost::dense(s.lb.data(), n);
@@ -343,7 +346,14 @@ Tour refine_on_real_arcs(CoverageProblem& p, detail::Engine& e, Setup& s, const 
     const int to = bad + 1 < seq.size() ? seq[bad + 1] : 0;
     const int blame = to != 0 ? to : seq[bad];
     if (blame == 0) break;
-    for (PoiId q : e.exclude(blame)) s.unreachable.push_back(q);
+    // The bound is then recomputed on the nodes left (search()): the POIs only `blame` saw are
+    // no longer terminals.
+    s.eligible[static_cast<std::size_t>(blame)] = 0;
+    ++s.excluded;
+    for (PoiId q : e.exclude(blame)) {
+      s.unreachable.push_back(q);
+      s.need[q.index()] = 0;
+    }
     e.descend_all(stop);
     nodes = e.nodes();
   }
@@ -358,8 +368,9 @@ void set_status(Tour& t, const Setup& s, const LowerBound& lb, const StopConditi
     if (t.message.empty()) t.message = "no tour whose every arc can be driven was found";
     return;
   }
-  // Whole-number costs: the optimum is a whole number too, so the bound rounds up.
-  t.bound = std::min(s.integral && lb.value > 0 ? std::ceil(lb.value - 1e-6) : lb.value, t.cost);
+  // Whole-number costs: the optimum is a whole number too, so the bound rounds up. Never cut
+  // to the cost: a bound above it is a bug that bound_status() reports.
+  t.bound = s.integral && lb.value > 0 ? std::ceil(lb.value - 1e-6) : lb.value;
   t.bound_method = lb.method;
   if (!lb.note.empty() && t.message.empty()) t.message = "no bound: " + lb.note;
   if (proves(s, lb, t.cost)) {
@@ -411,7 +422,7 @@ Tour search(CoverageProblem& p, const SearchOptions& opt, const StopCondition& s
   e.snapshot(best.seq);
   best.cost = e.cost();
 
-  const LowerBound lb = early_bound(p, s, opt, best.cost, stop);
+  LowerBound lb = early_bound(p, s, opt, best.cost, stop);
   const std::size_t it = run_rounds(e, s, opt, lb, stop, best);
   e.restore(best.seq);
   std::vector<int> nodes = e.nodes();
@@ -431,7 +442,11 @@ Tour search(CoverageProblem& p, const SearchOptions& opt, const StopCondition& s
     t = evaluate(p, nodes);
   } else {
     // Real arcs: refine, and take out nodes whose arcs cannot be driven.
+    const std::size_t excluded = s.excluded;
     t = refine_on_real_arcs(p, e, s, opt, std::move(nodes), stop, refined_local);
+    // Nodes taken out: the bound of the problem they were in may exceed the optimum of the one
+    // left (its POIs seen only from them are no longer terminals), so it is computed anew.
+    if (s.excluded > excluded && t.feasible()) lb = early_bound(p, s, opt, t.cost, stop);
   }
   // Never worse than a covering start tour (the expansion of chains can cost more than the
   // chains themselves where their nodes were taken).

@@ -67,8 +67,8 @@ SparseCost::SparseCost(ArcOracle& oracle, bool exact, const std::vector<int>& po
         const bool cut = stop.expired();
         a = cut ? oracle.cheap_lower_bound(iv, u) : oracle.lower_bound(iv, u);
         b = cut ? oracle.cheap_lower_bound(u, iv) : oracle.lower_bound(u, iv);
-        out_[v * w_ + t] = a < kBig ? static_cast<float>(a) : INFINITY;
-        in_[v * w_ + t] = b < kBig ? static_cast<float>(b) : INFINITY;
+        out_[v * w_ + t] = narrow_down(a);  // rounded down: a bound stays a bound
+        in_[v * w_ + t] = narrow_down(b);
         // Pairs off the lists take the cheap bound: it must be symmetric too.
         const double ca = oracle.cheap_lower_bound(iv, u), cb = oracle.cheap_lower_bound(u, iv);
         if (std::abs(ca - cb) > 1e-9 * std::max(1.0, std::abs(ca))) symmetric_ = false;

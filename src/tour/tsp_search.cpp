@@ -122,8 +122,8 @@ Tour run(CoverageProblem& p, const D& d, const CandidateLists& lists, const Sear
   Tour out = evaluate(p, nodes);
   out.iterations = it;
   if (out.feasible()) {
-    out.bound =
-        std::min(integral && lb.value > 0 ? std::ceil(lb.value - 1e-6) : lb.value, out.cost);
+    // Never cut to the cost: a bound above it is a bug that bound_status() reports.
+    out.bound = integral && lb.value > 0 ? std::ceil(lb.value - 1e-6) : lb.value;
     out.bound_method = lb.method;
     out.status = proves(lb, out.cost, integral) ? TourStatus::kOptimal
                  : stop.cancelled()             ? TourStatus::kCancelled

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <set>
 
@@ -296,6 +297,25 @@ TEST_P(DrivePlanScene, ObservesWhatStopsObserveWithFewerStopsAndNoLongerDrive) {
   EXPECT_EQ(b->stop_and_go_stops, a->stops.size());
   EXPECT_NEAR(b->stop_and_go_length, a->length, 1e-9);
   EXPECT_EQ(b->unobserved.size(), a->unobserved.size());
+
+  // No stop-model bound or gap beside the drive-by route's cost (issue 26): at the top level
+  // they are null; `stop_and_go` writes them beside the cost they bound, the stop-and-go
+  // tour's, which is the stop plan's.
+  const auto jb = nlohmann::json::parse(io::plan_json(*b, *drive.job()));
+  EXPECT_TRUE(jb.contains("bound") && jb["bound"].is_null());
+  EXPECT_TRUE(jb.contains("gap") && jb["gap"].is_null());
+  EXPECT_TRUE(jb.contains("bound_method") && jb["bound_method"].is_null());
+  EXPECT_NEAR(jb["cost"].get<double>(), b->cost, 1e-9);
+  const auto& sg = jb["stop_and_go"];
+  ASSERT_TRUE(sg["bound"].is_number() && sg["gap"].is_number()) << sg.dump();
+  const double sg_cost = sg["cost"].get<double>(), sg_bound = sg["bound"].get<double>();
+  EXPECT_NEAR(sg_cost, a->cost, 1e-9 * a->cost);
+  EXPECT_NEAR(sg_bound, a->bound, 1e-9 * a->cost);
+  EXPECT_LE(sg_bound, sg_cost * (1 + 1e-9));
+  EXPECT_NEAR(sg["gap"].get<double>(), (sg_cost - sg_bound) / sg_cost, 1e-9);
+  const auto ja_json = nlohmann::json::parse(ja);
+  EXPECT_NEAR(ja_json["bound"].get<double>(), a->bound, 1e-12);
+  EXPECT_FALSE(ja_json.contains("stop_and_go"));
 
   // Every observation re-checked: range, and a clear sight line by the reference voxel march.
   const auto& job = *drive.job();

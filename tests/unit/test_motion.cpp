@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <iostream>
 #include <numbers>
 #include <numeric>
 #include <queue>
@@ -242,7 +243,10 @@ TEST(HybridAStar, StatusesForImpossibleQueries) {
   EXPECT_EQ(planner.lower_bound({5, 5}, {17, 5}), INFINITY);
   EXPECT_EQ(planner.lower_bound({17, 5}, {5, 5}), INFINITY);
   EXPECT_EQ(planner.grid_distance({17, 5}, {5, 5}), INFINITY);
-  EXPECT_EQ(planner.heuristic_cache_stats().settled_cells, 2u);
+  // Three fields, none grown past its root: the search's 8-connected one of the goal and the
+  // bounds' 16-connected ones of both ends.
+  EXPECT_EQ(planner.heuristic_cache_stats().fields, 3u);
+  EXPECT_EQ(planner.heuristic_cache_stats().settled_cells, 3u);
   auto wall_goal =
       planner.plan({{5, 5, 0}, {10.0, 5}, std::nullopt}, StopCondition::after_seconds(10));
   EXPECT_EQ(wall_goal.status, ArcStatus::kGoalInCollision) << wall_goal.message;
@@ -394,8 +398,8 @@ TEST_P(HybridAStarScene, LowerBoundsHoldOnRandomQueries) {
   motion::CurveArcPlanner rs(sc->vehicle.min_turning_radius, true);
   EuclideanArcPlanner euclid;
   Rng rng(17);
-  int found = 0, beyond_line = 0, cut = 0;
-  double asymmetry = 0.0;
+  int found = 0, beyond_line = 0, cut = 0, tighter = 0, looser = 0;
+  double asymmetry = 0.0, sum_new = 0.0, sum_old = 0.0;
   for (int k = 0; k < 40; ++k) {
     auto pick = [&]() {
       while (true) {
@@ -420,6 +424,15 @@ TEST_P(HybridAStarScene, LowerBoundsHoldOnRandomQueries) {
     EXPECT_GE(lb, e.cost - 1e-9);
     EXPECT_LE(lb, h.length + 1e-6) << "query " << k;
     beyond_line += lb > e.cost + 1.0;
+    // Against the 8-connected bound it replaces ((d8 - 2 sqrt 2 r) / 1.0824 on the search's
+    // field, at least the line): tighter where walls make it count.
+    const double d8 = hybrid.grid_distance(a, b);
+    const double old = std::max(
+        e.cost, (d8 - 2.0 * std::sqrt(2.0) * g.geometry().resolution) / 1.0823922002923938);
+    sum_new += lb;
+    sum_old += old;
+    tighter += lb > old + 1e-6;
+    looser += lb < old - 1e-6;
     // From the other end's field (the grid distance is symmetric up to float rounding): valid.
     const double back = hybrid.lower_bound(b, a);
     EXPECT_GE(back, e.cost - 1e-9);
@@ -435,6 +448,11 @@ TEST_P(HybridAStarScene, LowerBoundsHoldOnRandomQueries) {
   }
   EXPECT_GE(found, 30);
   EXPECT_GE(beyond_line, 3) << "walls should make the grid bound stronger than the line";
+  std::cout << GetParam() << ": the 16-connected bound above the 8-connected one on " << tighter
+            << " queries, below on " << looser << "; sums " << sum_new << " against " << sum_old
+            << "\n";
+  EXPECT_GT(tighter, 2 * looser);
+  EXPECT_GT(sum_new, sum_old);
   EXPECT_GE(cut, 3) << "a 4 m radius should cut some bounds";
   EXPECT_LT(asymmetry, 1e-3);
 }

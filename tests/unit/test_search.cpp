@@ -294,6 +294,75 @@ TEST(Search, TwoOptAndOrOptKeepTheNodesAndNeverRaiseTheCost) {
   }
 }
 
+/// A heading-dependent view of a matrix whose lower bounds lie: three times the cheapest chain.
+class LyingOracle final : public ArcOracle {
+ public:
+  explicit LyingOracle(MatrixOracle& m) : m_(m) {}
+  std::size_t size() const override { return m_.size(); }
+  Arc arc(int from, double yaw, int to) override { return m_.arc(from, yaw, to); }
+  double lower_bound(int from, int to) const override { return 3.0 * m_.lower_bound(from, to); }
+  std::size_t planned() const override { return m_.planned(); }
+  Vec2d position(int node) const override { return m_.position(node); }
+
+ private:
+  MatrixOracle& m_;
+};
+
+TEST(Search, ABoundAboveTheCostIsReportedNotCutToTheCost) {
+  Rng rng(5);
+  Instance in = random_instance(rng, 8, 5, false, 4, false);
+  MatrixOracle matrix(in.cost, in.pos);
+  LyingOracle oracle(matrix);
+  CoverageProblem p{in.vis, &oracle};
+  SearchOptions so;
+  so.iterations = 50;
+  const Tour t = search(p, so, StopCondition::never());
+  ASSERT_TRUE(t.feasible()) << t.message;
+  // The bound is the one computed, not min(bound, cost), and the check names it.
+  EXPECT_GT(t.bound, t.cost * 1.5);
+  const Status st = bound_status(t);
+  EXPECT_EQ(st.code(), StatusCode::kInternal);
+  EXPECT_NE(st.message().find("exceeds its cost"), std::string::npos) << st.message();
+  Tour honest = t;
+  honest.bound = t.cost;
+  EXPECT_TRUE(bound_status(honest).ok());
+}
+
+/// Straight lines, except that no arc leads to or from `banned`.
+class NoArcsAt final : public ArcPlanner {
+ public:
+  explicit NoArcsAt(Vec2d banned) : banned_(banned) {}
+  ArcResult plan(const ArcQuery& q, const StopCondition& stop) const override {
+    if ((q.to - banned_).norm() < 1e-9 || (Vec2d(q.from.x, q.from.y) - banned_).norm() < 1e-9)
+      return {};  // kExhausted
+    return EuclideanArcPlanner().plan(q, stop);
+  }
+  std::string name() const override { return "no-arcs-at"; }
+
+ private:
+  Vec2d banned_;
+};
+
+TEST(Search, TheBoundIsRecomputedOnTheNodesLeftWhenOneIsTakenOut) {
+  // POI 1 is seen only from node 2, 50 m out, whose arcs cannot be planned: the refinement
+  // takes it out, and the tour observes POI 0 from node 1 (2 m there and back). The bound
+  // computed before (with POI 1 a terminal, about 100 m) no longer holds for what is left; the
+  // search computes it again.
+  const std::vector<Vec2d> nodes = {Vec2d(0, 0), Vec2d(1, 0), Vec2d(50, 0), Vec2d(0, 1)};
+  auto cache = std::make_shared<ArcCache>(std::make_shared<NoArcsAt>(nodes[2]), nodes, 36);
+  PlannerOracle oracle(cache, 0.0, 1.0);
+  CoverageProblem p{VisibilityMatrix(2, {{PoiId(0)}, {PoiId(1)}, {PoiId(0)}}), &oracle};
+  SearchOptions so;
+  so.iterations = 20;
+  const Tour t = search(p, so, StopCondition::never());
+  ASSERT_TRUE(t.feasible()) << t.message;
+  ASSERT_EQ(t.unobserved.size(), 1u);
+  EXPECT_EQ(t.unobserved[0], PoiId(1));
+  EXPECT_GT(t.bound, 1.0);
+  EXPECT_LE(t.bound, t.cost + 1e-9) << "the bound of the problem before node 2 was taken out";
+  EXPECT_TRUE(bound_status(t).ok()) << bound_status(t).message();
+}
+
 }  // namespace
 }  // namespace scantour::tour
 
@@ -303,6 +372,24 @@ TEST(Search, TwoOptAndOrOptKeepTheNodesAndNeverRaiseTheCost) {
 
 namespace scantour::tour {
 namespace {
+
+TEST(SearchEngine, BoundsNarrowedToFloatRoundDown) {
+  // Rounding to nearest would raise about half of these by up to 6e-8 relative.
+  Rng rng(12);
+  int raised = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const double x = rng.uniform(0.0, 1000.0) * (k % 2 ? 1.0 : 1e-3);
+    const float f = detail::narrow_down(x);
+    EXPECT_LE(static_cast<double>(f), x) << x;
+    // The largest such float: the next one up is above x.
+    EXPECT_GT(static_cast<double>(std::nextafter(f, INFINITY)), x) << x;
+    raised += static_cast<double>(static_cast<float>(x)) > x;
+  }
+  EXPECT_GT(raised, 1000) << "the test draws numbers that round up to nearest";
+  EXPECT_EQ(detail::narrow_down(2.0), 2.0f);
+  EXPECT_EQ(detail::narrow_down(detail::kBig), INFINITY);
+  EXPECT_EQ(detail::narrow_down(INFINITY), INFINITY);
+}
 
 TEST(SearchEngine, DeltasMatchTheSummedCostWithAndWithoutTurns) {
   Rng rng(21);

@@ -124,7 +124,7 @@ int run(const SolveOptions& o, const GlobalOptions& g) {
     t = tour::solve_paper(p);
     if (!o.no_bound && t.feasible()) {
       const auto lb = tour::lower_bound(p, t.cost, stop);
-      t.bound = std::min(lb.value, t.cost);
+      t.bound = lb.value;
       t.bound_method = lb.method;
     }
   } else if (o.method == "ours") {
@@ -184,6 +184,8 @@ int run(const SolveOptions& o, const GlobalOptions& g) {
       t.bound_method = "exact";
     }
   }
+  // A bound above the cost is a bug in it, reported instead of the result.
+  if (const Status st = tour::bound_status(t); !st.ok()) return fail(g, st);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::vector<int> ids = {inst->file_ids[0]};
   for (int v : t.nodes) ids.push_back(inst->file_ids[static_cast<std::size_t>(v)]);

@@ -53,11 +53,11 @@ struct HybridAStarOptions {
   /// larger values expand fewer nodes for a cost at most this factor above the search's best.
   double heuristic_weight = 1.5;
   std::size_t max_nodes = 4'000'000;  ///< memory bound, on top of the caller's stop condition
-  /// Bytes the cache of 2-D distance fields (one per goal cell for the heuristic, one per source
-  /// cell for lower_bound(): the same fields) may hold once the calls that use them return;
-  /// beyond it the least recently used fields are dropped, and grown again if asked for again
-  /// (with the same values: results never depend on what was dropped). A running call keeps the
-  /// field it uses alive, so while calls run the memory can exceed the budget by those fields
+  /// Bytes the cache of 2-D distance fields (one per goal cell for the heuristic, 8-connected;
+  /// one per source cell for lower_bound(), 16-connected) may hold once the calls that use them
+  /// return; beyond it the least recently used fields are dropped, and grown again if asked for
+  /// again (with the same values: results never depend on what was dropped). A running call keeps
+  /// the field it uses alive, so while calls run the memory can exceed the budget by those fields
   /// (each at most about 4 bytes per grid cell). 0 keeps no field between calls.
   std::size_t heuristic_cache_bytes = std::size_t{512} << 20;
   /// lower_bound() and lower_bounds() grow their field to this geodesic radius (m) at most; for a
@@ -96,14 +96,16 @@ class HybridAStar final : public ArcPlanner {
 
   ArcResult plan(const ArcQuery& query, const StopCondition& stop) const override;
   std::string name() const override { return "hybrid-a*"; }
-  /// The shortest way over passable cells (from the cell of `from`: its Dijkstra field, the one
-  /// the search uses as heuristic for arcs to `from`), truncated at `lower_bound_radius`
-  /// (min(geodesic, radius)), shrunk by the 8-connected grid's worst excess over a straight line
-  /// (a factor of sqrt(4 - 2 sqrt 2) = 1.0824) and by two cell diagonals for the ends' offsets
-  /// from their cell centres; never below the straight line. Infinity when the two lie in
-  /// different components of passable ground (plan() then finds no path either way). Valid in
-  /// both directions (the grid distance is symmetric). A function of the two positions only.
-  /// Cost: the growth of one field to the radius, once per source cell while it stays cached.
+  /// The shortest way over passable cells (from the cell of `from`: its 16-connected Dijkstra
+  /// field, whose long steps (1, 2) are shortcuts of a straight and a diagonal step and are
+  /// taken where one of the two cells beside their middle is passable), truncated at
+  /// `lower_bound_radius` (min(geodesic, radius)), shrunk by the 16-connected grid's worst
+  /// excess over a straight line (a factor of 1 / cos(atan(1/2) / 2) = 1.0275) and by two cell
+  /// diagonals for the ends' offsets from their cell centres; never below the straight line.
+  /// Infinity when the two lie in different components of passable ground (plan() then finds no
+  /// path either way). Valid in both directions (the grid distance is symmetric). A function of the
+  /// two positions only. Cost: the growth of one field to the radius, once per source cell while it
+  /// stays cached.
   double lower_bound(const Vec2d& from, const Vec2d& to) const override;
   /// lower_bound(from, t) for every target t, from one field grown once to the radius:
   /// O(cells within the radius + targets).
@@ -119,7 +121,9 @@ class HybridAStar final : public ArcPlanner {
  private:
   struct FieldCache;
   /// The field rooted at cell (i, j), from the cache or new (then `created`).
-  std::shared_ptr<detail::DistanceField> field_for(int i, int j, bool& created) const;
+  /// `sixteen`: the 16-connected field of the lower bounds, else the heuristic's 8-connected one.
+  std::shared_ptr<detail::DistanceField> field_for(int i, int j, bool& created,
+                                                   bool sixteen = false) const;
   /// Records the bytes of a field a call used (if it is still cached), then drops least
   /// recently used fields until the cache is within its budget.
   void trim_cache(const detail::DistanceField& used) const;

@@ -177,6 +177,9 @@ class Planner {
   Result<tour::Tour> exhaustive_tour(const tour::ExhaustiveOptions& options,
                                      const StopCondition& stop);
   Result<tour::Tour> evaluate_tour(const std::vector<int>& nodes);
+  /// After a plan() that reached the tour stage: its arc table (the arcs planned, their lower
+  /// bounds); null before.
+  const ArcTable* arc_table() const { return arcs_.get(); }
   Result<std::vector<PathPose>> tour_drive(const std::vector<int>& nodes);
 
   /// Cancels a plan() running on another thread (safe to call from any thread, also from a

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "scantour/core/arc_planner.hpp"
+#include "scantour/core/status.hpp"
 #include "scantour/core/stop_condition.hpp"
 #include "scantour/core/visibility_matrix.hpp"
 #include "scantour/tour/arc_cache.hpp"
@@ -205,6 +206,11 @@ struct Tour {
   /// (cost - bound) / cost, 0 for a proved optimum; 1 when no bound is known.
   double gap() const;
 };
+
+/// Ok, or StatusCode::kInternal naming the numbers when a feasible tour's bound exceeds its cost
+/// (by more than 1e-9 relative): the bound is then wrong (a bug in scantour), and it is never
+/// cut to the cost to hide that. Callers check it before they write anything.
+Status bound_status(const Tour& t);
 
 /// Cost of visiting `nodes` in order from the start and back, with real (heading-dependent)
 /// arcs. Fills legs, cost, length; cost is infinity if an arc does not exist.
