@@ -152,12 +152,14 @@ std::string plan_json(const planner::Plan& plan, const planner::MapJob& job) {
                      {"sees", s.sees}});
   }
   json legs = json::array();
-  for (const auto& l : plan.legs)
+  for (const auto& l : plan.legs) {
     legs.push_back({{"length", l.length},
                     {"cost", l.cost},
                     {"gear_changes", l.gear_changes},
                     {"first_pose", l.first_pose},
                     {"last_pose", l.last_pose}});
+    if (!l.planned) legs.back()["planned"] = false;  // the time limit left it a straight line
+  }
   json drive = json::array();
   for (const auto& p : plan.drive)
     drive.push_back({p.x + o.x(), p.y + o.y(), p.yaw, p.reverse ? -1 : 1});
@@ -210,6 +212,7 @@ std::string plan_json(const planner::Plan& plan, const planner::MapJob& job) {
       {"timings", "timings.json"}};
   // Only when --time-limit cut a stage short, so that other plans' files stay as they were.
   if (!plan.time_limit_hit.empty()) j["time_limit_hit"] = plan.time_limit_hit;
+  if (const std::size_t u = plan.unplanned_legs()) j["unplanned_legs"] = u;
   if (plan.observe == ObserveMode::kDrive) {
     // Drive-by plans only, so that a stop-and-go plan's file stays as it was.
     json obs = json::array();

@@ -79,6 +79,7 @@ PlanSummary Plan::summary() const {
   s.arcs_planned = arcs_planned;
   s.seconds = seconds.total;
   s.time_limit_hit = time_limit_hit;
+  s.unplanned_legs = unplanned_legs();
   return s;
 }
 
@@ -91,6 +92,7 @@ std::string PlanSummary::brief_report() const {
     << pois - std::min(pois, unobserved) << "/" << pois << " POIs observed, " << arcs_planned
     << " arcs, " << seconds << " s";
   if (!time_limit_hit.empty()) r << ", time limit hit in " << time_limit_hit;
+  if (unplanned_legs) r << ", " << unplanned_legs << " legs not planned";
   return r.str();
 }
 
@@ -119,6 +121,11 @@ Status check_consistency(const Plan& plan) {
         "the tour's status is " +
         std::string(tour::to_string(plan.tour_status)) + ", not budget_spent");
   if (!plan.has_tour()) return Status::Ok();
+  if (const std::size_t u = plan.unplanned_legs();
+      u && plan.tour_status != tour::TourStatus::kBudgetSpent &&
+      plan.tour_status != tour::TourStatus::kCancelled)
+    return contradiction(std::to_string(u) + " legs were not planned, yet the tour's status is " +
+                         std::string(tour::to_string(plan.tour_status)) + ", not budget_spent");
   const double cost = plan.bounded_cost(), bound = plan.bound, gap = plan.gap;
   if (!std::isfinite(cost) || !std::isfinite(plan.cost) || !std::isfinite(bound) ||
       !std::isfinite(gap))

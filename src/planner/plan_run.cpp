@@ -332,6 +332,14 @@ void cut_short_in_tour(tour::TourStatus status, Plan& plan) {
 
 Result<Plan> Planner::run_stages(Run& r, Plan plan) {
   const auto t_tour = Clock::now();
+  // What the caller needs after plan() (the pictures), kept back from the time limit.
+  if (const auto left = r.stop.remaining_seconds();
+      left && options_.output_seconds_per_cell > 0 && job_->grid) {
+    const double keep =
+        std::min(*left / 2.0, options_.output_seconds_per_cell *
+                                  static_cast<double>(job_->grid->geometry().size()));
+    r.stop = StopCondition::any_of({r.stop, StopCondition::after_seconds(*left - keep)});
+  }
   auto to_plan = [this](const ProgressReport& p) { return report(p); };
   // The tour stage's own limit, and at most 90% of what is left of the plan's (the rest for
   // the drive). The cancel flag reaches every search in it.
@@ -399,7 +407,10 @@ Result<Plan> Planner::run_stages(Run& r, Plan plan) {
   credit.route = t.nodes;
   credit.stop.assign(t.nodes.size(), 1);
   credit.drive_covered.assign(scenario_.pois.size(), 0);
-  if (r.observer && !cancelled) {
+  // Legs the time limit left unplanned: the drive takes them as straight lines, and the
+  // drive-by credit (which drives every leg) is not tried.
+  if (t.estimated_legs) credit.provisional = t.legs;
+  if (r.observer && !cancelled && !t.estimated_legs) {
     report("drive-by credit", 0.85);
     const CreditStage stage(scenario_.pois.size());
     const StopCondition credit_stop =

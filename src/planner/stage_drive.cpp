@@ -215,6 +215,23 @@ PlanStop make_stop(const MapJob& job, int to, const ArcResult& arc, double along
   return stop;
 }
 
+/// A leg the time limit left unplanned (its tour::Arc estimated): the straight line from the
+/// node `at` (heading `yaw`) to `to`, with the estimate's length and cost.
+std::shared_ptr<const ArcResult> straight_leg(ArcTable& arcs, int at, double yaw, int to,
+                                              const tour::Arc& estimate) {
+  auto r = std::make_shared<ArcResult>();
+  const Vec2d a = arcs.oracle().position(at), b = arcs.oracle().position(to);
+  r->status = ArcStatus::kBudgetSpent;
+  r->message = "not planned: the time limit ran out first";
+  r->length = estimate.length;
+  r->cost = estimate.cost;
+  r->arrival = Pose2{b.x(), b.y(), estimate.arrival_yaw};
+  r->path = {{a.x(), a.y(), yaw, false},
+             {a.x(), a.y(), estimate.arrival_yaw, false},
+             {b.x(), b.y(), estimate.arrival_yaw, false}};
+  return r;
+}
+
 }  // namespace
 
 void DriveStage::run(ArcTable& arcs, const MapJob& job, const CreditOutcome& credit,
@@ -231,15 +248,20 @@ void DriveStage::run(ArcTable& arcs, const MapJob& job, const CreditOutcome& cre
   std::vector<int> seq = credit.route;
   seq.push_back(0);
   double along = 0.0;  // m along the drive's poses
+  std::pair<std::vector<PathPose>, motion::SmoothingStats> straight;
   for (std::size_t k = 0; k < seq.size(); ++k) {
     const int to = seq[k];
-    const auto arc = arcs.oracle().full_arc(at, yaw, to);
+    const bool estimated = k < credit.provisional.size() && credit.provisional[k].estimated;
+    const auto arc = estimated ? straight_leg(arcs, at, yaw, to, credit.provisional[k])
+                               : arcs.oracle().full_arc(at, yaw, to);
     PlanLeg leg;
+    leg.planned = !estimated;
     leg.length = arc->length;
     leg.cost = arc->cost;
     leg.gear_changes = arc->gear_changes;
     leg.first_pose = plan.drive.size();
-    const auto& [path, smoothing] = smoothed.of(*arc);
+    if (estimated) straight.first = arc->path;
+    const auto& [path, smoothing] = estimated ? straight : smoothed.of(*arc);
     plan.smoothing += smoothing;
     for (std::size_t i = plan.drive.empty() ? 0 : 1; i < path.size(); ++i)
       plan.drive.push_back(path[i]);

@@ -151,7 +151,11 @@ std::shared_ptr<const ArcResult> PlannerOracle::full_arc(int from, double yaw, i
 
 Arc PlannerOracle::arc(int from, double yaw, int to) {
   const auto r = full_arc(from, yaw, to);
-  if (!r->found()) return {};
+  if (!r->found()) {
+    Arc none;
+    none.cut = r->status == ArcStatus::kBudgetSpent && stop_ && stop_->expired();
+    return none;
+  }
   return {r->cost, r->length, r->arrival.yaw};
 }
 

@@ -37,6 +37,10 @@ namespace {
 using detail::kBig;
 using detail::tell;
 
+/// Seconds a hybrid A* arc takes, about (the 1 km^2 district's on a busy 2-core machine), for
+/// the search's decision to skip its rounds when short of time.
+constexpr double kArcSeconds = 0.03;
+
 /// What the search works on: which nodes may be visited, which POIs must be observed, and the
 /// heading-independent working cost (exact for matrices, the oracle's bound otherwise).
 struct Setup {
@@ -350,6 +354,58 @@ Tour refine_on_real_arcs(CoverageProblem& p, detail::Engine& e, Setup& s, const 
   return t;
 }
 
+/// Whether a tour over `nodes` observes every POI the search must observe (Setup::need).
+bool covers_needs(const CoverageProblem& p, const Setup& s, const std::vector<int>& nodes) {
+  std::vector<char> seen(p.visibility.num_pois(), 0);
+  for (int v : nodes)
+    for (PoiId q : p.visibility.row(ViewpointId(static_cast<std::size_t>(v - 1))))
+      seen[q.index()] = 1;
+  for (std::size_t q = 0; q < seen.size(); ++q)
+    if (s.need[q] && !seen[q]) return false;
+  return true;
+}
+
+/// The tour over `nodes` when the stage's time ran out before every leg of it was planned (the
+/// anytime promise, docs/algorithms.md "Out of time"): each leg the clock cut short (Arc::cut)
+/// takes the working cost as its estimated cost (a lower bound of the arc's), the straight line
+/// as its length and the line's heading as its arrival, and is marked estimated; the legs
+/// planned already are taken as they are. A leg known to have no arc leaves it infeasible.
+Tour evaluate_provisional(CoverageProblem& p, const Setup& s, const std::vector<int>& nodes) {
+  Tour t;
+  t.nodes = nodes;
+  t.cost = t.length = 0.0;
+  ArcOracle& o = *p.arcs;
+  int at = 0;
+  double yaw = o.start_yaw();
+  for (std::size_t k = 0; k <= nodes.size(); ++k) {
+    const int to = k < nodes.size() ? nodes[k] : 0;
+    Arc a = o.arc(at, yaw, to);
+    if (!a.exists() && a.cut) {
+      const Vec2d d = o.position(to) - o.position(at);
+      const double w = s.cost(at, to);
+      a.cost = std::max(w < kBig ? w : 0.0, o.cheap_lower_bound(at, to));
+      a.length = d.norm();
+      a.arrival_yaw = d.norm() > 0 ? std::atan2(d.y(), d.x()) : yaw;
+      a.estimated = true;
+      ++t.estimated_legs;
+    }
+    t.legs.push_back(a);
+    if (!a.exists()) {
+      t.cost = t.length = kNoArc;
+      return t;
+    }
+    t.cost += a.cost;
+    t.length += a.length;
+    yaw = a.arrival_yaw;
+    at = to;
+  }
+  t.status = TourStatus::kBudgetSpent;
+  t.message = std::to_string(t.estimated_legs) + " of the tour's " + std::to_string(t.legs.size()) +
+              " legs were not planned before the time limit: their cost is estimated by a "
+              "lower bound and their drive is a straight line";
+  return t;
+}
+
 /// The search's status and bound for its tour: `local` tells whether its descents ended.
 void set_status(Tour& t, const Setup& s, const LowerBound& lb, const StopCondition& stop,
                 bool local) {
@@ -386,7 +442,10 @@ Tour search(CoverageProblem& p, const SearchOptions& opt, const StopCondition& s
     return fail;
   }
   if (detail::plain_tsp(p, opt)) return detail::tsp_search(p, opt, stop, start);
-  Setup s = prepare_for(p, opt, stop);
+  // The bound rows of the working cost take at most 30% of the time: once it has passed, the
+  // rows not yet filled take the cheap bound, and the rest of the time goes to the first tour's
+  // arcs and the search.
+  Setup s = prepare_for(p, opt, stop.sub(0.3 * stop.remaining_seconds().value_or(1e18)));
   const bool any_need = std::any_of(s.need.begin(), s.need.end(), [](char c) { return c != 0; });
   if (!any_need) return finish(nothing_to_observe(p, s), p, s, t0);
   // Via points on a matrix: the search runs on the cheapest chains (the closure) between nodes,
@@ -410,9 +469,14 @@ Tour search(CoverageProblem& p, const SearchOptions& opt, const StopCondition& s
   best.local = e.descend_all(stop);
   e.snapshot(best.seq);
   best.cost = e.cost();
-
   const LowerBound lb = early_bound(p, s, opt, best.cost, stop);
-  const std::size_t it = run_rounds(e, s, opt, lb, stop, best);
+  // Short of time for real arcs (under twice what planning every leg of the first tour takes,
+  // at kArcSeconds an arc): no rounds, the first tour's arcs at once and the refinement from
+  // it in the time left.
+  const auto left = stop.remaining_seconds();
+  const bool hurry =
+      !s.exact && left && *left < 2.0 * kArcSeconds * static_cast<double>(e.stops() + 1);
+  const std::size_t it = hurry ? 0 : run_rounds(e, s, opt, lb, stop, best);
   e.restore(best.seq);
   std::vector<int> nodes = e.nodes();
   if (via) {
@@ -431,7 +495,7 @@ Tour search(CoverageProblem& p, const SearchOptions& opt, const StopCondition& s
     t = evaluate(p, nodes);
   } else {
     // Real arcs: refine, and take out nodes whose arcs cannot be driven.
-    t = refine_on_real_arcs(p, e, s, opt, std::move(nodes), stop, refined_local);
+    t = refine_on_real_arcs(p, e, s, opt, nodes, stop, refined_local);
   }
   // Never worse than a covering start tour (the expansion of chains can cost more than the
   // chains themselves where their nodes were taken).
@@ -439,8 +503,17 @@ Tour search(CoverageProblem& p, const SearchOptions& opt, const StopCondition& s
     Tour st = evaluate(p, start->nodes);
     if (st.feasible() && (!t.feasible() || st.cost < t.cost - 1e-9)) t = std::move(st);
   }
+  // Out of time before every leg of the tour was planned: the tour still, with the legs not
+  // planned estimated (never for a cancel, nor for a tour that has a leg with no arc).
+  if (!t.feasible() && !s.exact && stop.expired() && !stop.cancelled()) {
+    Tour pt;
+    if (!t.nodes.empty() && covers_needs(p, s, t.nodes)) pt = evaluate_provisional(p, s, t.nodes);
+    if (!pt.feasible() && covers_needs(p, s, nodes)) pt = evaluate_provisional(p, s, nodes);
+    if (pt.feasible()) t = std::move(pt);
+  }
   t.iterations = it;
   set_status(t, s, lb, stop, best.local && refined_local);
+  if (t.estimated_legs) t.status = TourStatus::kBudgetSpent;
   return finish(std::move(t), p, s, t0);
 }
 

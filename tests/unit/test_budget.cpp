@@ -11,6 +11,7 @@
 
 #include "scantour/io/plan_files.hpp"
 #include "scantour/io/scenario_io.hpp"
+#include "scantour/planner/map_job.hpp"
 #include "scantour/planner/planner.hpp"
 #include "test_helpers.hpp"
 
@@ -260,6 +261,62 @@ TEST(Budget, AProofOverItsEstimatedBudgetIsSkippedWithAReason) {
   EXPECT_NE(b->proof.skipped.find("estimated"), std::string::npos) << b->proof.skipped;
   EXPECT_NE(b->proof.skipped.find("over its budget"), std::string::npos) << b->proof.skipped;
   EXPECT_EQ(b->seconds.proof, 0.0);
+}
+
+TEST(Budget, ATightLimitStillGivesACompleteCoveringTour) {
+  // A 3 x 3-block district with 400 POIs: some 60 stops. Before, a limit that cut the planning
+  // of the legs short gave 0 stops and every POI "time_limit"; now the first tour is returned
+  // with the legs not planned yet estimated.
+  test::TempDir tmp;
+  ASSERT_EQ(
+      test::run_cli("dataset district --blocks 3 --pois 400 --seed 3 -o " + tmp.file("d"), tmp)
+          .code,
+      0);
+  auto sc = io::read_scenario(tmp.file("d/district.scenario.yaml"));
+  ASSERT_TRUE(sc.ok()) << sc.status().message();
+  PlannerOptions po;
+  const std::size_t pois = sc->pois.size();
+  std::size_t unplanned = 0;
+  // From the tour stage on (the map and visibility stages are done): a tenth of a second to
+  // plan the legs of the first tour, and more than a second.
+  for (const double limit : {0.1, 1.2}) {
+    SCOPED_TRACE("time limit " + std::to_string(limit));
+    auto run = planner::run_map_job(tmp.file("d/district.ply"), *sc, po.map_job_options());
+    ASSERT_TRUE(run.ok()) << run.status().message();
+    planner::MapJob job = std::move(*run);
+    ASSERT_TRUE(planner::run_visibility(job, po.map_job_options()).ok());
+    po.time_limit = limit;
+    Planner planner(*sc, po);
+    const auto t0 = std::chrono::steady_clock::now();
+    auto plan = planner.plan(std::move(job));  // checks the plan's consistency too
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_TRUE(plan.ok()) << plan.status().message();
+    EXPECT_LT(secs, limit * 1.1 + 0.5 * test::kSlowdown);
+    ASSERT_FALSE(plan->stops.empty()) << "no tour within the limit";
+    // Every POI a viewpoint sees (and the car reaches) is observed by a stop: none is left for
+    // the time limit.
+    std::size_t observed = 0;
+    for (const auto& s : plan->stops) observed += s.observes.size();
+    EXPECT_GT(observed, 300u);
+    EXPECT_EQ(observed + plan->unobserved.size(), pois);
+    for (const auto& u : plan->unobserved)
+      EXPECT_NE(u.reason, UnobservedReason::kTimeLimit) << u.id << ": " << u.message;
+    // Legs the limit left unplanned are marked, straight lines, and make the plan partial.
+    ASSERT_EQ(plan->legs.size(), plan->stops.size() + 1);
+    unplanned += plan->unplanned_legs();
+    if (plan->unplanned_legs() > 0) {
+      EXPECT_FALSE(plan->complete());
+      EXPECT_EQ(plan->tour_status, tour::TourStatus::kBudgetSpent);
+      for (const auto& l : plan->legs)
+        if (!l.planned) {
+          EXPECT_GT(l.last_pose, l.first_pose);
+          EXPECT_TRUE(std::isfinite(l.cost) && l.cost >= 0.0);
+        }
+    }
+  }
+  // The tenth of a second plans some legs, not all: the test means something.
+  EXPECT_GT(unplanned, 0u);
 }
 
 }  // namespace

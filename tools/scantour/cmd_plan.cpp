@@ -102,7 +102,11 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
   po.threads = o.threads;
   // The whole plan's budget; the tour stage keeps its own 60 s unless the limit is given.
   po.time_limit = o.time_limit;
-  if (o.time_limit_given && o.time_limit_given->count() > 0) po.tour_seconds = o.time_limit;
+  if (o.time_limit_given && o.time_limit_given->count() > 0) {
+    po.tour_seconds = o.time_limit;
+    // The pictures written after the plan take about a microsecond a grid cell: kept back.
+    po.output_seconds_per_cell = 1.2e-6;
+  }
   po.smoothing.enabled = !o.no_smooth;
   po.pass_by = !o.no_pass_by;
   if (o.observe == "drive") po.observe = ObserveMode::kDrive;
@@ -180,6 +184,7 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
                          {"arcs_planned", p.arcs_planned},
                          {"arcs_full_graph", p.arcs_full_graph},
                          {"unobserved", p.unobserved.size()},
+                         {"unplanned_legs", p.unplanned_legs()},
                          {"observe", to_string(p.observe)},
                          {"observed_while_driving",
                           std::count_if(p.observations.begin(), p.observations.end(),
@@ -204,6 +209,11 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
     if (!p.time_limit_hit.empty())
       std::cout << "  the time limit (" << o.time_limit << " s) cut the " << p.time_limit_hit
                 << " stage short: the best result so far\n";
+    if (const std::size_t u = p.unplanned_legs())
+      std::cout << "  " << u << " of the " << p.legs.size()
+                << " legs were not planned before the time limit: the drive takes them as "
+                   "straight lines, their length and cost are estimates (plan.json: "
+                   "\"planned\": false)\n";
     if (p.observe == ObserveMode::kDrive) {
       std::size_t driving = 0;
       for (const auto& x : p.observations) driving += x.while_driving ? 1 : 0;

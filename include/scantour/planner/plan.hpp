@@ -29,9 +29,9 @@ std::ostream& operator<<(std::ostream& os, Method m);
 /// (visibility::Unobservable: kOutOfRange only when no position in range exists, kNotReachable
 /// when positions in range exist but cannot be reached, kNoStandingRoom never in drive mode);
 /// kNoDrive: the viewpoints that see it cannot be reached by a drive (the message names the
-/// viewpoint nearest the start and the cell that blocks it); kTimeLimit: the tour stage's time ran out before a tour was found. Spelt as in
-/// plan.json: inside_obstacle, out_of_range, not_reachable, occluded, no_standing_room,
-/// no_drive, time_limit.
+/// viewpoint nearest the start and the cell that blocks it); kTimeLimit: the tour stage's time ran
+/// out before a tour was found. Spelt as in plan.json: inside_obstacle, out_of_range,
+/// not_reachable, occluded, no_standing_room, no_drive, time_limit.
 enum class UnobservedReason {
   kInsideObstacle,
   kOutOfRange,
@@ -77,6 +77,9 @@ struct PlanLeg {
   double length = 0.0, cost = 0.0;
   int gear_changes = 0;
   std::size_t first_pose = 0, last_pose = 0;  ///< into Plan::drive
+  /// False when the time limit ran out before the leg's arc was planned: length and cost are
+  /// estimates (the straight line, a lower bound of the cost) and its drive is the straight line.
+  bool planned = true;
 };
 
 struct UnobservedPoi {
@@ -142,6 +145,7 @@ struct PlanSummary {
   std::size_t arcs_planned = 0;
   double seconds = 0.0;
   std::string time_limit_hit;
+  std::size_t unplanned_legs = 0;  ///< Plan::unplanned_legs()
   /// One line, e.g. "complete plan (ours): 5 stops, 151.72 m, cost 160.40, tour optimal
   /// (proved), gap 0.00%, 12/12 POIs observed, 412 arcs, 2.81 s" (drive-by plans: "stop-and-go
   /// gap", the gap of the tour the drive-by route came from).
@@ -194,7 +198,14 @@ struct Plan {
   /// Each stage that ran or was read back, in order (timings.json lists them).
   std::vector<StageRun> stages;
   bool complete() const {
-    return unobserved.empty() && tour_status != tour::TourStatus::kInfeasible;
+    return unobserved.empty() && tour_status != tour::TourStatus::kInfeasible &&
+           unplanned_legs() == 0;
+  }
+  /// Legs whose arcs the time limit left unplanned (PlanLeg::planned false).
+  std::size_t unplanned_legs() const {
+    std::size_t k = 0;
+    for (const auto& l : legs) k += l.planned ? 0 : 1;
+    return k;
   }
   /// Whether the plan holds a tour (its legs; none when no tour was found).
   bool has_tour() const { return !legs.empty(); }

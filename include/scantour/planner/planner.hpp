@@ -56,6 +56,10 @@ struct PlannerOptions {
   /// drive's smoothing is skipped once it has passed. The best result so far is returned, and
   /// Plan::time_limit_hit names the first stage it cut short.
   std::optional<double> time_limit;
+  /// Seconds per navigability grid cell kept back from time_limit, once the grid is known, for
+  /// what the caller does after plan() (the command writes the pictures: about a microsecond a
+  /// cell); at most half the time left. 0: none.
+  double output_seconds_per_cell = 0.0;
   /// Ruin-and-recreate rounds of our search (0: 4 per candidate, at least 500, at most 20,000).
   std::size_t search_iterations = 0;
   /// Real arcs the refinement may plan (0: 8 per stop, and 200).

@@ -219,6 +219,9 @@ struct CreditOutcome {
   std::vector<char> drive_covered;                ///< per POI
   std::size_t drops = 0;
   bool applied = false;  ///< the credit's route is used (else the tour's, stopping everywhere)
+  /// The tour's legs when some were not planned (tour::Tour::estimated_legs; the credit is then
+  /// not applied): the drive stage takes each estimated one as it is, a straight line.
+  std::vector<tour::Arc> provisional;
 };
 class CreditStage {
  public:

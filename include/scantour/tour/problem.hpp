@@ -29,6 +29,12 @@ struct Arc {
   double cost = kNoArc;  ///< infinity when there is no arc
   double length = kNoArc;
   double arrival_yaw = 0.0;
+  /// No arc because the oracle's stop (PlannerOracle::set_stop, the tour stage's time) ended
+  /// its search: not known to be missing, only not planned.
+  bool cut = false;
+  /// Not planned: the time ran out first. cost and length are the working cost's estimate (a
+  /// lower bound) and the straight line; the search's provisional tour (tour/search.hpp).
+  bool estimated = false;
   bool exists() const { return cost < kNoArc; }
 };
 
@@ -200,6 +206,9 @@ struct Tour {
   /// and how it was found.
   double bound = 0.0;
   std::string bound_method;
+  /// Legs not planned (Arc::estimated): the time ran out before their arcs were; cost and
+  /// length then hold their estimates.
+  std::size_t estimated_legs = 0;
   bool feasible() const { return cost < kNoArc; }
   bool complete() const { return feasible() && unobserved.empty(); }
   /// (cost - bound) / cost, 0 for a proved optimum; 1 when no bound is known.
