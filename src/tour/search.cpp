@@ -37,8 +37,8 @@ namespace {
 using detail::kBig;
 using detail::tell;
 
-/// Seconds a hybrid A* arc takes, about (the 1 km^2 district's on a busy 2-core machine), for
-/// the search's decision to skip its rounds when short of time.
+/// Seconds a hybrid A* arc takes, about (the 1 km^2 district's on a busy 2-core machine): the
+/// first guess of the search's decision to skip its rounds when short of time.
 constexpr double kArcSeconds = 0.03;
 
 /// What the search works on: which nodes may be visited, which POIs must be observed, and the
@@ -406,6 +406,30 @@ Tour evaluate_provisional(CoverageProblem& p, const Setup& s, const std::vector<
   return t;
 }
 
+/// Whether the time left is under twice what planning every leg of the tour over `nodes`
+/// takes: at kArcSeconds an arc first; when that says so, the first legs (up to 16 arcs or a
+/// twentieth of the time left) are planned and timed, and their rate decides.
+bool short_of_time(CoverageProblem& p, const std::vector<int>& nodes, const StopCondition& stop) {
+  const auto left = stop.remaining_seconds();
+  const double legs = static_cast<double>(nodes.size() + 1);
+  if (!left || *left >= 2.0 * kArcSeconds * legs) return false;
+  const StopCondition probe = stop.sub(0.05 * *left);
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t a0 = p.arcs->planned();
+  int at = 0;
+  double yaw = p.arcs->start_yaw();
+  for (std::size_t k = 0; k < nodes.size() && k < 16 && !probe.expired(); ++k) {
+    const Arc a = p.arcs->arc(at, yaw, nodes[k]);
+    if (!a.exists()) break;
+    yaw = a.arrival_yaw;
+    at = nodes[k];
+  }
+  const std::size_t planned = p.arcs->planned() - a0;
+  if (planned == 0) return true;
+  const double per_arc = seconds_since(t0) / static_cast<double>(planned);
+  return stop.remaining_seconds().value_or(0.0) < 2.0 * per_arc * legs;
+}
+
 /// The search's status and bound for its tour: `local` tells whether its descents ended.
 void set_status(Tour& t, const Setup& s, const LowerBound& lb, const StopCondition& stop,
                 bool local) {
@@ -470,12 +494,10 @@ Tour search(CoverageProblem& p, const SearchOptions& opt, const StopCondition& s
   e.snapshot(best.seq);
   best.cost = e.cost();
   const LowerBound lb = early_bound(p, s, opt, best.cost, stop);
-  // Short of time for real arcs (under twice what planning every leg of the first tour takes,
-  // at kArcSeconds an arc): no rounds, the first tour's arcs at once and the refinement from
+  // Short of time for real arcs (under twice what planning every leg of the first tour takes):
+  // no rounds, the first tour's arcs at once and the refinement from
   // it in the time left.
-  const auto left = stop.remaining_seconds();
-  const bool hurry =
-      !s.exact && left && *left < 2.0 * kArcSeconds * static_cast<double>(e.stops() + 1);
+  const bool hurry = !s.exact && short_of_time(p, e.nodes(), stop);
   const std::size_t it = hurry ? 0 : run_rounds(e, s, opt, lb, stop, best);
   e.restore(best.seq);
   std::vector<int> nodes = e.nodes();
