@@ -55,6 +55,9 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 pkg_check_modules(PROJ REQUIRED IMPORTED_TARGET proj)
 # GDAL/OGR reads POI layers (GeoPackage, GeoJSON, Shapefile): src/io/poi_layer_ogr.cpp only.
 find_package(GDAL 3 REQUIRED)
+# COIN-OR CLP for the covering tour's LP bound (src/tour/lp_bound.cpp; linked privately into
+# scantour_tour, no public header includes it).
+pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
 # Open MPI for `scantour campaign` under mpirun (docs/cli.md); without it a campaign runs in one
 # process. SCANTOUR_MPI=OFF builds without it even where it is installed.
 option(SCANTOUR_MPI "Build the campaign's Open MPI engine when MPI is found" ON)

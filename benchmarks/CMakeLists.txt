@@ -60,3 +60,10 @@ add_executable(bench_campaign bench_campaign.cpp)
 target_link_libraries(bench_campaign PRIVATE scantour::scantour nlohmann_json::nlohmann_json)
 target_compile_definitions(bench_campaign PRIVATE SCANTOUR_CLI="$<TARGET_FILE:scantour_cli>")
 scantour_warnings(bench_campaign)
+
+# The older covering bound and the LP bound side by side on GTSP-LIB (internal headers of
+# src/tour, like the unit tests).
+add_executable(bench_lp_bound bench_lp_bound.cpp)
+target_link_libraries(bench_lp_bound PRIVATE scantour::scantour_tour scantour::scantour_io nlohmann_json::nlohmann_json)
+target_compile_definitions(bench_lp_bound PRIVATE SCANTOUR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+scantour_warnings(bench_lp_bound)

@@ -85,6 +85,9 @@ scantour_library(scantour_tour SOURCES
   tour/exact.cpp
   tour/lk.cpp
   tour/local_search.cpp
+  tour/lp_bound.cpp
+  tour/lp_cuts.cpp
+  tour/max_flow.cpp
   tour/nearest.cpp
   tour/paper.cpp
   tour/problem.cpp
@@ -94,7 +97,7 @@ scantour_library(scantour_tour SOURCES
   tour/sparse_cost.cpp
   tour/tsp_bound.cpp
   tour/tsp_search.cpp)
-target_link_libraries(scantour_tour PUBLIC scantour_core PRIVATE Threads::Threads)
+target_link_libraries(scantour_tour PUBLIC scantour_core PRIVATE Threads::Threads PkgConfig::CLP)
 
 scantour_library(scantour_revisit SOURCES
   revisit/ekf_slam.cpp

@@ -10,6 +10,7 @@
 
 #include "bound.hpp"
 #include "engine.hpp"
+#include "lp_bound.hpp"
 #include "refine.hpp"
 #include "scantour/core/timing.hpp"
 #include "scantour/tour/solvers.hpp"
@@ -254,8 +255,8 @@ LowerBound early_bound(CoverageProblem& p, const Setup& s, const SearchOptions& 
   };
   const auto left = stop.remaining_seconds();
   const double share = left ? opt.bound_share * *left : 5.0;
-  return detail::covering_bound(p.visibility, s.eligible, s.need, p.start_alternatives, s.n,
-                                bound_weight, upper, stop.sub(share));
+  return detail::strongest_bound(p.visibility, s.eligible, s.need, p.start_alternatives, s.n,
+                                 bound_weight, upper, stop.sub(share));
 }
 
 /// The best tour found so far (the engine's sequence) and whether its descent ended.
@@ -482,8 +483,8 @@ LowerBound lower_bound(CoverageProblem& p, double upper, const StopCondition& st
     if (s.exact && s.one_seer) return s.cost(a, b);
     return s.exact ? p.arcs->lower_bound(a, b) : s.cost(a, b);
   };
-  LowerBound lb = detail::covering_bound(p.visibility, s.eligible, s.need, p.start_alternatives,
-                                         s.n, w, upper, stop);
+  LowerBound lb = detail::strongest_bound(p.visibility, s.eligible, s.need, p.start_alternatives,
+                                          s.n, w, upper, stop);
   if (s.integral && lb.value > 0) lb.value = std::ceil(lb.value - 1e-6);
   return lb;
 }
