@@ -81,8 +81,11 @@ int main(int argc, char** argv) {
         vis, eligible, need, inst->start_choices, n, w, known, StopCondition::after_seconds(limit));
     const double old_s = seconds_since(t0);
     t0 = std::chrono::steady_clock::now();
-    const tour::LowerBound lp = tour::detail::lp_bound(
-        vis, eligible, need, inst->start_choices, n, w, known, StopCondition::after_seconds(limit));
+    tour::detail::LpBoundOptions lo;
+    lo.seconds = limit;
+    const tour::LowerBound lp =
+        tour::detail::lp_bound(vis, eligible, need, inst->start_choices, n, w, known,
+                               StopCondition::after_seconds(limit), lo);
     const double lp_s = seconds_since(t0);
     // Whole-number costs: both round up, as the search does.
     const double ob = std::ceil(old.value - 1e-6), lb = std::ceil(lp.value - 1e-6);

@@ -50,8 +50,8 @@ float round_down(double v) {
 
 bool build_graph(const VisibilityMatrix& vis, const std::vector<char>& eligible,
                  const std::vector<char>& need, const std::vector<int>& starts, std::size_t n,
-                 const std::function<double(int, int)>& w, std::size_t max_nodes, LpGraph& g,
-                 std::string& note) {
+                 const std::function<double(int, int)>& w, std::size_t max_nodes,
+                 const StopCondition& stop, LpGraph& g, std::string& note) {
   std::vector<int> lp_of(n, -1);
   g.node = {0};
   for (std::size_t q = 0; q < vis.num_pois(); ++q) {
@@ -87,7 +87,11 @@ bool build_graph(const VisibilityMatrix& vis, const std::vector<char>& eligible,
   for (std::size_t q = 0; q < g.seers.size(); ++q)
     for (int v : g.seers[q]) g.pois[static_cast<std::size_t>(v)].push_back(static_cast<int>(q));
   g.c.assign(g.node.size() * g.node.size(), INFINITY);
-  for (int i = 0; i < g.n; ++i)
+  for (int i = 0; i < g.n; ++i) {
+    if (stop.expired()) {
+      note = "LP bound: out of time while reading the costs";
+      return false;
+    }
     for (int j = i + 1; j < g.n; ++j) {
       const int b = g.node[static_cast<std::size_t>(j)];
       double c = kInf;
@@ -99,6 +103,7 @@ bool build_graph(const VisibilityMatrix& vis, const std::vector<char>& eligible,
       }
       g.c[at(i, j, g.n)] = g.c[at(j, i, g.n)] = round_down(c);
     }
+  }
   return true;
 }
 
@@ -422,12 +427,13 @@ bool resolve(ClpSimplex& lp, const StopCondition& stop, bool dual) {
 LowerBound lp_bound(const VisibilityMatrix& vis, const std::vector<char>& eligible,
                     const std::vector<char>& need, const std::vector<int>& starts, std::size_t n,
                     const std::function<double(int, int)>& w, double upper,
-                    const StopCondition& stop, const LpBoundOptions& opt) {
+                    const StopCondition& outer, const LpBoundOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
+  const StopCondition stop = outer.sub(opt.seconds);
   LowerBound out;
   out.method = "none";
   LpGraph g;
-  if (!build_graph(vis, eligible, need, starts, n, w, opt.max_nodes, g, out.note)) {
+  if (!build_graph(vis, eligible, need, starts, n, w, opt.max_nodes, stop, g, out.note)) {
     out.seconds = seconds_since(t0);
     return out;
   }
@@ -483,9 +489,9 @@ LowerBound strongest_bound(const VisibilityMatrix& vis, const std::vector<char>&
                            const std::vector<char>& need, const std::vector<int>& starts,
                            std::size_t n, const std::function<double(int, int)>& w, double upper,
                            const StopCondition& stop) {
-  const auto left = stop.remaining_seconds();
-  LowerBound old =
-      covering_bound(vis, eligible, need, starts, n, w, upper, left ? stop.sub(0.5 * *left) : stop);
+  // The older bound first, with all of the time as before (it ends early where it converges):
+  // the LP only ever adds to it.
+  const LowerBound old = covering_bound(vis, eligible, need, starts, n, w, upper, stop);
   if (old.method == "exact" || old.value >= upper - 1e-9 * std::max(1.0, std::abs(upper)))
     return old;
   const LowerBound lp = lp_bound(vis, eligible, need, starts, n, w, upper, stop);

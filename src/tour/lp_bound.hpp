@@ -20,6 +20,9 @@ struct LpBoundOptions {
   /// the bound then rests on the reduced costs of the edges left out).
   int pricing_rounds = -1;
   std::size_t max_cuts = 400;  ///< cuts added a round
+  /// At most this long (and within the stop condition): the LP tails off slowly (on the 100-POI
+  /// district it has 90% of its 7.5 s value after 1.5 s), and the search waits for its bound.
+  double seconds = 2.0;
 };
 
 /// The LP bound over the same inputs as covering_bound() (bound.hpp; `w` bounds every chain of
@@ -31,8 +34,9 @@ LowerBound lp_bound(const VisibilityMatrix& vis, const std::vector<char>& eligib
                     const std::function<double(int, int)>& w, double upper,
                     const StopCondition& stop, const LpBoundOptions& options = {});
 
-/// The bound the search reports: the larger of covering_bound() (half of `stop`'s time) and
-/// lp_bound() (the rest); method names the winner, with the loser's value in parentheses.
+/// The bound the search reports: the larger of covering_bound() (first, within `stop`) and
+/// lp_bound() (in what is left of it); method names the winner, the other's value in
+/// parentheses.
 LowerBound strongest_bound(const VisibilityMatrix& vis, const std::vector<char>& eligible,
                            const std::vector<char>& need, const std::vector<int>& starts,
                            std::size_t n, const std::function<double(int, int)>& w, double upper,
