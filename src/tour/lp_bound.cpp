@@ -159,6 +159,7 @@ class Model {
  public:
   explicit Model(const LpGraph& g) : g_(g), in_support_(g.c.size(), 0), cuts_of_(g.node.size()) {
     lp_.setLogLevel(0);
+    lp_.scaling(0);  // costs and coefficients are well scaled already; measured faster
   }
   void load(const std::vector<std::pair<int, int>>& support);
   void add_edges(const std::vector<std::pair<int, int>>& edges);
