@@ -83,6 +83,7 @@ int main(int argc, char** argv) {
     t0 = std::chrono::steady_clock::now();
     tour::detail::LpBoundOptions lo;
     lo.seconds = limit;
+    lo.max_rounds = -1;
     const tour::LowerBound lp =
         tour::detail::lp_bound(vis, eligible, need, inst->start_choices, n, w, known,
                                StopCondition::after_seconds(limit), lo);

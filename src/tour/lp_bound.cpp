@@ -453,6 +453,7 @@ LowerBound lp_bound(const VisibilityMatrix& vis, const std::vector<char>& eligib
     const double lp_value = model.lp().objectiveValue();
     if (ok || model.lp().status() == 3) best = std::max(best, model.bound(negatives));
     if (!ok || best >= upper - 1e-9 * std::max(1.0, std::abs(upper)) || stop.expired()) break;
+    if (opt.max_rounds >= 0 && out.iterations >= opt.max_rounds) break;
     const bool may_price =
         !negatives.empty() && (opt.pricing_rounds < 0 || pricing < opt.pricing_rounds);
     // Each round both: the violated cuts, and the edges whose reduced costs are negative while

@@ -20,9 +20,13 @@ struct LpBoundOptions {
   /// the bound then rests on the reduced costs of the edges left out).
   int pricing_rounds = -1;
   std::size_t max_cuts = 400;  ///< cuts added a round
-  /// At most this long (and within the stop condition): the LP tails off slowly (on the 100-POI
-  /// district it has 90% of its 7.5 s value after 1.5 s), and the search waits for its bound.
-  double seconds = 2.0;
+  /// At most this many rounds (separation, pricing, a CLP solve each): a count of work, so that
+  /// the same input gives the same bound on a quiet machine (plans are compared byte for byte);
+  /// -1: no limit. The LP tails off slowly (on the 100-POI district 25 rounds give 2,292, 135
+  /// rounds 2,508).
+  int max_rounds = 25;
+  /// And at most this long (and within the stop condition): the clock only guards the count.
+  double seconds = 3.0;
 };
 
 /// The LP bound over the same inputs as covering_bound() (bound.hpp; `w` bounds every chain of
