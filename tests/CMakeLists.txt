@@ -23,7 +23,7 @@ scantour_test(test_scenario SOURCES unit/test_scenario.cpp LIBS scantour::scanto
 scantour_test(test_synthetic SOURCES unit/test_synthetic.cpp
               LIBS scantour::scantour_synthetic scantour::scantour_cloud scantour::scantour_io)
 scantour_test(test_real_data SOURCES unit/test_real_data.cpp LIBS scantour::scantour_cloud)
-scantour_test(test_cli SOURCES unit/test_cli.cpp LIBS scantour::scantour_core nlohmann_json::nlohmann_json)
+scantour_test(test_cli SOURCES unit/test_cli.cpp ../tools/scantour/progress.cpp LIBS scantour::scantour_core nlohmann_json::nlohmann_json)
 add_dependencies(test_cli scantour_cli)
 scantour_test(test_golden SOURCES unit/test_golden.cpp LIBS nlohmann_json::nlohmann_json)
 add_dependencies(test_golden scantour_cli)

@@ -11,7 +11,8 @@ add_executable(scantour_cli
   scantour/cmd_plan.cpp
   scantour/cmd_revisit.cpp
   scantour/cmd_solve.cpp
-  scantour/cmd_tile.cpp)
+  scantour/cmd_tile.cpp
+  scantour/progress.cpp)
 set_target_properties(scantour_cli PROPERTIES OUTPUT_NAME scantour)
 target_include_directories(scantour_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/scantour)
 target_link_libraries(scantour_cli PRIVATE scantour::scantour CLI11::CLI11 nlohmann_json::nlohmann_json)

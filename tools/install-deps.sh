@@ -15,6 +15,7 @@ packages=(
   libompl-dev libode-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   libcairo2-dev libproj-dev
+  gdal-bin
   openmpi-bin libopenmpi-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )

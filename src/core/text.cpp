@@ -1,5 +1,6 @@
 #include "scantour/core/text.hpp"
 
+#include <cmath>
 #include <cstdio>
 
 namespace scantour {
@@ -68,6 +69,25 @@ std::string fixed_text(double v, int decimals) {
   char b[64];
   std::snprintf(b, sizeof b, "%.*f", decimals, v);
   return b;
+}
+
+std::string number_text(double v, int decimals) {
+  std::string t = fixed_text(v, decimals);
+  if (t.find('.') != std::string::npos && t.find_first_of("ni") == std::string::npos) {
+    while (t.back() == '0') t.pop_back();
+    if (t.back() == '.') t.pop_back();
+  }
+  if (t == "-0") t = "0";
+  return t;
+}
+
+std::string seconds_text(double s) {
+  const double a = std::abs(s);
+  return number_text(s, a < 10.0 ? 2 : a < 100.0 ? 1 : 0) + " s";
+}
+
+std::string count_text(std::size_t n, const std::string& noun, const std::string& plural) {
+  return std::to_string(n) + " " + (n == 1 ? noun : plural.empty() ? noun + "s" : plural);
 }
 
 }  // namespace scantour

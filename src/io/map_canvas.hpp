@@ -21,6 +21,8 @@ enum class Symbol {
   kPoi,
   kPoiDriving,
   kPoiUnobserved,
+  kPoiNotPlanned,
+  kGoal,
   kDirect,
   kIndirect,
   kStop,

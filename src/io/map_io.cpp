@@ -144,22 +144,36 @@ Status plan_canvas(const MapDrawing& d, Canvas& cv) {
       const int k = static_cast<int>(s);
       if (present[k]) items.push_back({Symbol::kSwatch, kShadeRgb[k], kShadeLabel[k]});
     }
-    const auto observed = std::count_if(d.pois.begin(), d.pois.end(),
-                                        [](const MapDrawing::Poi& p) { return p.observed; });
-    const auto driving = std::count_if(d.pois.begin(), d.pois.end(), [](const MapDrawing::Poi& p) {
-      return p.observed && p.seen_driving;
-    });
-    if (observed > driving) items.push_back({Symbol::kPoi, {}, "POI"});
-    if (driving > 0) items.push_back({Symbol::kPoiDriving, {}, "POI seen while driving"});
-    if (observed < static_cast<std::ptrdiff_t>(d.pois.size()))
-      items.push_back({Symbol::kPoiUnobserved, {}, "POI not observable"});
-    const auto direct = std::count_if(d.views.begin(), d.views.end(),
-                                      [](const MapDrawing::View& v) { return v.direct; });
-    if (direct > 0) items.push_back({Symbol::kDirect, {}, "direct viewpoint"});
-    if (direct < static_cast<std::ptrdiff_t>(d.views.size()))
-      items.push_back({Symbol::kIndirect, {}, "indirect viewpoint"});
+    std::size_t at_stop = 0, driving = 0, not_planned = 0, unobservable = 0;
+    for (const auto& p : d.pois)
+      ++(!p.observed      ? unobservable
+         : !p.planned     ? not_planned
+         : p.seen_driving ? driving
+                          : at_stop);
+    if (at_stop > 0) items.push_back({Symbol::kPoi, {}, d.plan ? "POI observed at a stop" : "POI"});
+    if (driving > 0)
+      items.push_back({Symbol::kPoiDriving,
+                       {},
+                       d.plan ? "POI observed while driving" : "POI seen while driving"});
+    if (not_planned > 0)
+      items.push_back({Symbol::kPoiNotPlanned, {}, "POI observable, not in the plan"});
+    if (unobservable > 0) items.push_back({Symbol::kPoiUnobserved, {}, "POI not observable"});
+    std::size_t direct = 0, indirect = 0;
+    bool faint = false;
+    for (const auto& v : d.views) {
+      if (v.at_stop) continue;
+      ++(v.direct ? direct : indirect);
+      faint = faint || v.faint;
+    }
+    if (direct > 0)
+      items.push_back(
+          {Symbol::kDirect, {}, faint ? "direct viewpoint, not chosen" : "direct viewpoint"});
+    if (indirect > 0)
+      items.push_back(
+          {Symbol::kIndirect, {}, faint ? "indirect viewpoint, not chosen" : "indirect viewpoint"});
     if (!d.stops.empty()) items.push_back({Symbol::kStop, {}, "stop, in driving order"});
     if (d.start) items.push_back({Symbol::kStart, {}, "start"});
+    if (d.goal) items.push_back({Symbol::kGoal, {}, "goal"});
     bool fwd = false, rev = false;
     for (std::size_t k = 1; k < d.drive.size(); ++k) (d.drive[k].reverse ? rev : fwd) = true;
     if (fwd) items.push_back({Symbol::kForward, {}, "drive forward"});

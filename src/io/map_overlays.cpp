@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -190,18 +191,100 @@ void draw_drive(cairo_t* c, const MapDrawing& d, const MapLayout& L) {
   cairo_set_dash(c, nullptr, 0, 0);
 }
 
+/// Arrow heads along the drive, pointing the way the vehicle moves (forward or in reverse):
+/// one every kSpacing pixels of the drive's length, the first half a spacing from the start;
+/// a darker shade of the stretch's colour, wider than the line so that they read at a glance.
+void draw_arrows(cairo_t* c, const MapDrawing& d, MapLayout& L) {
+  constexpr double kSpacing = 90.0, kLength = 13.0, kHalfWidth = 6.5;
+  double next = 0.5 * kSpacing, run = 0.0;
+  for (std::size_t k = 1; k < d.drive.size(); ++k) {
+    const auto& a = d.drive[k - 1];
+    const auto& b = d.drive[k];
+    const double ax = px(L, {a.x, a.y}), ay = py(L, {a.x, a.y});
+    const double bx = px(L, {b.x, b.y}), by = py(L, {b.x, b.y});
+    const double seg = std::hypot(bx - ax, by - ay);
+    if (!(seg > 0.0)) continue;
+    const double ux = (bx - ax) / seg, uy = (by - ay) / seg;
+    for (; next <= run + seg; next += kSpacing) {
+      const double t = (next - run) / seg;
+      const double x = ax + t * (bx - ax), y = ay + t * (by - ay);
+      if (x < 0 || x > L.map_width || y < L.map_top || y > L.map_top + L.map_height) continue;
+      if (b.reverse) {
+        cairo_set_source_rgb(c, 0.55, 0.02, 0.02);
+      } else {
+        cairo_set_source_rgb(c, 0.28, 0.02, 0.42);
+      }
+      cairo_new_path(c);
+      cairo_move_to(c, x + ux * kLength / 2, y + uy * kLength / 2);
+      cairo_line_to(c, x - ux * kLength / 2 - uy * kHalfWidth,
+                    y - uy * kLength / 2 + ux * kHalfWidth);
+      cairo_line_to(c, x - ux * kLength / 4, y - uy * kLength / 4);
+      cairo_line_to(c, x - ux * kLength / 2 + uy * kHalfWidth,
+                    y - uy * kLength / 2 - ux * kHalfWidth);
+      cairo_close_path(c);
+      cairo_fill(c);
+      L.arrows.push_back({x, y, std::atan2(-uy, ux)});
+    }
+    run += seg;
+  }
+}
+
+/// The viewpoints but a plan's stops (their numbered discs mark them); pale when faint.
 void draw_viewpoints(cairo_t* c, const MapDrawing& d, const MapLayout& L) {
   for (const auto& v : d.views) {
+    if (v.at_stop) continue;
+    const double alpha = v.faint ? 0.35 : 1.0;
     if (v.direct) {  // a hollow square: a direct viewpoint often sits right under its POI
-      cairo_set_source_rgb(c, 0.15, 0.35, 0.9);
-      cairo_set_line_width(c, 2.5);
+      cairo_set_source_rgba(c, 0.15, 0.35, 0.9, alpha);
+      cairo_set_line_width(c, v.faint ? 1.5 : 2.5);
       cairo_rectangle(c, px(L, v.position) - 8, py(L, v.position) - 8, 16, 16);
       cairo_stroke(c);
     } else {
-      cairo_set_source_rgb(c, 0.95, 0.5, 0.05);
+      cairo_set_source_rgba(c, 0.95, 0.5, 0.05, alpha);
       draw_triangle(c, px(L, v.position), py(L, v.position), 7);
     }
   }
+}
+
+/// A POI's disc: green observed (at a stop), teal seen while driving, amber with a dark ring
+/// observable but not planned, red not observable.
+void draw_poi_disc(cairo_t* c, double x, double y, const MapDrawing::Poi& p) {
+  cairo_new_path(c);
+  if (!p.observed) {
+    cairo_set_source_rgb(c, 0.85, 0.1, 0.1);
+  } else if (!p.planned) {
+    cairo_set_source_rgb(c, 0.96, 0.68, 0.0);
+  } else if (p.seen_driving) {
+    cairo_set_source_rgb(c, 0.0, 0.6, 0.65);
+  } else {
+    cairo_set_source_rgb(c, 0.1, 0.65, 0.2);
+  }
+  cairo_arc(c, x, y, 6, 0, 2 * M_PI);
+  cairo_fill(c);
+  if (p.observed && !p.planned) {
+    cairo_set_source_rgb(c, 0.35, 0.25, 0.0);
+    cairo_set_line_width(c, 1.5);
+    cairo_arc(c, x, y, 6, 0, 2 * M_PI);
+    cairo_stroke(c);
+  }
+}
+
+/// The goal of a drive: a dark red ring with a cross, and its heading when given.
+void draw_goal(cairo_t* c, double x, double y, std::optional<double> yaw) {
+  cairo_new_path(c);
+  cairo_set_source_rgb(c, 0.6, 0.05, 0.05);
+  cairo_set_line_width(c, 2.5);
+  cairo_arc(c, x, y, 8, 0, 2 * M_PI);
+  cairo_stroke(c);
+  cairo_move_to(c, x - 5, y - 5);
+  cairo_line_to(c, x + 5, y + 5);
+  cairo_move_to(c, x - 5, y + 5);
+  cairo_line_to(c, x + 5, y - 5);
+  if (yaw) {
+    cairo_move_to(c, x + 8 * std::cos(*yaw), y - 8 * std::sin(*yaw));
+    cairo_line_to(c, x + 20 * std::cos(*yaw), y - 20 * std::sin(*yaw));
+  }
+  cairo_stroke(c);
 }
 
 /// Drive-by sight lines under the POI markers, the POIs, the marks and the start (whose marker
@@ -218,17 +301,7 @@ void draw_markers(cairo_t* c, const MapDrawing& d, const MapLayout& L, Taken& ta
     cairo_arc(c, px(L, from), py(L, from), 2.5, 0, 2 * M_PI);
     cairo_fill(c);
   }
-  for (const auto& p : d.pois) {
-    if (p.observed && p.seen_driving) {
-      cairo_set_source_rgb(c, 0.0, 0.6, 0.65);
-    } else if (p.observed) {
-      cairo_set_source_rgb(c, 0.1, 0.65, 0.2);
-    } else {
-      cairo_set_source_rgb(c, 0.85, 0.1, 0.1);
-    }
-    cairo_arc(c, px(L, p.position), py(L, p.position), 6, 0, 2 * M_PI);
-    cairo_fill(c);
-  }
+  for (const auto& p : d.pois) draw_poi_disc(c, px(L, p.position), py(L, p.position), p);
   cairo_set_line_width(c, 2.5);
   cairo_set_source_rgb(c, 0.1, 0.2, 0.7);
   for (const Vec2d& m : d.marks) {
@@ -239,6 +312,10 @@ void draw_markers(cairo_t* c, const MapDrawing& d, const MapLayout& L, Taken& ta
     const Vec2d s(d.start->x, d.start->y);
     draw_start(c, px(L, s), py(L, s), d.start->yaw);
     taken.add({px(L, s) - 7, py(L, s) - 7, px(L, s) + 7, py(L, s) + 7});
+  }
+  if (d.goal) {
+    draw_goal(c, px(L, *d.goal), py(L, *d.goal), d.goal_yaw);
+    taken.add({px(L, *d.goal) - 9, py(L, *d.goal) - 9, px(L, *d.goal) + 9, py(L, *d.goal) + 9});
   }
 }
 
@@ -311,7 +388,9 @@ int place_poi_names(cairo_t* c, const MapDrawing& d, MapLayout& L, Taken& taken)
     for (const auto& q : cand) {
       const PixelBox box{q[0] - 1, q[1] - h - 1, q[0] + w + 1, q[1] + 3};
       if (!taken.free_at(box)) continue;
-      if (p.observed) {
+      if (p.observed && !p.planned) {
+        cairo_set_source_rgb(c, 0.5, 0.35, 0.0);
+      } else if (p.observed) {
         cairo_set_source_rgb(c, 0.05, 0.45, 0.12);
       } else {
         cairo_set_source_rgb(c, 0.75, 0.05, 0.05);
@@ -386,15 +465,16 @@ void draw_legend_symbol(cairo_t* c, const LegendItem& it) {
     case Symbol::kPoi:
     case Symbol::kPoiDriving:
     case Symbol::kPoiUnobserved:
-      if (it.symbol == Symbol::kPoi) {
-        cairo_set_source_rgb(c, 0.1, 0.65, 0.2);
-      } else if (it.symbol == Symbol::kPoiDriving) {
-        cairo_set_source_rgb(c, 0.0, 0.6, 0.65);
-      } else {
-        cairo_set_source_rgb(c, 0.85, 0.1, 0.1);
-      }
-      cairo_arc(c, cx, y, 6, 0, 2 * M_PI);
-      cairo_fill(c);
+    case Symbol::kPoiNotPlanned: {
+      MapDrawing::Poi p;
+      p.observed = it.symbol != Symbol::kPoiUnobserved;
+      p.seen_driving = it.symbol == Symbol::kPoiDriving;
+      p.planned = it.symbol != Symbol::kPoiNotPlanned;
+      draw_poi_disc(c, cx, y, p);
+      break;
+    }
+    case Symbol::kGoal:
+      draw_goal(c, cx, y, std::nullopt);
       break;
     case Symbol::kDirect:
       cairo_set_source_rgb(c, 0.15, 0.35, 0.9);
@@ -475,6 +555,7 @@ void draw_overlays(cairo_t* c, const MapDrawing& d, Canvas& cv) {
   draw_grid_lines(c, d, L);
   draw_view_lines(c, d, L);
   draw_drive(c, d, L);
+  draw_arrows(c, d, L);
   draw_viewpoints(c, d, L);
   // What labels must not cover: the POIs' and the start's markers, then every placed label.
   Taken taken(L);

@@ -60,8 +60,9 @@ std::string plan_gpx(const planner::Plan& plan, const std::string& name,
   x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
     << "<gpx version=\"1.1\" creator=\"scantour " << kVersion
     << "\" xmlns=\"http://www.topografix.com/GPX/1/1\">\n"
-    << " <metadata><name>" << xml_escape(name) << "</name><desc>" << plan.stops.size() << " stops, "
-    << std::setprecision(2) << plan.length << " m</desc></metadata>\n";
+    << " <metadata><name>" << xml_escape(name) << "</name><desc>"
+    << count_text(plan.stops.size(), "stop") << ", " << std::setprecision(2) << plan.length
+    << " m</desc></metadata>\n";
   std::vector<std::string> labels;
   for (std::size_t k = 0; k < plan.stops.size(); ++k) {
     std::string obs;
@@ -88,7 +89,95 @@ std::string plan_gpx(const planner::Plan& plan, const std::string& name,
   return x.str();
 }
 
+/// A FeatureCollection of one geometry type, as RFC 7946 wants it (WGS 84), with the source CRS
+/// named aside.
+std::string feature_collection(nlohmann::json features, const Georeference& g) {
+  nlohmann::json geo = {{"type", "FeatureCollection"}, {"features", std::move(features)}};
+  geo["scantour_source_crs"] =
+      "EPSG:" + std::to_string(g.epsg()) + " (" + g.name() + "), reprojected to WGS 84 by PROJ";
+  return json_text(geo, 1) + "\n";
+}
+
+nlohmann::json point_feature(nlohmann::json properties, const Vec2d& p) {
+  return {{"type", "Feature"},
+          {"properties", std::move(properties)},
+          {"geometry", {{"type", "Point"}, {"coordinates", {p.x(), p.y()}}}}};
+}
+
+/// route.geojson (the drive: LineStrings only), stops.geojson (the start and the stops:
+/// Points) and, for drive-by plans, observations.geojson (Points): one geometry type a file,
+/// so that GDAL writes each to a Shapefile. Only when the scenario names its CRS (an `epsg`
+/// code): GeoJSON without a `crs` member is read as WGS 84, which a scan's local frame is not.
+Status add_geo_files(OutputSet& out, const planner::Plan& plan, const planner::MapJob& job) {
+  if (!job.scenario.epsg) return Status::Ok();
+  const Vec3d& o = job.origin;
+  std::vector<Vec2d> drive_xy, stop_xy, seen_xy;
+  for (const auto& p : plan.drive) drive_xy.emplace_back(p.x + o.x(), p.y + o.y());
+  stop_xy.emplace_back(job.scenario.start.x, job.scenario.start.y);
+  for (const auto& st : plan.stops) stop_xy.push_back(st.sensor.head<2>());
+  for (const auto& x : plan.observations)
+    if (x.while_driving) seen_xy.push_back(x.eye.head<2>());
+  auto g = Georeference::from_epsg(*job.scenario.epsg);
+  if (!g.ok()) return g.status().with_context("the scenario's epsg");
+  auto d = g->to_lon_lat(drive_xy);
+  if (!d.ok()) return d.status().with_context("the drive");
+  auto st = g->to_lon_lat(stop_xy);
+  if (!st.ok()) return st.status().with_context("the stops");
+  auto se = g->to_lon_lat(seen_xy);
+  if (!se.ok()) return se.status().with_context("the observation points");
+  nlohmann::json coords = nlohmann::json::array();
+  for (const Vec2d& p : *d) coords.push_back({p.x(), p.y()});
+  nlohmann::json route = nlohmann::json::array();
+  route.push_back({{"type", "Feature"},
+                   {"properties", {{"kind", "drive"}, {"length_m", plan.length}}},
+                   {"geometry", {{"type", "LineString"}, {"coordinates", coords}}}});
+  out.add("route.geojson", feature_collection(std::move(route), *g));
+  // The start first (order 0), then the stops in driving order; `observes` as one text (ids
+  // apart by spaces), which every GIS format can hold.
+  nlohmann::json stops = nlohmann::json::array();
+  stops.push_back(point_feature({{"kind", "start"}, {"order", 0}, {"observes", ""}}, (*st)[0]));
+  for (std::size_t k = 0; k < plan.stops.size(); ++k) {
+    std::string obs;
+    for (const auto& id : plan.stops[k].observes) obs += (obs.empty() ? "" : " ") + id;
+    stops.push_back(
+        point_feature({{"kind", "stop"}, {"order", k + 1}, {"observes", obs}}, (*st)[k + 1]));
+  }
+  out.add("stops.geojson", feature_collection(std::move(stops), *g));
+  out.add("route.gpx",
+          plan_gpx(plan, job.scenario.name, *d, std::vector<Vec2d>(st->begin() + 1, st->end())));
+  if (plan.observe != ObserveMode::kDrive) return Status::Ok();
+  // Drive-by plans: where along the drive each POI seen while driving is observed.
+  nlohmann::json seen = nlohmann::json::array();
+  for (std::size_t k = 0, m = 0; k < plan.observations.size(); ++k) {
+    const auto& x = plan.observations[k];
+    if (!x.while_driving) continue;
+    seen.push_back(point_feature(
+        {{"kind", "observation"}, {"poi", x.poi}, {"along_m", x.along}, {"range_m", x.range}},
+        (*se)[m++]));
+  }
+  out.add("observations.geojson", feature_collection(std::move(seen), *g));
+  return Status::Ok();
+}
+
 }  // namespace
+
+std::vector<std::string> plan_file_names(const Scenario& scenario, ObserveMode observe) {
+  std::vector<std::string> names = {"plan.json", "waypoints.csv"};
+  if (scenario.epsg) {
+    names.insert(names.end(), {"route.geojson", "stops.geojson"});
+    if (observe == ObserveMode::kDrive) names.push_back("observations.geojson");
+    names.push_back("route.gpx");
+  }
+  names.insert(names.end(), {"plan.png", "plan.svg"});
+  return names;
+}
+
+Status check_plan_folder(const std::string& dir, Overwrite overwrite, const Scenario& scenario,
+                         ObserveMode observe) {
+  OutputSet out(dir, overwrite);
+  for (const auto& name : plan_file_names(scenario, observe)) out.expect(name);
+  return out.check();
+}
 
 std::string timings_json(const planner::Plan& plan) {
   // Every stage listed, in order, whether it ran or not, so that the file keeps its shape from
@@ -255,12 +344,30 @@ MapDrawing plan_drawing(const planner::Plan& plan, const planner::MapJob& job,
   std::vector<Vec2d> stops;
   for (const auto& st : plan.stops) stops.push_back((st.sensor - o).head<2>());
   MapDrawing d = map_drawing(job, plan.drive, stops, pictures);
-  // Sight lines only from the stops: those of every viewpoint hide the drive on a large map.
+  d.plan = true;
+  // Only the chosen stops: the other candidates (pale, without sight lines) only when asked
+  // for; sight lines only from the stops (those of every viewpoint hide the drive).
+  std::vector<MapDrawing::View> views;
   for (auto& v : d.views) {
     bool is_stop = false;
     for (const Vec2d& st : stops) is_stop = is_stop || (st - v.position).norm() < 1e-6;
+    v.at_stop = is_stop;
+    v.faint = !is_stop;
     if (!is_stop) v.sees.clear();
+    if (is_stop || pictures.show_candidates) views.push_back(std::move(v));
   }
+  d.views = std::move(views);
+  std::unordered_map<std::string, std::size_t> at;
+  for (std::size_t k = 0; k < d.pois.size(); ++k) at.emplace(d.pois[k].id, k);
+  // POIs the plan leaves unobserved: not observable when no drive reaches a viewpoint that
+  // sees them (or the visibility stage found none); observable but not planned otherwise (the
+  // time limit cut the tour short).
+  for (const auto& u : plan.unobserved)
+    if (const auto it = at.find(u.id); it != at.end()) {
+      MapDrawing::Poi& p = d.pois[it->second];
+      if (u.reason == planner::UnobservedReason::kNoDrive) p.observed = false;
+      if (p.observed) p.planned = false;
+    }
   std::ostringstream title, sub;
   title << std::fixed << std::setprecision(1) << d.title << ": "
         << (plan.complete() ? "complete" : "partial") << " plan, " << plan.stops.size()
@@ -275,8 +382,6 @@ MapDrawing plan_drawing(const planner::Plan& plan, const planner::MapJob& job,
   sub << "; " << n - std::min(n, plan.unobserved.size()) << " of " << n << " POIs observed";
   if (plan.observe == ObserveMode::kDrive) {
     // Drive-by: POIs seen from the drive in their own colour, with the line they were seen on.
-    std::unordered_map<std::string, std::size_t> at;
-    for (std::size_t k = 0; k < d.pois.size(); ++k) at.emplace(d.pois[k].id, k);
     std::size_t driving = 0;
     for (const auto& x : plan.observations) {
       if (!x.while_driving) continue;
@@ -296,7 +401,6 @@ MapDrawing plan_drawing(const planner::Plan& plan, const planner::MapJob& job,
 
 Status write_plan(const planner::Plan& plan, const planner::MapJob& job, const std::string& dir,
                   Overwrite ow, const PictureOptions& pictures) {
-  const Vec3d& o = job.origin;
   // All or nothing (OutputSet), every file under the same rule but timings.json, which
   // scantour may replace when the file there is its own (OutputSet::add_timings).
   // A plan that contradicts itself is a bug; nothing of it is written.
@@ -315,60 +419,7 @@ Status write_plan(const planner::Plan& plan, const planner::MapJob& job, const s
     csv << "\"\n";
   }
   out.add("waypoints.csv", csv.str());
-  // The drive and the stops in the scan's frame; in WGS 84 when the scenario names its CRS.
-  std::vector<Vec2d> drive_xy, stop_xy, seen_xy;
-  for (const auto& p : plan.drive) drive_xy.emplace_back(p.x + o.x(), p.y + o.y());
-  for (const auto& st : plan.stops) stop_xy.push_back(st.sensor.head<2>());
-  for (const auto& x : plan.observations)
-    if (x.while_driving) seen_xy.push_back(x.eye.head<2>());
-  std::optional<Georeference> geo_ref;
-  if (job.scenario.epsg) {
-    auto g = Georeference::from_epsg(*job.scenario.epsg);
-    if (!g.ok()) return g.status().with_context(job.scenario.name + ": epsg");
-    auto d = g->to_lon_lat(drive_xy);
-    if (!d.ok()) return d.status().with_context("the drive");
-    auto st = g->to_lon_lat(stop_xy);
-    if (!st.ok()) return st.status().with_context("the stops");
-    auto se = g->to_lon_lat(seen_xy);
-    if (!se.ok()) return se.status().with_context("the observation points");
-    drive_xy = std::move(d).value();
-    stop_xy = std::move(st).value();
-    seen_xy = std::move(se).value();
-    geo_ref.emplace(std::move(g).value());
-  }
-  nlohmann::json coords = nlohmann::json::array();
-  for (const Vec2d& p : drive_xy) coords.push_back({p.x(), p.y()});
-  nlohmann::json feats = nlohmann::json::array();
-  feats.push_back({{"type", "Feature"},
-                   {"properties", {{"kind", "drive"}, {"length_m", plan.length}}},
-                   {"geometry", {{"type", "LineString"}, {"coordinates", coords}}}});
-  for (std::size_t k = 0; k < plan.stops.size(); ++k)
-    feats.push_back(
-        {{"type", "Feature"},
-         {"properties", {{"kind", "stop"}, {"order", k + 1}, {"observes", plan.stops[k].observes}}},
-         {"geometry", {{"type", "Point"}, {"coordinates", {stop_xy[k].x(), stop_xy[k].y()}}}}});
-  // Drive-by plans: where along the drive each POI seen while driving is observed.
-  for (std::size_t k = 0, m = 0; k < plan.observations.size(); ++k) {
-    const auto& x = plan.observations[k];
-    if (!x.while_driving) continue;
-    const Vec2d& p = seen_xy[m++];
-    feats.push_back(
-        {{"type", "Feature"},
-         {"properties",
-          {{"kind", "observation"}, {"poi", x.poi}, {"along_m", x.along}, {"range_m", x.range}}},
-         {"geometry", {{"type", "Point"}, {"coordinates", {p.x(), p.y()}}}}});
-  }
-  nlohmann::json geo = {{"type", "FeatureCollection"}, {"features", feats}};
-  if (geo_ref) {
-    // RFC 7946: WGS 84 longitude and latitude, no "crs" member; where they came from, aside.
-    geo["scantour_source_crs"] = "EPSG:" + std::to_string(geo_ref->epsg()) + " (" +
-                                 geo_ref->name() + "), reprojected to WGS 84 by PROJ";
-  } else {
-    // Without an EPSG code the coordinates are the scan's own (not WGS 84 as RFC 7946 wants).
-    geo["scantour_crs"] = "local scan frame, metres (not georeferenced)";
-  }
-  out.add("route.geojson", json_text(geo, 1) + "\n");
-  if (geo_ref) out.add("route.gpx", plan_gpx(plan, job.scenario.name, drive_xy, stop_xy));
+  if (auto st = add_geo_files(out, plan, job); !st.ok()) return st;
   const MapDrawing drawing = plan_drawing(plan, job, pictures);
   out.add("plan.png", render_map_png(drawing));
   out.add("plan.svg", render_map_svg(drawing));

@@ -13,6 +13,7 @@
 
 #include "scantour/core/input_file.hpp"
 #include "scantour/io/files.hpp"
+#include "scantour/io/georef.hpp"
 
 namespace scantour::io {
 namespace {
@@ -30,12 +31,16 @@ class Reader {
                          const std::string& what) const {
     std::string where = name_;
     if (n.IsDefined() && n.Mark().line >= 0) where += ":" + std::to_string(n.Mark().line + 1);
-    throw ParseError{where + ": " + key + ": " + what};
+    // The file itself (no key): "FILE:1: the scenario must be ...", not "FILE:1: : must be".
+    throw ParseError{where + ": " + (key.empty() ? std::string("the file ") : key + ": ") + what};
   }
 
   void only_keys(const YAML::Node& map, const std::string& key,
                  std::set<std::string> allowed) const {
-    if (!map.IsMap()) fail(map, key, "must be a mapping of keys to values");
+    if (!map.IsMap())
+      fail(map, key,
+           key.empty() ? "must be YAML: a mapping of keys to values (`name: ...`, `pois: ...`)"
+                       : "must be a mapping of keys to values");
     // yaml-cpp keeps every copy of a repeated key and finds the first: refuse the repetition,
     // naming the key and the line of both copies.
     std::map<std::string, int> line_of;
@@ -136,6 +141,9 @@ void parse_header(const YAML::Node& root, const Reader& r, Scenario& s,
     const double e = r.number(root, "", "epsg", std::nullopt);
     if (e != std::floor(e)) r.fail(root["epsg"], "epsg", "must be an integer EPSG code");
     s.epsg = static_cast<int>(std::clamp(e, -1.0, 1e7));
+    // Checked here, where the file is known: the error names the file and its line.
+    if (auto g = Georeference::from_epsg(*s.epsg); !g.ok())
+      r.fail(root["epsg"], "epsg", g.status().message());
   }
 }
 

@@ -606,8 +606,7 @@ ArcResult HybridAStar::plan(const ArcQuery& query, const StopCondition& stop) co
                                                std::to_string(res.expansions) +
                                                " expansions without reaching the goal");
   if (outcome == Search::Outcome::kExhausted)
-    return finish(ArcStatus::kExhausted,
-                  "no path: the reachable search space holds no way to the goal");
+    return finish(ArcStatus::kExhausted, "the reachable search space holds no way to the goal");
   search.rebuild(res);
   return finish(ArcStatus::kFound, "");
 }

@@ -1,5 +1,6 @@
 #include "scantour/planner/map_job.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -57,9 +58,38 @@ bool start_navigable(const density::NavigabilityGrid& g, const Vec2d& start) {
   return cell && g.passable(cell->first, cell->second);
 }
 
+/// What to change when the start is not on navigable ground (MapJob::navigability_hint):
+/// the grid built again with a larger fill radius (twice, four times the scenario's, 1 m),
+/// the smallest that puts the start on navigable ground named; else, on a grid finer than the
+/// scenario's, its own resolution. Runs only on that failure (each try is one grid build).
+std::string navigability_hint(const MapJob& job, std::span<const Vec3f> points,
+                              density::NavigabilityOptions nav, const Vec2d& start) {
+  const double now = nav.fill_radius, res = job.map->resolution();
+  std::vector<double> tries = {2.0 * now, 4.0 * now, 1.0};
+  std::sort(tries.begin(), tries.end());
+  for (const double f : tries) {
+    if (!(f > now + 1e-9) || f > 10.0 || f < res) continue;
+    nav.fill_radius = f;
+    auto g = density::NavigabilityGrid::build(*job.map, points, nav);
+    if (!g.ok() || !start_navigable(*g, start)) continue;
+    const std::string v = number_text(f);
+    return "; with a fill radius of " + v + " m (now " + number_text(now) +
+           " m) the start is on navigable ground: the scan's ground has gaps at this resolution (" +
+           number_text(res) + " m); give `map --fill-radius " + v +
+           "` or `map: {fill_radius: " + v + "}` in the scenario";
+  }
+  const double own = job.scenario.map.resolution;
+  if (own > res + 1e-9)
+    return "; the grid is finer (" + number_text(res) + " m) than the scenario's map.resolution (" +
+           number_text(own) + " m): try --resolution " + number_text(own) +
+           ", or a larger --fill-radius";
+  return "";
+}
+
 /// The names of the suggestions for an error message (scan frame).
 std::string suggestion_text(const MapJob& job, const Vec2d& start) {
-  if (job.start_suggestions.empty()) return "; no cell of the map is navigable for this vehicle";
+  if (job.start_suggestions.empty())
+    return "; no cell of the map is navigable for this vehicle" + job.navigability_hint;
   std::string s = "; the nearest navigable cells (scan frame): ";
   for (std::size_t k = 0; k < job.start_suggestions.size(); ++k) {
     const Vec2d& p = job.start_suggestions[k];
@@ -67,7 +97,7 @@ std::string suggestion_text(const MapJob& job, const Vec2d& start) {
          fixed_text(p.y() + job.origin.y()) + "), " + fixed_text((p - start).norm()) + " m away";
     if (k + 1 == job.start_suggestions.size() && k > 0) s += ", in the largest drivable area";
   }
-  return s + " (map.png rings them)";
+  return s + " (map.png rings them)" + job.navigability_hint;
 }
 
 MapJobRun fail(Status s) {
@@ -158,11 +188,17 @@ MapJobRun finish_job(MapJob job, const MapJobOptions& opt) {
       run.job.emplace(std::move(job));
       return run;
     }
-  if (job.has_scenario && opt.reachable_from_start) job.start_suggestions = start_suggestions(job);
+  if (job.has_scenario && opt.reachable_from_start) {
+    job.start_suggestions = start_suggestions(job);
+    const Vec2d start = Vec2d(job.scenario.start.x, job.scenario.start.y) - job.origin.head<2>();
+    if (!start_navigable(*job.grid, start))
+      job.navigability_hint =
+          navigability_hint(job, refine ? job.cloud->points : kNoPoints, nav_opt, start);
+  }
   if (job.grid->count(density::Traversability::kFree) == 0) {
-    run.status =
-        Status::Invalid(scan + ": no drivable ground found (no horizontal surface with " +
-                        fixed_text(job.scenario.vehicle.height) + " m of free space above it)");
+    run.status = Status::Invalid(scan + ": no drivable ground found (no horizontal surface with " +
+                                 fixed_text(job.scenario.vehicle.height) +
+                                 " m of free space above it)" + job.navigability_hint);
     run.job.emplace(std::move(job));
     return run;
   }

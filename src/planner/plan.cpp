@@ -6,6 +6,8 @@
 #include <ostream>
 #include <sstream>
 
+#include "scantour/core/text.hpp"
+
 namespace scantour::planner {
 
 const char* to_string(Method m) {
@@ -85,11 +87,11 @@ PlanSummary Plan::summary() const {
 std::string PlanSummary::brief_report() const {
   std::ostringstream r;
   r << std::fixed << std::setprecision(2) << (complete ? "complete" : "partial") << " plan ("
-    << method << "): " << stops << (stops == 1 ? " stop, " : " stops, ") << length << " m, cost "
-    << cost << ", tour " << tour::to_string(tour_status) << (proved ? " (proved)" : "")
+    << method << "): " << count_text(stops, "stop") << ", " << length << " m, cost " << cost
+    << ", tour " << tour::to_string(tour_status) << (proved ? " (proved)" : "")
     << (observe == ObserveMode::kDrive ? ", stop-and-go gap " : ", gap ") << 100.0 * gap << "%, "
-    << pois - std::min(pois, unobserved) << "/" << pois << " POIs observed, " << arcs_planned
-    << " arcs, " << seconds << " s";
+    << pois - std::min(pois, unobserved) << "/" << pois << " POIs observed, "
+    << count_text(arcs_planned, "arc") << ", " << seconds_text(seconds);
   if (!time_limit_hit.empty()) r << ", time limit hit in " << time_limit_hit;
   return r.str();
 }

@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "planner_run.hpp"
+#include "scantour/core/text.hpp"
 #include "scantour/core/timing.hpp"
 #include "scantour/motion/curves.hpp"
 #include "scantour/planner/planner.hpp"
@@ -291,8 +292,8 @@ void unobserved_by_tour(const Scenario& sc, const VisibilityMatrix& m, const tou
         plan.unobserved.push_back(
             {sc.pois[q].id, out_of_time ? UnobservedReason::kTimeLimit : UnobservedReason::kNoDrive,
              out_of_time
-                 ? "the tour stage's time limit (" + std::to_string(tour_seconds) +
-                       " s) ran out before every leg of a tour was planned"
+                 ? "the tour stage's time limit (" + seconds_text(tour_seconds) +
+                       ") ran out before every leg of a tour was planned"
                  : why_no_drive(job, arcs.planner(), m, PoiId(q), bins) + " (" + t.message + ")"});
     return;
   }

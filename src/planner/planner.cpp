@@ -52,7 +52,7 @@ Status Planner::begin(Run& r, const StopCondition& stop) {
   if (auto s = scenario_.validate(); !s.ok()) return s;
   if (scenario_.epsg) {  // fail before the work, not when the files are written
     auto g = io::Georeference::from_epsg(*scenario_.epsg);
-    if (!g.ok()) return g.status().with_context(scenario_.name + ": epsg");
+    if (!g.ok()) return g.status().with_context("the scenario's epsg");
   }
   r.stop = options_.time_limit
                ? StopCondition::any_of({stop, StopCondition::after_seconds(*options_.time_limit)})

@@ -53,18 +53,20 @@ class SearchReporter {
                                            : 0.55 + 0.45 * pf;
     // The rounds leave the refinement at least half the time that is left.
     const double phase_left = phase == "rounds" ? 0.5 * budget_left : budget_left;
-    if (phase != "descent")
-      r.seconds_left = pf > 0.02 && in_phase > 0.2
-                           ? std::min(phase_left, in_phase * (1.0 - pf) / pf)
-                           : phase_left;
+    // An estimate only once the phase has run long enough to make one (none as it starts).
+    if (phase != "descent" && pf > 0.02 && in_phase > 0.2)
+      r.seconds_left = std::min(phase_left, in_phase * (1.0 - pf) / pf);
     std::ostringstream d;
     d << std::fixed << std::setprecision(1);
+    // No tour yet: no "best 0.0".
+    const bool has_best = std::isfinite(sp.best_cost) && sp.best_cost > 0.0;
     if (phase == "rounds") {
       d << "round " << sp.round;
       if (iterations_) d << "/" << iterations_;
-      d << ", best " << sp.best_cost;
+      if (has_best) d << ", best " << sp.best_cost;
     } else if (phase == "refine") {
-      d << "real arcs, best " << sp.best_cost;
+      d << "real arcs";
+      if (has_best) d << ", best " << sp.best_cost;
     } else {
       d << "first tour";
     }
@@ -104,7 +106,7 @@ class ProofReporter {
     ProgressReport r;
     r.stage = "proof";
     r.stage_fraction = f;
-    r.seconds_left = f > 0.02 && elapsed > 0.2 ? std::min(left, elapsed * (1.0 - f) / f) : left;
+    if (f > 0.02 && elapsed > 0.2) r.seconds_left = std::min(left, elapsed * (1.0 - f) / f);
     r.detail = std::to_string(steps) + " steps, " + std::to_string(tours) + " tours";
     control_->report(r);
   }

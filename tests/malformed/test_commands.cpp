@@ -353,7 +353,7 @@ std::vector<Case> cases() {
                  EXPECT_EQ(parse_json(r.out)["status"], "complete");
                  const auto plan = parse_json(test::read_bytes(d + "/out/plan.json"));
                  EXPECT_NE(plan.dump().find("A\\\\xE9\\\\x01"), std::string::npos);
-                 parse_json(test::read_bytes(d + "/out/route.geojson"));
+                 EXPECT_FALSE(fs::exists(d + "/out/route.geojson"));  // not georeferenced
                  EXPECT_GT(fs::file_size(d + "/out/plan.svg"), 1000u);
                  EXPECT_GT(fs::file_size(d + "/out/plan.png"), 1000u);
                }});

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "../../tools/scantour/last_handler.hpp"
+#include "../../tools/scantour/progress.hpp"
 #include "scantour/core/text.hpp"
 #include "test_helpers.hpp"
 
@@ -300,8 +301,14 @@ TEST(Cli, PlanTakesTheFiltersAndReportsProgressAndTheProofStage) {
   EXPECT_NE(out.err.find("A1"), std::string::npos) << out.err;
   auto r = run(base + tmp.file("p") + " --voxel 0.05", tmp);
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.err.find("tour"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("s left"), std::string::npos) << r.err;
+  // stderr is a file here, not a terminal: a line per stage, no frames (`\r`).
+  EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("% tour\n"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("progress: 100% done\n"), std::string::npos) << r.err;
+  std::size_t lines = 0;
+  for (std::size_t at = 0; (at = r.err.find("progress: ", at)) != std::string::npos; ++at) ++lines;
+  EXPECT_GE(lines, 4u) << r.err;
+  EXPECT_LE(lines, 10u) << r.err;
   const auto t = nlohmann::json::parse(test::read_bytes(tmp.file("p/timings.json")));
   for (const char* k : {"load", "octree", "navigability", "visibility", "tour", "proof", "drive"})
     EXPECT_TRUE(t.contains(k)) << k;
@@ -386,15 +393,17 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(Cli, UnderJsonAFailedPlanAndTheFailedWriteOfItsMapsAreOneJsonError) {
   test::TempDir tmp;
   // The cross room with its start in the crossing of the walls: the plan fails once the maps
-  // are built; they go to a folder that cannot be made (its name is a file's).
+  // are built; they go to a folder that holds a user's map.png. (A folder that cannot be made,
+  // its name a file's, is refused before the work: below.)
   std::string yaml = test::read_bytes(kDs + "cross-room.scenario.yaml");
   const std::string start = "start: {x: 0.0, y: -8.5";
   ASSERT_NE(yaml.find(start), std::string::npos);
   yaml.replace(yaml.find(start), start.size(), "start: {x: 0.0, y: 0.0");
   test::write_bytes(tmp.file("wall.yaml"), yaml);
-  test::write_bytes(tmp.file("a-file"), "x");
+  std::filesystem::create_directories(tmp.file("out"));
+  test::write_bytes(tmp.file("out/map.png"), "x");
   const auto r = run("--json plan " + kDs + "cross-room.ply --scenario " + tmp.file("wall.yaml") +
-                         " -o " + tmp.file("a-file"),
+                         " -o " + tmp.file("out"),
                      tmp);
   EXPECT_EQ(r.code, 1) << r.err;
   const auto j = json_error(r);
@@ -402,8 +411,18 @@ TEST(Cli, UnderJsonAFailedPlanAndTheFailedWriteOfItsMapsAreOneJsonError) {
   ASSERT_TRUE(j["error"].contains("also")) << r.out;
   ASSERT_EQ(j["error"]["also"].size(), 1u) << r.out;
   const std::string also = j["error"]["also"][0].value("message", "");
-  EXPECT_NE(also.find("a-file"), std::string::npos) << also;
+  EXPECT_NE(also.find("map.png"), std::string::npos) << also;
   EXPECT_NE(r.err.find(also), std::string::npos) << r.err;
+  EXPECT_EQ(test::read_bytes(tmp.file("out/map.png")), "x");
+  test::write_bytes(tmp.file("a-file"), "x");
+  const auto f = run("--json plan " + kDs + "cross-room.ply --scenario " + tmp.file("wall.yaml") +
+                         " -o " + tmp.file("a-file"),
+                     tmp);
+  EXPECT_EQ(f.code, 1) << f.err;
+  const auto fj = json_error(f);
+  EXPECT_NE(fj["error"].value("message", "").find("a-file: exists and is not a folder"),
+            std::string::npos)
+      << f.out;
   EXPECT_EQ(test::read_bytes(tmp.file("a-file")), "x");
 }
 
@@ -456,6 +475,157 @@ TEST(Cli, RevisitOneStateOneRun) {
                             dir.string() + " 2> /dev/null";
   EXPECT_EQ(WEXITSTATUS(std::system(other.c_str())), 1);
   EXPECT_EQ(std::system((other + " --overwrite").c_str()), 0);
+}
+
+}  // namespace
+}  // namespace scantour
+
+namespace scantour {
+namespace {
+
+// The output folder is checked before the work in both modes: a folder holding a plan is
+// refused at once (no stage starts), and the user's file is kept.
+TEST(Cli, PlanRefusesAFolderHoldingAPlanBeforeTheWorkInBothModes) {
+  test::TempDir tmp;
+  for (const char* mode : {"stops", "drive"}) {
+    const std::string out = tmp.file(std::string("out-") + mode);
+    std::filesystem::create_directories(out);
+    test::write_bytes(out + "/plan.json", "mine");
+    auto r = run("plan " + kDs + "nine-rooms.ply --scenario " + kDs +
+                     "nine-rooms.scenario.yaml --observe " + mode + " -o " + out,
+                 tmp);
+    EXPECT_EQ(r.code, 1) << mode << ": " << r.err;
+    EXPECT_NE(r.err.find(out + "/plan.json: exists already"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("progress:"), std::string::npos) << mode << ": the work began\n" << r.err;
+    EXPECT_EQ(test::read_bytes(out + "/plan.json"), "mine");
+  }
+}
+
+// Messages: plurals, no doubled prefixes, a file that is not YAML named without an empty key.
+TEST(Cli, MessagesSayOneStopAndNameWhatTheyAreAbout) {
+  test::TempDir tmp;
+  // One POI: one stop.
+  std::string yaml = test::read_bytes(kDs + "cross-room.scenario.yaml");
+  yaml = yaml.substr(0, yaml.find("  - {id: A2"));
+  test::write_bytes(tmp.file("one.yaml"), yaml);
+  auto one = run("plan " + kDs + "cross-room.ply --scenario " + tmp.file("one.yaml") + " -o " +
+                     tmp.file("one"),
+                 tmp);
+  ASSERT_EQ(one.code, 0) << one.err;
+  EXPECT_NE(one.out.find("): 1 stop, "), std::string::npos) << one.out;
+  EXPECT_EQ(one.out.find("1 stops"), std::string::npos) << one.out;
+  EXPECT_EQ(one.out.find("1 arcs"), std::string::npos) << one.out;
+  // Seconds as a person writes them: no run of zeros after the point.
+  EXPECT_EQ(one.out.find("000 s"), std::string::npos) << one.out;
+  // A drive to the closed central block of the nine rooms: the status and the reason once.
+  auto path =
+      run("path " + kDs + "nine-rooms.ply --scenario " + kDs +
+              "nine-rooms.scenario.yaml --from 22.5,3,0 --to 22.5,22.5 -o " + tmp.file("path"),
+          tmp);
+  EXPECT_EQ(path.code, 1) << path.err;
+  EXPECT_NE(path.err.find("no drive from (22.5, 3) to (22.5, 22.5): no_path: the goal"),
+            std::string::npos)
+      << path.err;
+  EXPECT_EQ(path.err.find("no path: no path"), std::string::npos) << path.err;
+  EXPECT_EQ(path.err.find("no_path: no path"), std::string::npos) << path.err;
+  // A CSV given as the scenario: the file named, no empty key (": : must be").
+  test::write_bytes(tmp.file("pois.csv"), "id,x,y,z\nA,1,2,3\n");
+  auto csv = run("info " + kDs + "cross-room.ply --scenario " + tmp.file("pois.csv"), tmp);
+  EXPECT_EQ(csv.code, 1);
+  EXPECT_NE(csv.err.find(tmp.file("pois.csv") + ":1: the file must be YAML"), std::string::npos)
+      << csv.err;
+  EXPECT_EQ(csv.err.find(": : "), std::string::npos) << csv.err;
+}
+
+// Ground scanned in rows 0.6 m apart: on a 0.25 m grid no cell is navigable, and the message
+// says which parameter to change and to what; the value it names works.
+TEST(Cli, AGridWithNoNavigableCellNamesTheFillRadiusThatWorks) {
+  test::TempDir tmp;
+  std::ostringstream xyz;
+  for (int i = 0; i <= 50; ++i)
+    for (int j = 0; j <= 50; ++j) xyz << 0.6 * i << " " << 0.6 * j << " 0\n";
+  for (int k = 0; k < 20; ++k) xyz << "15 15 " << 0.1 * k << "\n";  // a post to look at
+  test::write_bytes(tmp.file("gaps.xyz"), xyz.str());
+  test::write_bytes(tmp.file("gaps.yaml"),
+                    "format: scantour-scenario/1\nname: gaps\nstart: {x: 15.0, y: 5.0, yaw: 0.0}\n"
+                    "sensor: {height: 1.2, max_range: 8.0}\nmap: {resolution: 0.5}\n"
+                    "pois:\n  - {id: P, x: 15.0, y: 14.0, z: 1.0}\n");
+  const std::string base =
+      "map " + tmp.file("gaps.xyz") + " --scenario " + tmp.file("gaps.yaml") + " --resolution 0.25";
+  auto r = run(base + " -o " + tmp.file("a"), tmp);
+  EXPECT_EQ(r.code, 1) << r.err;
+  const std::string key = "give `map --fill-radius ";
+  const auto at = r.err.find(key);
+  ASSERT_NE(at, std::string::npos) << r.err;
+  const std::string value =
+      r.err.substr(at + key.size(), r.err.find('`', at + key.size()) - at - key.size());
+  EXPECT_NE(r.err.find("map: {fill_radius: " + value + "}"), std::string::npos) << r.err;
+  auto ok = run(base + " --fill-radius " + value + " -o " + tmp.file("b"), tmp);
+  EXPECT_TRUE(ok.code == 0 || ok.code == 3) << value << ": " << ok.err;
+  EXPECT_EQ(ok.err.find("navigable"), std::string::npos) << ok.err;
+}
+
+}  // namespace
+}  // namespace scantour
+
+namespace scantour {
+namespace {
+
+planner::ProgressReport report(const std::string& stage, double f, double sf,
+                               std::optional<double> left, const std::string& detail) {
+  planner::ProgressReport r;
+  r.stage = stage;
+  r.fraction = f;
+  r.stage_fraction = sf;
+  r.seconds_left = left;
+  r.detail = detail;
+  return r;
+}
+
+// On a terminal: frames redrawn with `\r`, never cut (a text too wide for the bar loses the bar,
+// one too wide for the line is a line of its own), a shorter frame blanks the longer one's
+// rest; no estimate unless the planner gives one. Elsewhere: a line per stage.
+TEST(Progress, FramesOnATerminalAreWholeAndLogsGetALinePerStage) {
+  const std::string detail = "round 120/500, best 151.7";
+  std::ostringstream tty;
+  cli::ProgressPrinter on_tty(tty, true, 60);
+  on_tty(report("tour", 0.4, 0.3, 12.4, detail));
+  on_tty(report("tour", 0.5, 0.4, std::nullopt, "x"));
+  on_tty(report("proof", 0.8, 0.1, 3.0, std::string(70, 'd')));
+  on_tty(report("done", 1.0, 0.0, std::nullopt, ""));
+  const std::string t = tty.str();
+  // 59 columns: the first text fits without its bar only; the second, shorter, has its bar
+  // and blanks the rest of the first; the third fits in no frame: a line, whole.
+  const std::string first = "tour       30%, about 12 s left (" + detail + ")";
+  const std::string second = "[##########          ] tour       40% (x)";
+  EXPECT_EQ(t.find("\r" + first + "\r" + second + std::string(first.size() - second.size(), ' ')),
+            0u)
+      << t;
+  EXPECT_NE(t.find("proof      10%, about 3 s left (" + std::string(70, 'd') + ")\n"),
+            std::string::npos)
+      << t;
+  EXPECT_NE(t.find("\r[####################] done\n"), std::string::npos) << t;
+  EXPECT_EQ(cli::progress_text(report("tour", 0.1, 0.05, std::nullopt, "first tour")).find("left"),
+            std::string::npos);
+  std::ostringstream log;
+  cli::ProgressPrinter in_log(log, false, 0);
+  for (int k = 0; k < 50; ++k) in_log(report("tour", 0.3 + 0.001 * k, 0.02 * k, 5.0, detail));
+  in_log(report("proof", 0.8, 0.1, 3.0, ""));
+  in_log(report("done", 1.0, 0.0, std::nullopt, ""));
+  EXPECT_EQ(log.str(), "progress:  30% tour\nprogress:  80% proof\nprogress: 100% done\n");
+}
+
+TEST(Text, PluralsAndSecondsAsAPersonWritesThem) {
+  EXPECT_EQ(count_text(1, "stop"), "1 stop");
+  EXPECT_EQ(count_text(0, "stop"), "0 stops");
+  EXPECT_EQ(count_text(2, "arc planned", "arcs planned"), "2 arcs planned");
+  EXPECT_EQ(count_text(1, "arc planned", "arcs planned"), "1 arc planned");
+  EXPECT_EQ(seconds_text(60.0), "60 s");
+  EXPECT_EQ(seconds_text(0.25), "0.25 s");
+  EXPECT_EQ(seconds_text(1.5), "1.5 s");
+  EXPECT_EQ(seconds_text(3600.0), "3600 s");
+  EXPECT_EQ(number_text(0.5), "0.5");
+  EXPECT_EQ(number_text(-0.0001), "0");
 }
 
 }  // namespace

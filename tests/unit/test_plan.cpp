@@ -105,11 +105,53 @@ TEST(Plan, OutputsAreByteIdenticalWithOneOrTwoThreads) {
                             tmp.file("t" + std::to_string(threads)) + " 2>" + tmp.file("e.txt");
     ASSERT_EQ(std::system(cmd.c_str()), 0) << test::read_bytes(tmp.file("e.txt"));
   }
-  for (const char* f : {"plan.json", "waypoints.csv", "route.geojson", "plan.png", "plan.svg"}) {
+  for (const char* f : {"plan.json", "waypoints.csv", "plan.png", "plan.svg"}) {
     const std::string a = test::read_bytes(tmp.file("t1/") + f);
     EXPECT_FALSE(a.empty()) << f;
     EXPECT_TRUE(a == test::read_bytes(tmp.file("t2/") + f))
         << f << " differs between 1 and 2 threads";
+  }
+  // The scene is not georeferenced: no GeoJSON (GIS tools would read it as WGS 84), no GPX.
+  for (const auto& e : std::filesystem::directory_iterator(tmp.file("t1"))) {
+    EXPECT_NE(e.path().extension(), ".geojson") << e.path();
+    EXPECT_NE(e.path().extension(), ".gpx") << e.path();
+  }
+}
+
+// A georeferenced drive-by plan: route.geojson holds LineStrings only, stops.geojson and
+// observations.geojson Points only, so that GDAL's ogr2ogr writes each to a Shapefile (run when
+// gdal-bin is installed; tools/install-deps.sh installs it).
+TEST(Plan, GeoJsonFilesHoldOneGeometryTypeEachAndOgr2ogrWritesThemToShapefiles) {
+  test::TempDir tmp;
+  test::write_bytes(tmp.file("geo.yaml"),
+                    test::read_bytes(ds("nine-rooms.scenario.yaml")) + "epsg: 32632\n");
+  const std::string out = tmp.file("out");
+  const std::string cmd = std::string(SCANTOUR_CLI) + " -q plan " + ds("nine-rooms.ply") +
+                          " --scenario " + tmp.file("geo.yaml") + " --observe drive -o " + out +
+                          " 2>" + tmp.file("e.txt");
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << test::read_bytes(tmp.file("e.txt"));
+  const std::vector<std::pair<std::string, std::string>> files = {
+      {"route", "LineString"}, {"stops", "Point"}, {"observations", "Point"}};
+  for (const auto& [name, type] : files) {
+    const auto geo = nlohmann::json::parse(test::read_bytes(out + "/" + name + ".geojson"));
+    ASSERT_FALSE(geo["features"].empty()) << name;
+    for (const auto& f : geo["features"]) EXPECT_EQ(f["geometry"]["type"], type) << name;
+  }
+  const auto stops = nlohmann::json::parse(test::read_bytes(out + "/stops.geojson"));
+  EXPECT_EQ(stops["features"][0]["properties"]["kind"], "start");
+  if (std::system("command -v ogr2ogr >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "ogr2ogr (gdal-bin) is not installed";
+  for (const auto& [name, type] : files) {
+    const std::string shp = tmp.file("shp_" + name);
+    const std::string conv = "ogr2ogr -f \"ESRI Shapefile\" " + shp + " " + out + "/" + name +
+                             ".geojson >" + tmp.file("o.txt") + " 2>&1";
+    EXPECT_EQ(std::system(conv.c_str()), 0) << name << ": " << test::read_bytes(tmp.file("o.txt"));
+    const std::string info = "ogrinfo -so " + shp + " >" + tmp.file("i.txt") + " 2>&1";
+    EXPECT_EQ(std::system(info.c_str()), 0) << name;
+    EXPECT_NE(
+        test::read_bytes(tmp.file("i.txt")).find(type == "Point" ? "(Point)" : "(Line String)"),
+        std::string::npos)
+        << name << ": " << test::read_bytes(tmp.file("i.txt"));
   }
 }
 
@@ -217,6 +259,9 @@ TEST(Plan, BadEpsgCodesAreRefusedBeforeAnyWork) {
     EXPECT_EQ(WEXITSTATUS(st), 1) << code;
     const std::string err = test::read_bytes(tmp.file("e.txt"));
     EXPECT_NE(err.find(std::string("EPSG:") + code), std::string::npos) << err;
+    // The error names the scenario's file and line, not its `name:`.
+    EXPECT_NE(err.find(tmp.file("s.yaml") + ":"), std::string::npos) << err;
+    EXPECT_EQ(err.find("cross-room: epsg"), std::string::npos) << err;
     EXPECT_FALSE(std::filesystem::exists(tmp.file("out/plan.json"))) << code;
   }
 }

@@ -8,14 +8,16 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <memory>
 #include <string>
 
 #include "scantour/io/map_io.hpp"
+#include "scantour/io/plan_files.hpp"
 #include "scantour/io/plots.hpp"
 #include "scantour/io/scenario_io.hpp"
-#include "scantour/io/plan_files.hpp"
 #include "scantour/planner/map_job.hpp"
+#include "scantour/planner/planner.hpp"
 #include "test_helpers.hpp"
 
 namespace scantour {
@@ -309,6 +311,138 @@ TEST(Render, StackedLinePlotsAndGridMapPicturesDrawAndRefuseBadInput) {
   EXPECT_TRUE(io::grid_map_png(pic).ok());
   pic.map = nullptr;
   EXPECT_FALSE(io::grid_map_png(pic).ok());
+}
+
+}  // namespace
+}  // namespace scantour
+
+namespace scantour {
+namespace {
+
+/// Whether a pixel is within `tol` of the colour cairo writes for (r, g, b) in [0, 1].
+bool near_rgb(std::uint32_t px, double r, double g, double b, int tol = 14) {
+  auto ch = [](std::uint32_t v, int shift) { return static_cast<int>((v >> shift) & 0xff); };
+  return std::abs(ch(px, 16) - static_cast<int>(std::lround(255 * r))) <= tol &&
+         std::abs(ch(px, 8) - static_cast<int>(std::lround(255 * g))) <= tol &&
+         std::abs(ch(px, 0) - static_cast<int>(std::lround(255 * b))) <= tol;
+}
+
+std::string dataset(const std::string& f) {
+  return std::string(SCANTOUR_SOURCE_DIR) + "/datasets/" + f;
+}
+
+enum class Seen { kAtStop, kDriving, kNotPlanned, kUnobservable, kOther };
+
+/// The status a POI disc's centre pixel shows (the colours of map_overlays.cpp).
+Seen seen_as(std::uint32_t px) {
+  if (near_rgb(px, 0.1, 0.65, 0.2)) return Seen::kAtStop;
+  if (near_rgb(px, 0.0, 0.6, 0.65)) return Seen::kDriving;
+  if (near_rgb(px, 0.96, 0.68, 0.0)) return Seen::kNotPlanned;
+  if (near_rgb(px, 0.85, 0.1, 0.1)) return Seen::kUnobservable;
+  return Seen::kOther;
+}
+
+// A rendered plan of the nine rooms, read pixel by pixel, in both modes: arrow heads along the
+// drive (wider than its line), only the chosen stops (no viewpoint squares unless asked for),
+// and each POI's disc in the colour of its status: observed at a stop, while driving,
+// observable but not planned (a POI the plan is made to leave out), not observable (one inside
+// the closed central block).
+TEST(Render, APlanPictureShowsArrowsChosenStopsAndPoiColoursByStatus) {
+  auto sc = io::read_scenario(dataset("nine-rooms.scenario.yaml"));
+  ASSERT_TRUE(sc.ok()) << sc.status().message();
+  sc->pois.push_back({"inside", Vec3d(22.5, 22.5, 1.0)});
+  for (const ObserveMode mode : {ObserveMode::kStops, ObserveMode::kDrive}) {
+    PlannerOptions po;
+    po.observe = mode;
+    Planner planner(*sc, po);
+    auto plan = planner.plan(dataset("nine-rooms.ply"));
+    ASSERT_TRUE(plan.ok()) << plan.status().message();
+    // The plan leaves POI "N" out (a drawing of it: the picture only reads `unobserved`).
+    Plan shown = *plan;
+    shown.unobserved.push_back({"N", UnobservedReason::kTimeLimit, "made to leave it out"});
+    const io::MapDrawing d = io::plan_drawing(shown, *planner.job());
+    io::MapLayout L;
+    auto png = io::render_map_png(d, &L);
+    ASSERT_TRUE(png.ok()) << png.status().message();
+    const Image im = decode(*png);
+    ASSERT_GT(im.w, 0);
+    // Arrows: one every 90 pixels of the drive's length; each shows its colour beside the
+    // line (3.5 px off its axis, 4 px behind its centre), where the 2.5 px line is not.
+    double drive_px = 0.0;
+    for (std::size_t k = 1; k < d.drive.size(); ++k) {
+      const auto [ax, ay] = L.pixel({d.drive[k - 1].x, d.drive[k - 1].y});
+      const auto [bx, by] = L.pixel({d.drive[k].x, d.drive[k].y});
+      drive_px += std::hypot(bx - ax, by - ay);
+    }
+    EXPECT_GE(static_cast<double>(L.arrows.size()), std::floor(drive_px / 90.0) - 1.0);
+    std::size_t arrows_seen = 0;
+    for (const auto& a : L.arrows) {
+      const double ux = std::cos(a[2]), uy = -std::sin(a[2]);  // picture y grows downwards
+      const double x = a[0] - 4.0 * ux - 3.5 * uy, y = a[1] - 4.0 * uy + 3.5 * ux;
+      bool ok = false;  // a pixel of the 3 x 3 around it (edges are blended)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const auto p =
+              im.at(static_cast<int>(std::lround(x)) + dx, static_cast<int>(std::lround(y)) + dy);
+          ok = ok || near_rgb(p, 0.28, 0.02, 0.42, 20) || near_rgb(p, 0.55, 0.02, 0.02, 20);
+        }
+      arrows_seen += ok;
+    }
+    EXPECT_GE(arrows_seen * 10, L.arrows.size() * 8) << arrows_seen << " of " << L.arrows.size();
+    // Chosen stops only: no viewpoint square's blue anywhere.
+    std::size_t blue = 0;
+    for (const auto p : im.px) blue += near_rgb(p, 0.15, 0.35, 0.9, 3);
+    EXPECT_EQ(blue, 0u);
+    // POI colours, where no stop disc covers the POI.
+    std::map<Seen, int> seen;
+    for (const auto& p : d.pois) {
+      const auto [x, y] = L.pixel(p.position);
+      bool covered = false;
+      for (const auto& st : d.stops) {
+        const auto [sx, sy] = L.pixel(st);
+        covered = covered || std::hypot(sx - x, sy - y) < 16.0;
+      }
+      if (covered) continue;
+      const Seen s =
+          seen_as(im.at(static_cast<int>(std::lround(x)), static_cast<int>(std::lround(y))));
+      ++seen[s];
+      if (p.id == "N") {
+        EXPECT_EQ(s, Seen::kNotPlanned);
+      }
+      if (p.id == "inside") {
+        EXPECT_EQ(s, Seen::kUnobservable);
+      }
+    }
+    EXPECT_EQ(seen[Seen::kOther], 0);
+    EXPECT_GT(seen[mode == ObserveMode::kDrive ? Seen::kDriving : Seen::kAtStop], 0);
+    if (mode == ObserveMode::kStops) {
+      // The map job's own picture draws every viewpoint as a square: the check above sees them.
+      const Image all = decode(*io::render_map_png(io::map_drawing(*planner.job())));
+      std::size_t squares = 0;
+      for (const auto p : all.px) squares += near_rgb(p, 0.15, 0.35, 0.9, 3);
+      EXPECT_GT(squares, 100u);
+      // With --show-candidates the candidates come back, pale.
+      io::PictureOptions with;
+      with.show_candidates = true;
+      const io::MapDrawing dc = io::plan_drawing(shown, *planner.job(), with);
+      EXPECT_GT(dc.views.size(), d.views.size());
+      EXPECT_NE(*io::render_map_png(dc), *png);
+    }
+  }
+}
+
+// path.png's goal: a dark red ring with a cross, at the goal, and a legend item.
+TEST(Render, TheGoalOfADriveIsDrawn) {
+  io::MapDrawing d = two_halves();
+  const Image without = decode(*io::render_map_png(d));
+  d.goal = Vec2d(10.0, 10.0);
+  io::MapLayout L;
+  const Image im = decode(*io::render_map_png(d, &L));
+  const auto [x, y] = L.pixel(*d.goal);
+  const int gx = static_cast<int>(std::lround(x)), gy = static_cast<int>(std::lround(y));
+  EXPECT_TRUE(near_rgb(im.at(gx, gy), 0.6, 0.05, 0.05, 30)) << std::hex << im.at(gx, gy);
+  EXPECT_TRUE(near_rgb(im.at(gx + 8, gy), 0.6, 0.05, 0.05, 40)) << std::hex << im.at(gx + 8, gy);
+  EXPECT_FALSE(near_rgb(without.at(gx, gy), 0.6, 0.05, 0.05, 30));
 }
 
 }  // namespace

@@ -85,9 +85,10 @@ int plan_stitched(const CampaignArgs& a, const GlobalOptions& g, const Campaign&
               << "\n";
   } else if (!g.quiet) {
     std::cout << "campaign of " << l.tasks.size() << (l.tasks.size() == 1 ? " tile" : " tiles")
-              << ": " << plan->summary().brief_report() << "\nwrote " << a.out_dir
-              << "/{plan.json, waypoints.csv, route.geojson, plan.png, plan.svg, timings.json} "
-                 "and tiles/\n";
+              << ": " << plan->summary().brief_report() << "\nwrote " << a.out_dir << "/{";
+    for (const auto& f : io::plan_file_names(planner.job()->scenario, plan->observe))
+      std::cout << f << ", ";
+    std::cout << "timings.json} and tiles/\n";
   }
   return plan->complete() ? kExitOk : kExitPartial;
 }

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "dataset_city.hpp"
+#include "progress.hpp"
 #include "scantour/io/files.hpp"
 #include "scantour/io/las.hpp"
 #include "scantour/io/render.hpp"
@@ -150,6 +151,13 @@ void progress(const GlobalOptions& g, std::size_t done, std::size_t total,
               const std::string& what) {
   if (g.quiet || g.json) return;
   const auto filled = done * 20 / std::max<std::size_t>(total, 1);
+  if (!stderr_is_terminal()) {
+    // Not a terminal (a log): a line at each tenth of the files, no frames.
+    const std::size_t step = std::max<std::size_t>(total / 10, 1);
+    if (done % step == 0 || done == total)
+      std::cerr << "progress: " << done << " of " << total << " files (" << what << ")\n";
+    return;
+  }
   std::cerr << "\r[" << std::string(filled, '#') << std::string(20 - filled, ' ') << "] " << done
             << " of " << total << " files (" << what << ")" << std::string(8, ' ') << std::flush;
   if (done == total) std::cerr << "\n";

@@ -70,6 +70,10 @@ int run(const PathOptions& o, const GlobalOptions& g) {
       drawing.view->max = drawing.view->max.cwiseMax(p + Vec2d(4, 4));
     }
   drawing.subtitle = std::string("drive: ") + to_string(r.status);
+  // The drive's own ends: its start pose (the scenario's start is another) and its goal.
+  drawing.start = q.from;
+  drawing.goal = q.to;
+  drawing.goal_yaw = q.to_yaw;
   const std::string json_path = o.out_dir + "/path.json", png_path = o.out_dir + "/path.png";
   io::OutputSet out(o.out_dir, overwrite_rule(o.overwrite));  // all or nothing
   out.add("path.json", json_text(j, 2) + "\n");

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "progress.hpp"
 #include "scantour/core/input_file.hpp"
 #include "scantour/io/plan_files.hpp"
 #include "scantour/planner/planner.hpp"
@@ -24,6 +25,7 @@ struct PlanOptions : ScanArgs {
   const CLI::Option* time_limit_given = nullptr;
   bool no_smooth = false;
   bool no_pass_by = false;
+  bool show_candidates = false;
   std::string observe;    ///< empty: the scenario's
   std::string artefacts;  ///< --artefacts DIR: store and reuse the stages there
   std::string from;       ///< --from DIR: plan from the stages stored there
@@ -111,44 +113,30 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
   po.artefacts = o.artefacts;
   if (!o.artefacts.empty())
     if (auto s = store_scenario(o.scenario, o.artefacts, o.overwrite); !s.ok()) return fail(g, s);
+  // The output folder before the work, not after it (both modes): a finished plan is never
+  // refused because the folder holds another.
+  const ObserveMode mode = po.observe.value_or(sc.observe);
+  if (auto s = io::check_plan_folder(o.out_dir, overwrite_rule(o.overwrite), sc, mode); !s.ok())
+    return fail(g, s);
   Planner planner(sc, po);
-  if (!g.quiet && !g.json) {
-    planner.set_progress_report([](const ProgressReport& r) {
-      const auto filled = static_cast<std::size_t>(std::clamp(r.fraction, 0.0, 1.0) * 20);
-      std::ostringstream line;
-      line << "[" << std::string(filled, '#') << std::string(20 - filled, ' ') << "] " << std::left
-           << std::setw(10) << r.stage;
-      std::string sep = " ";
-      if (r.stage_fraction > 0.0) {
-        line << sep << std::lround(100.0 * r.stage_fraction) << "%";
-        sep = ", ";
-      }
-      if (r.seconds_left) {
-        line << sep << "about " << std::lround(*r.seconds_left) << " s left";
-        sep = ", ";
-      }
-      if (!r.detail.empty()) line << " (" << r.detail << ")";
-      std::string text = line.str();
-      if (text.size() > 78) text.resize(78);
-      std::cerr << "\r" << std::left << std::setw(78) << text << std::flush;
-      if (r.fraction >= 1.0) std::cerr << "\n";
-      return true;
-    });
-  }
+  ProgressPrinter progress(std::cerr, stderr_is_terminal(), stderr_columns());
+  if (!g.quiet && !g.json)
+    planner.set_progress_report([&progress](const ProgressReport& r) { return progress(r); });
   io::PictureOptions pictures;
   pictures.whole_map = o.whole_map;
+  pictures.show_candidates = o.show_candidates;
   g_planner.store(&planner);
   const auto previous = std::signal(SIGINT, on_interrupt);
   auto plan = o.from.empty() ? planner.plan(o.scan) : planner.plan_from_artefacts(o.from);
   std::signal(SIGINT, previous == SIG_ERR ? SIG_DFL : previous);
   g_planner.store(nullptr);
   if (!plan.ok() && plan.status().cancelled()) {
-    if (!g.quiet && !g.json) std::cerr << "\n";
+    progress.finish();
     report_error(g, plan.status());
     return kExitCancelled;
   }
   if (!plan.ok()) {
-    if (!g.quiet && !g.json) std::cerr << "\n";
+    progress.finish();
     // When the maps were built (the start is off navigable ground, say), they are written all
     // the same: map.png shows where the vehicle can drive. The time limit ran out in the map
     // stage: the maps (when built) are the partial result.
@@ -193,26 +181,30 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
               << "\n";
   } else if (!g.quiet) {
     std::cout << std::fixed << std::setprecision(2) << (p.complete() ? "complete" : "partial")
-              << " plan (" << p.method << "): " << p.stops.size() << " stops, " << p.length
-              << " m (cost " << p.cost << ")"
+              << " plan (" << p.method << "): " << count_text(p.stops.size(), "stop") << ", "
+              << p.length << " m (cost " << p.cost << ")"
               << (p.tour_status == tour::TourStatus::kOptimal ? ", proved optimal"
                   : drive ? ", " + std::string(tour::to_string(p.tour_status))
                           : ", " + std::string(tour::to_string(p.tour_status)) + ", bound " +
                                 fixed2(p.bound) + " (gap " + fixed2(100.0 * p.gap) + "%)")
-              << "; " << p.arcs_planned << " arcs planned (" << p.arcs_full_graph
-              << " node pairs); " << std::setprecision(3) << p.seconds.total << " s\n";
+              << "; " << count_text(p.arcs_planned, "arc planned", "arcs planned") << " ("
+              << count_text(p.arcs_full_graph, "node pair") << "); "
+              << seconds_text(p.seconds.total) << "\n";
     if (!p.time_limit_hit.empty())
-      std::cout << "  the time limit (" << o.time_limit << " s) cut the " << p.time_limit_hit
-                << " stage short: the best result so far\n";
+      std::cout << "  the time limit (" << seconds_text(o.time_limit) << ") cut the "
+                << p.time_limit_hit << " stage short: the best result so far\n";
     if (p.observe == ObserveMode::kDrive) {
       std::size_t driving = 0;
       for (const auto& x : p.observations) driving += x.while_driving ? 1 : 0;
-      std::cout << std::setprecision(2) << "  stop and go: " << p.stop_and_go_stops << " stops, "
+      std::cout << std::setprecision(2)
+                << "  stop and go: " << count_text(p.stop_and_go_stops, "stop") << ", "
                 << p.stop_and_go_length << " m (cost " << p.stop_and_go_cost << ", bound "
-                << p.bound << ", gap " << 100.0 * p.gap << "%), " << p.observations.size()
-                << " POIs observed; drive-by: " << p.stops.size() << " stops, " << p.length
-                << " m, " << p.observations.size() << " POIs observed (" << driving
-                << " while driving, " << p.pass_by.size() << " viewpoints passed through)\n";
+                << p.bound << ", gap " << 100.0 * p.gap << "%), "
+                << count_text(p.observations.size(), "POI")
+                << " observed; drive-by: " << count_text(p.stops.size(), "stop") << ", " << p.length
+                << " m, " << count_text(p.observations.size(), "POI") << " observed (" << driving
+                << " while driving, " << count_text(p.pass_by.size(), "viewpoint")
+                << " passed through)\n";
     }
     for (std::size_t k = 0; k < p.stops.size(); ++k) {
       std::cout << "  " << k + 1 << ". (" << std::setprecision(2) << p.stops[k].sensor.x() << ", "
@@ -222,9 +214,9 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
     }
     for (const auto& u : p.unobserved)
       std::cout << "  unobserved " << u.id << ": " << u.reason << ": " << u.message << "\n";
-    std::cout << "wrote " << o.out_dir << "/{plan.json, waypoints.csv, route.geojson, "
-              << (planner.job()->scenario.epsg ? "route.gpx, " : "")
-              << "plan.png, plan.svg, timings.json}\n";
+    std::string names;
+    for (const auto& f : io::plan_file_names(planner.job()->scenario, p.observe)) names += f + ", ";
+    std::cout << "wrote " << o.out_dir << "/{" << names << "timings.json}\n";
     std::cout << "summary: " << p.summary().brief_report() << "\n";
   }
   return done_code;
@@ -258,6 +250,9 @@ Runner add_plan(CLI::App& app, const GlobalOptions& g) {
                  "stops (POIs count only at stops) or drive (also while driving); default: the "
                  "scenario's observe key")
       ->check(CLI::IsMember({"stops", "drive"}));
+  app.add_flag("--show-candidates", o->show_candidates,
+               "plan.png and plan.svg: also draw the candidate viewpoints the plan did not "
+               "choose (pale); by default only the stops");
   app.add_flag("--no-pass-by", o->no_pass_by,
                "Drive-by plans: no pass-by candidates (the tour visits viewpoints only)");
   return [o, &g] { return run(*o, g); };

@@ -220,8 +220,8 @@ int run(const SolveOptions& o, const GlobalOptions& g) {
     if (has_bound)
       std::cout << ", bound " << std::setprecision(10) << t.bound << " (" << t.bound_method
                 << ", gap " << std::fixed << std::setprecision(2) << 100.0 * t.gap() << "%)";
-    std::cout << ", " << t.nodes.size() << " stops, " << std::fixed << std::setprecision(3) << secs
-              << " s\ntour:";
+    std::cout << ", " << count_text(t.nodes.size(), "stop") << ", " << std::fixed
+              << std::setprecision(3) << secs << " s\ntour:";
     for (int id : ids) std::cout << " " << id;
     std::cout << " " << ids.front() << "\n";
     if (!t.message.empty()) std::cout << "note: " << t.message << "\n";

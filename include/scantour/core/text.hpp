@@ -25,6 +25,19 @@ std::string safe_text(std::string_view s);
 /// centimetre or the hundredth.
 std::string fixed_text(double v, int decimals = 2);
 
+/// `v` as a person writes it: at most `decimals` digits after the point, trailing zeros and a
+/// trailing point dropped ("60", "0.25", "1.5", "-3"; "nan", "inf" as printf writes them).
+std::string number_text(double v, int decimals = 3);
+
+/// Seconds for a message: "60 s", "1.5 s", "0.25 s", "1234 s" (two decimals below 10 s, one
+/// below 100 s, none above; trailing zeros dropped).
+std::string seconds_text(double s);
+
+/// "1 stop", "2 stops", "0 stops": `n` and the noun, in the plural unless n is 1; `plural`
+/// (default: the noun and an "s") for other plurals ("1 arc planned" needs
+/// count_text(n, "arc planned", "arcs planned")).
+std::string count_text(std::size_t n, const std::string& noun, const std::string& plural = "");
+
 /// A JSON value (nlohmann::json or a type with its interface) with every string in it, object
 /// keys included, passed through safe_text; numbers, booleans and nulls as they were. A value
 /// whose strings are all safe already is returned unchanged.

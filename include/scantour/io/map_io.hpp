@@ -51,18 +51,31 @@ struct MapDrawing {
   struct Poi {
     Vec2d position;
     std::string id;
-    bool observed = true;
+    bool observed = true;       ///< observable: some viewpoint sees it (else drawn red)
     bool seen_driving = false;  ///< observed from the drive, not at a stop (drawn teal)
+    /// A plan's picture: false for a POI that is observable but the plan does not observe
+    /// (drawn amber with a dark ring).
+    bool planned = true;
   };
   struct View {
     Vec2d position;
     bool direct = true;
     std::vector<int> sees;  ///< indices into pois
+    bool at_stop = false;   ///< a plan's stop: its sight lines only (the stop disc marks it)
+    bool faint = false;     ///< a candidate the plan did not choose (--show-candidates): pale
   };
   std::vector<Poi> pois;
   std::vector<View> views;
   std::optional<Pose2> start;
-  /// A drive to draw: forward segments solid purple, reverse ones dashed red.
+  /// The goal of a drive (path.png), drawn as a dark red ring with a cross, with its heading
+  /// when given.
+  std::optional<Vec2d> goal;
+  std::optional<double> goal_yaw;
+  /// A plan's picture: the legend names the POIs by what the plan does with them (observed at a
+  /// stop, while driving, observable but not planned, not observable).
+  bool plan = false;
+  /// A drive to draw: forward segments solid purple, reverse ones dashed red, with an arrow
+  /// head in the direction of travel every 90 pixels along it.
   std::vector<PathPose> drive;
   /// Stops of a plan, drawn as numbered discs in this order.
   std::vector<Vec2d> stops;
@@ -96,6 +109,9 @@ struct MapLayout {
   int labels_dropped = 0;  ///< labels left out because every place for them was taken
   /// The boxes (x0, y0, x1, y1) of the labels placed: stop numbers and POI names.
   std::vector<std::array<double, 4>> labels;
+  /// The direction arrows drawn along the drive: their centre pixel (x, y) and the direction
+  /// of travel in the picture (radians, counter-clockwise from the picture's +x, y up).
+  std::vector<std::array<double, 3>> arrows;
   /// The pixel of a ground position (local frame).
   std::pair<double, double> pixel(const Vec2d& p) const {
     return {(p.x() - view.min.x()) * pixels_per_metre,
@@ -109,8 +125,10 @@ double scale_bar_length(double width_m);
 /// PNG bytes. Cells: obstacles dark grey, unknown mid grey; with `reachable`, reachable cells
 /// white where the vehicle can stand in any heading and light blue where it can only pass, free
 /// cells it cannot reach beige; without it, standable white and free light grey. POIs green
-/// (red when unobserved), direct viewpoints blue squares, indirect ones orange triangles, a line
-/// from each viewpoint to every POI it sees, the drive, numbered stops, the start as a blue arrow;
+/// (teal when seen while driving, amber when observable but not planned, red when not
+/// observable), direct viewpoints blue squares, indirect ones orange triangles (pale when
+/// faint; none at a stop), a line from each viewpoint to every POI it sees, the drive with
+/// direction arrows, numbered stops, the start as a blue arrow, the goal as a ring and cross;
 /// labels placed where they overlap no other label (else left out); a title band, and a legend
 /// band with a scale bar of a round length near a fifth of the picture's width. `layout`, when
 /// given, receives where things were drawn.

@@ -33,6 +33,9 @@ struct PictureOptions {
   /// with a margin of a tenth of the area's larger side and at least 4 m; a map whose work area
   /// covers 80% of its width and of its height is drawn whole.
   bool whole_map = false;
+  /// A plan's picture: also draw the candidate viewpoints the plan did not choose, pale and
+  /// without sight lines (`plan --show-candidates`). By default only the stops are drawn.
+  bool show_candidates = false;
 };
 
 /// Writes occupancy.bt, navigability.pgm + .yaml, viewpoints.json (with a scenario) and map.png
@@ -59,6 +62,15 @@ std::string viewpoints_json(const planner::MapJob& job);
 /// status and gap.
 Status write_plan(const planner::Plan& plan, const planner::MapJob& job, const std::string& dir,
                   Overwrite overwrite, const PictureOptions& pictures = {});
+/// The names of the files write_plan writes for a plan of `scenario` in mode `observe`
+/// (timings.json aside): plan.json, waypoints.csv, with an `epsg` code route.geojson,
+/// stops.geojson, observations.geojson (drive-by plans) and route.gpx, then plan.png, plan.svg.
+std::vector<std::string> plan_file_names(const Scenario& scenario, ObserveMode observe);
+/// Before the work: whether write_plan could write those files into `dir` (OutputSet::expect
+/// and check): a folder in the way, or with Overwrite::kNo a file of one of those names
+/// already there, is an error naming it.
+Status check_plan_folder(const std::string& dir, Overwrite overwrite, const Scenario& scenario,
+                         ObserveMode observe);
 /// What plan.png shows (the map job's drawing with the drive, the stops and the plan's title).
 MapDrawing plan_drawing(const planner::Plan& plan, const planner::MapJob& job,
                         const PictureOptions& pictures = {});

@@ -93,6 +93,10 @@ struct MapJob {
   /// nearest first; the last one lies in the largest drivable area when that is another. When
   /// the start is in collision (check_start_pose): the positions of the free poses nearest it.
   std::vector<Vec2d> start_suggestions;
+  /// When the start is not on navigable ground: what to change so that it is (a larger
+  /// map.fill_radius or a coarser resolution, when one of those was tried and works), as a
+  /// sentence that error messages append; empty when nothing tried helps.
+  std::string navigability_hint;
   StageTimes times;
 };
 
