@@ -507,7 +507,8 @@ std::vector<Case> cases() {
         ASSERT_EQ(std::system(cmd.c_str()), 0) << test::read_bytes(d + "/first.err");
         ASSERT_TRUE(fs::is_regular_file(d + "/out/timings.json"));
       },
-      kPlan, 0, {},
+      // The folder is checked before the work now (docs/cli.md): a rerun needs --overwrite.
+      kPlan, 1, {"plan.json: exists already"},
       [](const std::string& d, const test::Run&) {
         EXPECT_TRUE(parse_json(test::read_bytes(d + "/out/timings.json")).contains("total"));
       });

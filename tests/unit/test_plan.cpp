@@ -607,10 +607,15 @@ TEST(Plan, ProgressReportsRiseToDoneAndCancelStopsThePlan) {
   for (const char* s : {"load", "map", "visibility", "tour", "drive", "done"})
     EXPECT_TRUE(stages.count(s)) << s;
   EXPECT_EQ(stages.count("proof") > 0, plan->proof.ran);
-  // Within the tour stage the search itself reports (a detail line, a time estimate).
+  // Within the tour stage the search itself reports (a detail line; a time estimate only once
+  // a phase has run long enough to make one, never as it starts).
   EXPECT_TRUE(std::any_of(seen.begin(), seen.end(), [](const ProgressReport& r) {
-    return r.stage == "tour" && !r.detail.empty() && r.seconds_left.has_value();
+    return r.stage == "tour" && !r.detail.empty();
   }));
+  for (const auto& r : seen)
+    if (r.seconds_left) {
+      EXPECT_GE(*r.seconds_left, 0.0);
+    }
   if (plan->proof.ran) {
     EXPECT_GT(plan->seconds.proof, 0.0);
   }

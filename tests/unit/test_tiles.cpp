@@ -265,6 +265,7 @@ TEST(StagesCli, CtrlCDuringTheTourWritesTheBestPlanAndExits130) {
   auto d = test::run_cli("dataset district --blocks 2 --pois 40 --seed 5 -o " + tmp.file("d"), tmp);
   ASSERT_EQ(d.code, 0) << d.err;
   const std::string err = tmp.file("stderr.txt");
+  setenv("SCANTOUR_PROGRESS", "frames", 1);  // the frames, with the search's detail
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {

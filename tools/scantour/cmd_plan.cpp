@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <iomanip>
 #include <sstream>
@@ -119,7 +120,11 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
   if (auto s = io::check_plan_folder(o.out_dir, overwrite_rule(o.overwrite), sc, mode); !s.ok())
     return fail(g, s);
   Planner planner(sc, po);
-  ProgressPrinter progress(std::cerr, stderr_is_terminal(), stderr_columns());
+  // SCANTOUR_PROGRESS=frames: frames as on a terminal (for tests that read them from a file).
+  const char* frames = std::getenv("SCANTOUR_PROGRESS");
+  ProgressPrinter progress(std::cerr,
+                           stderr_is_terminal() || (frames && std::string(frames) == "frames"),
+                           stderr_columns());
   if (!g.quiet && !g.json)
     planner.set_progress_report([&progress](const ProgressReport& r) { return progress(r); });
   io::PictureOptions pictures;
