@@ -339,7 +339,9 @@ Scenario parse(const YAML::Node& root, const Reader& r, const ScenarioPart& part
   if (const YAML::Node v = root["vehicle"]; v.IsDefined()) parse_vehicle(v, r, s.vehicle);
   if (const YAML::Node v = root["sensor"]; v.IsDefined()) parse_sensor(v, r, s.sensor);
   if (const YAML::Node v = root["time"]; v.IsDefined()) parse_time(v, r, s.time);
-  if (root["end"].IsDefined()) parse_end(root, r, s);
+  // A campaign file reads its own `end` (a pose, checked against the start: io/campaign_io).
+  const bool own_end = std::find(extra_keys.begin(), extra_keys.end(), "end") != extra_keys.end();
+  if (root["end"].IsDefined() && !own_end) parse_end(root, r, s);
   if (const YAML::Node v = root["map"]; v.IsDefined()) parse_map(v, r, s.map);
   const bool pois_elsewhere = part.pois_in_file && root["pois"].IsScalar();
   if (!pois_elsewhere) parse_pois(root, r, s);
