@@ -258,6 +258,13 @@ Status check_lzf(const std::string& path, const unsigned char* in, std::uint32_t
 Status check_binary_body(const std::string& path, const PcdHeader& h, const std::string& bytes,
                          std::uint64_t point_size) {
   const std::uint64_t avail = bytes.size() - h.data_offset;
+  // PCL's header reader takes a line of the data that starts with COLUMNS as a header line and
+  // then reads past its buffers (a 241-byte file found by fuzz_pcd crashed it): refused here,
+  // at the cost of a binary file whose bytes happen to spell it.
+  const std::string_view body(bytes.data() + h.data_offset, avail);
+  if (body.rfind("COLUMNS", 0) == 0 || body.find("\nCOLUMNS") != std::string_view::npos)
+    return Status::Invalid(path + ": the binary data holds a line that starts with COLUMNS, " +
+                           "which PCL's reader would take for a header line");
   if (h.data == "binary") {
     if (h.points > avail / point_size || h.points * point_size > avail)
       return Status::Invalid(path + ": the header promises " + std::to_string(h.points) +
