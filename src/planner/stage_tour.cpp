@@ -13,21 +13,6 @@
 namespace scantour::planner {
 namespace {
 
-/// The POIs `nodes` observe, as a problem of their own (the same nodes and arcs; the other POIs
-/// seen by no node): the paper's tour may leave POIs unobserved that some node sees, and its
-/// bound is over the POIs it observes (tour::Tour::bound), never above its cost.
-tour::CoverageProblem observed_only(const tour::CoverageProblem& p, const std::vector<int>& nodes) {
-  std::vector<char> seen(p.visibility.num_pois(), 0);
-  for (int v : nodes)
-    for (PoiId q : p.visibility.row(ViewpointId(static_cast<std::size_t>(v - 1))))
-      seen[q.index()] = 1;
-  std::vector<std::vector<PoiId>> rows(p.visibility.num_viewpoints());
-  for (std::size_t v = 0; v < rows.size(); ++v)
-    for (PoiId q : p.visibility.row(ViewpointId(v)))
-      if (seen[q.index()]) rows[v].push_back(q);
-  return {VisibilityMatrix(p.visibility.num_pois(), std::move(rows)), p.arcs, p.start_alternatives};
-}
-
 using Clock = std::chrono::steady_clock;
 
 /// Hybrid A* expansions a second, a conservative rate (a busy 2-core machine), for the
@@ -160,7 +145,7 @@ TourOutcome TourStage::run(ArcTable& arcs, const StageControl& control) const {
     t = tour::solve_paper(arcs.problem(), {tour::CoverageState::Update::kPaper});
     if (t.feasible()) t = tour::two_opt(arcs.problem(), t, control.stop);
     if (t.feasible()) {
-      tour::CoverageProblem seen = observed_only(arcs.problem(), t.nodes);
+      tour::CoverageProblem seen = tour::observed_only(arcs.problem(), t.nodes);
       const auto lb = tour::lower_bound(seen, t.cost, control.stop);
       t.bound = lb.value;  // never cut to the cost: check_consistency() reports one above it
       t.bound_method = lb.method;

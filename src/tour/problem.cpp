@@ -256,4 +256,16 @@ Tour evaluate(CoverageProblem& p, const std::vector<int>& nodes, double bound) {
   return t;
 }
 
+CoverageProblem observed_only(const CoverageProblem& p, const std::vector<int>& nodes) {
+  std::vector<char> seen(p.visibility.num_pois(), 0);
+  for (int v : nodes)
+    for (PoiId q : p.visibility.row(ViewpointId(static_cast<std::size_t>(v - 1))))
+      seen[q.index()] = 1;
+  std::vector<std::vector<PoiId>> rows(p.visibility.num_viewpoints());
+  for (std::size_t v = 0; v < rows.size(); ++v)
+    for (PoiId q : p.visibility.row(ViewpointId(v)))
+      if (seen[q.index()]) rows[v].push_back(q);
+  return {VisibilityMatrix(p.visibility.num_pois(), std::move(rows)), p.arcs, p.start_alternatives};
+}
+
 }  // namespace scantour::tour

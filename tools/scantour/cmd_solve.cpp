@@ -18,21 +18,6 @@
 namespace scantour::cli {
 namespace {
 
-/// The POIs `nodes` observe, as a problem of their own (the same nodes and arcs; the other POIs
-/// seen by no node): the paper's tour may leave POIs unobserved that some node sees, and its
-/// bound is over the POIs it observes (tour::Tour::bound), never above its cost.
-tour::CoverageProblem observed_only(const tour::CoverageProblem& p, const std::vector<int>& nodes) {
-  std::vector<char> seen(p.visibility.num_pois(), 0);
-  for (int v : nodes)
-    for (PoiId q : p.visibility.row(ViewpointId(static_cast<std::size_t>(v - 1))))
-      seen[q.index()] = 1;
-  std::vector<std::vector<PoiId>> rows(p.visibility.num_viewpoints());
-  for (std::size_t v = 0; v < rows.size(); ++v)
-    for (PoiId q : p.visibility.row(ViewpointId(v)))
-      if (seen[q.index()]) rows[v].push_back(q);
-  return {VisibilityMatrix(p.visibility.num_pois(), std::move(rows)), p.arcs, p.start_alternatives};
-}
-
 struct SolveOptions {
   std::string file;
   std::string method = "ours";
@@ -138,7 +123,7 @@ int run(const SolveOptions& o, const GlobalOptions& g) {
   if (o.method == "paper") {
     t = tour::solve_paper(p);
     if (!o.no_bound && t.feasible()) {
-      tour::CoverageProblem seen = observed_only(p, t.nodes);
+      tour::CoverageProblem seen = tour::observed_only(p, t.nodes);
       const auto lb = tour::lower_bound(seen, t.cost, stop);
       t.bound = lb.value;
       t.bound_method = lb.method;

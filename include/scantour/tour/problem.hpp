@@ -271,4 +271,9 @@ Tour evaluate(CoverageProblem& p, const std::vector<int>& nodes, double bound);
 /// True if the nodes observe every POI that some candidate sees.
 bool covers(const CoverageProblem& p, const std::vector<int>& nodes);
 
+/// The POIs `nodes` observe, as a problem of their own (the same nodes and arcs; the other POIs
+/// seen by no node): the paper's tour may leave POIs unobserved that some node sees, and its
+/// bound is over the POIs it observes (tour::Tour::bound), never above its cost.
+CoverageProblem observed_only(const CoverageProblem& p, const std::vector<int>& nodes);
+
 }  // namespace scantour::tour
