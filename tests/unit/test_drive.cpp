@@ -310,8 +310,12 @@ TEST_P(DrivePlanScene, ObservesWhatStopsObserveWithFewerStopsAndNoLongerDrive) {
   ASSERT_TRUE(sg["bound"].is_number() && sg["gap"].is_number()) << sg.dump();
   const double sg_cost = sg["cost"].get<double>(), sg_bound = sg["bound"].get<double>();
   EXPECT_NEAR(sg_cost, a->cost, 1e-9 * a->cost);
-  EXPECT_NEAR(sg_bound, a->bound, 1e-9 * a->cost);
+  // The bound written is the drive plan's own (of the stop-and-go tour). It equals the stop
+  // plan's only when neither run's LP met its clock guard (under a sanitizer it may), so here
+  // both need only bound the one tour; the golden plans compare bounds byte for byte.
+  EXPECT_NEAR(sg_bound, b->bound, 1e-12 * a->cost);
   EXPECT_LE(sg_bound, sg_cost * (1 + 1e-9));
+  EXPECT_LE(a->bound, sg_cost * (1 + 1e-9));
   EXPECT_NEAR(sg["gap"].get<double>(), (sg_cost - sg_bound) / sg_cost, 1e-9);
   const auto ja_json = nlohmann::json::parse(ja);
   EXPECT_NEAR(ja_json["bound"].get<double>(), a->bound, 1e-12);
