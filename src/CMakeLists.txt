@@ -141,6 +141,7 @@ scantour_library(scantour_planner SOURCES
   planner/plan.cpp
   planner/plan_run.cpp
   planner/scenario_inputs.cpp
+  planner/shut_in.cpp
   planner/planner.cpp
   planner/stage_drive.cpp
   planner/stage_keys.cpp

@@ -11,32 +11,14 @@
 #include <unordered_map>
 
 #include "distance_field.hpp"
+#include "hybrid_search.hpp"
 #include "scantour/core/timing.hpp"
 #include "scantour/motion/curves.hpp"
 
 namespace scantour::motion {
-namespace {
-
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
-
-struct Node {
-  Pose2 pose;
-  double g = 0.0;
-  std::int32_t parent = -1;
-  std::int8_t primitive = 0;  ///< the motion primitive that led here
-  bool reverse = false;
-  /// Steps of the reverse stretch this node ends (0 driving forward), when max_reverse is set
-  /// (saturating: the limit is at most kMaxReverseSteps steps).
-  std::uint16_t reverse_steps = 0;
-};
-
-constexpr int kMaxReverseSteps = 65534;
-/// m a curve's reverse stretch may exceed max_reverse by (rounding of its segment lengths).
-constexpr double kReverseSlack = 1e-9;
-/// State buckets over the reverse stretch's steps (besides the one of driving forward).
-constexpr int kReverseBuckets = 15;
-
-}  // namespace
+using detail::goal_headings;
+using detail::GoalHeadings;
+using detail::Search;
 
 Status HybridAStarOptions::validate() const {
   if (heading_bins < 8 || heading_bins > 720)
@@ -54,6 +36,8 @@ Status HybridAStarOptions::validate() const {
   if (!(heuristic_weight >= 1.0 && heuristic_weight <= 10.0))
     return Status::Invalid("hybrid A*: heuristic_weight must be within [1, 10]");
   if (max_nodes < 1) return Status::Invalid("hybrid A*: max_nodes must be >= 1");
+  if (!(pocket_turns >= 0.0) || !std::isfinite(pocket_turns))
+    return Status::Invalid("hybrid A*: pocket_turns must be >= 0");
   if (!(lower_bound_radius > 0.0))
     return Status::Invalid("hybrid A*: lower_bound_radius must be > 0 (m; infinity: no limit)");
   return Status::Ok();
@@ -263,315 +247,39 @@ void HybridAStar::lower_bounds(const Vec2d& from, std::span<const Vec2d> targets
   for (std::size_t k = 0; k < targets.size(); ++k) out[k] = bound_from(*field, from, targets[k]);
 }
 
-namespace {
-
-/// The headings the goal may be reached in (the fixed one, or every bin's with a free arrival
-/// heading), and those in which the vehicle fits there.
-struct GoalHeadings {
-  std::vector<double> yaws;
-  std::vector<double> free_yaws;
-  std::vector<char> free_bin;  ///< per entry of `yaws`
-};
-
-GoalHeadings goal_headings(const ArcQuery& q, const FootprintChecker& checker, int bins) {
-  GoalHeadings g;
-  if (q.to_yaw) {
-    g.yaws.push_back(*q.to_yaw);
-  } else {
-    for (int b = 0; b < bins; ++b)
-      g.yaws.push_back(wrap_angle(b * kTwoPi / bins - std::numbers::pi));
-  }
-  g.free_bin.assign(g.yaws.size(), 0);
-  for (std::size_t b = 0; b < g.yaws.size(); ++b)
-    if (checker.free(q.to.x(), q.to.y(), g.yaws[b])) {
-      g.free_yaws.push_back(g.yaws[b]);
-      g.free_bin[b] = 1;
-    }
-  return g;
+double HybridAStar::pocket_escape() const {
+  return opt_.pocket_turns * vehicle_.min_turning_radius + 2.0 * vehicle_.length;
 }
 
-/// A motion primitive in the vehicle's frame (from the origin, heading 0): the poses at which
-/// the footprint is checked along the step, the last being the step's end. Turned to a node's
-/// heading with one sine and cosine per expansion.
-struct Primitive {
-  bool reverse;
-  int steer;
-  int index;
-  std::vector<Pose2> poses;
-};
-
-std::vector<Primitive> make_primitives(double step, double sample_step, double kappa,
-                                       bool can_reverse) {
-  std::vector<Primitive> primitives;
-  const int checks = std::max(1, static_cast<int>(std::ceil(step / sample_step)));
-  for (int dir = 0; dir < (can_reverse ? 2 : 1); ++dir)
-    for (int steer = -1; steer <= 1; ++steer) {
-      Primitive prim{dir == 1, steer, static_cast<int>(primitives.size()), {}};
-      const double s = prim.reverse ? -step : step;
-      for (int k = 1; k <= checks; ++k)
-        prim.poses.push_back(advance({0.0, 0.0, 0.0}, steer * kappa, s * k / checks));
-      primitives.push_back(std::move(prim));
-    }
-  return primitives;
+std::optional<std::size_t> HybridAStar::pocket(const std::vector<double>& yaws, const Vec2d& at,
+                                               const Pose2& start, std::size_t max_expansions,
+                                               const StopCondition& stop) const {
+  if (!vehicle_.can_reverse || max_expansions == 0 || yaws.empty()) return std::nullopt;
+  // Every drive reversed is a drive when the vehicle may reverse (gears swapped, the same
+  // curves), so a search from `at` that runs out of poses without meeting the start pose leaves
+  // no drive from the start to `at`. The reverse limit is left out: more moves, so a pocket
+  // without it is one with it.
+  VehicleParams v = vehicle_;
+  v.max_reverse.reset();
+  const ArcQuery back{Pose2{at.x(), at.y(), yaws.front()}, Vec2d(start.x, start.y), start.yaw};
+  const GoalHeadings to_start = goal_headings(back, checker_, opt_.heading_bins);
+  if (to_start.free_yaws.empty()) return std::nullopt;
+  std::vector<Pose2> more;
+  for (std::size_t k = 1; k < yaws.size(); ++k) more.push_back({at.x(), at.y(), yaws[k]});
+  Search search(grid_->geometry(), checker_, opt_, v, back, nullptr, to_start, more);
+  search.set_escape(pocket_escape());
+  if (search.run(stop.with_iterations(max_expansions)) != Search::Outcome::kExhausted)
+    return std::nullopt;
+  return search.expansions();
 }
 
-/// Pose d of a primitive, turned to `from` (c, s: the cosine and sine of its heading).
-Pose2 turned(const Pose2& from, double c, double s, const Pose2& d) {
-  return Pose2{from.x + c * d.x - s * d.y, from.y + s * d.x + c * d.y,
-               wrap_angle(from.yaw + d.yaw)};
+std::optional<std::size_t> HybridAStar::shut_in(const Vec2d& at, const Pose2& start,
+                                                std::size_t max_expansions,
+                                                const StopCondition& stop) const {
+  const GoalHeadings free =
+      goal_headings(ArcQuery{start, at, std::nullopt}, checker_, opt_.heading_bins);
+  return pocket(free.free_yaws, at, start, max_expansions, stop);
 }
-
-/// One search of plan(): the query, what it reads of the planner, and its state (the nodes, the
-/// best cost per (cell, heading bin) state, the open list, the best connection to the goal).
-class Search {
- public:
-  enum class Outcome { kFound, kExhausted, kStopped };
-
-  Search(const GridGeometry& g, const FootprintChecker& checker, const HybridAStarOptions& opt,
-         const VehicleParams& vehicle, const ArcQuery& q, detail::DistanceField& h2d,
-         const GoalHeadings& goal)
-      : g_(g),
-        checker_(checker),
-        opt_(opt),
-        q_(q),
-        h2d_(h2d),
-        goal_(goal),
-        radius_(vehicle.min_turning_radius),
-        can_reverse_(vehicle.can_reverse),
-        reverse_factor_(1.0 + vehicle.reverse_cost),
-        max_reverse_(vehicle.max_reverse.value_or(INFINITY)),
-        max_steps_(max_reverse_steps(vehicle, opt.step)),
-        buckets_(max_steps_ > 0 ? std::min(max_steps_, kReverseBuckets) + 1 : 1),
-        bins_(opt.heading_bins),
-        step_(opt.step),
-        primitives_(make_primitives(step_, opt.sample_step, 1.0 / radius_, can_reverse_)) {
-    nodes_.reserve(4096);
-    best_g_.reserve(1 << 14);
-    nodes_.push_back({q.from, 0.0, -1, 0, false});
-    best_g_[state_of(q.from, 0)] = 0.0;
-    open_.emplace(opt_.heuristic_weight * h(q.from), 0);
-  }
-
-  /// Expands nodes until the best connection cannot improve, the open list is empty or `stop`
-  /// (or max_nodes) ends the search; kStopped: ended so before any connection was found.
-  Outcome run(const StopCondition& stop) {
-    while (!open_.empty()) {
-      auto [f, id] = open_.top();
-      open_.pop();
-      // Once the goal is connected, search on only while a better connection can exist (by the
-      // weighted estimate).
-      if (f >= best_total_) break;
-      const Node n = nodes_[static_cast<std::size_t>(id)];
-      const std::int64_t sid = state_of(n.pose, n.reverse_steps);
-      if (auto it = best_g_.find(sid); it != best_g_.end() && n.g > it->second + 1e-9) continue;
-      if (stop.should_stop(expansions_) || nodes_.size() >= opt_.max_nodes) {
-        if (best_node_ >= 0) break;
-        return Outcome::kStopped;
-      }
-      ++expansions_;
-      const double hn = (f - n.g) / opt_.heuristic_weight;
-      if (hn < opt_.analytic_near ||
-          expansions_ % static_cast<std::size_t>(opt_.analytic_every) == 1)
-        connect(n, id);
-      expand(n, id);
-    }
-    return best_node_ >= 0 ? Outcome::kFound : Outcome::kExhausted;
-  }
-
-  std::size_t expansions() const { return expansions_; }
-
-  /// The path found: primitives from the start to the best connected node, then the analytic
-  /// curve; with its cost, length, gear changes and arrival.
-  void rebuild(ArcResult& res) const {
-    std::vector<std::int32_t> chain;
-    for (std::int32_t k = best_node_; k >= 0; k = nodes_[static_cast<std::size_t>(k)].parent)
-      chain.push_back(k);
-    std::reverse(chain.begin(), chain.end());
-    res.path.push_back({q_.from.x, q_.from.y, q_.from.yaw, false});
-    for (std::size_t k = 1; k < chain.size(); ++k) {
-      const Node& a = nodes_[static_cast<std::size_t>(chain[k - 1])];
-      const Node& b = nodes_[static_cast<std::size_t>(chain[k])];
-      const double c = std::cos(a.pose.yaw), s = std::sin(a.pose.yaw);
-      for (const Pose2& d : primitives_[static_cast<std::size_t>(b.primitive)].poses) {
-        const Pose2 p = turned(a.pose, c, s, d);
-        res.path.push_back({p.x, p.y, p.yaw, b.reverse});
-      }
-    }
-    sample_curve(nodes_[static_cast<std::size_t>(best_node_)].pose, best_curve_, radius_,
-                 opt_.sample_step, res.path);
-    res.cost = best_total_;
-    // Arc lengths, not the chords between samples.
-    res.length = static_cast<double>(chain.size() - 1) * step_ + best_curve_.total;
-    for (std::size_t i = 2; i < res.path.size(); ++i)
-      if (res.path[i].reverse != res.path[i - 1].reverse) ++res.gear_changes;
-    const PathPose& last = res.path.back();
-    res.arrival = {last.x, last.y, last.yaw};
-  }
-
- private:
-  /// The most reverse steps in one stretch (-1: no limit).
-  static int max_reverse_steps(const VehicleParams& v, double step) {
-    if (!v.max_reverse) return -1;
-    // A limit below one step allows none (reversing only on analytic curves).
-    const double k = std::floor(*v.max_reverse / step + 1e-9);
-    return static_cast<int>(std::clamp(k, 0.0, static_cast<double>(kMaxReverseSteps)));
-  }
-
-  /// The pruning state of a pose: its cell and heading bin, and (with max_reverse) the bucket of
-  /// the reverse stretch it ends (`reverse_steps` steps; 0 driving forward).
-  std::int64_t state_of(const Pose2& p, int reverse_steps) const {
-    const auto c = g_.cell_of(p.x, p.y);
-    if (!c) return -1;
-    // The heading's bin by the grid's tie rule (core/grid2d.hpp): an edge belongs to the bin
-    // above.
-    int b = static_cast<int>(cell_floor((wrap_angle(p.yaw) + std::numbers::pi) / kTwoPi * bins_));
-    b = std::clamp(b, 0, bins_ - 1);
-    const std::int64_t s = static_cast<std::int64_t>(g_.index(c->first, c->second)) * bins_ + b;
-    if (buckets_ == 1) return s;
-    const int bucket =
-        reverse_steps == 0 ? 0 : 1 + (reverse_steps - 1) * (buckets_ - 1) / max_steps_;
-    return s * buckets_ + bucket;
-  }
-
-  /// The reverse stretch (m) a node ends: 0 driving forward.
-  double stretch_of(const Node& n) const { return n.reverse ? n.reverse_steps * step_ : 0.0; }
-
-  double h(const Pose2& p) const {
-    const double euclid = std::hypot(q_.to.x() - p.x, q_.to.y() - p.y);
-    double best = euclid;
-    if (q_.to_yaw)
-      best = std::max(
-          best, shortest_curve(p, {q_.to.x(), q_.to.y(), *q_.to_yaw}, radius_, can_reverse_).total);
-    const auto c = g_.cell_of(p.x, p.y);
-    if (c) best = std::max(best, static_cast<double>(h2d_.distance(c->first, c->second)));
-    return best;
-  }
-
-  double step_cost(const Pose2& at, double len, bool reverse, bool steer) const {
-    const double u = std::clamp(checker_.utility_at(at.x, at.y), 0.0, 1.0);
-    return len * (reverse ? reverse_factor_ : 1.0) * (steer ? opt_.steer_factor : 1.0) * (2.0 - u);
-  }
-
-  /// Cost of following a curve from a node, or infinity if it collides (checked pose by pose,
-  /// stopping at the first collision).
-  double curve_cost(const Pose2& from, bool from_reverse, bool has_gear, const Curve& c) const {
-    double cost = 0.0;
-    Pose2 prev = from;
-    bool gear = from_reverse;
-    bool known = has_gear;
-    int seg = 0;
-    double seg_left = c.segments ? std::abs(c.length[0]) : 0.0;
-    const bool free = walk_curve(from, c, radius_, opt_.sample_step, [&](const PathPose& s) {
-      if (!checker_.free(s.x, s.y, s.yaw)) return false;
-      const double d = std::hypot(s.x - prev.x, s.y - prev.y);
-      while (seg < c.segments - 1 && seg_left <= 1e-9) seg_left = std::abs(c.length[++seg]);
-      seg_left -= d;
-      if (known && s.reverse != gear) cost += opt_.gear_change_cost;
-      gear = s.reverse;
-      known = true;
-      cost += step_cost({s.x, s.y, s.yaw}, d, s.reverse, c.type[seg] != 'S');
-      prev = {s.x, s.y, s.yaw};
-      return true;
-    });
-    return free ? cost : INFINITY;
-  }
-
-  /// Analytic expansion to the goal. With a free arrival heading, a few candidate headings
-  /// (the bins nearest to the bearing to the goal and to the current heading); with a fixed
-  /// one, that heading.
-  void connect(const Node& n, std::int32_t id) {
-    std::vector<double> cands;
-    if (q_.to_yaw) {
-      cands = goal_.free_yaws;
-    } else {
-      const double bearing = std::atan2(q_.to.y() - n.pose.y, q_.to.x() - n.pose.x);
-      for (double a : {bearing, n.pose.yaw}) {
-        int b = static_cast<int>(std::lround((wrap_angle(a) + std::numbers::pi) / kTwoPi * bins_)) %
-                bins_;
-        const double yaw = goal_.yaws[static_cast<std::size_t>(b)];
-        if (goal_.free_bin[static_cast<std::size_t>(b)] &&
-            std::find(cands.begin(), cands.end(), yaw) == cands.end())
-          cands.push_back(yaw);
-      }
-    }
-    for (double yaw : cands) {
-      const Curve c = shortest_curve(n.pose, {q_.to.x(), q_.to.y(), yaw}, radius_, can_reverse_);
-      if (n.g + c.total >= best_total_) continue;
-      if (std::isfinite(max_reverse_) &&
-          longest_reverse(c, stretch_of(n)) > max_reverse_ + kReverseSlack)
-        continue;
-      const double cc = curve_cost(n.pose, n.reverse, id != 0, c);
-      if (n.g + cc < best_total_) {
-        best_total_ = n.g + cc;
-        best_node_ = id;
-        best_curve_ = c;
-      }
-    }
-  }
-
-  /// Every primitive from node n whose footprint stays free along the step and whose end
-  /// improves its state, pushed as a node.
-  void expand(const Node& n, std::int32_t id) {
-    const double cy = std::cos(n.pose.yaw), sy = std::sin(n.pose.yaw);
-    for (const Primitive& prim : primitives_) {
-      const bool reverse = prim.reverse;
-      const int steer = prim.steer;
-      // Check the footprint along the step: the primitive's poses, turned to the node's heading.
-      bool ok = true;
-      Pose2 p = n.pose;
-      for (const Pose2& d : prim.poses) {
-        p = turned(n.pose, cy, sy, d);
-        if (!(ok = checker_.free(p.x, p.y, p.yaw))) break;
-      }
-      if (!ok) continue;
-      int steps = 0;
-      if (reverse && max_steps_ >= 0) {
-        steps = (n.reverse ? n.reverse_steps : 0) + 1;
-        if (steps > max_steps_) continue;
-      }
-      double g2 = n.g + step_cost(p, step_, reverse, steer != 0);
-      if (id != 0 && reverse != n.reverse) g2 += opt_.gear_change_cost;
-      const std::int64_t s2 = state_of(p, steps);
-      if (s2 < 0) continue;
-      auto [it, fresh] = best_g_.try_emplace(s2, g2);
-      if (!fresh) {
-        if (g2 >= it->second - 1e-9) continue;
-        it->second = g2;
-      }
-      nodes_.push_back({p, g2, id, static_cast<std::int8_t>(prim.index), reverse,
-                        static_cast<std::uint16_t>(steps)});
-      open_.emplace(g2 + opt_.heuristic_weight * h(p),
-                    static_cast<std::int32_t>(nodes_.size() - 1));
-    }
-  }
-
-  const GridGeometry& g_;
-  const FootprintChecker& checker_;
-  const HybridAStarOptions& opt_;
-  const ArcQuery& q_;
-  detail::DistanceField& h2d_;
-  const GoalHeadings& goal_;
-  const double radius_;
-  const bool can_reverse_;
-  const double reverse_factor_;  ///< f_d: 1 + vehicle.reverse_cost
-  const double max_reverse_;     ///< m; infinity: no limit
-  const int max_steps_;          ///< reverse steps per stretch; -1: no limit
-  const int buckets_;            ///< pruning buckets of the reverse stretch (1: no limit)
-  const int bins_;
-  const double step_;
-  const std::vector<Primitive> primitives_;
-
-  std::vector<Node> nodes_;
-  std::unordered_map<std::int64_t, double> best_g_;
-  using Item = std::pair<double, std::int32_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> open_;
-  std::size_t expansions_ = 0;
-  double best_total_ = INFINITY;
-  std::int32_t best_node_ = -1;
-  Curve best_curve_;
-};
-
-}  // namespace
 
 ArcResult HybridAStar::plan(const ArcQuery& query, const StopCondition& stop) const {
   // Headings within (-pi, pi], whatever the caller gave (OMPL's Reeds-Shepp asserts on others).
@@ -609,8 +317,21 @@ ArcResult HybridAStar::plan(const ArcQuery& query, const StopCondition& stop) co
     return finish(ArcStatus::kExhausted,
                   "the goal is not connected to the start on passable ground");
 
-  Search search(g, checker_, opt_, vehicle_, q, *h2d, goal);
-  const Search::Outcome outcome = search.run(stop);
+  Search search(g, checker_, opt_, vehicle_, q, h2d.get(), goal);
+  Search::Outcome outcome = search.run(stop, opt_.pocket_after);
+  if (outcome == Search::Outcome::kPaused) {
+    // A hard arc: before spending the rest of its budget, is the goal in a pocket?
+    if (const auto n = pocket(goal.free_yaws, q.to, q.from, opt_.pocket_expansions, stop)) {
+      res.expansions = search.expansions() + *n;
+      return finish(ArcStatus::kExhausted,
+                    "searched from the goal back to the start, the vehicle runs out of poses "
+                    "after " +
+                        std::to_string(*n) +
+                        " expansions: it cannot drive into the goal's place (its turning radius "
+                        "and footprint do not fit the way in)");
+    }
+    outcome = search.run(stop);
+  }
   res.expansions = search.expansions();
   if (outcome == Search::Outcome::kStopped)
     return finish(ArcStatus::kBudgetSpent, "the search was stopped after " +

@@ -247,8 +247,10 @@ Status run_visibility(MapJob& job, const MapJobOptions& opt, std::string* out_of
     if (!start_navigable(*job.grid, start)) msg += suggestion_text(job, start);
     return Status(vs.status().code(), msg).with_context(job.source);
   }
-  job.times.viewpoints = seconds_since(t4);
   job.viewpoints.emplace(std::move(vs).value());
+  if (opt.reachable_from_start && opt.drop_shut_in)
+    drop_shut_in(job, opt.hybrid_astar, opt.threads, opt.stop ? *opt.stop : StopCondition::never());
+  job.times.viewpoints = seconds_since(t4);
   return Status::Ok();
 }
 

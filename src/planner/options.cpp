@@ -18,6 +18,7 @@ MapJobOptions PlannerOptions::map_job_options() const {
   mo.reachable_from_start = reachable_from_start;
   mo.cluster_block = cluster_block;
   mo.observe = observe;
+  mo.hybrid_astar = hybrid_astar;
   return mo;
 }
 

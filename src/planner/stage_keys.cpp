@@ -87,12 +87,16 @@ void add_clean(Hasher& h, const cloud::CleanOptions& c) {
 void add_hybrid(Hasher& h, const motion::HybridAStarOptions& o) {
   h.add<int>(o.heading_bins).add<int>(o.analytic_every).add(o.analytic_near);
   h.add(o.heuristic_weight).add<std::uint64_t>(o.heuristic_cache_bytes).add(o.lower_bound_radius);
+  h.add(o.step).add(o.steer_factor).add(o.gear_change_cost).add(o.sample_step);
+  h.add<std::uint64_t>(o.max_nodes).add<std::uint64_t>(o.pocket_after);
+  h.add<std::uint64_t>(o.pocket_expansions).add(o.pocket_turns);
 }
 
 /// The stages' format and algorithms' version: a change that makes a stored stage read back
 /// differ from the stage computed raises it, so that old stores are computed again (2: the
-/// surface tolerance of sight lines, and the sensor's quality limits at stops).
-constexpr int kStageVersion = 2;
+/// surface tolerance of sight lines, and the sensor's quality limits at stops; 3: viewpoints the
+/// vehicle is shut in at, and the hybrid A*'s pocket check).
+constexpr int kStageVersion = 3;
 
 }  // namespace
 
@@ -128,6 +132,11 @@ StageKeys stage_keys(const Scenario& sc, const PlannerOptions& o, const std::str
   if (mo.reachable_from_start) vis.add(sc.start.x).add(sc.start.y);  // a tile reads no start
   vis.add<int>(static_cast<int>(mo.geometry)).add<int>(mo.stride);
   vis.add<std::uint8_t>(mo.reachable_from_start ? 1 : 0).add(mo.cluster_block);
+  // The shut-in check (drop_shut_in): the vehicle's turns and the hybrid A*'s lattice.
+  vis.add<std::uint8_t>(mo.drop_shut_in ? 1 : 0);
+  add_vehicle(vis, sc.vehicle);
+  add_hybrid(vis, mo.hybrid_astar);
+  vis.add<std::uint64_t>(kShutInExpansions);
   if (drive) vis.text("drive");  // drive-by viewpoints: seen from ground the car passes
   k.visibility = vis.hex();
   // The pass-by candidates: the visibility, their spacing, the drive-by observer's options

@@ -199,11 +199,10 @@ TEST(Reachability, EveryViewpointTheMapCallsReachableHasADriveFromTheStart) {
   EXPECT_GT(checked, 0);
 }
 
-// Known disagreement, not fixed yet (issue 28, item 1): on KITTI 00 the map calls the viewpoint
-// at (8.25, -5.85) reachable (the start's component of passable cells: clearance of half the
-// width) but the hybrid A* finds no drive to it (the footprint and the turning radius). Run with
-// --gtest_also_run_disabled_tests.
-TEST(Reachability, DISABLED_Kitti00EveryViewpointTheMapCallsReachableHasADrive) {
+// KITTI 00 has a notch at (8.25, -5.85) that the grid calls reachable (the start's component of
+// cells with room for half the width) but that the car cannot drive into (its footprint and
+// turning radius): the map's shut-in check (planner::drop_shut_in) takes its viewpoint out.
+TEST(Reachability, Kitti00EveryViewpointTheMapCallsReachableHasADrive) {
   const int checked =
       check_reachability({{"kitti00", real("kitti00/frames0-5_merged_voxel10cm.pcd"),
                            dataset("kitti00.scenario.yaml"), true}});

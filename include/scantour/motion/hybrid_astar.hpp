@@ -32,7 +32,9 @@
 
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <span>
+#include <vector>
 
 #include "scantour/core/arc_planner.hpp"
 #include "scantour/motion/vehicle.hpp"
@@ -64,6 +66,18 @@ struct HybridAStarOptions {
   /// target beyond it the bound uses the radius instead of the geodesic (which is at least that
   /// long). Infinity: never truncated. Must be > 0.
   double lower_bound_radius = 100.0;
+  /// A pocket check for hard arcs (vehicles that may reverse): once a search has made
+  /// `pocket_after` expansions without reaching the goal, a search from the goal (every free
+  /// heading there) back to the start pose runs for at most `pocket_expansions`, and only while
+  /// it stays within pocket_turns turning radii plus two vehicle lengths of the goal; when it
+  /// runs out of poses first, the goal lies in a pocket the vehicle cannot drive into (a notch
+  /// between obstacles that the 2-D grid calls connected but the turning radius and footprint
+  /// do not fit) and the arc ends kExhausted at once, instead of spending its whole budget.
+  /// Otherwise the first search goes on as if never paused (the same result). 0 expansions: no
+  /// check.
+  std::size_t pocket_after = 2000;
+  std::size_t pocket_expansions = 20000;
+  double pocket_turns = 4.0;
 
   Status validate() const;
 };
@@ -116,6 +130,17 @@ class HybridAStar final : public ArcPlanner {
   /// when not connected (or off the grid). Grows the goal's field as far as needed.
   double grid_distance(const Vec2d& goal, const Vec2d& at) const;
   HeuristicCacheStats heuristic_cache_stats() const;
+  /// The vehicle is shut in at `at` (in any heading it fits in there), away from `start`: a
+  /// search from `at` towards the start pose ran out of poses within `max_expansions` without
+  /// meeting it and without getting farther than pocket_escape() from `at`. Returns its expansions;
+  /// nullopt when the search met the start, got that far, ran out of budget or `stop` ended it,
+  /// or when the vehicle may not reverse (the check needs every drive reversed to be a drive).
+  /// A proof at the search's resolution, as plan()'s kExhausted is: plan() from the start to `at`
+  /// then finds no path either (HybridAStarOptions::pocket_after).
+  std::optional<std::size_t> shut_in(const Vec2d& at, const Pose2& start,
+                                     std::size_t max_expansions, const StopCondition& stop) const;
+  /// m: how far from its root the pocket check looks (HybridAStarOptions::pocket_turns).
+  double pocket_escape() const;
   const FootprintChecker& checker() const { return checker_; }
 
  private:
@@ -128,6 +153,10 @@ class HybridAStar final : public ArcPlanner {
   /// recently used fields until the cache is within its budget.
   void trim_cache(const detail::DistanceField& used) const;
   double bound_from(detail::DistanceField& field, const Vec2d& from, const Vec2d& to) const;
+  /// The pocket check of plan() and shut_in(), from `at` in the headings `yaws`.
+  std::optional<std::size_t> pocket(const std::vector<double>& yaws, const Vec2d& at,
+                                    const Pose2& start, std::size_t max_expansions,
+                                    const StopCondition& stop) const;
 
   const density::NavigabilityGrid* grid_;
   VehicleParams vehicle_;

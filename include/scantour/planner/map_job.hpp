@@ -15,6 +15,7 @@
 #include "scantour/core/stop_condition.hpp"
 #include "scantour/density/navigability.hpp"
 #include "scantour/density/occupancy_map.hpp"
+#include "scantour/motion/hybrid_astar.hpp"
 #include "scantour/visibility/occlusion.hpp"
 #include "scantour/visibility/viewpoints.hpp"
 
@@ -52,6 +53,10 @@ struct MapJobOptions {
   /// clusters within blocks of this many metres).
   bool reachable_from_start = true;
   double cluster_block = 0.0;
+  /// With reachable_from_start: the viewpoints the vehicle is shut in at (drop_shut_in) go, so
+  /// that the map's "reachable" is the drive planner's; by this hybrid A*'s options (the plan's).
+  bool drop_shut_in = true;
+  motion::HybridAStarOptions hybrid_astar;
   /// Overrides the scenario's `observe` for the viewpoints (ViewpointOptions::drive: in drive
   /// mode the car need not stand to see).
   std::optional<ObserveMode> observe;
@@ -139,6 +144,17 @@ Status run_visibility(MapJob& job, const MapJobOptions& options,
 /// job.occlusion (run_visibility makes it too; a job read back from stored artefacts needs it
 /// for drive-by observation).
 Status build_occlusion(MapJob& job, const MapJobOptions& options);
+
+/// Issue 28, item 1: the viewpoints of `job` (local frame) that the vehicle cannot drive into
+/// although the grid calls their cells reachable (the start's component of cells with room for
+/// the footprint's half width; a notch whose way in the turning radius or the footprint does
+/// not fit), found by the hybrid A*'s pocket check (HybridAStar::shut_in: at most
+/// kShutInExpansions expansions each, and only for pockets within its pocket_escape() of the
+/// viewpoint), are taken out; the POIs only they saw become not_reachable. Returns how many
+/// went. Vehicles that may not reverse are not checked.
+inline constexpr std::size_t kShutInExpansions = 4000;
+std::size_t drop_shut_in(MapJob& job, const motion::HybridAStarOptions& options, int threads,
+                         const StopCondition& stop);
 
 /// The standable cells nearest the scenario's start when the start is not on navigable ground
 /// (local frame, nearest first; the last one in the largest drivable area when that is

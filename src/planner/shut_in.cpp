@@ -1,0 +1,79 @@
+// The viewpoints the vehicle cannot drive into (planner/map_job.hpp, drop_shut_in): the map's
+// "reachable" made the drive planner's (issue 28, item 1).
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "scantour/core/parallel.hpp"
+#include "scantour/core/text.hpp"
+#include "scantour/planner/map_job.hpp"
+
+namespace scantour::planner {
+namespace {
+
+/// The message of a POI that only shut-in viewpoints see; `at` the nearest of them (scan frame).
+std::string shut_in_message(const Vec3d& at) {
+  return "it is visible only from places the vehicle cannot drive into (the way in is too "
+         "tight for its turning radius and footprint); the nearest is (" +
+         fixed_text(at.x()) + ", " + fixed_text(at.y()) + ")";
+}
+
+}  // namespace
+
+std::size_t drop_shut_in(MapJob& job, const motion::HybridAStarOptions& options, int threads,
+                         const StopCondition& stop) {
+  if (!job.viewpoints || !job.grid || !job.has_scenario) return 0;
+  const VehicleParams& vehicle = job.scenario.vehicle;
+  auto& vs = *job.viewpoints;
+  if (!vehicle.can_reverse || vs.viewpoints.empty()) return 0;
+  const motion::HybridAStar astar(*job.grid, vehicle, options);
+  const Pose2 start{job.scenario.start.x - job.origin.x(), job.scenario.start.y - job.origin.y(),
+                    job.scenario.start.yaw};
+  const std::size_t n = vs.viewpoints.size();
+  std::vector<char> shut(n, 0);
+  parallel_for(n, threads, [&](std::size_t k) {
+    const Vec2d at = vs.viewpoints[k].sensor.head<2>();
+    shut[k] = astar.shut_in(at, start, kShutInExpansions, stop).has_value() ? 1 : 0;
+  });
+  const auto dropped = static_cast<std::size_t>(std::count(shut.begin(), shut.end(), 1));
+  if (dropped == 0) return 0;
+
+  // The POIs seen before and after; for those only shut-in viewpoints saw, the nearest of them.
+  const std::size_t m = vs.matrix.num_pois();
+  std::vector<char> seen_after(m, 0);
+  std::vector<double> nearest(m, std::numeric_limits<double>::infinity());
+  std::vector<Vec3d> nearest_at(m, Vec3d::Zero());
+  std::vector<visibility::Viewpoint> kept;
+  kept.reserve(n - dropped);
+  for (std::size_t k = 0; k < n; ++k) {
+    auto& v = vs.viewpoints[k];
+    for (PoiId q : v.sees) {
+      if (!shut[k]) {
+        seen_after[q.index()] = 1;
+        continue;
+      }
+      const double d = (v.sensor - job.scenario.pois[q.index()].position + job.origin).norm();
+      if (d < nearest[q.index()]) {
+        nearest[q.index()] = d;
+        nearest_at[q.index()] = v.sensor;
+      }
+    }
+    if (!shut[k]) kept.push_back(std::move(v));
+  }
+  vs.viewpoints = std::move(kept);
+  std::vector<std::vector<PoiId>> rows;
+  rows.reserve(vs.viewpoints.size());
+  for (const auto& v : vs.viewpoints) rows.push_back(v.sees);
+  vs.matrix = VisibilityMatrix(m, std::move(rows));
+  for (std::size_t q = 0; q < m; ++q)
+    if (!seen_after[q] && std::isfinite(nearest[q]))
+      vs.unobserved.push_back({PoiId(q), visibility::Unobservable::kNotReachable,
+                               shut_in_message(nearest_at[q] + job.origin), nearest_at[q],
+                               std::nullopt, std::nullopt});
+  std::sort(vs.unobserved.begin(), vs.unobserved.end(),
+            [](const auto& a, const auto& b) { return a.poi < b.poi; });
+  return dropped;
+}
+
+}  // namespace scantour::planner
