@@ -189,7 +189,8 @@ TEST(StoredStages, AChangedOptionRecomputesOnlyTheStagesDownstreamOfIt) {
   expect(run(range, base), true, false, false, false, "the sensor's range");
   Scenario turning = c.scenario;
   turning.vehicle.min_turning_radius = 1.4;
-  expect(run(turning, base), true, true, true, false, "the turning radius");
+  // The viewpoints depend on it since the map stage drops those the car is shut in at.
+  expect(run(turning, base), true, false, false, false, "the turning radius");
   Scenario width = c.scenario;
   width.vehicle.width = 0.7;
   expect(run(width, base), false, false, false, false, "the vehicle's width");
