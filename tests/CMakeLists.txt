@@ -73,6 +73,7 @@ scantour_test(test_surface SOURCES unit/test_surface.cpp LIBS scantour::scantour
 add_dependencies(test_surface scantour_cli)
 scantour_test(test_district SOURCES unit/test_district.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)
 scantour_test(test_arc_bounds SOURCES unit/test_arc_bounds.cpp LIBS scantour::scantour)
+scantour_test(test_poi_merge SOURCES unit/test_poi_merge.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)
 add_dependencies(test_district scantour_cli)
 scantour_test(test_city SOURCES unit/test_city.cpp
               LIBS scantour::scantour yaml-cpp nlohmann_json::nlohmann_json)

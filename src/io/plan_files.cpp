@@ -313,6 +313,10 @@ std::string plan_json(const planner::Plan& plan, const planner::MapJob& job) {
   // Only when --time-limit cut a stage short, so that other plans' files stay as they were.
   if (!plan.time_limit_hit.empty()) j["time_limit_hit"] = plan.time_limit_hit;
   if (const std::size_t u = plan.unplanned_legs()) j["unplanned_legs"] = u;
+  // Only when colocated POIs were merged (planner/poi_merge.hpp), so that other plans' files
+  // stay as they were: each set's ids, the one that stood for the set first.
+  if (!plan.merged_pois.empty())
+    j["merged_pois"] = {{"tolerance_m", plan.merge_tolerance}, {"sets", plan.merged_pois}};
   if (plan.observe == ObserveMode::kDrive) {
     // Drive-by plans only, so that a stop-and-go plan's file stays as it was.
     json obs = json::array();
@@ -386,7 +390,8 @@ MapDrawing plan_drawing(const planner::Plan& plan, const planner::MapJob& job,
   title << std::fixed << std::setprecision(1) << d.title << ": "
         << (plan.complete() ? "complete" : "partial") << " plan, " << plan.stops.size()
         << (plan.stops.size() == 1 ? " stop, " : " stops, ") << plan.length << " m";
-  const std::size_t n = job.scenario.pois.size();
+  // The plan's count: colocated POIs merged into one disc each still count one by one.
+  const std::size_t n = std::max(plan.pois, job.scenario.pois.size());
   sub << std::fixed << std::setprecision(1) << "tour " << tour::to_string(plan.tour_status);
   if (plan.tour_status != tour::TourStatus::kInfeasible)
     sub << (plan.tour_status == tour::TourStatus::kOptimal && plan.proof.proved() ? " (proved)"
@@ -408,6 +413,10 @@ MapDrawing plan_drawing(const planner::Plan& plan, const planner::MapJob& job,
     sub << " (" << driving << " while driving)";
   }
   sub << "; " << plan.method << ", seed " << plan.seed;
+  // A disc that stands for colocated POIs says for how many more.
+  for (const auto& set : plan.merged_pois)
+    if (const auto it = at.find(set.front()); it != at.end())
+      d.pois[it->second].id += " (+" + std::to_string(set.size() - 1) + ")";
   d.title = title.str();
   d.subtitle = sub.str();
   return d;

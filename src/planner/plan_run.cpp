@@ -91,8 +91,11 @@ Result<Plan> Planner::plan_job(MapJobRun run, Run& r) {
   if (!report("tour", 0.3)) return cancelled_in("tour");
   arc_stage(r, plan);
   auto result = run_stages(r, std::move(plan));
-  if (result.ok())
+  if (result.ok()) {
+    expand_plan(merge_, input_, *result);
+    if (merge_.any()) result->merge_tolerance = merge_.tolerance;
     if (auto s = check_consistency(*result); !s.ok()) return s;
+  }
   return result;
 }
 

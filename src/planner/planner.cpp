@@ -21,7 +21,7 @@ namespace scantour::planner {
 namespace {}  // namespace
 
 Planner::Planner(Scenario scenario, PlannerOptions options)
-    : scenario_(std::move(scenario)), options_(std::move(options)) {}
+    : input_(scenario), scenario_(std::move(scenario)), options_(std::move(options)) {}
 
 Planner::~Planner() = default;
 
@@ -43,13 +43,21 @@ bool Planner::report(const ProgressReport& r0) {
   return go;
 }
 
-Status Planner::begin(Run& r, const StopCondition& stop) {
+Status Planner::begin(Run& r, const StopCondition& stop, bool merge) {
   reported_ = 0.0;
   out_of_time_.clear();
   job_.reset();
   arcs_.reset();
+  scenario_ = input_;
+  merge_ = PoiMerge();
   if (auto s = options_.validate(); !s.ok()) return s;
   if (auto s = scenario_.validate(); !s.ok()) return s;
+  // Colocated POIs: one POI for the visibility stage, the tour and the pictures; the plan
+  // lists every id (expand_plan in plan_job).
+  if (merge) {
+    merge_ = merge_pois(input_, options_.resolution.value_or(input_.map.resolution));
+    if (merge_.any()) scenario_ = merge_.merged;
+  }
   if (scenario_.end == TourEnd::kAnywhere &&
       options_.observe.value_or(scenario_.observe) == ObserveMode::kDrive)
     return Status::Unsupported(
@@ -203,7 +211,7 @@ Result<Plan> Planner::plan_from_artefacts(const std::string& dir, const StopCond
 
 Result<Plan> Planner::plan(MapJob job, const StopCondition& stop) {
   Run r;
-  if (auto s = begin(r, stop); !s.ok()) return s;
+  if (auto s = begin(r, stop, false); !s.ok()) return s;
   if (!job.map || !job.grid || !job.viewpoints)
     return Status::Invalid("planner: plan(MapJob) needs a job with its map, grid and viewpoints");
   if (job.viewpoints->matrix.num_pois() != scenario_.pois.size())

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -301,6 +302,36 @@ void issue28_memory_cases(std::vector<Case>& c) {
         EXPECT_TRUE(j["unobserved"].empty()) << "each POI keeps its id and is observed";
       },
       30.0);
+  // 2,000 POIs at one point of the 2 x 2 district with --time-limit 10: out of memory after
+  // 54 s (issue 28), then 7.5 s and 330 MB; merged into one node, 0.9 s and 118 MB. Within the
+  // limit + 10% + 0.5 s, every id observed.
+  add(
+      c, "plan_district_2000_colocated_pois_merged",
+      [](const std::string& d) {
+        const std::string gen = std::string(SCANTOUR_CLI) +
+                                " dataset district --blocks 2 --pois 1 " + "--seed 1 -o " + d +
+                                "/dist >/dev/null 2>&1";
+        ASSERT_EQ(std::system(gen.c_str()), 0) << gen;
+        std::string sc = test::read_bytes(d + "/dist/district.scenario.yaml");
+        const auto at = sc.find("  - {id: ");
+        ASSERT_NE(at, std::string::npos);
+        const std::string place = sc.substr(sc.find(", x: ", at));  // ", x: .., z: ..}\n"
+        sc.resize(at);
+        for (int k = 0; k < 2000; ++k) sc += "  - {id: C" + std::to_string(k) + place;
+        write(d + "/s.yaml", sc);
+      },
+      "plan {d}/dist/district.ply --scenario {d}/s.yaml -o {d}/out --time-limit 10", 0, {},
+      [](const std::string& d, const test::Run&) {
+        const auto j = nlohmann::json::parse(test::read_bytes(d + "/out/plan.json"));
+        std::size_t observed = 0;
+        for (const auto& s : j["stops"]) observed += s["observes"].size();
+        EXPECT_EQ(observed, 2000u) << "each POI keeps its id and is observed";
+        ASSERT_TRUE(j.contains("merged_pois"));
+        ASSERT_EQ(j["merged_pois"]["sets"].size(), 1u);
+        EXPECT_EQ(j["merged_pois"]["sets"][0].size(), 2000u);
+        EXPECT_LT(test::read_bytes(d + "/out/plan.svg").size(), 2'000'000u);
+      },
+      11.5);
   // The district's documented maximum ran out of memory after 21 s; see docs/cli.md.
   add(c, "dataset_district_blocks_over_the_maximum", [](const std::string&) {},
       "dataset district --blocks 30 -o {d}/out", 2, {"--blocks", "not in range 1 to 20"});

@@ -215,6 +215,10 @@ struct Plan {
   /// "smoothing"), empty when it did not bind.
   std::string time_limit_hit;
   std::size_t pois = 0;  ///< the scenario's POIs
+  /// Colocated POIs merged into one for the tour and the pictures (planner/poi_merge.hpp):
+  /// each set's ids, the one that stood for the set first; empty when none merged.
+  std::vector<std::vector<std::string>> merged_pois;
+  double merge_tolerance = 0.0;  ///< m, when some merged
   /// Each stage that ran or was read back, in order (timings.json lists them).
   std::vector<StageRun> stages;
   bool complete() const {

@@ -28,6 +28,7 @@
 #include "scantour/motion/smoother.hpp"
 #include "scantour/planner/map_job.hpp"
 #include "scantour/planner/plan.hpp"
+#include "scantour/planner/poi_merge.hpp"
 #include "scantour/tour/search.hpp"
 #include "scantour/tour/solvers.hpp"
 
@@ -205,7 +206,9 @@ class Planner {
   bool report(const ProgressReport& r);
   Result<Plan> plan_job(planner::MapJobRun run, Run& r);
   Result<Plan> run_stages(Run& r, Plan plan);
-  Status begin(Run& r, const StopCondition& stop);
+  /// `merge`: colocated POIs merged (planner/poi_merge.hpp) into scenario_; not where the
+  /// visibility is given (plan(MapJob): its columns are the given scenario's POIs).
+  Status begin(Run& r, const StopCondition& stop, bool merge = true);
   Status tour_ready() const;
   /// A stage's control: the run's stop, and its progress mapped onto [lo, hi] of the plan's.
   StageControl control(const Run& r, double lo, double hi);
@@ -218,7 +221,10 @@ class Planner {
     return options_.observe.value_or(scenario_.observe) == ObserveMode::kDrive;
   }
 
+  /// The scenario as given, and the one planned: with colocated POIs merged (merge_).
+  Scenario input_;
   Scenario scenario_;
+  PoiMerge merge_;
   PlannerOptions options_;
   Progress progress_;
   ProgressReporter reporter_;
