@@ -60,6 +60,9 @@ std::string viewpoints_json(const planner::MapJob& job) {
                     {"y", poi.position.y()},
                     {"z", poi.position.z()},
                     {"seen_by", seen_by}});
+    // Colocated POIs merged into this one (scantour map): their ids, one entry for the set.
+    if (p < job.merged_ids.size() && !job.merged_ids[p].empty())
+      pois.back()["merged"] = job.merged_ids[p];
   }
   j["pois"] = pois;
   json un = json::array();
@@ -75,7 +78,13 @@ std::string viewpoints_json(const planner::MapJob& job) {
     if (u.nearest_position) e["nearest_position"] = scan_frame(*u.nearest_position);
     if (u.blocked_at) e["blocked_at"] = scan_frame(*u.blocked_at);
     if (u.nudge_to) e["nudge_to"] = scan_frame(*u.nudge_to);
-    un.push_back(std::move(e));
+    un.push_back(e);
+    // Each POI merged into it has its status and reason.
+    if (u.poi.index() < job.merged_ids.size())
+      for (const auto& id : job.merged_ids[u.poi.index()]) {
+        e["id"] = id;
+        un.push_back(e);
+      }
   }
   j["unobserved"] = un;
   j["weights"] = vs.matrix.weights();
@@ -119,9 +128,19 @@ MapDrawing map_drawing(const planner::MapJob& job, const std::vector<PathPose>& 
       for (PoiId p : v.sees) view.sees.push_back(p.value);
       d.views.push_back(std::move(view));
     }
+    // POIs merged into one (scantour map) count one by one, and the disc says for how many.
+    std::size_t all = job.scenario.pois.size(), unobservable = 0;
+    for (std::size_t k = 0; k < job.merged_ids.size() && k < d.pois.size(); ++k)
+      if (!job.merged_ids[k].empty()) {
+        all += job.merged_ids[k].size();
+        d.pois[k].id += " (+" + std::to_string(job.merged_ids[k].size()) + ")";
+      }
+    for (const auto& u : job.viewpoints->unobserved)
+      unobservable +=
+          1 + (u.poi.index() < job.merged_ids.size() ? job.merged_ids[u.poi.index()].size() : 0);
     d.subtitle = std::to_string(job.viewpoints->viewpoints.size()) + " viewpoints, " +
-                 std::to_string(job.scenario.pois.size() - job.viewpoints->unobserved.size()) +
-                 " of " + std::to_string(job.scenario.pois.size()) + " POIs observable";
+                 std::to_string(all - unobservable) + " of " + std::to_string(all) +
+                 " POIs observable";
   } else if (job.has_scenario && d.reachable.empty()) {
     d.subtitle = job.start_suggestions.empty()
                      ? "the start is not on navigable ground, and no cell is for this vehicle"

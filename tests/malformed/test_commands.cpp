@@ -332,6 +332,27 @@ void issue28_memory_cases(std::vector<Case>& c) {
         EXPECT_LT(test::read_bytes(d + "/out/plan.svg").size(), 2'000'000u);
       },
       11.5);
+  // `map` with 2,000 POIs at one point: 2,000 direct viewpoints that each saw 2,000 POIs (a
+  // 122 MB viewpoints.json and 1.25 GB on the district); now one POI listing the others.
+  add(
+      c, "map_2000_colocated_pois_merged",
+      [](const std::string& d) {
+        std::string more;
+        for (int k = 0; k < 2000; ++k)
+          more += "\n  - {id: C" + std::to_string(k) + ", x: 1.0, y: 1.0, z: 0.8}";
+        write(d + "/s.yaml",
+              scenario_with("x: 1.0, y: 1.0, z: 0.8}", "x: 1.0, y: 1.0, z: 0.8}" + more));
+      },
+      "map " + kScan + " --scenario {d}/s.yaml -o {d}/out", 0, {},
+      [](const std::string& d, const test::Run&) {
+        const std::string text = test::read_bytes(d + "/out/viewpoints.json");
+        EXPECT_LT(text.size(), 1'000'000u);
+        const auto j = nlohmann::json::parse(text);
+        ASSERT_EQ(j["pois"].size(), 4u);
+        EXPECT_EQ(j["pois"][0]["id"], "A1");
+        EXPECT_EQ(j["pois"][0]["merged"].size(), 2000u);
+        EXPECT_EQ(j["viewpoints"].size(), 4u);
+      });
   // The district's documented maximum ran out of memory after 21 s; see docs/cli.md.
   add(c, "dataset_district_blocks_over_the_maximum", [](const std::string&) {},
       "dataset district --blocks 30 -o {d}/out", 2, {"--blocks", "not in range 1 to 20"});

@@ -6,6 +6,7 @@
 #include "cli.hpp"
 #include "scantour/core/text.hpp"
 #include "scantour/planner/map_job.hpp"
+#include "scantour/planner/poi_merge.hpp"
 
 namespace scantour::cli {
 namespace {
@@ -16,6 +17,12 @@ struct MapOptions : ScanArgs {
   std::string geometry = "quads";
   int threads = 2;
 };
+
+/// The ids merged into POI k of the job's scenario (none when nothing merged).
+const std::vector<std::string>& merged_of(const planner::MapJob& job, std::size_t k) {
+  static const std::vector<std::string> none;
+  return k < job.merged_ids.size() ? job.merged_ids[k] : none;
+}
 
 int run(const MapOptions& o, const GlobalOptions& g) {
   ScanInputs in;
@@ -29,7 +36,22 @@ int run(const MapOptions& o, const GlobalOptions& g) {
   opt.geometry = o.geometry == "boxes" ? visibility::EmbreeGeometry::kUserBoxes
                                        : visibility::EmbreeGeometry::kExposedQuads;
   opt.threads = o.threads;
+  // Colocated POIs are one POI for the viewpoints and the picture (planner/poi_merge.hpp).
+  std::vector<std::vector<std::string>> merged_ids;
+  if (in.scenario && in.scenario->validate().ok()) {  // read checked; merged only then
+    const auto merge =
+        planner::merge_pois(*in.scenario, opt.resolution.value_or(in.scenario->map.resolution));
+    if (merge.any()) {
+      for (const auto& members : merge.members) {
+        merged_ids.emplace_back();
+        for (std::size_t m = 1; m < members.size(); ++m)
+          merged_ids.back().push_back(in.scenario->pois[members[m]].id);
+      }
+      in.scenario = merge.merged;
+    }
+  }
   auto run = planner::run_map_job_partial(o.scan, in.scenario, opt);
+  if (run.job) run.job->merged_ids = std::move(merged_ids);
   // When the grid was built, the maps are written all the same, so that the user can see where
   // the vehicle can drive (and pick a start there).
   if (!run.status.ok())
@@ -80,8 +102,11 @@ int run(const MapOptions& o, const GlobalOptions& g) {
                 << vs.rays_cast << " rays in " << std::fixed << std::setprecision(3)
                 << vs.ray_seconds << " s\n";
       for (const auto& u : vs.unobserved)
-        std::cout << "unobservable POI '" << job->scenario.pois[u.poi.index()].id
-                  << "': " << visibility::to_string(u.reason) << ": " << u.message << "\n";
+        for (std::size_t m = 0; m <= merged_of(*job, u.poi.index()).size(); ++m)
+          std::cout << "unobservable POI '"
+                    << (m ? merged_of(*job, u.poi.index())[m - 1]
+                          : job->scenario.pois[u.poi.index()].id)
+                    << "': " << visibility::to_string(u.reason) << ": " << u.message << "\n";
     }
     const auto& t = job->times;
     std::cout << std::fixed << std::setprecision(2) << "seconds: load " << t.load << ", octree "

@@ -98,6 +98,11 @@ struct MapJob {
   /// sentence that error messages append; empty when nothing tried helps.
   std::string navigability_hint;
   StageTimes times;
+  /// `scantour map`: colocated POIs merged (planner/poi_merge.hpp) before the job, so that
+  /// `scenario` holds one POI per set; per POI of `scenario`, the ids of the others it stands for
+  /// (viewpoints.json's `merged`, map.png's "id (+N)"). Empty when none merged; a Planner's job
+  /// leaves it empty (the plan lists its sets itself: Plan::merged_pois).
+  std::vector<std::vector<std::string>> merged_ids;
 };
 
 /// What a job got to: the job as far as it went, and why it stopped.
