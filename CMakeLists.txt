@@ -53,7 +53,8 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 pkg_check_modules(PROJ REQUIRED IMPORTED_TARGET proj)
-# GDAL/OGR reads POI layers (GeoPackage, GeoJSON, Shapefile): src/io/poi_layer_ogr.cpp only.
+# GDAL/OGR reads POI layers (GeoPackage, GeoJSON, Shapefile) and writes plan.gpkg: in
+# src/io/poi_layer_ogr.cpp and src/io/gpkg_writer.cpp only (and src/io/gdal_session.hpp).
 find_package(GDAL 3 REQUIRED)
 # COIN-OR CLP for the covering tour's LP bound (src/tour/lp_bound.cpp; linked privately into
 # scantour_tour, no public header includes it).

@@ -119,6 +119,7 @@ scantour_library(scantour_io SOURCES
   io/campaign_io.cpp
   io/files.cpp
   io/georef.cpp
+  io/gpkg_writer.cpp
   io/instance_io.cpp
   io/las.cpp
   io/las_crs.cpp
@@ -153,7 +154,8 @@ target_link_libraries(scantour_planner PUBLIC scantour_core scantour_cloud scant
 # (it reads planner::Plan and planner::MapJob), so that planner.hpp carries no io types.
 scantour_library(scantour_plan_files SOURCES
   io/map_files.cpp
-  io/plan_files.cpp)
+  io/plan_files.cpp
+  io/plan_layers.cpp)
 target_link_libraries(scantour_plan_files PUBLIC scantour_planner scantour_io
                       PRIVATE nlohmann_json::nlohmann_json)
 

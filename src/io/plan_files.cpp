@@ -1,5 +1,6 @@
-// The plan's files (io/plan_files.hpp): plan.json, waypoints.csv, route.geojson, route.gpx,
-// plan.png, plan.svg and timings.json.
+// The plan's files (io/plan_files.hpp): plan.json, waypoints.csv, plan.gpkg (its layers:
+// plan_layers.cpp; GDAL: gpkg_writer.cpp), route.geojson, route.gpx, plan.png, plan.svg and
+// timings.json.
 
 #include "scantour/io/plan_files.hpp"
 
@@ -11,6 +12,8 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "gpkg_writer.hpp"
+#include "plan_layers.hpp"
 #include "scantour/core/text.hpp"
 #include "scantour/core/version.hpp"
 #include "scantour/io/georef.hpp"
@@ -46,16 +49,32 @@ std::string xml_escape(const std::string& raw) {
   return out;
 }
 
+/// A GPX point's height: `<ele>` in metres, 3 decimals; nothing when it is not known.
+std::string gpx_ele(double z) {
+  if (!std::isfinite(z)) return "";
+  z = std::round(z * 1000.0) / 1000.0;
+  if (z == 0.0) z = 0.0;  // no "-0.000"
+  std::ostringstream e;
+  e << std::fixed << std::setprecision(3) << "<ele>" << z << "</ele>";
+  return e.str();
+}
+
 /// GPX 1.1: the stops as waypoints and as a route (in order), the drive as a track with one
-/// segment per gear stretch. Longitude and latitude in degrees, 8 decimals (about 1 mm).
+/// segment per gear stretch. Longitude and latitude in degrees, 8 decimals (about 1 mm); each
+/// point's `ele` the ground's height under it (`drive_z`, `stop_z`: the scan's z, m).
 std::string plan_gpx(const planner::Plan& plan, const std::string& name,
-                     const std::vector<Vec2d>& drive, const std::vector<Vec2d>& stops) {
+                     const std::vector<Vec2d>& drive, const std::vector<double>& drive_z,
+                     const std::vector<Vec2d>& stops, const std::vector<double>& stop_z) {
   std::ostringstream x;
   x << std::fixed << std::setprecision(8);
   auto at = [&](const Vec2d& p) {
     std::ostringstream a;
     a << std::fixed << std::setprecision(8) << "lat=\"" << p.y() << "\" lon=\"" << p.x() << "\"";
     return a.str();
+  };
+  auto trkpt = [&](std::size_t i) {
+    const std::string e = gpx_ele(drive_z[i]);
+    return "   <trkpt " + at(drive[i]) + (e.empty() ? "/>\n" : ">" + e + "</trkpt>\n");
   };
   x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
     << "<gpx version=\"1.1\" creator=\"scantour " << kVersion
@@ -68,21 +87,22 @@ std::string plan_gpx(const planner::Plan& plan, const std::string& name,
     std::string obs;
     for (const auto& id : plan.stops[k].observes) obs += (obs.empty() ? "" : " ") + id;
     labels.push_back(xml_escape(obs));
-    x << " <wpt " << at(stops[k]) << "><name>" << k + 1 << "</name><desc>observes " << labels[k]
-      << "</desc><sym>Flag</sym></wpt>\n";
+    x << " <wpt " << at(stops[k]) << ">" << gpx_ele(stop_z[k]) << "<name>" << k + 1
+      << "</name><desc>observes " << labels[k] << "</desc><sym>Flag</sym></wpt>\n";
   }
   x << " <rte><name>stops in order</name>\n";
   for (std::size_t k = 0; k < plan.stops.size(); ++k)
-    x << "  <rtept " << at(stops[k]) << "><name>" << k + 1 << "</name></rtept>\n";
+    x << "  <rtept " << at(stops[k]) << ">" << gpx_ele(stop_z[k]) << "<name>" << k + 1
+      << "</name></rtept>\n";
   x << " </rte>\n <trk><name>drive</name><desc>one segment per gear stretch</desc>\n";
   for (std::size_t i = 0; i < drive.size(); ++i) {
     // A pose's gear is that of the stretch ending at it; a new segment starts where it changes.
     if (i == 0 || (i > 1 && plan.drive[i].reverse != plan.drive[i - 1].reverse)) {
       if (i > 0) x << "  </trkseg>\n";
       x << "  <trkseg>\n";
-      if (i > 0) x << "   <trkpt " << at(drive[i - 1]) << "/>\n";
+      if (i > 0) x << trkpt(i - 1);
     }
-    x << "   <trkpt " << at(drive[i]) << "/>\n";
+    x << trkpt(i);
   }
   if (!drive.empty()) x << "  </trkseg>\n";
   x << " </trk>\n</gpx>\n";
@@ -143,8 +163,10 @@ Status add_geo_files(OutputSet& out, const planner::Plan& plan, const planner::M
         point_feature({{"kind", "stop"}, {"order", k + 1}, {"observes", obs}}, (*st)[k + 1]));
   }
   out.add("stops.geojson", feature_collection(std::move(stops), *g));
-  out.add("route.gpx",
-          plan_gpx(plan, job.scenario.name, *d, std::vector<Vec2d>(st->begin() + 1, st->end())));
+  std::vector<double> stop_z;
+  for (const auto& s : plan.stops) stop_z.push_back(detail::ground_height(job, s.sensor.head<2>()));
+  out.add("route.gpx", plan_gpx(plan, job.scenario.name, *d, detail::drive_heights(plan, job),
+                                std::vector<Vec2d>(st->begin() + 1, st->end()), stop_z));
   if (plan.observe != ObserveMode::kDrive) return Status::Ok();
   // Drive-by plans: where along the drive each POI seen while driving is observed.
   nlohmann::json seen = nlohmann::json::array();
@@ -162,7 +184,7 @@ Status add_geo_files(OutputSet& out, const planner::Plan& plan, const planner::M
 }  // namespace
 
 std::vector<std::string> plan_file_names(const Scenario& scenario, ObserveMode observe) {
-  std::vector<std::string> names = {"plan.json", "waypoints.csv"};
+  std::vector<std::string> names = {"plan.json", "waypoints.csv", "plan.gpkg"};
   if (scenario.epsg) {
     names.insert(names.end(), {"route.geojson", "stops.geojson"});
     if (observe == ObserveMode::kDrive) names.push_back("observations.geojson");
@@ -424,15 +446,18 @@ Status write_plan(const planner::Plan& plan, const planner::MapJob& job, const s
   // Timings change from run to run; they live apart so that every other file is reproducible.
   out.add_timings("timings.json", timings_json(plan));
   std::ostringstream csv;
-  csv << std::setprecision(10) << "order,x,y,sensor_z,arrival_yaw,observes\n";
+  // heading_deg: arrival_yaw as a compass heading (degrees clockwise from grid north).
+  csv << std::setprecision(10) << "order,x,y,sensor_z,arrival_yaw,heading_deg,observes\n";
   for (std::size_t k = 0; k < plan.stops.size(); ++k) {
     const auto& s = plan.stops[k];
     csv << k + 1 << "," << s.sensor.x() << "," << s.sensor.y() << "," << s.sensor.z() << ","
-        << s.arrival_yaw << ",\"";
+        << s.arrival_yaw << "," << detail::compass_degrees(s.arrival_yaw) << ",\"";
     for (std::size_t i = 0; i < s.observes.size(); ++i) csv << (i ? " " : "") << s.observes[i];
     csv << "\"\n";
   }
   out.add("waypoints.csv", csv.str());
+  out.add("plan.gpkg",
+          detail::geopackage_bytes(detail::plan_layers(plan, job), detail::plan_crs(job)));
   if (auto st = add_geo_files(out, plan, job); !st.ok()) return st;
   const MapDrawing drawing = plan_drawing(plan, job, pictures);
   out.add("plan.png", render_map_png(drawing));

@@ -1,38 +1,18 @@
-// POI layers read by GDAL/OGR (GeoPackage, GeoJSON, Shapefile, ...): the only file of scantour
-// that includes GDAL.
+// POI layers read by GDAL/OGR (GeoPackage, GeoJSON, Shapefile, ...). GDAL is included here,
+// in gpkg_writer.cpp (plan.gpkg) and in gdal_session.hpp only.
 
 #include <cpl_conv.h>
-#include <cpl_error.h>
-#include <gdal.h>
 #include <ogr_api.h>
 #include <ogr_srs_api.h>
 
 #include <cmath>
 #include <memory>
-#include <mutex>
 
+#include "gdal_session.hpp"
 #include "poi_layer_readers.hpp"
 
 namespace scantour::io::detail {
 namespace {
-
-/// GDAL's errors go to us (CPLGetLastErrorMsg), not to stderr, while one of these lives.
-struct QuietGdal {
-  QuietGdal() {
-    static std::once_flag once;
-    std::call_once(once, [] { GDALAllRegister(); });
-    CPLPushErrorHandler(CPLQuietErrorHandler);
-    CPLErrorReset();
-  }
-  ~QuietGdal() { CPLPopErrorHandler(); }
-  QuietGdal(const QuietGdal&) = delete;
-  QuietGdal& operator=(const QuietGdal&) = delete;
-};
-
-std::string gdal_message() {
-  const char* m = CPLGetLastErrorMsg();
-  return m && *m ? std::string(" (") + m + ")" : std::string();
-}
 
 struct CloseDataset {
   void operator()(void* ds) const { GDALClose(ds); }

@@ -25,8 +25,7 @@ struct RawLayer {
   std::string crs;  ///< a CRS as PROJ reads it (WKT, "EPSG:n"); empty: none
 };
 
-/// Any vector file GDAL/OGR opens, with one point layer (poi_layer_ogr.cpp: the only file that
-/// includes GDAL).
+/// Any vector file GDAL/OGR opens, with one point layer (poi_layer_ogr.cpp).
 Result<RawLayer> read_ogr_layer(const std::string& path);
 /// Our own CSV reader: the header by name, a `.prj` beside the file for its CRS.
 Result<RawLayer> read_csv_layer(const std::string& path);

@@ -105,7 +105,7 @@ TEST(Plan, OutputsAreByteIdenticalWithOneOrTwoThreads) {
                             tmp.file("t" + std::to_string(threads)) + " 2>" + tmp.file("e.txt");
     ASSERT_EQ(std::system(cmd.c_str()), 0) << test::read_bytes(tmp.file("e.txt"));
   }
-  for (const char* f : {"plan.json", "waypoints.csv", "plan.png", "plan.svg"}) {
+  for (const char* f : {"plan.json", "waypoints.csv", "plan.gpkg", "plan.png", "plan.svg"}) {
     const std::string a = test::read_bytes(tmp.file("t1/") + f);
     EXPECT_FALSE(a.empty()) << f;
     EXPECT_TRUE(a == test::read_bytes(tmp.file("t2/") + f))
