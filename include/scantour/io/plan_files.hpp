@@ -1,9 +1,9 @@
 #pragma once
 // The files that show a map job and a plan: occupancy.bt, navigability.pgm + .yaml,
-// viewpoints.json and map.png for the map job; plan.json, waypoints.csv, route.geojson,
-// route.gpx (georeferenced plans), plan.png, plan.svg and timings.json for a plan. Each set is
-// written all or nothing (io::OutputSet) and is deterministic: the same plan gives the same
-// bytes (timings.json aside). docs/formats.md describes every file.
+// viewpoints.json and map.png for the map job; plan.json, waypoints.csv, plan.gpkg,
+// route.geojson, route.gpx (georeferenced plans), plan.png, plan.svg and timings.json for a plan.
+// Each set is written all or nothing (io::OutputSet) and is deterministic: the same plan gives the
+// same bytes (timings.json aside). docs/formats.md describes every file.
 //
 // This unit sits above planner/ (it reads planner::Plan and planner::MapJob), beside tools/; it
 // is its own library (scantour_plan_files), so that planner.hpp and map_job.hpp carry no io
@@ -56,14 +56,14 @@ Result<std::string> map_picture(const planner::MapJob& job, const std::vector<Pa
 /// The viewpoints, POIs and visibility as JSON text (scan frame coordinates).
 std::string viewpoints_json(const planner::MapJob& job);
 
-/// The plan's files: plan.json, waypoints.csv, route.geojson, route.gpx (with an EPSG code),
-/// plan.png and plan.svg (all deterministic: the same inputs and seed give the same bytes) and
-/// timings.json (stage timings), into `dir`. The pictures' title gives the stops, length,
-/// status and gap.
+/// The plan's files: plan.json, waypoints.csv, plan.gpkg (in the scenario's EPSG code, else a
+/// local engineering CRS), route.geojson, route.gpx (with an EPSG code), plan.png and plan.svg (all
+/// deterministic: the same inputs and seed give the same bytes) and timings.json (stage timings),
+/// into `dir`. The pictures' title gives the stops, length, status and gap.
 Status write_plan(const planner::Plan& plan, const planner::MapJob& job, const std::string& dir,
                   Overwrite overwrite, const PictureOptions& pictures = {});
 /// The names of the files write_plan writes for a plan of `scenario` in mode `observe`
-/// (timings.json aside): plan.json, waypoints.csv, with an `epsg` code route.geojson,
+/// (timings.json aside): plan.json, waypoints.csv, plan.gpkg, with an `epsg` code route.geojson,
 /// stops.geojson, observations.geojson (drive-by plans) and route.gpx, then plan.png, plan.svg.
 std::vector<std::string> plan_file_names(const Scenario& scenario, ObserveMode observe);
 /// Before the work: whether write_plan could write those files into `dir` (OutputSet::expect
