@@ -14,7 +14,7 @@ trap 'rm -rf "$work"' EXIT
   2> "$work/two.log" > /dev/null
 grep -q '^rank 0: tile' "$work/two.log" || { echo "rank 0 ran no tile"; cat "$work/two.log"; exit 1; }
 grep -q '^rank 1: tile' "$work/two.log" || { echo "rank 1 ran no tile"; cat "$work/two.log"; exit 1; }
-for f in plan.json waypoints.csv route.geojson route.gpx plan.png plan.svg; do
+for f in plan.json waypoints.csv plan.gpkg route.geojson route.gpx plan.png plan.svg; do
   cmp "$work/one/$f" "$work/two/$f"
 done
 diff -r "$work/one/tiles" "$work/two/tiles"
