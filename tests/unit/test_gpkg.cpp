@@ -17,6 +17,7 @@
 #include <regex>
 #include <sstream>
 
+#include "../../src/io/plan_layers.hpp"
 #include "scantour/io/plan_files.hpp"
 #include "scantour/io/scenario_io.hpp"
 #include "scantour/planner/planner.hpp"
@@ -331,6 +332,76 @@ TEST(Gpkg, LocalFramePlanIsNotReadAsWgs84AndStopsCarryArrivalsAndHeadings) {
   ASSERT_EQ(run("ogrinfo -so " + w.dir + "/plan.gpkg stops", tmp, out), 0) << out;
   EXPECT_NE(out.find("ENGCRS["), std::string::npos) << out;
   EXPECT_EQ(out.find("WGS 84"), std::string::npos) << out;
+}
+
+// The layers of a plan made by hand (no planning): a drive-by plan that passes a pass-by node,
+// then enters two stops, the second after a leg the time limit left unplanned; one leg drives
+// forward, backs up and drives forward again.
+TEST(Gpkg, ArrivalsSkipPassByNodesAndStopAtAnUnplannedLegAndStretchesFollowTheGear) {
+  planner::MapJob job;  // no grid: heights fall back to the origin's
+  job.origin = Vec3d(100.0, 200.0, 10.0);
+  job.scenario.time.stop_seconds = 5.0;
+  job.scenario.start = {100.0, 200.0, 0.0};
+  planner::Plan plan;
+  plan.observe = ObserveMode::kDrive;
+  // Poses (local): 0 start, 1 the pass-by node, 2..4 forward, reverse, forward to stop 1 at 4,
+  // 5 stop 2, 6 back at the start.
+  const double xs[] = {0, 1, 2, 1.5, 2, 3, 0};
+  const bool reverse[] = {false, false, false, true, false, false, false};
+  for (int i = 0; i < 7; ++i) plan.drive.push_back({xs[i], 0.0, 0.0, reverse[i]});
+  plan.pass_by.push_back({7, Vec3d(101.0, 200.0, 11.0)});
+  plan.stops.push_back({3, Vec3d(102.0, 200.0, 11.5), 0.0, {"a"}, {"a"}});
+  plan.stops.push_back({4, Vec3d(103.0, 200.0, 11.5), M_PI / 2, {"b"}, {"b"}});
+  auto leg = [](std::size_t first, std::size_t last, double seconds, bool planned) {
+    planner::PlanLeg l;
+    l.first_pose = first;
+    l.last_pose = last;
+    l.duration = seconds;
+    l.planned = planned;
+    return l;
+  };
+  plan.legs = {leg(0, 1, 1.0, true), leg(2, 4, 2.0, true), leg(5, 5, 3.0, true),
+               leg(6, 6, 4.0, true)};
+  auto arrivals = io::detail::stop_arrivals(plan, job);
+  ASSERT_EQ(arrivals.size(), 2u);
+  ASSERT_TRUE(arrivals[0] && arrivals[1]);
+  EXPECT_DOUBLE_EQ(*arrivals[0], 1.0 + 2.0);              // the pass-by node costs no stop
+  EXPECT_DOUBLE_EQ(*arrivals[1], 1.0 + 2.0 + 5.0 + 3.0);  // stop 1's scan time before it
+  plan.legs[2].planned = false;
+  arrivals = io::detail::stop_arrivals(plan, job);
+  EXPECT_TRUE(arrivals[0]);
+  EXPECT_FALSE(arrivals[1]) << "reached after an unplanned leg: no arrival time";
+  // The route: leg 1 one stretch, leg 2 forward, reverse, forward (each from the pose the gear
+  // changes at), legs 3 and 4 one each.
+  const auto layers = io::detail::plan_layers(plan, job);
+  ASSERT_EQ(layers.size(), kLayers.size());
+  for (std::size_t k = 0; k < layers.size(); ++k) EXPECT_EQ(layers[k].name, kLayers[k]);
+  const auto& route = layers[0].features;
+  const std::vector<std::pair<long long, std::string>> stretches = {{1, "forward"}, {2, "forward"},
+                                                                    {2, "reverse"}, {2, "forward"},
+                                                                    {3, "forward"}, {4, "forward"}};
+  ASSERT_EQ(route.size(), stretches.size());
+  for (std::size_t k = 0; k < route.size(); ++k) {
+    EXPECT_EQ(std::get<long long>(route[k].values[0]), stretches[k].first) << k;
+    EXPECT_EQ(std::get<std::string>(route[k].values[1]), stretches[k].second) << k;
+    for (const Vec3d& p : route[k].points) EXPECT_EQ(p.z(), 10.0) << "the origin's height";
+  }
+  EXPECT_EQ(route[2].points.front().x(), 102.0);  // the reverse stretch starts at pose 2
+  EXPECT_EQ(route[2].points.back().x(), 101.5);
+  // Compass headings: yaw 0 (east) 90, pi/2 (north) 0; the start's layer.
+  const auto& stops = layers[1].features;
+  ASSERT_EQ(stops.size(), 2u);
+  EXPECT_DOUBLE_EQ(std::get<double>(stops[0].values[3]), 90.0);
+  EXPECT_DOUBLE_EQ(std::get<double>(stops[1].values[3]), 0.0);
+  EXPECT_EQ(std::get<std::string>(stops[1].values[5]), "b");
+  for (const auto& [yaw, heading] :
+       std::vector<std::pair<double, double>>{{0.0, 90.0},
+                                              {M_PI, 270.0},
+                                              {-M_PI / 2, 180.0},
+                                              {80.0 * M_PI / 180.0, 10.0},
+                                              {-1e-12, 90.0},
+                                              {M_PI / 2 + 1e-13, 0.0}})
+    EXPECT_EQ(io::detail::compass_degrees(yaw), heading) << yaw;
 }
 
 }  // namespace
