@@ -65,6 +65,39 @@ if(SCANTOUR_MPI)
   find_package(MPI COMPONENTS CXX)
 endif()
 
+# Python bindings (python/, docs/python.md): pybind11 and NumPy from Debian, for the system's
+# interpreter (/usr/bin/python3, not a python3 found first on PATH such as a pyenv shim; give
+# -DPython3_EXECUTABLE=... for another). SCANTOUR_BUILD_PYTHON: AUTO (default) builds them when
+# pybind11, Python's headers and NumPy are found and the build is not a sanitizer or fuzzing
+# build (Python cannot load a module built with AddressSanitizer); ON requires them; OFF skips.
+set(SCANTOUR_BUILD_PYTHON AUTO CACHE STRING "Build the Python module: AUTO, ON or OFF")
+set_property(CACHE SCANTOUR_BUILD_PYTHON PROPERTY STRINGS AUTO ON OFF)
+set(SCANTOUR_PYTHON OFF)
+if(SCANTOUR_BUILD_PYTHON)  # AUTO and ON are true, OFF is false
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module NumPy)
+  if(Python3_FOUND)
+    find_package(pybind11 2.10 CONFIG QUIET)
+  endif()
+  if(SCANTOUR_BUILD_PYTHON STREQUAL "AUTO")
+    if(Python3_FOUND AND pybind11_FOUND AND NOT SCANTOUR_SANITIZE AND NOT SCANTOUR_FUZZ)
+      set(SCANTOUR_PYTHON ON)
+    else()
+      message(STATUS "scantour: Python module not built (needs pybind11-dev, python3-dev and "
+                     "python3-numpy; not with SCANTOUR_SANITIZE or SCANTOUR_FUZZ)")
+    endif()
+  elseif(NOT (Python3_FOUND AND pybind11_FOUND))
+    message(FATAL_ERROR "SCANTOUR_BUILD_PYTHON=ON needs pybind11 (pybind11-dev) and Python 3 "
+                        "with its headers and NumPy (python3-dev, python3-numpy)")
+  else()
+    set(SCANTOUR_PYTHON ON)
+  endif()
+  set(SCANTOUR_PYTHON_INSTALL_DIR "lib/python3.${Python3_VERSION_MINOR}/dist-packages" CACHE
+      PATH "Where the install puts the Python module, under the prefix")
+endif()
+
 configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/scantour/core/version.hpp @ONLY)
 
 add_subdirectory(src)
@@ -73,6 +106,9 @@ add_subdirectory(tools)
 if(SCANTOUR_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(SCANTOUR_PYTHON)
+  add_subdirectory(python)
 endif()
 if(SCANTOUR_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

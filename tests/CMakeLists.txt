@@ -37,9 +37,15 @@ add_dependencies(test_output scantour_cli)
 add_subdirectory(malformed)
 
 # The installed package, used from a separate project (find_package(scantour)).
+# With the Python module built, it also imports the installed module (its RPATH).
+set(_consumer_python "")
+if(SCANTOUR_PYTHON)
+  set(_consumer_python -DPYTHON=${Python3_EXECUTABLE} -DPYTHON_DIR=${SCANTOUR_PYTHON_INSTALL_DIR})
+endif()
 add_test(NAME consumer_package
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-                 -DWORK_DIR=${PROJECT_BINARY_DIR}/consumer-test -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+                 -DWORK_DIR=${PROJECT_BINARY_DIR}/consumer-test ${_consumer_python}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(consumer_package PROPERTIES TIMEOUT 600)
 scantour_test(test_visibility SOURCES unit/test_visibility.cpp LIBS scantour::scantour)
 scantour_test(test_density SOURCES unit/test_density.cpp LIBS scantour::scantour)

@@ -18,6 +18,7 @@ packages=(
   coinor-libclp-dev
   openmpi-bin libopenmpi-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  pybind11-dev python3-dev python3-numpy
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -25,7 +25,9 @@ Result<CompletedScenario> complete_scenario(Scenario scenario, const ScenarioInp
   if (!in.pois_file.empty()) {
     auto layer = io::read_poi_layer(in.pois_file, scenario.epsg);
     if (!layer.ok()) return layer.status();
-    if (layer->needs_heights()) {
+    if (layer->needs_heights() && in.scan.empty() && in.points) {
+      if (auto s = io::fill_poi_heights(*layer, *in.points); !s.ok()) return s;
+    } else if (layer->needs_heights()) {
       if (in.scan.empty() || cloud::is_octomap_file(in.scan))
         return Status::Invalid(in.pois_file +
                                ": holds 2-D points, whose heights come from the scan's points "

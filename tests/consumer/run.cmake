@@ -6,6 +6,15 @@ execute_process(COMMAND "${CMAKE_COMMAND}" --install "${BUILD_DIR}" --prefix "${
 if(rc)
   message(FATAL_ERROR "install failed: ${rc}")
 endif()
+# The installed Python module (when built: -DPYTHON, -DPYTHON_DIR) finds the installed libraries.
+if(PYTHON)
+  execute_process(COMMAND "${CMAKE_COMMAND}" -E env "PYTHONPATH=${WORK_DIR}/prefix/${PYTHON_DIR}"
+                          "${PYTHON}" -c "import scantour; print(scantour.__file__)"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(rc OR NOT out MATCHES "${WORK_DIR}/prefix/")
+    message(FATAL_ERROR "the installed Python module does not import: ${rc} ${out} ${err}")
+  endif()
+endif()
 execute_process(COMMAND "${CMAKE_COMMAND}" -S "${SOURCE_DIR}/tests/consumer" -B "${WORK_DIR}/build"
                         -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release
                         -DEXAMPLES_DIR=${SOURCE_DIR}/docs/examples

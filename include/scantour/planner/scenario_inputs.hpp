@@ -19,6 +19,9 @@ struct ScenarioInputs {
   /// The scan; empty: none (a plan from stored stages), and 2-D POIs are refused.
   std::string scan;
   cloud::CleanOptions clean;  ///< the points a 2-D POI's height is taken from: the cleaned scan
+  /// A scan held in memory instead of a file (scan frame, x0 y0 z0 x1 ...; the Python module's
+  /// arrays): 2-D POIs take their heights from these points when `scan` is empty. Not owned.
+  const std::vector<double>* points = nullptr;
 };
 
 struct CompletedScenario {
