@@ -82,11 +82,13 @@ if(SCANTOUR_BUILD_PYTHON)  # AUTO and ON are true, OFF is false
     find_package(pybind11 2.10 CONFIG QUIET)
   endif()
   if(SCANTOUR_BUILD_PYTHON STREQUAL "AUTO")
-    if(Python3_FOUND AND pybind11_FOUND AND NOT SCANTOUR_SANITIZE AND NOT SCANTOUR_FUZZ)
+    if(SCANTOUR_SANITIZE OR SCANTOUR_FUZZ)
+      message(STATUS "scantour: Python module not built in a sanitizer or fuzzing build")
+    elseif(Python3_FOUND AND pybind11_FOUND)
       set(SCANTOUR_PYTHON ON)
     else()
-      message(STATUS "scantour: Python module not built (needs pybind11-dev, python3-dev and "
-                     "python3-numpy; not with SCANTOUR_SANITIZE or SCANTOUR_FUZZ)")
+      message(STATUS "scantour: Python module not built: it needs pybind11-dev, python3-dev and "
+                     "python3-numpy for ${Python3_EXECUTABLE}")
     endif()
   elseif(NOT (Python3_FOUND AND pybind11_FOUND))
     message(FATAL_ERROR "SCANTOUR_BUILD_PYTHON=ON needs pybind11 (pybind11-dev) and Python 3 "

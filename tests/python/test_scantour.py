@@ -13,6 +13,7 @@ import json
 import math
 import os
 import pathlib
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -30,10 +31,15 @@ EXAMPLE = SOURCE / "python" / "examples" / "qgis_processing.py"
 
 
 def scratch(name):
+    """An empty folder: SCANTOUR_TEST_TMP/NAME (emptied first; the names differ between the
+    classes, which CTest may run at once), or a new temporary folder."""
     root = os.environ.get("SCANTOUR_TEST_TMP")
-    if root:
-        os.makedirs(root, exist_ok=True)
-    return tempfile.mkdtemp(prefix=name + "-", dir=root)
+    if not root:
+        return tempfile.mkdtemp(prefix=name + "-")
+    path = os.path.join(root, name)
+    shutil.rmtree(path, ignore_errors=True)
+    os.makedirs(path)
+    return path
 
 
 def flow_value(text):
