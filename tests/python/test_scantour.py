@@ -177,7 +177,41 @@ class PlansNineRoomsFromNumpyLikeTheCli(unittest.TestCase):
         self.assertIn("2-D", str(e.exception))
 
 
+    def test_a_poi_it_cannot_observe_is_listed_with_its_reason(self):
+        d = scenario_dict(SCENARIO)
+        d["pois"].append({"id": "UNDER", "x": 22.5, "y": 22.5, "z": -0.15})  # under the floor
+        p = scantour.plan(self.points, d)
+        self.assertFalse(p.complete)
+        self.assertEqual(p.status, "partial")
+        self.assertEqual([u.id for u in p.unobserved], ["UNDER"])
+        listed = json.loads(p.plan_json())["unobserved"]
+        self.assertEqual([(u.reason, u.message) for u in p.unobserved],
+                         [(u["reason"], u["message"]) for u in listed])
+        self.assertTrue(p.unobserved[0].message)
+        # The other POIs are planned as before.
+        self.assertEqual([s.observes for s in p.stops],
+                         [s["observes"] for s in self.cli_json["stops"]])
+
+
 class RefusesBadInput(unittest.TestCase):
+    def test_a_progress_callback_cancels_and_its_errors_reach_the_caller(self):
+        calls = []
+
+        def stop_soon(stage, fraction):
+            calls.append((stage, fraction))
+            return len(calls) < 2
+
+        with self.assertRaises(RuntimeError) as e:
+            scantour.plan(CLOUD, SCENARIO, progress=stop_soon)
+        self.assertIn("cancelled", str(e.exception))
+        self.assertEqual(len(calls), 2)
+
+        def broken(stage, fraction):
+            raise KeyError("from the callback")
+
+        with self.assertRaises(KeyError):
+            scantour.plan(CLOUD, SCENARIO, progress=broken)
+
     def test_a_nan_in_the_array(self):
         points = np.zeros((10, 3))
         points[:, 0] = np.arange(10)
