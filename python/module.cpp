@@ -95,7 +95,13 @@ struct PyPlan {
       s = io::write_plan(plan, job(), dir, overwrite ? io::Overwrite::kYes : io::Overwrite::kNo,
                          pictures);
     }
-    if (!s.ok()) raise(s);
+    if (!s.ok()) {
+      // The command's advice in Python's words.
+      std::string m = s.message();
+      if (const auto k = m.find("--overwrite"); k != std::string::npos)
+        m.replace(k, 11, "overwrite=True");
+      raise(Status(s.code(), m));
+    }
     auto names = io::plan_file_names(job().scenario, plan.observe);
     names.push_back("timings.json");
     return names;

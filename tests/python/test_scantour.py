@@ -151,9 +151,10 @@ class PlansNineRoomsFromNumpyLikeTheCli(unittest.TestCase):
             self.assertEqual(read_bytes(out, name), read_bytes(self.cli, name), name)
         self.from_array.write(out)  # the same bytes again: no error
         pathlib.Path(out, "plan.json").write_text("{}\n")  # another plan there
-        with self.assertRaises((ValueError, OSError)) as e:
+        with self.assertRaises(OSError) as e:
             self.from_array.write(out)
         self.assertIn("plan.json", str(e.exception))
+        self.assertIn("overwrite=True", str(e.exception))
         self.from_array.write(out, overwrite=True)
         self.assertEqual(read_bytes(out, "plan.json"), read_bytes(self.cli, "plan.json"))
 
