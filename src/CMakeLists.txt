@@ -93,6 +93,7 @@ scantour_library(scantour_tour SOURCES
   tour/problem.cpp
   tour/refine.cpp
   tour/search.cpp
+  tour/split.cpp
   tour/sparse_bound.cpp
   tour/sparse_cost.cpp
   tour/tsp_bound.cpp
