@@ -141,6 +141,7 @@ scantour_library(scantour_planner SOURCES
   planner/options.cpp
   planner/plan.cpp
   planner/plan_run.cpp
+  planner/shifts.cpp
   planner/scenario_inputs.cpp
   planner/planner.cpp
   planner/stage_drive.cpp

@@ -51,6 +51,7 @@ scantour_test(test_reverse SOURCES unit/test_reverse.cpp LIBS scantour::scantour
 scantour_test(test_tour SOURCES unit/test_tour.cpp LIBS scantour::scantour_tour)
 scantour_test(test_atsp SOURCES unit/test_atsp.cpp LIBS scantour::scantour_tour)
 scantour_test(test_split SOURCES unit/test_split.cpp LIBS scantour::scantour_tour)
+scantour_test(test_shifts SOURCES unit/test_shifts.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)
 scantour_test(test_lp_bound SOURCES unit/test_lp_bound.cpp LIBS scantour::scantour_tour)
 scantour_test(test_tour_state SOURCES unit/test_tour_state.cpp
               LIBS scantour::scantour_tour scantour::scantour_motion)

@@ -222,6 +222,56 @@ Status TimeParams::validate() const {
   return Status::Ok();
 }
 
+Status FleetVehicle::validate(const std::string& key) const {
+  if (id.empty()) return Status::Invalid(key + ".id must not be empty");
+  for (const auto& [k, v] : {std::pair<const char*, double>{"depot.x", depot.x},
+                             {"depot.y", depot.y},
+                             {"depot.yaw", depot.yaw}})
+    if (auto s = need_finite(key + "." + k, v); !s.ok()) return s;
+  if (end && !(std::isfinite(end->x) && std::isfinite(end->y) && std::isfinite(end->yaw)))
+    return Status::Invalid(key + ".end must be finite (x, y, yaw)");
+  if (!std::isfinite(max_shift_seconds) || max_shift_seconds <= 0.0)
+    return Status::Invalid(key + ".max_shift_seconds must be a finite number > 0 (got " +
+                           num(max_shift_seconds) + ")");
+  if (shifts < 1 || shifts > 10000)
+    return Status::Invalid(key + ".shifts must be a whole number from 1 to 10000 (got " +
+                           std::to_string(shifts) + ")");
+  return vehicle.validate();
+}
+
+namespace {
+
+/// The first field in which a fleet vehicle differs from the scenario's vehicle, or "".
+std::string differs(const VehicleParams& a, const VehicleParams& b) {
+  if (a.length != b.length) return "length";
+  if (a.width != b.width) return "width";
+  if (a.height != b.height) return "height";
+  if (a.min_turning_radius != b.min_turning_radius) return "min_turning_radius";
+  if (a.can_reverse != b.can_reverse) return "can_reverse";
+  if (a.speed != b.speed) return "speed";
+  if (a.max_reverse != b.max_reverse) return "max_reverse";
+  if (a.reverse_cost != b.reverse_cost) return "reverse_cost";
+  return "";
+}
+
+Status validate_fleet(const Scenario& sc) {
+  std::set<std::string> ids;
+  for (std::size_t i = 0; i < sc.vehicles.size(); ++i) {
+    const FleetVehicle& v = sc.vehicles[i];
+    const std::string key = "vehicles[" + std::to_string(i) + "]";
+    if (auto s = v.validate(key); !s.ok()) return s;
+    if (!ids.insert(v.id).second) return Status::Invalid(key + ".id '" + v.id + "' is used twice");
+    if (const std::string f = differs(v.vehicle, sc.vehicle); !f.empty())
+      return Status::Unsupported(key + "." + f + " differs from vehicle." + f +
+                                 ": every vehicle of the fleet shares the scenario's vehicle "
+                                 "(footprint, turning radius, speed) for now; give it under "
+                                 "vehicle: instead");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 Status Scenario::validate() const {
   if (auto s = vehicle.validate(); !s.ok()) return s;
   if (auto s = time.validate(); !s.ok()) return s;
@@ -246,7 +296,11 @@ Status Scenario::validate() const {
     // unit_vector() normalises it without overflow or underflow.
     if (p.normal && !unit_vector(*p.normal))
       return Status::Invalid(key + ".normal must be a non-zero finite vector [nx, ny, nz]");
+    if (p.priority && (!std::isfinite(*p.priority) || *p.priority < 0.0))
+      return Status::Invalid(key + ".priority must be a finite number >= 0 (got " +
+                             num(*p.priority) + ")");
   }
+  if (auto s = validate_fleet(*this); !s.ok()) return s;
   for (std::size_t i = 0; i < zones.size(); ++i) {
     const Zone& z = zones[i];
     const std::string key = "zones[" + std::to_string(i) + "]";

@@ -225,6 +225,44 @@ Result<std::string> plan_json(const planner::Plan& plan, const planner::MapJob& 
   return json_text(j, 1) + "\n";
 }
 
+namespace {
+/// The fleet's shifts (scenario `vehicles:` only, so that other plans' files stay as they were):
+/// `shifts`, and `fleet` with the totals and the bounds (docs/formats.md).
+void add_fleet(const planner::PlanFleet& f, nlohmann::json& j) {
+  using nlohmann::json;
+  json shifts = json::array();
+  for (const auto& s : f.shifts) {
+    std::vector<int> stops;
+    for (int k : s.stops) stops.push_back(k + 1);  // as the stops' `order`
+    shifts.push_back({{"vehicle", s.vehicle},
+                      {"shift", s.shift},
+                      {"duration_s", s.duration},
+                      {"length_m", s.length},
+                      {"transit_out_s", s.transit_out},
+                      {"transit_back_s", s.transit_back},
+                      {"transit_out_is_leg", s.out_is_leg},
+                      {"transit_back_is_leg", s.back_is_leg},
+                      {"legs", {s.first_leg, s.end_leg}},
+                      {"stops", stops},
+                      {"pois", s.pois}});
+  }
+  std::vector<int> left;
+  for (int k : f.left_out_stops) left.push_back(k + 1);
+  const bool bounded = f.bound_shifts > 0 && left.empty();
+  j["shifts"] = shifts;
+  j["fleet"] = {
+      {"shifts", f.shifts.size()},
+      {"duration_s", f.duration},
+      {"length_m", f.length},
+      {"stops_left_out", left},
+      {"bound_shifts", f.bound_shifts > 0 ? json(f.bound_shifts) : json()},
+      {"bound_duration_s", f.bound_shifts > 0 ? json(f.bound_duration) : json()},
+      {"gap",
+       bounded && f.duration > 0.0 ? json((f.duration - f.bound_duration) / f.duration) : json()},
+      {"transit_model", f.transit_model}};
+}
+}  // namespace
+
 std::string plan_json(const planner::Plan& plan, const planner::MapJob& job) {
   using nlohmann::json;
   const Vec3d& o = job.origin;
@@ -349,6 +387,7 @@ std::string plan_json(const planner::Plan& plan, const planner::MapJob& job) {
                         {"viewpoints_dropped", plan.drive_credit_drops}};
     j["pass_by_candidates"] = plan.pass_by_candidates;
   }
+  if (plan.fleet) add_fleet(*plan.fleet, j);
   return json_text(j, 1) + "\n";
 }
 

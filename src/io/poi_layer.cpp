@@ -64,7 +64,10 @@ bool PoiLayer::needs_heights() const {
 std::vector<Poi> PoiLayer::to_pois() const {
   std::vector<Poi> out;
   out.reserve(pois.size());
-  for (const LayerPoi& p : pois) out.push_back(p.poi);
+  for (const LayerPoi& p : pois) {
+    out.push_back(p.poi);
+    if (p.priority) out.back().priority = p.priority;
+  }
   return out;
 }
 

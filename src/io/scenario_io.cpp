@@ -159,20 +159,63 @@ void parse_start(const YAML::Node& root, const Reader& r, Scenario& s) {
   if (std::isfinite(s.start.yaw)) s.start.yaw = wrap_angle(s.start.yaw);
 }
 
-void parse_vehicle(const YAML::Node& v, const Reader& r, VehicleParams& vehicle) {
-  r.only_keys(v, "vehicle",
-              {"length", "width", "height", "min_turning_radius", "can_reverse", "speed",
-               "max_reverse", "reverse_cost"});
-  VehicleParams d;
-  vehicle.length = r.number(v, "vehicle", "length", d.length);
-  vehicle.width = r.number(v, "vehicle", "width", d.width);
-  vehicle.height = r.number(v, "vehicle", "height", d.height);
-  vehicle.min_turning_radius = r.number(v, "vehicle", "min_turning_radius", d.min_turning_radius);
-  vehicle.can_reverse = r.boolean(v, "vehicle", "can_reverse", d.can_reverse);
-  vehicle.speed = r.number(v, "vehicle", "speed", d.speed);
+/// A vehicle's keys under `key` (vehicle, vehicles[1]), each defaulting to `d`'s.
+void parse_vehicle_keys(const YAML::Node& v, const Reader& r, const std::string& key,
+                        const VehicleParams& d, VehicleParams& vehicle) {
+  vehicle.length = r.number(v, key, "length", d.length);
+  vehicle.width = r.number(v, key, "width", d.width);
+  vehicle.height = r.number(v, key, "height", d.height);
+  vehicle.min_turning_radius = r.number(v, key, "min_turning_radius", d.min_turning_radius);
+  vehicle.can_reverse = r.boolean(v, key, "can_reverse", d.can_reverse);
+  vehicle.speed = r.number(v, key, "speed", d.speed);
+  vehicle.max_reverse = d.max_reverse;
   if (v["max_reverse"].IsDefined())
-    vehicle.max_reverse = r.number(v, "vehicle", "max_reverse", std::nullopt);
-  vehicle.reverse_cost = r.number(v, "vehicle", "reverse_cost", d.reverse_cost);
+    vehicle.max_reverse = r.number(v, key, "max_reverse", std::nullopt);
+  vehicle.reverse_cost = r.number(v, key, "reverse_cost", d.reverse_cost);
+}
+
+const std::set<std::string> kVehicleKeys = {
+    "length",      "width", "height",      "min_turning_radius",
+    "can_reverse", "speed", "max_reverse", "reverse_cost"};
+
+void parse_vehicle(const YAML::Node& v, const Reader& r, VehicleParams& vehicle) {
+  r.only_keys(v, "vehicle", kVehicleKeys);
+  parse_vehicle_keys(v, r, "vehicle", VehicleParams{}, vehicle);
+}
+
+/// A pose {x, y, yaw} under `key` (yaw 0 when not given, wrapped to (-pi, pi]).
+Pose2 parse_pose(const YAML::Node& v, const Reader& r, const std::string& key) {
+  r.only_keys(v, key, {"x", "y", "yaw"});
+  Pose2 p{r.number(v, key, "x", std::nullopt), r.number(v, key, "y", std::nullopt),
+          r.number(v, key, "yaw", 0.0)};
+  if (std::isfinite(p.yaw)) p.yaw = wrap_angle(p.yaw);
+  return p;
+}
+
+/// `vehicles: [{id, depot, end, max_shift_seconds, shifts, <vehicle keys>}]`: the vehicle keys
+/// default to the scenario's `vehicle:` (validate() refuses one that differs, for now).
+void parse_vehicles(const YAML::Node& list, const Reader& r, Scenario& s) {
+  if (!list.IsSequence() || list.size() == 0)
+    r.fail(list, "vehicles", "must be a non-empty list of {id, depot, max_shift_seconds, shifts}");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string key = "vehicles[" + std::to_string(i) + "]";
+    const YAML::Node v = list[i];
+    std::set<std::string> keys = kVehicleKeys;
+    keys.insert({"id", "depot", "end", "max_shift_seconds", "shifts"});
+    r.only_keys(v, key, keys);
+    FleetVehicle f;
+    f.id = r.text(v, key + ".id", "id");
+    if (!v["depot"].IsDefined()) r.fail(v, key + ".depot", "is required (x, y, yaw)");
+    f.depot = parse_pose(v["depot"], r, key + ".depot");
+    if (v["end"].IsDefined()) f.end = parse_pose(v["end"], r, key + ".end");
+    f.max_shift_seconds = r.number(v, key, "max_shift_seconds", std::nullopt);
+    const double k = r.number(v, key, "shifts", 1.0);
+    if (k != std::floor(k) || k < 1.0 || k > 10000.0)
+      r.fail(v["shifts"], key + ".shifts", "must be a whole number from 1 to 10000");
+    f.shifts = static_cast<int>(k);
+    parse_vehicle_keys(v, r, key, s.vehicle, f.vehicle);
+    s.vehicles.push_back(std::move(f));
+  }
 }
 
 /// `end: start | anywhere`; a pose of its own is refused for now, naming what is read.
@@ -285,7 +328,7 @@ void parse_pois(const YAML::Node& root, const Reader& r, Scenario& s) {
   for (std::size_t i = 0; i < pois.size(); ++i) {
     const std::string key = "pois[" + std::to_string(i) + "]";
     const YAML::Node p = pois[i];
-    r.only_keys(p, key, {"id", "x", "y", "z", "normal"});
+    r.only_keys(p, key, {"id", "x", "y", "z", "normal", "priority"});
     s.pois.push_back(
         {r.text(p, key + ".id", "id"),
          Vec3d(r.number(p, key, "x", std::nullopt), r.number(p, key, "y", std::nullopt),
@@ -296,6 +339,8 @@ void parse_pois(const YAML::Node& root, const Reader& r, Scenario& s) {
         r.fail(nrm, key + ".normal", "must be [nx, ny, nz]");
       s.pois.back().normal = parse_triple(nrm, r, key + ".normal");
     }
+    if (p["priority"].IsDefined())
+      s.pois.back().priority = r.number(p, key, "priority", std::nullopt);
   }
 }
 
@@ -330,8 +375,8 @@ Scenario parse(const YAML::Node& root, const Reader& r, const ScenarioPart& part
   const auto& extra_format = part.extra_format;
   Scenario s;
   if (!root.IsDefined() || root.IsNull()) r.fail(root, "(file)", "is empty");
-  std::set<std::string> keys = {"format", "name", "epsg",  "start",   "vehicle", "sensor",
-                                "map",    "pois", "zones", "observe", "time",    "end"};
+  std::set<std::string> keys = {"format", "name",  "epsg",    "start", "vehicle", "sensor",  "map",
+                                "pois",   "zones", "observe", "time",  "end",     "vehicles"};
   keys.insert(extra_keys.begin(), extra_keys.end());
   r.only_keys(root, "", keys);
   parse_header(root, r, s, extra_format);
@@ -339,6 +384,7 @@ Scenario parse(const YAML::Node& root, const Reader& r, const ScenarioPart& part
   if (const YAML::Node v = root["vehicle"]; v.IsDefined()) parse_vehicle(v, r, s.vehicle);
   if (const YAML::Node v = root["sensor"]; v.IsDefined()) parse_sensor(v, r, s.sensor);
   if (const YAML::Node v = root["time"]; v.IsDefined()) parse_time(v, r, s.time);
+  if (const YAML::Node v = root["vehicles"]; v.IsDefined()) parse_vehicles(v, r, s);
   // A campaign file reads its own `end` (a pose, checked against the start: io/campaign_io).
   const bool own_end = std::find(extra_keys.begin(), extra_keys.end(), "end") != extra_keys.end();
   if (root["end"].IsDefined() && !own_end) parse_end(root, r, s);
@@ -515,10 +561,30 @@ std::string format_pois(const std::vector<Poi>& pois) {
     if (p.normal)
       o << ", normal: [" << d(p.normal->x()) << ", " << d(p.normal->y()) << ", " << d(p.normal->z())
         << "]";
+    if (p.priority) o << ", priority: " << d(*p.priority);
     o << "}\n";
   }
   return o.str();
 }
+
+namespace {
+/// `vehicles:` (nothing without a fleet); each vehicle is the scenario's `vehicle:` for now.
+std::string format_fleet(const Scenario& s) {
+  if (s.vehicles.empty()) return "";
+  std::ostringstream o;
+  const auto d = [](double v) { return format_double(v); };
+  const auto pose = [&](const Pose2& p) {
+    return "{x: " + d(p.x) + ", y: " + d(p.y) + ", yaw: " + d(p.yaw) + "}";
+  };
+  o << "vehicles:\n";
+  for (const FleetVehicle& v : s.vehicles) {
+    o << "  - {id: " << yaml_string(v.id) << ", depot: " << pose(v.depot);
+    if (v.end) o << ", end: " << pose(*v.end);
+    o << ", max_shift_seconds: " << d(v.max_shift_seconds) << ", shifts: " << v.shifts << "}\n";
+  }
+  return o.str();
+}
+}  // namespace
 
 std::string format_scenario(const Scenario& s, const std::string& comment) {
   std::ostringstream o;
@@ -542,6 +608,7 @@ std::string format_scenario(const Scenario& s, const std::string& comment) {
     if (t.transit_speed) o << ", transit_speed: " << d(*t.transit_speed);
     o << "}\n";
   }
+  o << format_fleet(s);
   o << format_pois(s.pois);
   if (!s.zones.empty()) {
     o << "zones:\n";

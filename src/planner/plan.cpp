@@ -44,6 +44,8 @@ const char* to_string(UnobservedReason r) {
       return "no_drive";
     case UnobservedReason::kTimeLimit:
       return "time_limit";
+    case UnobservedReason::kNoCapacity:
+      return "no_capacity";
   }
   return "?";
 }

@@ -12,6 +12,7 @@
 #include "scantour/core/timing.hpp"
 #include "scantour/motion/curves.hpp"
 #include "scantour/planner/planner.hpp"
+#include "scantour/planner/shifts.hpp"
 #include "scantour/planner/stages.hpp"
 
 namespace scantour::planner {
@@ -438,6 +439,8 @@ Result<Plan> Planner::run_stages(Run& r, Plan plan) {
   if (!cancelled && smoothed.skipped() && plan.time_limit_hit.empty())
     plan.time_limit_hit = "smoothing";
   if (cancelled) plan.tour_status = tour::TourStatus::kCancelled;
+  // The fleet's shifts (scenario `vehicles:`), cut from the drive.
+  if (auto s = split_into_shifts(scenario_, job_->origin, plan); !s.ok()) return s;
   plan.seconds.drive = seconds_since(t_drive);
   plan.stages.push_back({"drive", false, plan.seconds.drive, ""});
   store_arcs(r, plan);

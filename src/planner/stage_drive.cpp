@@ -302,6 +302,7 @@ void DriveStage::run(ArcTable& arcs, const MapJob& job, const CreditOutcome& cre
           {to - 1,
            job.viewpoints->viewpoints[static_cast<std::size_t>(to - 1)].sensor + job.origin});
     } else if (to != 0) {
+      plan.legs.back().stop = static_cast<int>(plan.stops.size());
       plan.stops.push_back(make_stop(job, to, *arc, along, observed, credit.drive_covered, observer,
                                      static_cast<int>(plan.stops.size()), plan.observations));
     }

@@ -19,6 +19,9 @@ struct Poi {
   /// The surface's normal at the POI (any length > 0), for the incidence angle; unset: estimated
   /// from the occupied voxels around the POI where they form a surface.
   std::optional<Vec3d> normal = std::nullopt;
+  /// What observing it is worth (>= 0; unset: 1): when the fleet cannot cover every POI, the
+  /// shifts keep the most priority (docs/formats.md, "Shifts and vehicles").
+  std::optional<double> priority = std::nullopt;
 };
 
 /// A car-like vehicle. The defaults describe a small survey platform (a sturdy research
@@ -101,6 +104,22 @@ const char* to_string(TourEnd e);
 enum class ObserveMode { kStops, kDrive };
 const char* to_string(ObserveMode m);
 
+/// One vehicle of a fleet (scenario key `vehicles:`): its shifts start at `depot` and end at
+/// `end` (unset: the depot), each at most `max_shift_seconds` long by the duration model, at most
+/// `shifts` of them. For now every vehicle is the scenario's `vehicle:` (footprint, turning
+/// radius, speed); the parser refuses a vehicle that differs.
+struct FleetVehicle {
+  std::string id;
+  Pose2 depot;  ///< scan frame
+  std::optional<Pose2> end;
+  double max_shift_seconds = 0.0;  ///< > 0
+  int shifts = 1;                  ///< >= 1
+  VehicleParams vehicle;
+
+  /// Kept from the scenario's validate(): `key` names it (vehicles[2]).
+  Status validate(const std::string& key) const;
+};
+
 /// Parameters of the maps built from the scan.
 struct MapParams {
   double resolution = 0.1;         ///< m, octree leaf and navigability cell size
@@ -162,6 +181,9 @@ struct Scenario {
   ObserveMode observe = ObserveMode::kStops;
   TimeParams time;
   TourEnd end = TourEnd::kStart;
+  /// The fleet (`vehicles:`): when given, the plan's drive is cut into shifts (plan.json
+  /// `shifts`); empty: one drive, as without it.
+  std::vector<FleetVehicle> vehicles;
 
   /// Checks the scenario on its own: every number finite and in range, POI ids unique.
   Status validate() const;

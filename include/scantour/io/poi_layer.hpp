@@ -17,7 +17,7 @@ namespace scantour::io {
 struct LayerPoi {
   Poi poi;            ///< position in the scan's frame; z is NaN while has_z is false
   bool has_z = true;  ///< false: a 2-D point, its height still to be taken from the scan
-  std::optional<double> priority;  ///< the layer's `priority` field (finite); not used yet
+  std::optional<double> priority;  ///< the layer's `priority` field (finite), the POI's priority
   std::string feature;             ///< "feature 3" (OGR's FID) or "line 4" (CSV), for messages
 };
 

@@ -36,8 +36,10 @@ const char* to_string(CostKind c);
 /// when positions in range exist but cannot be reached, kNoStandingRoom never in drive mode);
 /// kNoDrive: the viewpoints that see it cannot be reached by a drive (the message names the
 /// viewpoint nearest the start and the cell that blocks it); kTimeLimit: the tour stage's time ran
-/// out before a tour was found. Spelt as in plan.json: inside_obstacle, out_of_range,
-/// not_reachable, occluded, no_standing_room, no_drive, time_limit.
+/// out before a tour was found; kNoCapacity: the fleet's shifts (scenario `vehicles:`) leave it
+/// out (its stop fits no shift alone, the fleet has too few shifts, or it is seen only from a
+/// leg between two shifts). Spelt as in plan.json: inside_obstacle, out_of_range,
+/// not_reachable, occluded, no_standing_room, no_drive, time_limit, no_capacity.
 enum class UnobservedReason {
   kInsideObstacle,
   kOutOfRange,
@@ -46,6 +48,7 @@ enum class UnobservedReason {
   kNoStandingRoom,
   kNoDrive,
   kTimeLimit,
+  kNoCapacity,
 };
 const char* to_string(UnobservedReason r);
 std::ostream& operator<<(std::ostream& os, UnobservedReason r);
@@ -87,9 +90,39 @@ struct PlanLeg {
   bool surveying = false;  ///< driven at survey speed (it observes something on the way)
   int gear_changes = 0;
   std::size_t first_pose = 0, last_pose = 0;  ///< into Plan::drive
+  int stop = -1;  ///< the stop it enters (into Plan::stops); -1: a pass-by node or the start
   /// False when the time limit ran out before the leg's arc was planned: length and cost are
   /// estimates (the straight line, a lower bound of the cost) and its drive is the straight line.
   bool planned = true;
+};
+
+/// One shift of a fleet plan (scenario `vehicles:`; planner/shifts.hpp): a vehicle drives
+/// from its depot to the first of a run of consecutive tour nodes, the tour's legs between
+/// them, and from the last back to its end depot.
+struct PlanShift {
+  std::string vehicle;                  ///< FleetVehicle::id
+  int shift = 1;                        ///< the vehicle's shift, from 1 in tour order
+  double duration = 0.0, length = 0.0;  ///< s, m: the transits, the legs, the stops, overhead
+  double transit_out = 0.0, transit_back = 0.0;  ///< s, depot to the first node, last to end
+  /// The transits are the tour's own first (last) leg: the depot (end) is the start.
+  bool out_is_leg = false, back_is_leg = false;
+  /// The tour's legs between its nodes: [first_leg, end_leg) (none when equal).
+  std::size_t first_leg = 0, end_leg = 0;
+  std::vector<int> stops;                  ///< into Plan::stops
+  std::vector<std::string> pois;           ///< POIs it is the first shift to observe
+};
+
+/// The fleet's shifts and their bounds (Plan::fleet).
+struct PlanFleet {
+  std::vector<PlanShift> shifts;
+  double duration = 0.0, length = 0.0;  ///< the shifts' totals
+  std::vector<int> left_out_stops;      ///< into Plan::stops: in no shift
+  /// Lower bounds of a split of this tour that keeps every node (tour::split_bound): the fewest
+  /// shifts and the least total time; 0 shifts when some stop fits no shift alone.
+  int bound_shifts = 0;
+  double bound_duration = 0.0;
+  /// How the depot transits were timed (docs/algorithms.md, "Shifts: the Split step").
+  std::string transit_model;
 };
 
 struct UnobservedPoi {
@@ -215,6 +248,8 @@ struct Plan {
   /// "smoothing"), empty when it did not bind.
   std::string time_limit_hit;
   std::size_t pois = 0;  ///< the scenario's POIs
+  /// With the scenario's `vehicles:`: the drive cut into shifts (empty without a fleet).
+  std::optional<PlanFleet> fleet;
   /// Each stage that ran or was read back, in order (timings.json lists them).
   std::vector<StageRun> stages;
   bool complete() const {
