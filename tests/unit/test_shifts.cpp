@@ -9,6 +9,7 @@
 #include <string>
 
 #include "scantour/io/plan_files.hpp"
+#include "scantour/io/poi_layer.hpp"
 #include "scantour/io/scenario_io.hpp"
 #include "scantour/planner/planner.hpp"
 #include "scantour/planner/shifts.hpp"
@@ -67,11 +68,25 @@ TEST(Shifts, VehiclesKeysAreReadWrittenAndBadOnesNamed) {
     ASSERT_FALSE(r.ok()) << text;
     EXPECT_NE(r.status().message().find(want), std::string::npos) << r.status().message();
   }
-  auto neg = io::parse_scenario("start: {x: 0, y: 0}\npois:\n  - {id: A, x: 1, y: 1, z: 0, "
-                                "priority: -1}\n",
-                                "neg.yaml");
+  auto neg = io::parse_scenario(
+      "start: {x: 0, y: 0}\npois:\n  - {id: A, x: 1, y: 1, z: 0, "
+      "priority: -1}\n",
+      "neg.yaml");
   ASSERT_FALSE(neg.ok());
   EXPECT_NE(neg.status().message().find("priority"), std::string::npos);
+}
+
+TEST(Shifts, APoiLayersPriorityBecomesThePoisPriority) {
+  test::TempDir tmp;
+  const std::string csv = tmp.file("pois.csv");
+  test::write_bytes(csv, "id,x,y,z,priority\nA,1,2,3,4.5\nB,2,3,4,\n");
+  auto layer = io::read_poi_layer(csv, std::nullopt);
+  ASSERT_TRUE(layer.ok()) << layer.status().message();
+  const auto pois = layer->to_pois();
+  ASSERT_EQ(pois.size(), 2u);
+  ASSERT_TRUE(pois[0].priority);
+  EXPECT_DOUBLE_EQ(*pois[0].priority, 4.5);
+  EXPECT_FALSE(pois[1].priority);
 }
 
 /// Every shift of a written plan re-checked from plan.json alone: its duration from the overhead,
@@ -93,16 +108,16 @@ void expect_shifts_recompute(const nlohmann::json& p, const Scenario& sc) {
     const auto& last = drive[legs[e - 1]["last_pose"].get<std::size_t>()];
     const double v = *sc.time.transit_speed;
     const Pose2 end = it->end.value_or(it->depot);
-    const double out = s["transit_out_is_leg"]
-                           ? legs[0]["duration_s"].get<double>()
-                           : std::hypot(first[0].get<double>() - it->depot.x,
-                                        first[1].get<double>() - it->depot.y) / v;
-    const double back = s["transit_back_is_leg"]
-                            ? legs.back()["duration_s"].get<double>()
-                            : std::hypot(last[0].get<double>() - end.x,
-                                         last[1].get<double>() - end.y) / v;
-    EXPECT_EQ(s["transit_out_is_leg"].get<bool>(), a == 1 && it->depot.x == sc.start.x &&
-                                                       it->depot.y == sc.start.y);
+    const double out = s["transit_out_is_leg"] ? legs[0]["duration_s"].get<double>()
+                                               : std::hypot(first[0].get<double>() - it->depot.x,
+                                                            first[1].get<double>() - it->depot.y) /
+                                                     v;
+    const double back =
+        s["transit_back_is_leg"]
+            ? legs.back()["duration_s"].get<double>()
+            : std::hypot(last[0].get<double>() - end.x, last[1].get<double>() - end.y) / v;
+    EXPECT_EQ(s["transit_out_is_leg"].get<bool>(),
+              a == 1 && it->depot.x == sc.start.x && it->depot.y == sc.start.y);
     double d = sc.time.shift_overhead_seconds + out + back +
                sc.time.stop_seconds * static_cast<double>(s["stops"].size());
     for (std::size_t k = a; k < e; ++k) d += legs[k]["duration_s"].get<double>();
@@ -157,6 +172,11 @@ TEST(Shifts, OneCarAtTheStartWithALongShiftDrivesThePlanInOneShift) {
   const auto p = nlohmann::json::parse(io::plan_json(f.plan, *f.planner->job()));
   expect_shifts_recompute(p, f.sc);
   EXPECT_EQ(p["fleet"]["gap"].is_number(), true);
+  // Without a fleet, plan.json has neither key (the golden files stay as they were).
+  planner::Plan without = f.plan;
+  without.fleet.reset();
+  const auto q = nlohmann::json::parse(io::plan_json(without, *f.planner->job()));
+  EXPECT_FALSE(q.contains("shifts") || q.contains("fleet"));
 }
 
 /// The fixture's plan cut again for `fleet`.
@@ -176,10 +196,10 @@ TEST(Shifts, TwoCarsWithShortShiftsStayWithinTheirLimitsByTheWrittenPlan) {
   const double limit = oh + 0.55 * (f.plan.duration - oh);
   Scenario sc;
   const Pose2 depot{f.sc.start.x + 3.0, f.sc.start.y - 4.0, 0.0};
-  const planner::Plan plan =
-      resplit(f, {{"a", f.sc.start, std::nullopt, limit, 3, f.sc.vehicle},
-                  {"b", depot, f.sc.start, limit, 3, f.sc.vehicle}},
-              sc);
+  const planner::Plan plan = resplit(f,
+                                     {{"a", f.sc.start, std::nullopt, limit, 3, f.sc.vehicle},
+                                      {"b", depot, f.sc.start, limit, 3, f.sc.vehicle}},
+                                     sc);
   ASSERT_TRUE(plan.fleet);
   EXPECT_GE(plan.fleet->shifts.size(), 3u);
   EXPECT_TRUE(plan.fleet->left_out_stops.empty());
