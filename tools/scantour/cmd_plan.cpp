@@ -19,6 +19,23 @@
 namespace scantour::cli {
 namespace {
 
+std::string clock_time(double seconds);
+
+/// The fleet's shifts in one line and one line each (plan.json's shifts and fleet).
+std::string fleet_text(const planner::PlanFleet& f) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(1) << "  shifts: " << f.shifts.size() << " (bound "
+    << f.bound_shifts << "), " << f.duration << " s in all (bound " << f.bound_duration << " s)";
+  if (!f.left_out_stops.empty())
+    o << "; " << count_text(f.left_out_stops.size(), "stop") << " in no shift (no_capacity)";
+  o << "\n";
+  for (const auto& s : f.shifts)
+    o << "    " << s.vehicle << " shift " << s.shift << ": " << s.duration << " s ("
+      << clock_time(s.duration) << "), " << s.length << " m, " << count_text(s.stops.size(), "stop")
+      << ", " << count_text(s.pois.size(), "POI") << "\n";
+  return o.str();
+}
+
 struct PlanOptions : ScanArgs {
   std::string method = "ours";
   std::string cost = "length";
@@ -179,33 +196,35 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
                                                                       : kExitPartial;
   const bool drive = p.observe == ObserveMode::kDrive;
   if (g.json) {
-    std::cout << json_text(
-                     nlohmann::json{
-                         {"status", p.complete() ? "complete" : "partial"},
-                         {"length", p.length},
-                         {"cost", p.cost},
-                         {"duration_s", p.duration},
-                         {"stops", p.stops.size()},
-                         {"tour_status", tour::to_string(p.tour_status)},
-                         // A drive-by plan's bound is its stop-and-go tour's (plan.json).
-                         {"bound", drive ? nlohmann::json() : nlohmann::json(p.bound)},
-                         {"gap", drive ? nlohmann::json() : nlohmann::json(p.gap)},
-                         {"proved_optimal", p.proof.proved()},
-                         {"arcs_planned", p.arcs_planned},
-                         {"arcs_full_graph", p.arcs_full_graph},
-                         {"unobserved", p.unobserved.size()},
-                         {"unplanned_legs", p.unplanned_legs()},
-                         {"observe", to_string(p.observe)},
-                         {"observed_while_driving",
-                          std::count_if(p.observations.begin(), p.observations.end(),
-                                        [](const PlanObservation& x) { return x.while_driving; })},
-                         {"seconds", p.seconds.total},
-                         {"time_limit_hit", p.time_limit_hit.empty()
-                                                ? nlohmann::json()
-                                                : nlohmann::json(p.time_limit_hit)},
-                         {"output", o.out_dir}},
-                     2)
-              << "\n";
+    nlohmann::json summary = nlohmann::json{
+        {"status", p.complete() ? "complete" : "partial"},
+        {"length", p.length},
+        {"cost", p.cost},
+        {"duration_s", p.duration},
+        {"stops", p.stops.size()},
+        {"tour_status", tour::to_string(p.tour_status)},
+        // A drive-by plan's bound is its stop-and-go tour's (plan.json).
+        {"bound", drive ? nlohmann::json() : nlohmann::json(p.bound)},
+        {"gap", drive ? nlohmann::json() : nlohmann::json(p.gap)},
+        {"proved_optimal", p.proof.proved()},
+        {"arcs_planned", p.arcs_planned},
+        {"arcs_full_graph", p.arcs_full_graph},
+        {"unobserved", p.unobserved.size()},
+        {"unplanned_legs", p.unplanned_legs()},
+        {"observe", to_string(p.observe)},
+        {"observed_while_driving",
+         std::count_if(p.observations.begin(), p.observations.end(),
+                       [](const PlanObservation& x) { return x.while_driving; })},
+        {"seconds", p.seconds.total},
+        {"time_limit_hit",
+         p.time_limit_hit.empty() ? nlohmann::json() : nlohmann::json(p.time_limit_hit)},
+        {"output", o.out_dir}};
+    // Only with the scenario's vehicles:, so that other plans' summaries stay as they were.
+    if (p.fleet) {
+      summary["shifts"] = p.fleet->shifts.size();
+      summary["shifts_duration_s"] = p.fleet->duration;
+    }
+    std::cout << json_text(summary, 2) << "\n";
   } else if (!g.quiet) {
     std::cout << std::fixed << std::setprecision(2) << (p.complete() ? "complete" : "partial")
               << " plan (" << p.method << "): " << count_text(p.stops.size(), "stop") << ", "
@@ -227,6 +246,7 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
                 << " were not planned before the time limit: the drive takes them as "
                    "straight lines, their length and cost are estimates (plan.json: "
                    "\"planned\": false)\n";
+    if (p.fleet) std::cout << fleet_text(*p.fleet);
     if (p.observe == ObserveMode::kDrive) {
       std::size_t driving = 0;
       for (const auto& x : p.observations) driving += x.while_driving ? 1 : 0;
