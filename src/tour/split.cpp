@@ -125,10 +125,12 @@ Result<SplitResult> split_tour(const SplitProblem& p) {
   std::size_t states = 1;
   for (Group& g : groups) {
     g.stride = states;
-    if (states > p.max_states / static_cast<std::size_t>(g.shifts + 1))
-      return Status::Invalid("split: the fleet's distinct vehicles and shifts make more than " +
-                             std::to_string(p.max_states) +
-                             " count vectors (vehicles with the same depots and limit are pooled)");
+    if (states > p.max_states / (n + 1) / static_cast<std::size_t>(g.shifts + 1))
+      return Status::Invalid(
+          "split: " + std::to_string(n) +
+          " nodes and the fleet's count vectors of shifts per distinct vehicle make more than " +
+          std::to_string(p.max_states) +
+          " states (vehicles with the same depots, overhead and limit are pooled into one)");
     states *= static_cast<std::size_t>(g.shifts + 1);
   }
   auto node_value = [&](std::size_t i) { return p.node_value.empty() ? 1.0 : p.node_value[i]; };

@@ -269,7 +269,7 @@ TEST(Split, RefusesAProblemWhoseSizesDisagreeOrWhoseFleetIsTooLarge) {
   p.vehicles[0].to_depot[1] = std::nan("");
   EXPECT_FALSE(split_tour(p).ok());
   p = line(3, 1.0, 1.0, 1.0, 10.0, 1);
-  p.max_states = 4;
+  p.max_states = 16;  // (3 nodes + 1) x 2^4 count vectors: too many
   for (int v = 0; v < 3; ++v) {
     p.vehicles.push_back(p.vehicles[0]);
     p.vehicles.back().max_shift = 11.0 + v;  // distinct: not pooled
@@ -277,6 +277,8 @@ TEST(Split, RefusesAProblemWhoseSizesDisagreeOrWhoseFleetIsTooLarge) {
   const auto r = split_tour(p);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("count vectors"), std::string::npos);
+  p.vehicles.resize(2);  // 4 x 2 x 2 = 16 states: taken
+  EXPECT_TRUE(split_tour(p).ok());
 }
 
 }  // namespace

@@ -16,7 +16,7 @@
 // Exact for the fixed order by a dynamic programme over (node, shifts used per vehicle group),
 // vehicles with the same depots, limit and overhead pooled into one group: O(n b G S) for n
 // nodes, b the most nodes a shift holds, G groups and S the count vectors (the product of one
-// plus each group's shifts).
+// plus each group's shifts); memory O(n S).
 
 #include <cstddef>
 #include <string>
@@ -42,9 +42,9 @@ struct SplitProblem {
   /// counted when both its ends are in one shift; empty: 0).
   std::vector<double> node_value, leg_value;
   std::vector<SplitVehicle> vehicles;
-  /// The most count vectors the programme keeps (the fleet's shifts per group, as the product
-  /// of one plus each): a larger fleet of distinct vehicles is refused.
-  std::size_t max_states = 1u << 16;
+  /// The most states the programme keeps: (nodes + 1) times the count vectors (the product of
+  /// one plus each group's shifts), about 40 bytes each; a larger problem is refused.
+  std::size_t max_states = std::size_t{1} << 23;
 
   /// Empty if the sizes agree and every number is finite and >= 0; else names the field.
   Status validate() const;
