@@ -125,9 +125,19 @@ Status split_into_shifts(const Scenario& sc, const Vec3d& origin, Plan& plan) {
       for (const auto& id : plan.stops[static_cast<std::size_t>(s)].observes)
         p.node_value[k] += priority(id);
   }
-  for (const auto& o : plan.observations)
-    if (o.while_driving && o.leg >= 1 && static_cast<std::size_t>(o.leg) < r)
-      p.leg_value[static_cast<std::size_t>(o.leg) - 1] += priority(o.poi);
+  // Drive-by POIs: an inner leg's count when both its ends are in one shift; the tour's first
+  // and last legs' are the first and last node's (a shift there drives them where its depot is
+  // the start; elsewhere the split counts them all the same, and the POIs are reported left out).
+  for (const auto& o : plan.observations) {
+    if (!o.while_driving || o.leg < 0) continue;
+    const auto leg = static_cast<std::size_t>(o.leg);
+    if (leg == 0)
+      p.node_value[0] += priority(o.poi);
+    else if (leg < r)
+      p.leg_value[leg - 1] += priority(o.poi);
+    else
+      p.node_value[r - 1] += priority(o.poi);
+  }
   std::vector<Transits> tr;
   for (const FleetVehicle& v : sc.vehicles) {
     p.vehicles.emplace_back();

@@ -251,3 +251,32 @@ TEST(Shifts, AFleetTooSmallOrShiftsTooShortLeaveOutPoisAsNoCapacity) {
 
 }  // namespace
 }  // namespace scantour
+
+namespace scantour {
+namespace {
+
+TEST(Shifts, ADriveByPlanKeepsThePoisOfItsFirstLegWhereTheDepotIsTheStart) {
+  // nine-rooms drive-by: every POI is seen while driving, S and SE on the first leg. A shift
+  // shorter than the drive must not give them up by starting with a transit past that leg.
+  auto sc = io::read_scenario(test::dataset("nine-rooms.scenario.yaml"));
+  ASSERT_TRUE(sc.ok());
+  sc->time.survey_speed = 1.5;
+  sc->time.transit_speed = 2.0;
+  sc->time.shift_overhead_seconds = 60.0;
+  sc->vehicles.push_back({"car1", sc->start, std::nullopt, 150.0, 2, sc->vehicle});
+  sc->vehicles.push_back({"car2", Pose2{0.0, -10.0, 0.0}, std::nullopt, 150.0, 2, sc->vehicle});
+  planner::PlannerOptions po;
+  po.observe = ObserveMode::kDrive;
+  planner::Planner planner(*sc, po);
+  auto plan = planner.plan(test::dataset("nine-rooms.ply"));
+  ASSERT_TRUE(plan.ok()) << plan.status().message();
+  ASSERT_TRUE(plan->fleet);
+  ASSERT_GT(plan->duration, 150.0);  // one shift cannot drive it all
+  EXPECT_GE(plan->fleet->shifts.size(), 2u);
+  EXPECT_TRUE(plan->complete()) << (plan->unobserved.empty() ? "" : plan->unobserved[0].message);
+  const auto p = nlohmann::json::parse(io::plan_json(*plan, *planner.job()));
+  expect_shifts_recompute(p, *sc);
+}
+
+}  // namespace
+}  // namespace scantour
