@@ -248,7 +248,7 @@ void add_fleet(const planner::PlanFleet& f, nlohmann::json& j) {
   }
   std::vector<int> left;
   for (int k : f.left_out_stops) left.push_back(k + 1);
-  const bool bounded = f.bound_shifts > 0 && left.empty();
+  const bool bounded = f.bound_shifts > 0 && f.kept_every_node;
   j["shifts"] = shifts;
   j["fleet"] = {
       {"shifts", f.shifts.size()},

@@ -148,6 +148,7 @@ Status split_into_shifts(const Scenario& sc, const Vec3d& origin, Plan& plan) {
   const tour::SplitBound bound = tour::split_bound(p);
   fleet.bound_shifts = bound.shifts;
   fleet.bound_duration = bound.duration;
+  fleet.kept_every_node = split->left_out.empty();
   // The shifts, and the POIs each is the first to observe (at its stops, from the legs it drives).
   std::vector<char> covered(sc.pois.size(), 0);
   auto cover = [&](const std::string& id, PlanShift& shift) {

@@ -24,8 +24,12 @@ std::string clock_time(double seconds);
 /// The fleet's shifts in one line and one line each (plan.json's shifts and fleet).
 std::string fleet_text(const planner::PlanFleet& f) {
   std::ostringstream o;
-  o << std::fixed << std::setprecision(1) << "  shifts: " << f.shifts.size() << " (bound "
-    << f.bound_shifts << "), " << f.duration << " s in all (bound " << f.bound_duration << " s)";
+  o << std::fixed << std::setprecision(1) << "  shifts: " << f.shifts.size();
+  if (f.bound_shifts > 0)
+    o << " (bound " << f.bound_shifts << "), " << f.duration << " s in all (bound "
+      << f.bound_duration << " s)";
+  else
+    o << ", " << f.duration << " s in all (no bound: some stop fits no shift alone)";
   if (!f.left_out_stops.empty())
     o << "; " << count_text(f.left_out_stops.size(), "stop") << " in no shift (no_capacity)";
   o << "\n";

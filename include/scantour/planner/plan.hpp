@@ -108,8 +108,8 @@ struct PlanShift {
   bool out_is_leg = false, back_is_leg = false;
   /// The tour's legs between its nodes: [first_leg, end_leg) (none when equal).
   std::size_t first_leg = 0, end_leg = 0;
-  std::vector<int> stops;                  ///< into Plan::stops
-  std::vector<std::string> pois;           ///< POIs it is the first shift to observe
+  std::vector<int> stops;         ///< into Plan::stops
+  std::vector<std::string> pois;  ///< POIs it is the first shift to observe
 };
 
 /// The fleet's shifts and their bounds (Plan::fleet).
@@ -121,6 +121,8 @@ struct PlanFleet {
   /// shifts and the least total time; 0 shifts when some stop fits no shift alone.
   int bound_shifts = 0;
   double bound_duration = 0.0;
+  /// The split kept every node (stops and pass-by nodes): the bounds then bound it (the gap).
+  bool kept_every_node = false;
   /// How the depot transits were timed (docs/algorithms.md, "Shifts: the Split step").
   std::string transit_model;
 };
