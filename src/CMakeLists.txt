@@ -93,6 +93,7 @@ scantour_library(scantour_tour SOURCES
   tour/problem.cpp
   tour/refine.cpp
   tour/search.cpp
+  tour/split.cpp
   tour/sparse_bound.cpp
   tour/sparse_cost.cpp
   tour/tsp_bound.cpp
@@ -142,6 +143,7 @@ scantour_library(scantour_planner SOURCES
   planner/plan.cpp
   planner/plan_run.cpp
   planner/poi_merge.cpp
+  planner/shifts.cpp
   planner/scenario_inputs.cpp
   planner/shut_in.cpp
   planner/planner.cpp
