@@ -83,9 +83,8 @@ ArrayCloud array_cloud(const py::handle& obj, const std::string& source) {
     if (!std::isfinite(out.xyz[i])) {
       const char* axis[] = {"x", "y", "z"};
       throw py::value_error("cloud: row " + std::to_string(i / 3) + " has " +
-                            (std::isnan(out.xyz[i]) ? "a NaN" : "an infinite") + " " +
-                            axis[i % 3] +
-                            "" coordinate: every point of an array must be finite (drop such "
+                            (std::isnan(out.xyz[i]) ? "a NaN" : "an infinite") + " " + axis[i % 3] +
+                            " coordinate: every point of an array must be finite (drop such "
                             "rows first, e.g. cloud[np.isfinite(cloud).all(axis=1)])");
     }
   cloud::RawCloud raw;

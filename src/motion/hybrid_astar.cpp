@@ -266,8 +266,8 @@ std::optional<std::size_t> HybridAStar::pocket(const std::vector<double>& yaws, 
   if (to_start.free_yaws.empty()) return std::nullopt;
   std::vector<Pose2> more;
   for (std::size_t k = 1; k < yaws.size(); ++k) more.push_back({at.x(), at.y(), yaws[k]});
-  Search search(grid_->geometry(), checker_, opt_, v, back, nullptr, to_start, more);
-  search.set_escape(pocket_escape());
+  Search search(grid_->geometry(), checker_, opt_, v, back, nullptr, to_start, more,
+                pocket_escape());
   if (search.run(stop.with_iterations(max_expansions)) != Search::Outcome::kExhausted)
     return std::nullopt;
   return search.expansions();

@@ -104,7 +104,8 @@ class Search {
 
   Search(const GridGeometry& g, const FootprintChecker& checker, const HybridAStarOptions& opt,
          const VehicleParams& vehicle, const ArcQuery& q, DistanceField* h2d,
-         const GoalHeadings& goal, std::span<const Pose2> more_starts = {})
+         const GoalHeadings& goal, std::span<const Pose2> more_starts = {},
+         double escape = INFINITY)
       : g_(g),
         checker_(checker),
         opt_(opt),
@@ -120,6 +121,7 @@ class Search {
         bins_(opt.heading_bins),
         step_(opt.step),
         primitives_(make_primitives(step_, opt.sample_step, 1.0 / radius_, can_reverse_)) {
+    escape_ = escape;
     nodes_.reserve(4096);
     best_g_.reserve(1 << 14);
     nodes_.push_back({q.from, 0.0, -1, 0, false});
@@ -164,8 +166,6 @@ class Search {
   }
 
   std::size_t expansions() const { return expansions_; }
-  /// Ends run() (kStopped) once a pose farther than `r` m from the first start is reached.
-  void set_escape(double r) { escape_ = r; }
 
   /// The path found: primitives from the start to the best connected node, then the analytic
   /// curve; with its cost, length, gear changes and arrival.
@@ -226,7 +226,9 @@ class Search {
   double h(const Pose2& p) const {
     const double euclid = std::hypot(q_.to.x() - p.x, q_.to.y() - p.y);
     double best = euclid;
-    if (q_.to_yaw)
+    // (Not in the pocket check, `escape`: it only looks for a way out, and a curve a node costs
+    // dozens of sines.)
+    if (q_.to_yaw && !std::isfinite(escape_))
       best = std::max(
           best, shortest_curve(p, {q_.to.x(), q_.to.y(), *q_.to_yaw}, radius_, can_reverse_).total);
     const auto c = g_.cell_of(p.x, p.y);
@@ -267,6 +269,7 @@ class Search {
   /// (the bins nearest to the bearing to the goal and to the current heading); with a fixed
   /// one, that heading.
   void connect(const Node& n, std::int32_t id) {
+    if (std::isfinite(escape_)) return escape_by_curve(n);
     std::vector<double> cands;
     if (q_.to_yaw) {
       cands = goal_.free_yaws;
@@ -294,6 +297,21 @@ class Search {
         best_curve_ = c;
       }
     }
+  }
+
+  /// The pocket check's analytic expansion (`escape`): a curve to the goal whose footprint
+  /// stays free until it ends or leaves the escape radius is a way out (escaped_). Checked only
+  /// that far, so that a far goal costs no long curve.
+  void escape_by_curve(const Node& n) {
+    const Curve c =
+        shortest_curve(n.pose, {q_.to.x(), q_.to.y(), *q_.to_yaw}, radius_, can_reverse_);
+    bool out = false;
+    const bool free = walk_curve(n.pose, c, radius_, opt_.sample_step, [&](const PathPose& s) {
+      if (!checker_.free(s.x, s.y, s.yaw)) return false;
+      out = std::hypot(s.x - q_.from.x, s.y - q_.from.y) > escape_;
+      return !out;
+    });
+    if (free || out) escaped_ = true;
   }
 
   /// Every primitive from node n whose footprint stays free along the step and whose end
@@ -354,6 +372,8 @@ class Search {
   using Item = std::pair<double, std::int32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<>> open_;
   std::size_t expansions_ = 0;
+  /// The pocket check (HybridAStar::pocket): run() ends (kStopped) once a pose farther than this
+  /// from the first start is reached; infinity: a plain search.
   double escape_ = INFINITY;
   bool escaped_ = false;
   double best_total_ = INFINITY;

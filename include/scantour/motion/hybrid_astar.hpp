@@ -69,15 +69,16 @@ struct HybridAStarOptions {
   /// A pocket check for hard arcs (vehicles that may reverse): once a search has made
   /// `pocket_after` expansions without reaching the goal, a search from the goal (every free
   /// heading there) back to the start pose runs for at most `pocket_expansions`, and only while
-  /// it stays within pocket_turns turning radii plus two vehicle lengths of the goal; when it
-  /// runs out of poses first, the goal lies in a pocket the vehicle cannot drive into (a notch
+  /// it stays within pocket_turns turning radii plus two vehicle lengths of the goal (its
+  /// analytic curves to the start are checked as far as that radius: a free one is a way out); when
+  /// it runs out of poses first, the goal lies in a pocket the vehicle cannot drive into (a notch
   /// between obstacles that the 2-D grid calls connected but the turning radius and footprint
   /// do not fit) and the arc ends kExhausted at once, instead of spending its whole budget.
   /// Otherwise the first search goes on as if never paused (the same result). 0 expansions: no
   /// check.
   std::size_t pocket_after = 2000;
   std::size_t pocket_expansions = 20000;
-  double pocket_turns = 4.0;
+  double pocket_turns = 2.0;
 
   Status validate() const;
 };
