@@ -160,6 +160,13 @@ Status Planner::pass_by_stage(Run& r, Plan& plan) {
     const PassByStage stage(scenario_, options_);
     c = stage.run(*job_, *r.observer,
                   {r.stop, sink([this](const ProgressReport& p) { return report(p); }, 0.25, 0.3)});
+    // The places the car cannot drive into go, as the viewpoints' do (drop_shut_in).
+    const auto shut =
+        shut_in_flags(*job_, c.viewpoints, options_.hybrid_astar, options_.threads, r.stop);
+    std::vector<visibility::Viewpoint> kept;
+    for (std::size_t k = 0; k < shut.size(); ++k)
+      if (!shut[k]) kept.push_back(std::move(c.viewpoints[k]));
+    c.viewpoints = std::move(kept);
     if (r.store && r.keys)
       if (auto s = r.store->write_pass_by(r.keys->pass_by, c.viewpoints); !s.ok())
         run.detail += (run.detail.empty() ? "" : "; ") + std::string("not stored: ") + s.message();

@@ -21,21 +21,28 @@ std::string shut_in_message(const Vec3d& at) {
 
 }  // namespace
 
-std::size_t drop_shut_in(MapJob& job, const motion::HybridAStarOptions& options, int threads,
-                         const StopCondition& stop) {
-  if (!job.viewpoints || !job.grid || !job.has_scenario) return 0;
-  const VehicleParams& vehicle = job.scenario.vehicle;
-  auto& vs = *job.viewpoints;
-  if (!vehicle.can_reverse || vs.viewpoints.empty()) return 0;
-  const motion::HybridAStar astar(*job.grid, vehicle, options);
+std::vector<char> shut_in_flags(const MapJob& job, const std::vector<visibility::Viewpoint>& vps,
+                                const motion::HybridAStarOptions& options, int threads,
+                                const StopCondition& stop) {
+  std::vector<char> shut(vps.size(), 0);
+  if (!job.grid || !job.has_scenario || !job.scenario.vehicle.can_reverse || vps.empty())
+    return shut;
+  const motion::HybridAStar astar(*job.grid, job.scenario.vehicle, options);
   const Pose2 start{job.scenario.start.x - job.origin.x(), job.scenario.start.y - job.origin.y(),
                     job.scenario.start.yaw};
-  const std::size_t n = vs.viewpoints.size();
-  std::vector<char> shut(n, 0);
-  parallel_for(n, threads, [&](std::size_t k) {
-    const Vec2d at = vs.viewpoints[k].sensor.head<2>();
+  parallel_for(vps.size(), threads, [&](std::size_t k) {
+    const Vec2d at = vps[k].sensor.head<2>();
     shut[k] = astar.shut_in(at, start, kShutInExpansions, stop).has_value() ? 1 : 0;
   });
+  return shut;
+}
+
+std::size_t drop_shut_in(MapJob& job, const motion::HybridAStarOptions& options, int threads,
+                         const StopCondition& stop) {
+  if (!job.viewpoints) return 0;
+  auto& vs = *job.viewpoints;
+  const std::vector<char> shut = shut_in_flags(job, vs.viewpoints, options, threads, stop);
+  const std::size_t n = shut.size();
   const auto dropped = static_cast<std::size_t>(std::count(shut.begin(), shut.end(), 1));
   if (dropped == 0) return 0;
 

@@ -102,6 +102,11 @@ void PassByStage::apply(MapJob& job, PassByCandidates candidates) {
     all.viewpoints.push_back(std::move(v));
   }
   all.matrix = VisibilityMatrix(job.scenario.pois.size(), std::move(rows));
+  // A POI a candidate sees is no longer unobservable by the visibility stage: the tour observes
+  // it or says why not (one entry per POI).
+  std::erase_if(all.unobserved, [&](const visibility::UnobservedPoi& u) {
+    return !all.matrix.column(u.poi).empty();
+  });
 }
 
 // ---- the arc table

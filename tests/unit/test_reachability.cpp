@@ -209,5 +209,36 @@ TEST(Reachability, Kitti00EveryViewpointTheMapCallsReachableHasADrive) {
   if (checked == 0) GTEST_SKIP() << "no ../shared/data/real";
 }
 
+// The notch's POI in both modes: not_reachable, listed once, though in drive mode a pass-by
+// candidate there would see it too (the candidates get the same check); no POI is listed twice
+// or both observed and unobserved.
+TEST(Reachability, KittiNotchPoiIsNotReachableOnceInBothModes) {
+  if (!have_real()) GTEST_SKIP() << "no ../shared/data/real";
+  auto sc = io::read_scenario(std::string(SCANTOUR_SOURCE_DIR) +
+                              "/tests/data/kitti00-20pois.scenario.yaml");
+  ASSERT_TRUE(sc.ok()) << sc.status().message();
+  for (ObserveMode mode : {ObserveMode::kStops, ObserveMode::kDrive}) {
+    planner::PlannerOptions o = quick();
+    o.observe = mode;
+    planner::Planner p(*sc, o);
+    auto plan = p.plan(real("kitti00/frames0-5_merged_voxel10cm.pcd"));
+    ASSERT_TRUE(plan.ok()) << plan.status().message();
+    std::map<std::string, int> listed;
+    for (const auto& u : plan->unobserved) ++listed[u.id];
+    for (const auto& [id, n] : listed) EXPECT_EQ(n, 1) << to_string(mode) << ": " << id;
+    for (const auto& st : plan->stops)
+      for (const auto& id : st.observes)
+        EXPECT_EQ(listed.count(id), 0u) << to_string(mode) << ": " << id << " observed and not";
+    for (const auto& ob : plan->observations)
+      EXPECT_EQ(listed.count(ob.poi), 0u) << to_string(mode) << ": " << ob.poi;
+    const auto m = by_id(*plan);
+    ASSERT_TRUE(m.count("K4")) << to_string(mode);
+    EXPECT_EQ(m.at("K4").reason, planner::UnobservedReason::kNotReachable)
+        << to_string(mode) << ": " << m.at("K4").message;
+    EXPECT_NE(m.at("K4").message.find("cannot drive into"), std::string::npos)
+        << m.at("K4").message;
+  }
+}
+
 }  // namespace
 }  // namespace scantour

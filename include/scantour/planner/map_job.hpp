@@ -160,6 +160,11 @@ Status build_occlusion(MapJob& job, const MapJobOptions& options);
 inline constexpr std::size_t kShutInExpansions = 4000;
 std::size_t drop_shut_in(MapJob& job, const motion::HybridAStarOptions& options, int threads,
                          const StopCondition& stop);
+/// The check of drop_shut_in() on any viewpoints of `job`'s map (the pass-by candidates): 1
+/// for each the vehicle is shut in at.
+std::vector<char> shut_in_flags(const MapJob& job, const std::vector<visibility::Viewpoint>& vps,
+                                const motion::HybridAStarOptions& options, int threads,
+                                const StopCondition& stop);
 
 /// The standable cells nearest the scenario's start when the start is not on navigable ground
 /// (local frame, nearest first; the last one in the largest drivable area when that is
