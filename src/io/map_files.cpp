@@ -120,6 +120,10 @@ MapDrawing map_drawing(const planner::MapJob& job, const std::vector<PathPose>& 
     d.marks_label = "nearest navigable start";
   }
   if (job.viewpoints) {
+    // The pockets: reachable on the grid, not by the vehicle (drop_shut_in).
+    if (!d.reachable.empty())
+      for (std::uint32_t c : job.viewpoints->pocket_cells)
+        if (c < d.reachable.size() && d.reachable[c]) d.reachable[c] = 2;
     for (const auto& u : job.viewpoints->unobserved) d.pois[u.poi.index()].observed = false;
     for (const auto& v : job.viewpoints->viewpoints) {
       // Pass-by candidates are places along the drive, not views: the drive shows them.

@@ -73,17 +73,22 @@ enum class Shade : int {
   kReachStand,   ///< reachable from the start, room to stop in any heading
   kReachPass,    ///< reachable, the vehicle can only pass
   kUnreachable,  ///< free or standable, but not in the start's component
+  kPocket,       ///< in the start's component, but the vehicle cannot drive into it
   kCount
 };
 
 constexpr Rgb kShadeRgb[] = {
     {190, 190, 190}, {64, 64, 64},    {222, 222, 222}, {255, 255, 255},
-    {255, 255, 255}, {190, 218, 244}, {238, 221, 190},
+    {255, 255, 255}, {190, 218, 244}, {238, 221, 190}, {238, 184, 206},
 };
-const char* const kShadeLabel[] = {"unknown (no ground seen)",          "obstacle",
-                                   "free, too tight to stop",           "free, room to stop",
-                                   "reachable, room to stop",           "reachable, pass only",
-                                   "free, not reachable from the start"};
+const char* const kShadeLabel[] = {"unknown (no ground seen)",
+                                   "obstacle",
+                                   "free, too tight to stop",
+                                   "free, room to stop",
+                                   "reachable, room to stop",
+                                   "reachable, pass only",
+                                   "free, not reachable from the start",
+                                   "reachable on the grid, not by the car"};
 
 Shade shade_of(const MapDrawing& d, std::size_t k) {
   const CellClass c = d.cells[k];
@@ -91,6 +96,7 @@ Shade shade_of(const MapDrawing& d, std::size_t k) {
   if (c == CellClass::kObstacle) return Shade::kObstacle;
   if (d.reachable.empty()) return c == CellClass::kStandable ? Shade::kStandable : Shade::kFree;
   if (!d.reachable[k]) return Shade::kUnreachable;
+  if (d.reachable[k] == 2) return Shade::kPocket;
   return c == CellClass::kStandable ? Shade::kReachStand : Shade::kReachPass;
 }
 
@@ -139,8 +145,8 @@ Status plan_canvas(const MapDrawing& d, Canvas& cv) {
       for (int i = std::max(0, ci0); i < std::min(g.width, ci1); ++i)
         present[static_cast<int>(shade_of(d, g.index(i, j)))] = true;
     auto& items = cv.legend;
-    for (const Shade s : {Shade::kReachStand, Shade::kReachPass, Shade::kStandable, Shade::kFree,
-                          Shade::kUnreachable, Shade::kObstacle, Shade::kUnknown}) {
+    for (const Shade s : {Shade::kReachStand, Shade::kReachPass, Shade::kPocket, Shade::kStandable,
+                          Shade::kFree, Shade::kUnreachable, Shade::kObstacle, Shade::kUnknown}) {
       const int k = static_cast<int>(s);
       if (present[k]) items.push_back({Symbol::kSwatch, kShadeRgb[k], kShadeLabel[k]});
     }

@@ -253,7 +253,8 @@ double HybridAStar::pocket_escape() const {
 
 std::optional<std::size_t> HybridAStar::pocket(const std::vector<double>& yaws, const Vec2d& at,
                                                const Pose2& start, std::size_t max_expansions,
-                                               const StopCondition& stop) const {
+                                               const StopCondition& stop,
+                                               std::vector<std::uint32_t>* covered) const {
   if (!vehicle_.can_reverse || max_expansions == 0 || yaws.empty()) return std::nullopt;
   // Every drive reversed is a drive when the vehicle may reverse (gears swapped, the same
   // curves), so a search from `at` that runs out of poses without meeting the start pose leaves
@@ -270,15 +271,17 @@ std::optional<std::size_t> HybridAStar::pocket(const std::vector<double>& yaws, 
                 pocket_escape());
   if (search.run(stop.with_iterations(max_expansions)) != Search::Outcome::kExhausted)
     return std::nullopt;
+  if (covered) *covered = search.covered_cells();
   return search.expansions();
 }
 
 std::optional<std::size_t> HybridAStar::shut_in(const Vec2d& at, const Pose2& start,
                                                 std::size_t max_expansions,
-                                                const StopCondition& stop) const {
+                                                const StopCondition& stop,
+                                                std::vector<std::uint32_t>* covered) const {
   const GoalHeadings free =
       goal_headings(ArcQuery{start, at, std::nullopt}, checker_, opt_.heading_bins);
-  return pocket(free.free_yaws, at, start, max_expansions, stop);
+  return pocket(free.free_yaws, at, start, max_expansions, stop, covered);
 }
 
 ArcResult HybridAStar::plan(const ArcQuery& query, const StopCondition& stop) const {

@@ -167,6 +167,30 @@ class Search {
 
   std::size_t expansions() const { return expansions_; }
 
+  /// The grid cells (indices) of the reference points of every pose the search reached: its
+  /// nodes, and the chord from each node's parent to it sampled at half a cell (a step is an arc
+  /// whose poses were checked; its chord lies within a few centimetres of it). Sorted, unique.
+  std::vector<std::uint32_t> covered_cells() const {
+    std::vector<std::uint32_t> cells;
+    const double half = 0.5 * g_.resolution;
+    auto add = [&](double x, double y) {
+      if (const auto c = g_.cell_of(x, y))
+        cells.push_back(static_cast<std::uint32_t>(g_.index(c->first, c->second)));
+    };
+    for (const Node& n : nodes_) {
+      add(n.pose.x, n.pose.y);
+      if (n.parent < 0) continue;
+      const Pose2& a = nodes_[static_cast<std::size_t>(n.parent)].pose;
+      const double len = std::hypot(n.pose.x - a.x, n.pose.y - a.y);
+      const int k = static_cast<int>(std::ceil(len / half));
+      for (int s = 1; s < k; ++s)
+        add(a.x + (n.pose.x - a.x) * s / k, a.y + (n.pose.y - a.y) * s / k);
+    }
+    std::sort(cells.begin(), cells.end());
+    cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+    return cells;
+  }
+
   /// The path found: primitives from the start to the best connected node, then the analytic
   /// curve; with its cost, length, gear changes and arrival.
   void rebuild(ArcResult& res) const {

@@ -17,7 +17,9 @@ namespace scantour::planner {
 namespace {
 
 constexpr const char* kFormat = "scantour-artefact/1";
-constexpr std::string_view kViewpointsMagic = "scantour-viewpoints/1\n";
+// The visibility stage's set (/2: with the pockets' cells) and the pass-by candidates (/1).
+constexpr std::string_view kViewpointsMagic = "scantour-viewpoints/2\n";
+constexpr std::string_view kPassByMagic = "scantour-viewpoints/1\n";
 constexpr std::string_view kArcsMagic = "scantour-arcs/1\n";
 
 std::string hash_of(std::string_view bytes) {
@@ -147,6 +149,7 @@ std::string encode_viewpoints(const visibility::ViewpointSet& s) {
   w.put<std::int32_t>(s.num_clusters);
   w.put<std::uint64_t>(s.rays_cast);
   w.put<double>(0.0);  // ray_seconds: not stored, so the file is the same each run
+  w.put_vector(s.pocket_cells);
   return w.take();
 }
 
@@ -186,6 +189,13 @@ Result<visibility::ViewpointSet> decode_viewpoints(std::string_view bytes, const
   s.num_clusters = r.get<std::int32_t>("clusters");
   s.rays_cast = static_cast<std::size_t>(r.get<std::uint64_t>("rays"));
   s.ray_seconds = r.get<double>("ray seconds");
+  s.pocket_cells = r.get_vector<std::uint32_t>("pocket cells");
+  if (r.status().ok() && g.size() > 0)
+    for (std::uint32_t c : s.pocket_cells)
+      if (c >= g.size()) {
+        r.fail("pocket cells", "a cell lies outside the grid");
+        break;
+      }
   if (auto st = r.finish(); !st.ok()) return st;
   s.matrix = VisibilityMatrix(num_pois, std::move(rows));
   return s;
@@ -336,7 +346,7 @@ Result<std::vector<visibility::Viewpoint>> ArtefactStore::read_pass_by(
   auto bytes = read_checked("pass_by", key, "pass_by.bin");
   if (!bytes.ok()) return bytes.status();
   ByteReader r(*bytes, dir_ + "/pass_by/pass_by.bin");
-  r.expect_magic(kViewpointsMagic);
+  r.expect_magic(kPassByMagic);
   std::vector<visibility::Viewpoint> out;
   const std::size_t n = r.get_count("pass-by candidates", 49);
   for (std::size_t k = 0; k < n && r.status().ok(); ++k) out.push_back(get_viewpoint(r, 0));
@@ -348,7 +358,7 @@ Status ArtefactStore::write_pass_by(const std::string& key,
                                     const std::vector<visibility::Viewpoint>& candidates) const {
   if (!writable()) return Status::Ok();
   ByteWriter w;
-  for (char c : kViewpointsMagic) w.put<char>(c);
+  for (char c : kPassByMagic) w.put<char>(c);
   w.put<std::uint64_t>(candidates.size());
   for (const auto& v : candidates) put_viewpoint(w, v);
   return write_stage(dir_, "pass_by", key, {{"pass_by.bin", w.take()}},

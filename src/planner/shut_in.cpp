@@ -23,17 +23,31 @@ std::string shut_in_message(const Vec3d& at) {
 
 std::vector<char> shut_in_flags(const MapJob& job, const std::vector<visibility::Viewpoint>& vps,
                                 const motion::HybridAStarOptions& options, int threads,
-                                const StopCondition& stop) {
+                                const StopCondition& stop,
+                                std::vector<std::uint32_t>* pocket_cells) {
   std::vector<char> shut(vps.size(), 0);
+  if (pocket_cells) pocket_cells->clear();
   if (!job.grid || !job.has_scenario || !job.scenario.vehicle.can_reverse || vps.empty())
     return shut;
   const motion::HybridAStar astar(*job.grid, job.scenario.vehicle, options);
   const Pose2 start{job.scenario.start.x - job.origin.x(), job.scenario.start.y - job.origin.y(),
                     job.scenario.start.yaw};
+  // Each check's cells apart (only shut-in ones hold any), merged after: the pockets' cells.
+  std::vector<std::vector<std::uint32_t>> covered(pocket_cells ? vps.size() : 0);
   parallel_for(vps.size(), threads, [&](std::size_t k) {
     const Vec2d at = vps[k].sensor.head<2>();
-    shut[k] = astar.shut_in(at, start, kShutInExpansions, stop).has_value() ? 1 : 0;
+    shut[k] =
+        astar.shut_in(at, start, kShutInExpansions, stop, pocket_cells ? &covered[k] : nullptr)
+                .has_value()
+            ? 1
+            : 0;
   });
+  if (pocket_cells) {
+    for (const auto& c : covered) pocket_cells->insert(pocket_cells->end(), c.begin(), c.end());
+    std::sort(pocket_cells->begin(), pocket_cells->end());
+    pocket_cells->erase(std::unique(pocket_cells->begin(), pocket_cells->end()),
+                        pocket_cells->end());
+  }
   return shut;
 }
 
@@ -41,7 +55,8 @@ std::size_t drop_shut_in(MapJob& job, const motion::HybridAStarOptions& options,
                          const StopCondition& stop) {
   if (!job.viewpoints) return 0;
   auto& vs = *job.viewpoints;
-  const std::vector<char> shut = shut_in_flags(job, vs.viewpoints, options, threads, stop);
+  const std::vector<char> shut =
+      shut_in_flags(job, vs.viewpoints, options, threads, stop, &vs.pocket_cells);
   const std::size_t n = shut.size();
   const auto dropped = static_cast<std::size_t>(std::count(shut.begin(), shut.end(), 1));
   if (dropped == 0) return 0;

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "scantour/io/plan_files.hpp"
 #include "scantour/io/scenario_io.hpp"
 #include "scantour/motion/hybrid_astar.hpp"
 #include "scantour/planner/map_job.hpp"
@@ -238,6 +239,53 @@ TEST(Reachability, KittiNotchPoiIsNotReachableOnceInBothModes) {
     EXPECT_NE(m.at("K4").message.find("cannot drive into"), std::string::npos)
         << m.at("K4").message;
   }
+}
+
+// Issue 27, item 4: the cells of the notch's pocket (the shut-in check's exhausted search) are
+// in the grid's reachable component, include the notch, and have no drive from the start; the
+// map picture's drawing marks them (reachable 2) and no other cell.
+TEST(Reachability, KittiPocketCellsHaveNoDriveAndThePictureMarksThem) {
+  if (!have_real()) GTEST_SKIP() << "no ../shared/data/real";
+  auto sc = io::read_scenario(std::string(SCANTOUR_SOURCE_DIR) +
+                              "/tests/data/kitti00-20pois.scenario.yaml");
+  ASSERT_TRUE(sc.ok()) << sc.status().message();
+  auto job = planner::run_map_job(real("kitti00/frames0-5_merged_voxel10cm.pcd"), *sc, {});
+  ASSERT_TRUE(job.ok()) << job.status().message();
+  const auto& cells = job->viewpoints->pocket_cells;
+  ASSERT_FALSE(cells.empty());
+  EXPECT_TRUE(std::is_sorted(cells.begin(), cells.end()));
+  const GridGeometry& g = job->grid->geometry();
+  const Vec2d o = job->origin.head<2>();
+  const auto notch = g.cell_of(8.25 - o.x(), -5.85 - o.y());
+  ASSERT_TRUE(notch);
+  EXPECT_TRUE(std::binary_search(cells.begin(), cells.end(),
+                                 static_cast<std::uint32_t>(g.index(notch->first, notch->second))));
+  const Pose2 start{sc->start.x - o.x(), sc->start.y - o.y(), sc->start.yaw};
+  const auto sc0 = g.cell_of(start.x, start.y);
+  ASSERT_TRUE(sc0);
+  const int comp = job->grid->component(sc0->first, sc0->second);
+  const planner::PlannerOptions po;
+  const motion::HybridAStar astar(*job->grid, sc->vehicle, po.hybrid_astar);
+  const std::size_t n = cells.size(), take = std::min<std::size_t>(n, 16);
+  for (std::size_t k = 0; k < take; ++k) {
+    const std::uint32_t c = cells[k * n / take];
+    const int i = static_cast<int>(c % static_cast<std::uint32_t>(g.width));
+    const int j = static_cast<int>(c / static_cast<std::uint32_t>(g.width));
+    EXPECT_EQ(job->grid->component(i, j), comp) << "cell " << i << ", " << j;
+    const Vec2d at(g.x0 + (i + 0.5) * g.resolution, g.y0 + (j + 0.5) * g.resolution);
+    const auto arc = astar.plan({start, at, std::nullopt}, StopCondition::after_seconds(30.0));
+    EXPECT_NE(arc.status, ArcStatus::kFound)
+        << "pocket cell (" << at.x() + o.x() << ", " << at.y() + o.y() << ") has a drive";
+  }
+  const io::MapDrawing d = io::map_drawing(*job);
+  ASSERT_EQ(d.reachable.size(), g.size());
+  std::size_t marked = 0;
+  for (std::size_t k = 0; k < d.reachable.size(); ++k)
+    if (d.reachable[k] == 2) {
+      ++marked;
+      EXPECT_TRUE(std::binary_search(cells.begin(), cells.end(), static_cast<std::uint32_t>(k)));
+    }
+  EXPECT_EQ(marked, n);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <memory>
 #include <string>
 
+#include "png_pixels.hpp"
 #include "scantour/io/map_io.hpp"
 #include "scantour/io/plan_files.hpp"
 #include "scantour/io/plots.hpp"
@@ -23,44 +24,11 @@
 namespace scantour {
 namespace {
 
-/// A decoded PNG: its pixels as 0xRRGGBB.
-struct Image {
-  int w = 0, h = 0;
-  std::vector<std::uint32_t> px;
-  std::uint32_t at(int x, int y) const { return px[static_cast<std::size_t>(y) * w + x]; }
-};
+using test::decode;
+using test::Image;
 
-struct Reader {
-  const std::string* bytes;
-  std::size_t pos = 0;
-};
-
-cairo_status_t read_chunk(void* closure, unsigned char* data, unsigned int length) {
-  auto* r = static_cast<Reader*>(closure);
-  if (r->pos + length > r->bytes->size()) return CAIRO_STATUS_READ_ERROR;
-  std::memcpy(data, r->bytes->data() + r->pos, length);
-  r->pos += length;
-  return CAIRO_STATUS_SUCCESS;
-}
-
-Image decode(const std::string& png) {
-  Reader r{&png};
-  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> s(
-      cairo_image_surface_create_from_png_stream(&read_chunk, &r), &cairo_surface_destroy);
-  Image im;
-  if (cairo_surface_status(s.get()) != CAIRO_STATUS_SUCCESS) return im;
-  cairo_surface_flush(s.get());
-  im.w = cairo_image_surface_get_width(s.get());
-  im.h = cairo_image_surface_get_height(s.get());
-  const int stride = cairo_image_surface_get_stride(s.get());
-  const unsigned char* data = cairo_image_surface_get_data(s.get());
-  for (int y = 0; y < im.h; ++y)
-    for (int x = 0; x < im.w; ++x)
-      im.px.push_back(reinterpret_cast<const std::uint32_t*>(data + y * stride)[x] & 0xffffff);
-  return im;
-}
-
-constexpr std::uint32_t kWhite = 0xffffff, kBeige = 0xeeddbe, kBlue = 0xbedaf4, kDark = 0x404040;
+constexpr std::uint32_t kWhite = 0xffffff, kBeige = 0xeeddbe, kBlue = 0xbedaf4, kDark = 0x404040,
+                        kPink = 0xeeb8ce;
 
 /// A 40 x 20 m map at 0.1 m: obstacles along x < 2 m; west half reachable (standable, with a
 /// pass-only strip at y < 3 m); east half standable but cut off.
@@ -131,6 +99,38 @@ TEST(Render, ReachableFreeUnreachableAndObstacleShadesAndALegend) {
   int beige2 = 0;
   for (auto p : plain.px) beige2 += p == kBeige;
   EXPECT_EQ(beige2, 0);
+}
+
+// Issue 27, item 4: a pocket of the start's component the car cannot drive into (reachable 2,
+// from the shut-in check) is shaded apart, with its own legend entry; the rest stays as it was.
+TEST(Render, PocketsTheCarCannotEnterAreShadedApartWithALegendEntry) {
+  io::MapDrawing d = two_halves();
+  const io::MapLayout plain = [&] {
+    io::MapLayout L;
+    EXPECT_TRUE(io::render_map_png(d, &L).ok());
+    return L;
+  }();
+  for (int j = 100; j < 150; ++j)
+    for (int i = 100; i < 150; ++i) d.reachable[d.geo.index(i, j)] = 2;  // 10..15 m square
+  io::MapLayout L;
+  auto png = io::render_map_png(d, &L);
+  ASSERT_TRUE(png.ok()) << png.status().message();
+  const Image im = decode(*png);
+  auto shade = [&](double x, double y) {
+    const auto [px, py] = L.pixel({x, y});
+    return im.at(static_cast<int>(px), static_cast<int>(py));
+  };
+  EXPECT_EQ(shade(12.5, 12.5), kPink);   // the pocket
+  EXPECT_EQ(shade(10.0, 5.0), kWhite);   // reachable, room to stop, beside it
+  EXPECT_EQ(shade(30.0, 10.0), kBeige);  // cut off, as before
+  int legend = 0, map = 0;
+  for (int y = 0; y < L.height; ++y)
+    for (int x = 0; x < L.width; ++x)
+      if (im.at(x, y) == kPink) ++(y >= L.legend_top ? legend : map);
+  EXPECT_NEAR(map, 5.0 * 5.0 * L.pixels_per_metre * L.pixels_per_metre, 0.1 * map);
+  EXPECT_GT(legend, 50);
+  // Its legend entry makes the legend longer (another item), never shorter.
+  EXPECT_GE(L.height, plain.height);
 }
 
 TEST(Render, TheViewCropsThePictureAndTheScaleBarFollowsIt) {

@@ -258,6 +258,13 @@ TEST(StoredStages, GridAndViewpointsReadBackBitForBit) {
     EXPECT_EQ(vs->viewpoints[v].sees, job.viewpoints->viewpoints[v].sees);
   }
   EXPECT_EQ(vs->matrix.nonzeros(), job.viewpoints->matrix.nonzeros());
+  // The pockets' cells (map.png's "reachable on the grid, not by the car") come back too.
+  visibility::ViewpointSet pockets = *vs;
+  pockets.pocket_cells = {3, 17, 42};
+  ASSERT_TRUE(store.write_visibility("pockets", pockets).ok());
+  auto back = store.read_visibility("pockets", c.scenario.pois.size());
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(back->pocket_cells, pockets.pocket_cells);
   // A cut grid file is an error naming it, never a crash.
   const std::string cut = job.grid->serialize().substr(0, 100);
   auto bad = density::NavigabilityGrid::deserialize(cut, "cut.grid");

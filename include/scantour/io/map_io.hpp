@@ -46,7 +46,9 @@ struct MapDrawing {
   std::vector<CellClass> cells;
   /// Empty, or one flag per cell (same order as `cells`): non-zero where the cell belongs to the
   /// start's connected component of passable cells, the area the vehicle can reach. When given,
-  /// the free and standable cells outside it are shaded as "not reachable".
+  /// the free and standable cells outside it are shaded as "not reachable". 2: in that
+  /// component, but in a pocket the vehicle cannot drive into (its turning radius and footprint;
+  /// visibility::ViewpointSet::pocket_cells), shaded "reachable on the grid, not by the car".
   std::vector<std::uint8_t> reachable;
   struct Poi {
     Vec2d position;
@@ -123,15 +125,15 @@ struct MapLayout {
 double scale_bar_length(double width_m);
 
 /// PNG bytes. Cells: obstacles dark grey, unknown mid grey; with `reachable`, reachable cells
-/// white where the vehicle can stand in any heading and light blue where it can only pass, free
-/// cells it cannot reach beige; without it, standable white and free light grey. POIs green
-/// (teal when seen while driving, amber when observable but not planned, red when not
-/// observable), direct viewpoints blue squares, indirect ones orange triangles (pale when
-/// faint; none at a stop), a line from each viewpoint to every POI it sees, the drive with
-/// direction arrows, numbered stops, the start as a blue arrow, the goal as a ring and cross;
-/// labels placed where they overlap no other label (else left out); a title band, and a legend
-/// band with a scale bar of a round length near a fifth of the picture's width. `layout`, when
-/// given, receives where things were drawn.
+/// white where the vehicle can stand in any heading and light blue where it can only pass,
+/// pockets (reachable 2) pink, free cells it cannot reach beige; without it, standable white and
+/// free light grey. POIs green (teal when seen while driving, amber when observable but not
+/// planned, red when not observable), direct viewpoints blue squares, indirect ones orange
+/// triangles (pale when faint; none at a stop), a line from each viewpoint to every POI it sees,
+/// the drive with direction arrows, numbered stops, the start as a blue arrow, the goal as a ring
+/// and cross; labels placed where they overlap no other label (else left out); a title band, and a
+/// legend band with a scale bar of a round length near a fifth of the picture's width. `layout`,
+/// when given, receives where things were drawn.
 Result<std::string> render_map_png(const MapDrawing& drawing, MapLayout* layout = nullptr);
 /// The same picture as SVG bytes: the grid embedded as an image, everything else as vectors.
 Result<std::string> render_map_svg(const MapDrawing& drawing);

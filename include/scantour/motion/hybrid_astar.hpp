@@ -31,6 +31,7 @@
 // `heuristic_cache_bytes` between calls. Fixed: one byte per grid cell (which cells are passable).
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <span>
@@ -137,9 +138,13 @@ class HybridAStar final : public ArcPlanner {
   /// nullopt when the search met the start, got that far, ran out of budget or `stop` ended it,
   /// or when the vehicle may not reverse (the check needs every drive reversed to be a drive).
   /// A proof at the search's resolution, as plan()'s kExhausted is: plan() from the start to `at`
-  /// then finds no path either (HybridAStarOptions::pocket_after).
+  /// then finds no path either (HybridAStarOptions::pocket_after). When shut in and `covered` is
+  /// given, it receives the cells (grid indices, sorted) of the reference points of every pose
+  /// that search reached: the pocket, ground the grid may call reachable that no drive from the
+  /// start enters (every drive reversed is a drive).
   std::optional<std::size_t> shut_in(const Vec2d& at, const Pose2& start,
-                                     std::size_t max_expansions, const StopCondition& stop) const;
+                                     std::size_t max_expansions, const StopCondition& stop,
+                                     std::vector<std::uint32_t>* covered = nullptr) const;
   /// m: how far from its root the pocket check looks (HybridAStarOptions::pocket_turns).
   double pocket_escape() const;
   const FootprintChecker& checker() const { return checker_; }
@@ -157,7 +162,8 @@ class HybridAStar final : public ArcPlanner {
   /// The pocket check of plan() and shut_in(), from `at` in the headings `yaws`.
   std::optional<std::size_t> pocket(const std::vector<double>& yaws, const Vec2d& at,
                                     const Pose2& start, std::size_t max_expansions,
-                                    const StopCondition& stop) const;
+                                    const StopCondition& stop,
+                                    std::vector<std::uint32_t>* covered = nullptr) const;
 
   const density::NavigabilityGrid* grid_;
   VehicleParams vehicle_;

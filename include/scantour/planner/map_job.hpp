@@ -156,15 +156,19 @@ Status build_occlusion(MapJob& job, const MapJobOptions& options);
 /// not fit), found by the hybrid A*'s pocket check (HybridAStar::shut_in: at most
 /// kShutInExpansions expansions each, and only for pockets within its pocket_escape() of the
 /// viewpoint), are taken out; the POIs only they saw become not_reachable. Returns how many
-/// went. Vehicles that may not reverse are not checked.
+/// went, and keeps the cells of the pockets in the set's pocket_cells (the pictures' "reachable
+/// on the grid, not by the car"). Vehicles that may not reverse are not checked.
 inline constexpr std::size_t kShutInExpansions = 4000;
 std::size_t drop_shut_in(MapJob& job, const motion::HybridAStarOptions& options, int threads,
                          const StopCondition& stop);
 /// The check of drop_shut_in() on any viewpoints of `job`'s map (the pass-by candidates): 1
-/// for each the vehicle is shut in at.
+/// for each the vehicle is shut in at. `pocket_cells`, when given, receives the cells the
+/// shut-in searches covered (ViewpointSet::pocket_cells: sorted, unique; memory of the
+/// pockets' cells only).
 std::vector<char> shut_in_flags(const MapJob& job, const std::vector<visibility::Viewpoint>& vps,
                                 const motion::HybridAStarOptions& options, int threads,
-                                const StopCondition& stop);
+                                const StopCondition& stop,
+                                std::vector<std::uint32_t>* pocket_cells = nullptr);
 
 /// The standable cells nearest the scenario's start when the start is not on navigable ground
 /// (local frame, nearest first; the last one in the largest drivable area when that is

@@ -176,6 +176,10 @@ struct ViewpointSet {
   VisibilityMatrix matrix;            ///< rows = viewpoints, columns = POIs
   std::vector<UnobservedPoi> unobserved;
   Grid2D<std::uint16_t> seen_count;  ///< POIs seen from each standable reachable cell
+  /// Cells of the grid (indices, sorted, unique) in the start's component that the vehicle
+  /// cannot drive into: the poses the shut-in check's exhausted searches reached
+  /// (planner::drop_shut_in; map.png shades them). Empty when nothing was shut in.
+  std::vector<std::uint32_t> pocket_cells;
   int num_clusters = 0;
   std::size_t rays_cast = 0;
   double ray_seconds = 0.0;  ///< wall time spent casting rays
