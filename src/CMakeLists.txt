@@ -118,6 +118,7 @@ target_link_libraries(scantour_synthetic PUBLIC scantour_core)
 
 scantour_library(scantour_io SOURCES
   io/campaign_io.cpp
+  io/drawing_file.cpp
   io/files.cpp
   io/georef.cpp
   io/gpkg_writer.cpp

@@ -79,6 +79,7 @@ scantour_test(test_gpkg SOURCES unit/test_gpkg.cpp
               LIBS scantour::scantour GDAL::GDAL nlohmann_json::nlohmann_json)
 scantour_test(test_revisit SOURCES unit/test_revisit.cpp LIBS scantour::scantour_revisit scantour::scantour_tour)
 scantour_test(test_render SOURCES unit/test_render.cpp LIBS scantour::scantour PkgConfig::CAIRO)
+scantour_test(test_docs_pictures SOURCES unit/test_docs_pictures.cpp LIBS scantour::scantour PkgConfig::CAIRO)
 scantour_test(test_surface SOURCES unit/test_surface.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)
 add_dependencies(test_surface scantour_cli)
 scantour_test(test_district SOURCES unit/test_district.cpp LIBS scantour::scantour nlohmann_json::nlohmann_json)

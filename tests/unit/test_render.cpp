@@ -12,7 +12,7 @@
 #include <memory>
 #include <string>
 
-#include "png_pixels.hpp"
+#include "picture_reading.hpp"
 #include "scantour/io/map_io.hpp"
 #include "scantour/io/plan_files.hpp"
 #include "scantour/io/plots.hpp"
@@ -319,27 +319,11 @@ TEST(Render, StackedLinePlotsAndGridMapPicturesDrawAndRefuseBadInput) {
 namespace scantour {
 namespace {
 
-/// Whether a pixel is within `tol` of the colour cairo writes for (r, g, b) in [0, 1].
-bool near_rgb(std::uint32_t px, double r, double g, double b, int tol = 14) {
-  auto ch = [](std::uint32_t v, int shift) { return static_cast<int>((v >> shift) & 0xff); };
-  return std::abs(ch(px, 16) - static_cast<int>(std::lround(255 * r))) <= tol &&
-         std::abs(ch(px, 8) - static_cast<int>(std::lround(255 * g))) <= tol &&
-         std::abs(ch(px, 0) - static_cast<int>(std::lround(255 * b))) <= tol;
-}
+using test::near_rgb;
+using test::Seen;
 
 std::string dataset(const std::string& f) {
   return std::string(SCANTOUR_SOURCE_DIR) + "/datasets/" + f;
-}
-
-enum class Seen { kAtStop, kDriving, kNotPlanned, kUnobservable, kOther };
-
-/// The status a POI disc's centre pixel shows (the colours of map_overlays.cpp).
-Seen seen_as(std::uint32_t px) {
-  if (near_rgb(px, 0.1, 0.65, 0.2)) return Seen::kAtStop;
-  if (near_rgb(px, 0.0, 0.6, 0.65)) return Seen::kDriving;
-  if (near_rgb(px, 0.96, 0.68, 0.0)) return Seen::kNotPlanned;
-  if (near_rgb(px, 0.85, 0.1, 0.1)) return Seen::kUnobservable;
-  return Seen::kOther;
 }
 
 // A rendered plan of the nine rooms, read pixel by pixel, in both modes: arrow heads along the
@@ -366,51 +350,21 @@ TEST(Render, APlanPictureShowsArrowsChosenStopsAndPoiColoursByStatus) {
     ASSERT_TRUE(png.ok()) << png.status().message();
     const Image im = decode(*png);
     ASSERT_GT(im.w, 0);
-    // Arrows: one every 90 pixels of the drive's length; each shows its colour beside the
-    // line (3.5 px off its axis, 4 px behind its centre), where the 2.5 px line is not.
-    double drive_px = 0.0;
-    for (std::size_t k = 1; k < d.drive.size(); ++k) {
-      const auto [ax, ay] = L.pixel({d.drive[k - 1].x, d.drive[k - 1].y});
-      const auto [bx, by] = L.pixel({d.drive[k].x, d.drive[k].y});
-      drive_px += std::hypot(bx - ax, by - ay);
-    }
-    EXPECT_GE(static_cast<double>(L.arrows.size()), std::floor(drive_px / 90.0) - 1.0);
-    std::size_t arrows_seen = 0;
-    for (const auto& a : L.arrows) {
-      const double ux = std::cos(a[2]), uy = -std::sin(a[2]);  // picture y grows downwards
-      const double x = a[0] - 4.0 * ux - 3.5 * uy, y = a[1] - 4.0 * uy + 3.5 * ux;
-      bool ok = false;  // a pixel of the 3 x 3 around it (edges are blended)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const auto p =
-              im.at(static_cast<int>(std::lround(x)) + dx, static_cast<int>(std::lround(y)) + dy);
-          ok = ok || near_rgb(p, 0.28, 0.02, 0.42, 20) || near_rgb(p, 0.55, 0.02, 0.02, 20);
-        }
-      arrows_seen += ok;
-    }
-    EXPECT_GE(arrows_seen * 10, L.arrows.size() * 8) << arrows_seen << " of " << L.arrows.size();
-    // Chosen stops only: no viewpoint square's blue anywhere.
-    std::size_t blue = 0;
-    for (const auto p : im.px) blue += near_rgb(p, 0.15, 0.35, 0.9, 3);
-    EXPECT_EQ(blue, 0u);
-    // POI colours, where no stop disc covers the POI.
+    // Arrows: one every 90 pixels of the drive's length, each seen beside the line; chosen
+    // stops only: no viewpoint square's blue anywhere; POI colours by status.
+    const test::PlanPictureReading r = test::read_plan_picture(d, L, im);
+    EXPECT_GE(static_cast<double>(L.arrows.size()), std::floor(r.drive_px / 90.0) - 1.0);
+    EXPECT_GE(r.arrows_seen * 10, L.arrows.size() * 8)
+        << r.arrows_seen << " of " << L.arrows.size();
+    EXPECT_EQ(r.blue, 0u);
     std::map<Seen, int> seen;
-    for (const auto& p : d.pois) {
-      const auto [x, y] = L.pixel(p.position);
-      bool covered = false;
-      for (const auto& st : d.stops) {
-        const auto [sx, sy] = L.pixel(st);
-        covered = covered || std::hypot(sx - x, sy - y) < 16.0;
+    for (const auto& [id, s] : r.pois) {
+      ++seen[s.first];
+      if (id == "N") {
+        EXPECT_EQ(s.first, Seen::kNotPlanned);
       }
-      if (covered) continue;
-      const Seen s =
-          seen_as(im.at(static_cast<int>(std::lround(x)), static_cast<int>(std::lround(y))));
-      ++seen[s];
-      if (p.id == "N") {
-        EXPECT_EQ(s, Seen::kNotPlanned);
-      }
-      if (p.id == "inside") {
-        EXPECT_EQ(s, Seen::kUnobservable);
+      if (id == "inside") {
+        EXPECT_EQ(s.first, Seen::kUnobservable);
       }
     }
     EXPECT_EQ(seen[Seen::kOther], 0);
