@@ -127,6 +127,7 @@ scantour_library(scantour_io SOURCES
   io/las_crs.cpp
   io/map_io.cpp
   io/map_overlays.cpp
+  io/map_sheets.cpp
   io/plots.cpp
   io/poi_csv.cpp
   io/poi_layer.cpp

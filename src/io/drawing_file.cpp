@@ -78,6 +78,13 @@ json overlays(const MapDrawing& d) {
   j["sight_lines"] = sight;
   j["grid_lines"] = grid;
   j["grid_label"] = d.grid_label;
+  json notes = json::array();
+  for (const auto& [at, text] : d.notes) notes.push_back({mm(at.x()), mm(at.y()), text});
+  j["notes"] = notes;
+  j["legend_area"] = d.legend_area
+                         ? json::array({mm(d.legend_area->min.x()), mm(d.legend_area->min.y()),
+                                        mm(d.legend_area->max.x()), mm(d.legend_area->max.y())})
+                         : json(nullptr);
   return j;
 }
 
@@ -189,6 +196,14 @@ void read_overlays(const json& j, MapDrawing& d, std::string& field) {
   field = "grid_lines";
   for (const auto& l : j.at("grid_lines")) d.grid_lines.push_back(get_line(l));
   d.grid_label = j.at("grid_label").get<std::string>();
+  field = "notes";  // (optional)
+  if (j.contains("notes"))
+    for (const auto& n : j.at("notes")) d.notes.emplace_back(get_xy(n), n.at(2).get<std::string>());
+  field = "legend_area";
+  if (j.contains("legend_area") && !j.at("legend_area").is_null()) {
+    const auto& v = j.at("legend_area");
+    d.legend_area = Rect{get_xy(v), {v.at(2).get<double>(), v.at(3).get<double>()}};
+  }
 }
 
 }  // namespace

@@ -137,10 +137,11 @@ Status plan_canvas(const MapDrawing& d, Canvas& cv) {
   double legend_px = 0.0;
   if (d.legend) {
     bool present[static_cast<int>(Shade::kCount)] = {};
-    const auto ci0 = static_cast<int>(std::floor((L.view.min.x() - g.x0) / g.resolution));
-    const auto cj0 = static_cast<int>(std::floor((L.view.min.y() - g.y0) / g.resolution));
-    const auto ci1 = static_cast<int>(std::ceil((L.view.max.x() - g.x0) / g.resolution));
-    const auto cj1 = static_cast<int>(std::ceil((L.view.max.y() - g.y0) / g.resolution));
+    const Rect& area = d.legend_area ? *d.legend_area : L.view;
+    const auto ci0 = static_cast<int>(std::floor((area.min.x() - g.x0) / g.resolution));
+    const auto cj0 = static_cast<int>(std::floor((area.min.y() - g.y0) / g.resolution));
+    const auto ci1 = static_cast<int>(std::ceil((area.max.x() - g.x0) / g.resolution));
+    const auto cj1 = static_cast<int>(std::ceil((area.max.y() - g.y0) / g.resolution));
     for (int j = std::max(0, cj0); j < std::min(g.height, cj1); ++j)
       for (int i = std::max(0, ci0); i < std::min(g.width, ci1); ++i)
         present[static_cast<int>(shade_of(d, g.index(i, j)))] = true;

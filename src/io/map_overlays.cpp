@@ -124,14 +124,29 @@ void set_grid_style(cairo_t* c) {
 }
 
 void draw_grid_lines(cairo_t* c, const MapDrawing& d, const MapLayout& L) {
-  if (d.grid_lines.empty()) return;
-  set_grid_style(c);
-  for (const auto& [a, b] : d.grid_lines) {
-    cairo_move_to(c, px(L, a), py(L, a));
-    cairo_line_to(c, px(L, b), py(L, b));
+  if (!d.grid_lines.empty()) {
+    set_grid_style(c);
+    for (const auto& [a, b] : d.grid_lines) {
+      cairo_move_to(c, px(L, a), py(L, a));
+      cairo_line_to(c, px(L, b), py(L, b));
+    }
+    cairo_stroke(c);
+    cairo_set_dash(c, nullptr, 0, 0);
   }
-  cairo_stroke(c);
-  cairo_set_dash(c, nullptr, 0, 0);
+  // The notes: dark text on a white box.
+  cairo_set_font_size(c, 16);
+  for (const auto& [at, text] : d.notes) {
+    const std::string t = safe_text(text);
+    cairo_text_extents_t ext;
+    cairo_text_extents(c, t.c_str(), &ext);
+    const double x = px(L, at), y = py(L, at);
+    cairo_set_source_rgba(c, 1, 1, 1, 0.85);
+    cairo_rectangle(c, x - 3, y + ext.y_bearing - 3, ext.x_advance + 6, ext.height + 6);
+    cairo_fill(c);
+    cairo_set_source_rgb(c, 0.15, 0.15, 0.15);
+    cairo_move_to(c, x, y);
+    cairo_show_text(c, t.c_str());
+  }
 }
 
 /// Whether the line from pixel (x0, y0) to (x1, y1) is drawn for the first time (to a tenth of

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -17,6 +18,7 @@
 #include "scantour/core/text.hpp"
 #include "scantour/core/version.hpp"
 #include "scantour/io/georef.hpp"
+#include "scantour/io/map_sheets.hpp"
 
 namespace scantour::io {
 namespace {
@@ -183,7 +185,8 @@ Status add_geo_files(OutputSet& out, const planner::Plan& plan, const planner::M
 
 }  // namespace
 
-std::vector<std::string> plan_file_names(const Scenario& scenario, ObserveMode observe) {
+std::vector<std::string> plan_file_names(const Scenario& scenario, ObserveMode observe,
+                                         const PictureOptions& pictures) {
   std::vector<std::string> names = {"plan.json", "waypoints.csv", "plan.gpkg"};
   if (scenario.epsg) {
     names.insert(names.end(), {"route.geojson", "stops.geojson"});
@@ -191,13 +194,27 @@ std::vector<std::string> plan_file_names(const Scenario& scenario, ObserveMode o
     names.push_back("route.gpx");
   }
   names.insert(names.end(), {"plan.png", "plan.svg"});
+  if (pictures.any_sheets()) names.push_back("plan-sheets.png");
+  for (int r = 1; r <= pictures.sheets; ++r)
+    for (int c = 1; c <= pictures.sheets; ++c)
+      names.push_back("plan-sheet-r" + std::to_string(r) + "c" + std::to_string(c) + ".png");
   return names;
 }
 
 Status check_plan_folder(const std::string& dir, Overwrite overwrite, const Scenario& scenario,
-                         ObserveMode observe) {
+                         ObserveMode observe, const PictureOptions& pictures) {
   OutputSet out(dir, overwrite);
-  for (const auto& name : plan_file_names(scenario, observe)) out.expect(name);
+  for (const auto& name : plan_file_names(scenario, observe, pictures)) out.expect(name);
+  if (pictures.sheets <= 0 && pictures.sheet_size > 0.0 && overwrite == Overwrite::kNo) {
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind("plan-sheet-", 0) == 0)
+        return Status::Invalid(dir + "/" + name +
+                               ": exists (map sheets would be written beside it); give "
+                               "--overwrite or another folder");
+    }
+  }
   return out.check();
 }
 
@@ -510,6 +527,11 @@ Status write_plan(const planner::Plan& plan, const planner::MapJob& job, const s
   const MapDrawing drawing = plan_drawing(plan, job, pictures);
   out.add("plan.png", render_map_png(drawing));
   out.add("plan.svg", render_map_svg(drawing));
+  if (pictures.any_sheets()) {
+    auto sheets = render_map_sheets(drawing, pictures.sheets, pictures.sheet_size, "plan");
+    if (!sheets.ok()) return sheets.status();
+    for (auto& [name, png] : *sheets) out.add(name, std::move(png));
+  }
   return out.commit();
 }
 

@@ -13,7 +13,9 @@
 #include <string>
 
 #include "picture_reading.hpp"
+#include "scantour/io/drawing_file.hpp"
 #include "scantour/io/map_io.hpp"
+#include "scantour/io/map_sheets.hpp"
 #include "scantour/io/plan_files.hpp"
 #include "scantour/io/plots.hpp"
 #include "scantour/io/scenario_io.hpp"
@@ -397,6 +399,99 @@ TEST(Render, TheGoalOfADriveIsDrawn) {
   EXPECT_TRUE(near_rgb(im.at(gx, gy), 0.6, 0.05, 0.05, 30)) << std::hex << im.at(gx, gy);
   EXPECT_TRUE(near_rgb(im.at(gx + 8, gy), 0.6, 0.05, 0.05, 40)) << std::hex << im.at(gx + 8, gy);
   EXPECT_FALSE(near_rgb(without.at(gx, gy), 0.6, 0.05, 0.05, 30));
+}
+
+// Issue 27, item 4: map sheets of a large plan (the 100-POI district's drive, drawn from its
+// docs drawing files): the sheets tile the picture's extent (N x N, and by size with the last
+// row and column cut), each draws the part of the drive inside it with arrows, its own scale bar
+// and the same legend; the overview draws the grid.
+TEST(MapSheets, TheSheetsTileThePlanAndEachDrawsTheDriveInsideIt) {
+  auto d = io::read_drawing(std::string(SCANTOUR_SOURCE_DIR) +
+                            "/docs/examples/pictures/district-drive.drawing.json");
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  io::MapLayout whole;
+  ASSERT_TRUE(io::render_map_png(*d, &whole).ok());
+  const io::Rect& e = whole.view;
+  auto area = [](const io::Rect& r) {
+    return std::max(0.0, r.width()) * std::max(0.0, r.height());
+  };
+  for (const auto& [n, size] : {std::pair{2, 0.0}, std::pair{3, 0.0}, std::pair{0, 150.0}}) {
+    auto grid = io::sheet_grid(e, n, size);
+    ASSERT_TRUE(grid.ok()) << grid.status().message();
+    const int cols = n > 0 ? n : static_cast<int>(std::ceil(e.width() / size));
+    const int rows = n > 0 ? n : static_cast<int>(std::ceil(e.height() / size));
+    ASSERT_EQ(grid->size(), static_cast<std::size_t>(rows * cols));
+    double sum = 0.0;
+    for (std::size_t a = 0; a < grid->size(); ++a) {
+      const io::Rect& r = (*grid)[a].area;
+      EXPECT_GE(r.min.x(), e.min.x() - 1e-9);
+      EXPECT_LE(r.max.x(), e.max.x() + 1e-9);
+      EXPECT_GE(r.min.y(), e.min.y() - 1e-9);
+      EXPECT_LE(r.max.y(), e.max.y() + 1e-9);
+      if (size > 0.0) {
+        EXPECT_LE(r.width(), size + 1e-9);
+      }
+      sum += area(r);
+      for (std::size_t b = a + 1; b < grid->size(); ++b) {
+        const io::Rect& q = (*grid)[b].area;
+        EXPECT_NEAR(area({r.min.cwiseMax(q.min), r.max.cwiseMin(q.max)}), 0.0, 1e-6);
+      }
+    }
+    EXPECT_NEAR(sum, area(e), 1e-6 * area(e));  // no gap, no overlap: they tile it
+  }
+  EXPECT_FALSE(io::sheet_grid(e, 0, 0.0).ok());
+  EXPECT_FALSE(io::sheet_grid(e, 0, 1.0).ok()) << "more than kMaxSheets sheets";
+
+  std::vector<io::MapLayout> layouts;
+  auto files = io::render_map_sheets(*d, 2, 0.0, "plan", &layouts);
+  ASSERT_TRUE(files.ok()) << files.status().message();
+  ASSERT_EQ(files->size(), 5u);
+  ASSERT_EQ(layouts.size(), 5u);
+  EXPECT_EQ((*files)[0].first, "plan-sheets.png");
+  EXPECT_EQ((*files)[2].first, "plan-sheet-r1c2.png");
+  // The overview: the drawing's picture with the sheet grid's dashes where the picture had none.
+  const Image over = decode((*files)[0].second);
+  EXPECT_EQ(over.w, whole.width);
+  const Image plain = decode(*io::render_map_png(*d));
+  const auto [mx, my] = whole.pixel({0.5 * (e.min.x() + e.max.x()), e.min.y() + 0.3 * e.height()});
+  int changed = 0;
+  for (int y = static_cast<int>(my) - 20; y <= static_cast<int>(my) + 20; ++y)
+    for (int x = static_cast<int>(mx) - 2; x <= static_cast<int>(mx) + 2; ++x)
+      changed += over.at(x, y) != plain.at(x, y);
+  EXPECT_GT(changed, 10) << "the seam between the sheet columns is drawn";
+  for (std::size_t k = 1; k < files->size(); ++k) {
+    SCOPED_TRACE((*files)[k].first);
+    const io::MapLayout& L = layouts[k];
+    const Image im = decode((*files)[k].second);
+    ASSERT_EQ(im.w, L.width);
+    EXPECT_GT(L.pixels_per_metre, 1.5 * whole.pixels_per_metre);  // drawn larger
+    EXPECT_GT(L.scale_bar_px, 0);
+    EXPECT_EQ(L.height - L.legend_top, layouts[1].height - layouts[1].legend_top);  // one legend
+    // The drive inside the sheet is drawn: its colour within 2 px of its poses (most of them;
+    // stop discs and labels cover a few), with arrows along it.
+    int inside = 0, drawn = 0;
+    for (const auto& p : d->drive) {
+      const auto [x, y] = L.pixel({p.x, p.y});
+      if (x < 3 || y < L.map_top + 3 || x > L.map_width - 4 || y > L.map_top + L.map_height - 4)
+        continue;
+      ++inside;
+      bool ok = false;
+      for (int dy = -2; dy <= 2 && !ok; ++dy)
+        for (int dx = -2; dx <= 2 && !ok; ++dx) {
+          const auto c = im.at(static_cast<int>(x) + dx, static_cast<int>(y) + dy);
+          ok = near_rgb(c, 0.45, 0.1, 0.65, 30) || near_rgb(c, 0.85, 0.1, 0.1, 30) ||
+               near_rgb(c, 0.28, 0.02, 0.42, 30) || near_rgb(c, 0.55, 0.02, 0.02, 30);
+        }
+      drawn += ok;
+    }
+    EXPECT_GT(inside, 100);
+    EXPECT_GE(drawn * 10, inside * 9) << drawn << " of " << inside;
+    int arrows = 0;
+    for (const auto& a : L.arrows)
+      arrows +=
+          a[0] >= 0 && a[0] < L.map_width && a[1] >= L.map_top && a[1] < L.map_top + L.map_height;
+    EXPECT_GT(arrows, 5);
+  }
 }
 
 }  // namespace

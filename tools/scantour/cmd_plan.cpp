@@ -50,9 +50,11 @@ struct PlanOptions : ScanArgs {
   bool no_smooth = false;
   bool no_pass_by = false;
   bool show_candidates = false;
-  std::string observe;    ///< empty: the scenario's
-  std::string artefacts;  ///< --artefacts DIR: store and reuse the stages there
-  std::string from;       ///< --from DIR: plan from the stages stored there
+  int sheets = 0;           ///< --sheets N: N x N map sheets of plan.png
+  double sheet_size = 0.0;  ///< --sheet-size M: map sheets of M x M metres
+  std::string observe;      ///< empty: the scenario's
+  std::string artefacts;    ///< --artefacts DIR: store and reuse the stages there
+  std::string from;         ///< --from DIR: plan from the stages stored there
 };
 
 /// The scenario a stage store keeps beside its stages (written by `plan --artefacts` and
@@ -158,7 +160,13 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
   // The output folder before the work, not after it (both modes): a finished plan is never
   // refused because the folder holds another.
   const ObserveMode mode = po.observe.value_or(sc.observe);
-  if (auto s = io::check_plan_folder(o.out_dir, overwrite_rule(o.overwrite), sc, mode); !s.ok())
+  io::PictureOptions pictures;
+  pictures.whole_map = o.whole_map;
+  pictures.show_candidates = o.show_candidates;
+  pictures.sheets = o.sheets;
+  pictures.sheet_size = o.sheet_size;
+  if (auto s = io::check_plan_folder(o.out_dir, overwrite_rule(o.overwrite), sc, mode, pictures);
+      !s.ok())
     return fail(g, s);
   Planner planner(sc, po);
   // SCANTOUR_PROGRESS=frames: frames as on a terminal (for tests that read them from a file).
@@ -168,9 +176,6 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
                            stderr_columns());
   if (!g.quiet && !g.json)
     planner.set_progress_report([&progress](const ProgressReport& r) { return progress(r); });
-  io::PictureOptions pictures;
-  pictures.whole_map = o.whole_map;
-  pictures.show_candidates = o.show_candidates;
   g_planner.store(&planner);
   const auto previous = std::signal(SIGINT, on_interrupt);
   auto plan = o.from.empty() ? planner.plan(o.scan) : planner.plan_from_artefacts(o.from);
@@ -273,7 +278,12 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
     for (const auto& u : p.unobserved)
       std::cout << "  unobserved " << u.id << ": " << u.reason << ": " << u.message << "\n";
     std::string names;
-    for (const auto& f : io::plan_file_names(planner.job()->scenario, p.observe)) names += f + ", ";
+    io::PictureOptions sheets;
+    sheets.sheets = o.sheets;
+    sheets.sheet_size = o.sheet_size;
+    for (const auto& f : io::plan_file_names(planner.job()->scenario, p.observe, sheets))
+      names += f + ", ";
+    if (o.sheets <= 0 && o.sheet_size > 0.0) names += "plan-sheet-*.png, ";
     std::cout << "wrote " << o.out_dir << "/{" << names << "timings.json}\n";
     std::cout << "summary: " << p.summary().brief_report() << "\n";
   }
@@ -315,6 +325,15 @@ Runner add_plan(CLI::App& app, const GlobalOptions& g) {
   app.add_flag("--show-candidates", o->show_candidates,
                "plan.png and plan.svg: also draw the candidate viewpoints the plan did not "
                "choose (pale); by default only the stops");
+  auto* sheets = app.add_option("--sheets", o->sheets,
+                                "Also draw plan.png as N x N map sheets (plan-sheet-r1c1.png ...) "
+                                "with an overview of the sheet grid (plan-sheets.png)")
+                     ->check(CLI::Range(1, 20));
+  app.add_option("--sheet-size", o->sheet_size,
+                 "Also draw plan.png as map sheets of M x M metres (from its north-west "
+                 "corner), with the overview")
+      ->check(finite_range(1.0, 1e6))
+      ->excludes(sheets);
   app.add_flag("--no-pass-by", o->no_pass_by,
                "Drive-by plans: no pass-by candidates (the tour visits viewpoints only)");
   return [o, &g] { return run(*o, g); };

@@ -87,12 +87,18 @@ struct MapDrawing {
   /// named `grid_label` in the legend.
   std::vector<std::pair<Vec2d, Vec2d>> grid_lines;
   std::string grid_label = "tile cores";
+  /// Texts to write on the map (local frame of their first letter's baseline start), drawn with
+  /// the grid lines (an overview's sheet names).
+  std::vector<std::pair<Vec2d, std::string>> notes;
   /// Positions to point out, drawn as rings and named `marks_label` in the legend (e.g. the
   /// navigable cells nearest a start that is not on navigable ground).
   std::vector<Vec2d> marks;
   std::string marks_label = "suggested start";
   /// The part of the map to draw (local frame); unset: the whole grid. Clipped to the grid.
   std::optional<Rect> view;
+  /// The ground whose cell shades the legend lists (unset: the view's): map sheets list those of
+  /// the whole plan, so that every sheet has the same legend.
+  std::optional<Rect> legend_area;
   double pixels_per_metre = 20.0;
   /// Draw the legend band (cell shades and markers present, and the scale bar) under the map.
   bool legend = true;

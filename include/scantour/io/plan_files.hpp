@@ -36,6 +36,12 @@ struct PictureOptions {
   /// A plan's picture: also draw the candidate viewpoints the plan did not choose, pale and
   /// without sight lines (`plan --show-candidates`). By default only the stops are drawn.
   bool show_candidates = false;
+  /// Map sheets of plan.png (`plan --sheets N`, `--sheet-size M`; io/map_sheets.hpp): N x N
+  /// sheets, or squares of M metres; plan-sheets.png (the overview) and plan-sheet-r<R>c<C>.png.
+  /// 0: none.
+  int sheets = 0;
+  double sheet_size = 0.0;
+  bool any_sheets() const { return sheets > 0 || sheet_size > 0.0; }
 };
 
 /// Writes occupancy.bt, navigability.pgm + .yaml, viewpoints.json (with a scenario) and map.png
@@ -65,12 +71,16 @@ Status write_plan(const planner::Plan& plan, const planner::MapJob& job, const s
 /// The names of the files write_plan writes for a plan of `scenario` in mode `observe`
 /// (timings.json aside): plan.json, waypoints.csv, plan.gpkg, with an `epsg` code route.geojson,
 /// stops.geojson, observations.geojson (drive-by plans) and route.gpx, then plan.png, plan.svg.
-std::vector<std::string> plan_file_names(const Scenario& scenario, ObserveMode observe);
+/// With map sheets (`pictures`): plan-sheets.png and, for N x N sheets, the sheets' names (a
+/// sheet size's count is known only once the plan is).
+std::vector<std::string> plan_file_names(const Scenario& scenario, ObserveMode observe,
+                                         const PictureOptions& pictures = {});
 /// Before the work: whether write_plan could write those files into `dir` (OutputSet::expect
 /// and check): a folder in the way, or with Overwrite::kNo a file of one of those names
-/// already there, is an error naming it.
+/// already there, is an error naming it. With map sheets by size and Overwrite::kNo, so is any
+/// plan-sheet-*.png there.
 Status check_plan_folder(const std::string& dir, Overwrite overwrite, const Scenario& scenario,
-                         ObserveMode observe);
+                         ObserveMode observe, const PictureOptions& pictures = {});
 /// What plan.png shows (the map job's drawing with the drive, the stops and the plan's title).
 MapDrawing plan_drawing(const planner::Plan& plan, const planner::MapJob& job,
                         const PictureOptions& pictures = {});
