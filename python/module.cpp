@@ -8,6 +8,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <memory>
 #include <sstream>
 
@@ -85,10 +87,17 @@ struct PyPlan {
     return a;
   }
   std::vector<std::string> write(const std::string& dir, bool overwrite, bool show_candidates,
-                                 bool whole_map) const {
+                                 bool whole_map, int sheets, double sheet_size) const {
     io::PictureOptions pictures;
     pictures.show_candidates = show_candidates;
     pictures.whole_map = whole_map;
+    if (sheets < 0 || sheets > 20) raise(Status::Invalid("sheets must be 0 to 20"));
+    if (!(sheet_size >= 0.0) || (sheet_size > 0.0 && sheet_size < 1.0))
+      raise(Status::Invalid("sheet_size must be 0 (none) or at least 1 m"));
+    if (sheets > 0 && sheet_size > 0.0)
+      raise(Status::Invalid("give sheets or sheet_size, not both"));
+    pictures.sheets = sheets;
+    pictures.sheet_size = sheet_size;
     Status s;
     {
       py::gil_scoped_release release;
@@ -102,7 +111,15 @@ struct PyPlan {
         m.replace(k, 11, "overwrite=True");
       raise(Status(s.code(), m));
     }
-    auto names = io::plan_file_names(job().scenario, plan.observe);
+    auto names = io::plan_file_names(job().scenario, plan.observe, pictures);
+    if (sheets == 0 && sheet_size > 0.0) {  // by size: the sheets written, in their order
+      std::vector<std::string> written;
+      for (const auto& e : std::filesystem::directory_iterator(dir))
+        if (e.path().filename().string().rfind("plan-sheet-", 0) == 0)
+          written.push_back(e.path().filename().string());
+      std::sort(written.begin(), written.end());
+      names.insert(names.end(), written.begin(), written.end());
+    }
     names.push_back("timings.json");
     return names;
   }
@@ -261,9 +278,11 @@ void bind_plan(py::module_& m) {
           "plan_json", [](const P& p) { return io::plan_json(p.plan, p.job()); },
           "plan.json's text")
       .def("write", &P::write, py::arg("dir"), py::arg("overwrite") = false,
-           py::arg("show_candidates") = false, py::arg("whole_map") = false,
+           py::arg("show_candidates") = false, py::arg("whole_map") = false, py::arg("sheets") = 0,
+           py::arg("sheet_size") = 0.0,
            "Writes plan.json, waypoints.csv, plan.png, ... into dir as `scantour plan -o DIR` "
-           "does; returns the file names. An existing file is an error unless overwrite.")
+           "does (sheets, sheet_size: its --sheets, --sheet-size); returns the file names. An "
+           "existing file is an error unless overwrite.")
       .def("__repr__", &repr);
 }
 

@@ -158,6 +158,19 @@ class PlansNineRoomsFromNumpyLikeTheCli(unittest.TestCase):
         self.from_array.write(out, overwrite=True)
         self.assertEqual(read_bytes(out, "plan.json"), read_bytes(self.cli, "plan.json"))
 
+    def test_write_draws_map_sheets_when_asked(self):
+        out = scratch("sheets")
+        names = self.from_array.write(out, sheets=2)
+        sheets = ["plan-sheet-r%dc%d.png" % (r, c) for r in (1, 2) for c in (1, 2)]
+        for name in ["plan-sheets.png"] + sheets:
+            self.assertIn(name, names)
+            self.assertTrue(pathlib.Path(out, name).is_file(), name)
+        by_size = self.from_array.write(scratch("sheets-by-size"), sheet_size=1000.0)
+        self.assertIn("plan-sheet-r1c1.png", by_size)
+        self.assertNotIn("plan-sheet-r1c2.png", by_size)
+        with self.assertRaises(ValueError):
+            self.from_array.write(scratch("sheets-both"), sheets=2, sheet_size=10.0)
+
     def test_plan_from_the_file_and_a_dict_is_the_clis(self):
         d = scenario_dict(SCENARIO)
         self.assertEqual(len(d["pois"]), self.from_array.pois)
