@@ -19,6 +19,44 @@ std::string shut_in_message(const Vec3d& at) {
          fixed_text(at.x()) + ", " + fixed_text(at.y()) + ")";
 }
 
+/// Adds to the pockets' cells those of the start's component that every way from the start
+/// (8-connected over the component's cells) enters through a pocket cell: the vehicle's
+/// reference point cannot get there without crossing one (the check's searches move it along
+/// the notch's middle, the cells beside it are as shut in).
+void close_pockets(const MapJob& job, std::vector<std::uint32_t>& cells) {
+  if (cells.empty() || !job.grid) return;
+  const density::NavigabilityGrid& grid = *job.grid;
+  const GridGeometry& g = grid.geometry();
+  const auto s =
+      g.cell_of(job.scenario.start.x - job.origin.x(), job.scenario.start.y - job.origin.y());
+  if (!s) return;
+  const int comp = grid.component(s->first, s->second);
+  if (comp < 0) return;
+  std::vector<char> mark(g.size(), 0);  // 1 pocket, 2 reached from the start
+  for (std::uint32_t c : cells) mark[c] = 1;
+  if (mark[g.index(s->first, s->second)]) return;
+  std::vector<std::pair<int, int>> todo{*s};
+  mark[g.index(s->first, s->second)] = 2;
+  while (!todo.empty()) {
+    const auto [i, j] = todo.back();
+    todo.pop_back();
+    for (int dj = -1; dj <= 1; ++dj)
+      for (int di = -1; di <= 1; ++di) {
+        const int ni = i + di, nj = j + dj;
+        if (!g.contains(ni, nj) || grid.component(ni, nj) != comp) continue;
+        char& m = mark[g.index(ni, nj)];
+        if (m) continue;
+        m = 2;
+        todo.emplace_back(ni, nj);
+      }
+  }
+  for (int j = 0; j < g.height; ++j)
+    for (int i = 0; i < g.width; ++i)
+      if (grid.component(i, j) == comp && !mark[g.index(i, j)])
+        cells.push_back(static_cast<std::uint32_t>(g.index(i, j)));
+  std::sort(cells.begin(), cells.end());
+}
+
 }  // namespace
 
 std::vector<char> shut_in_flags(const MapJob& job, const std::vector<visibility::Viewpoint>& vps,
@@ -57,6 +95,7 @@ std::size_t drop_shut_in(MapJob& job, const motion::HybridAStarOptions& options,
   auto& vs = *job.viewpoints;
   const std::vector<char> shut =
       shut_in_flags(job, vs.viewpoints, options, threads, stop, &vs.pocket_cells);
+  close_pockets(job, vs.pocket_cells);
   const std::size_t n = shut.size();
   const auto dropped = static_cast<std::size_t>(std::count(shut.begin(), shut.end(), 1));
   if (dropped == 0) return 0;
