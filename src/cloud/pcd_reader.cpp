@@ -300,6 +300,31 @@ Status check_binary_body(const std::string& path, const PcdHeader& h, const std:
                    compressed, uncompressed);
 }
 
+/// PCL's field type code (pcl::PCLPointField) of a PCD TYPE and SIZE that check_header passed.
+std::uint8_t pcl_datatype(char type, std::uint64_t size) {
+  if (type == 'F') return size == 8 ? 8 : 7;
+  const std::uint8_t by_size = size == 1 ? 1 : size == 2 ? 3 : 5;  // INT8, INT16, INT32
+  return type == 'U' ? static_cast<std::uint8_t>(by_size + 1) : by_size;
+}
+
+/// The table of a `binary` body that check_binary_body passed, read here and not by PCL: the
+/// records are the file's bytes, one of `point_size` per point, fields in header order. (PCL's
+/// reader crashed on bodies our checks accept, e.g. regressions/pcd/binary-body-*.pcd.)
+PclTable binary_table(const PcdHeader& h, const std::string& bytes, std::uint64_t point_size) {
+  PclTable t;
+  std::uint64_t offset = 0;
+  for (std::size_t i = 0; i < h.fields.size(); ++i) {
+    t.fields.push_back({h.fields[i], static_cast<std::uint32_t>(offset),
+                        pcl_datatype(h.types[i], h.sizes[i]),
+                        static_cast<std::uint32_t>(h.counts[i])});
+    offset += h.sizes[i] * h.counts[i];
+  }
+  t.point_step = static_cast<std::uint32_t>(point_size);
+  t.points = h.points;
+  t.data.assign(bytes.begin() + static_cast<std::ptrdiff_t>(h.data_offset), bytes.end());
+  return t;
+}
+
 }  // namespace
 
 Result<RawCloud> read_pcd(const std::string& path, const std::string& bytes) {
@@ -316,7 +341,8 @@ Result<RawCloud> read_pcd(const std::string& path, const std::string& bytes) {
   Status body = h.data == "ascii" ? check_ascii_body(path, h, bytes)
                                   : check_binary_body(path, h, bytes, point_size);
   if (!body.ok()) return body;
-  auto table = pcl_load_pcd(path);
+  auto table = h.data == "binary" ? Result<PclTable>(binary_table(h, bytes, point_size))
+                                  : pcl_load_pcd(path);
   if (!table.ok()) return table.status();
   if (table->points != h.points)
     return Status::Invalid(path + ": PCL read " + std::to_string(table->points) +

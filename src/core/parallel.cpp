@@ -11,6 +11,9 @@
 #include <thread>
 #include <vector>
 
+#include "scantour/core/paced_loop.hpp"
+#include "scantour/core/text.hpp"
+
 namespace scantour {
 
 std::size_t parallel_workers(std::size_t count, int threads) {
@@ -67,3 +70,17 @@ void parallel_for_workers(std::size_t count, int threads,
 
 }  // namespace detail
 }  // namespace scantour
+
+namespace scantour::detail {
+
+Status pace_exceeded(const std::string& what, const std::string& items, std::size_t count,
+                     std::size_t done, double spent, double need, double left, bool cancelled) {
+  if (cancelled) return Status::Cancelled("cancelled in " + what);
+  return Status::BudgetSpent(
+      "the time limit ran out in " + what + ": they need about " + seconds_text(spent + need) +
+      " for " + count_text(count, items) + " (" + seconds_text(spent) + " for the first " +
+      std::to_string(done) + "), and " + seconds_text(std::max(0.0, left)) +
+      " of the limit were left for " + std::to_string(count - done) + " more");
+}
+
+}  // namespace scantour::detail

@@ -253,7 +253,8 @@ double HybridAStar::pocket_escape() const {
 
 std::optional<std::size_t> HybridAStar::pocket(const std::vector<double>& yaws, const Vec2d& at,
                                                const Pose2& start, std::size_t max_expansions,
-                                               const StopCondition& stop) const {
+                                               const StopCondition& stop, const EscapeMemo* known,
+                                               std::vector<std::int64_t>* reached) const {
   if (!vehicle_.can_reverse || max_expansions == 0 || yaws.empty()) return std::nullopt;
   // Every drive reversed is a drive when the vehicle may reverse (gears swapped, the same
   // curves), so a search from `at` that runs out of poses without meeting the start pose leaves
@@ -267,18 +268,27 @@ std::optional<std::size_t> HybridAStar::pocket(const std::vector<double>& yaws, 
   std::vector<Pose2> more;
   for (std::size_t k = 1; k < yaws.size(); ++k) more.push_back({at.x(), at.y(), yaws[k]});
   Search search(grid_->geometry(), checker_, opt_, v, back, nullptr, to_start, more,
-                pocket_escape());
-  if (search.run(stop.with_iterations(max_expansions)) != Search::Outcome::kExhausted)
-    return std::nullopt;
-  return search.expansions();
+                pocket_escape(), known);
+  const Search::Outcome outcome = search.run(stop.with_iterations(max_expansions));
+  if (outcome == Search::Outcome::kExhausted) return search.expansions();
+  if (reached && (search.escaped() || outcome == Search::Outcome::kFound))
+    search.reached_states(*reached);
+  return std::nullopt;
 }
 
 std::optional<std::size_t> HybridAStar::shut_in(const Vec2d& at, const Pose2& start,
                                                 std::size_t max_expansions,
                                                 const StopCondition& stop) const {
+  return shut_in(at, start, max_expansions, stop, nullptr, nullptr);
+}
+
+std::optional<std::size_t> HybridAStar::shut_in(const Vec2d& at, const Pose2& start,
+                                                std::size_t max_expansions,
+                                                const StopCondition& stop, const EscapeMemo* known,
+                                                std::vector<std::int64_t>* reached) const {
   const GoalHeadings free =
       goal_headings(ArcQuery{start, at, std::nullopt}, checker_, opt_.heading_bins);
-  return pocket(free.free_yaws, at, start, max_expansions, stop);
+  return pocket(free.free_yaws, at, start, max_expansions, stop, known, reached);
 }
 
 ArcResult HybridAStar::plan(const ArcQuery& query, const StopCondition& stop) const {

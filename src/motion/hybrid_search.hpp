@@ -105,7 +105,7 @@ class Search {
   Search(const GridGeometry& g, const FootprintChecker& checker, const HybridAStarOptions& opt,
          const VehicleParams& vehicle, const ArcQuery& q, DistanceField* h2d,
          const GoalHeadings& goal, std::span<const Pose2> more_starts = {},
-         double escape = INFINITY)
+         double escape = INFINITY, const EscapeMemo* known = nullptr)
       : g_(g),
         checker_(checker),
         opt_(opt),
@@ -122,15 +122,18 @@ class Search {
         step_(opt.step),
         primitives_(make_primitives(step_, opt.sample_step, 1.0 / radius_, can_reverse_)) {
     escape_ = escape;
+    known_ = known;
     nodes_.reserve(4096);
     best_g_.reserve(1 << 14);
     nodes_.push_back({q.from, 0.0, -1, 0, false});
     best_g_[state_of(q.from, 0)] = 0.0;
+    note_known(state_of(q.from, 0));
     open_.emplace(opt_.heuristic_weight * h(q.from), 0);
     // Further start poses (the pocket check's: every free heading at one place), each a root.
     for (const Pose2& p : more_starts) {
       const std::int64_t sid = state_of(p, 0);
       if (sid < 0 || !best_g_.try_emplace(sid, 0.0).second) continue;
+      note_known(sid);
       nodes_.push_back({p, 0.0, -1, 0, false});
       open_.emplace(opt_.heuristic_weight * h(p), static_cast<std::int32_t>(nodes_.size() - 1));
     }
@@ -140,6 +143,7 @@ class Search {
   /// (or max_nodes) ends the search; kStopped: ended so before any connection was found.
   Outcome run(const StopCondition& stop,
               std::size_t pause_at = std::numeric_limits<std::size_t>::max()) {
+    if (escaped_) return Outcome::kStopped;
     while (!open_.empty()) {
       auto [f, id] = open_.top();
       // Once the goal is connected, search on only while a better connection can exist (by the
@@ -166,6 +170,13 @@ class Search {
   }
 
   std::size_t expansions() const { return expansions_; }
+  /// The pocket check got out: a pose beyond the escape radius, a free curve to the goal, or a
+  /// state of the EscapeMemo.
+  bool escaped() const { return escaped_; }
+  /// Appends every pruning state the search reached (each reachable from a root).
+  void reached_states(std::vector<std::int64_t>& out) const {
+    for (const auto& [state, g] : best_g_) out.push_back(state);
+  }
 
   /// The path found: primitives from the start to the best connected node, then the analytic
   /// curve; with its cost, length, gear changes and arrival.
@@ -218,6 +229,11 @@ class Search {
     const int bucket =
         reverse_steps == 0 ? 0 : 1 + (reverse_steps - 1) * (buckets_ - 1) / max_steps_;
     return s * buckets_ + bucket;
+  }
+
+  /// The pocket check meets a state an earlier check got out from: out too.
+  void note_known(std::int64_t state) {
+    if (known_ && buckets_ == 1 && known_->has(state)) escaped_ = true;
   }
 
   /// The reverse stretch (m) a node ends: 0 driving forward.
@@ -344,6 +360,7 @@ class Search {
         it->second = g2;
       }
       if (std::hypot(p.x - q_.from.x, p.y - q_.from.y) > escape_) escaped_ = true;
+      note_known(s2);
       nodes_.push_back({p, g2, id, static_cast<std::int8_t>(prim.index), reverse,
                         static_cast<std::uint16_t>(steps)});
       open_.emplace(g2 + opt_.heuristic_weight * h(p),
@@ -376,6 +393,7 @@ class Search {
   /// from the first start is reached; infinity: a plain search.
   double escape_ = INFINITY;
   bool escaped_ = false;
+  const EscapeMemo* known_ = nullptr;  ///< the pocket check's states known to get out
   double best_total_ = INFINITY;
   std::int32_t best_node_ = -1;
   Curve best_curve_;

@@ -237,6 +237,7 @@ Status run_visibility(MapJob& job, const MapJobOptions& opt, std::string* out_of
   vo.reachable_from_start = opt.reachable_from_start;
   vo.cluster_block = opt.cluster_block;
   vo.drive = opt.observe.value_or(job.scenario.observe) == ObserveMode::kDrive;
+  vo.stop = opt.stop ? &*opt.stop : nullptr;
   if (spent(opt)) return budget("viewpoints");
   const Vec2d start = Vec2d(job.scenario.start.x, job.scenario.start.y) - job.origin.head<2>();
   auto t4 = std::chrono::steady_clock::now();
@@ -244,12 +245,19 @@ Status run_visibility(MapJob& job, const MapJobOptions& opt, std::string* out_of
   if (!vs.ok()) {
     // Most often the start is off navigable ground: name where the vehicle could start.
     std::string msg = vs.status().message();
+    if (vs.status().budget_spent()) {
+      if (out_of_time_step) *out_of_time_step = "visibility";
+      msg += "; nothing was planned";
+    }
     if (!start_navigable(*job.grid, start)) msg += suggestion_text(job, start);
     return Status(vs.status().code(), msg).with_context(job.source);
   }
   job.viewpoints.emplace(std::move(vs).value());
-  if (opt.reachable_from_start && opt.drop_shut_in)
+  if (opt.reachable_from_start && opt.drop_shut_in) {
+    const auto t5 = std::chrono::steady_clock::now();
     drop_shut_in(job, opt.hybrid_astar, opt.threads, opt.stop ? *opt.stop : StopCondition::never());
+    job.times.shut_in = seconds_since(t5);
+  }
   job.times.viewpoints = seconds_since(t4);
   return Status::Ok();
 }

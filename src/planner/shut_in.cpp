@@ -30,10 +30,23 @@ std::vector<char> shut_in_flags(const MapJob& job, const std::vector<visibility:
   const motion::HybridAStar astar(*job.grid, job.scenario.vehicle, options);
   const Pose2 start{job.scenario.start.x - job.origin.x(), job.scenario.start.y - job.origin.y(),
                     job.scenario.start.yaw};
-  parallel_for(vps.size(), threads, [&](std::size_t k) {
-    const Vec2d at = vps[k].sensor.head<2>();
-    shut[k] = astar.shut_in(at, start, kShutInExpansions, stop).has_value() ? 1 : 0;
-  });
+  // Viewpoints lie close together (one every few metres along a street): a check that meets a
+  // state an earlier one got out from stops there. Checks run in fixed chunks, each reading
+  // what the chunks before it found, so that the flags do not depend on the thread count.
+  motion::EscapeMemo memo(job.grid->geometry().size(), options.heading_bins);
+  std::vector<std::vector<std::int64_t>> reached(kShutInChunk);
+  for (std::size_t begin = 0; begin < vps.size(); begin += kShutInChunk) {
+    const std::size_t count = std::min(kShutInChunk, vps.size() - begin);
+    parallel_for(count, threads, [&](std::size_t i) {
+      const std::size_t k = begin + i;
+      reached[i].clear();
+      shut[k] =
+          astar.shut_in(vps[k].sensor.head<2>(), start, kShutInExpansions, stop, &memo, &reached[i])
+              ? 1
+              : 0;
+    });
+    for (std::size_t i = 0; i < count; ++i) memo.add(reached[i]);
+  }
   return shut;
 }
 

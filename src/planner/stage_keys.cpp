@@ -96,7 +96,7 @@ void add_hybrid(Hasher& h, const motion::HybridAStarOptions& o) {
 /// differ from the stage computed raises it, so that old stores are computed again (2: the
 /// surface tolerance of sight lines, and the sensor's quality limits at stops; 3: viewpoints the
 /// vehicle is shut in at, and the hybrid A*'s pocket check).
-constexpr int kStageVersion = 3;
+constexpr int kStageVersion = 4;
 
 }  // namespace
 
@@ -136,7 +136,7 @@ StageKeys stage_keys(const Scenario& sc, const PlannerOptions& o, const std::str
   vis.add<std::uint8_t>(mo.drop_shut_in ? 1 : 0);
   add_vehicle(vis, sc.vehicle);
   add_hybrid(vis, mo.hybrid_astar);
-  vis.add<std::uint64_t>(kShutInExpansions);
+  vis.add<std::uint64_t>(kShutInExpansions).add<std::uint64_t>(kShutInChunk);
   if (drive) vis.text("drive");  // drive-by viewpoints: seen from ground the car passes
   k.visibility = vis.hex();
   // The pass-by candidates: the visibility, their spacing, the drive-by observer's options

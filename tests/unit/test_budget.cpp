@@ -96,7 +96,10 @@ TEST(Budget, PlanCommandOutOfTimeInTheMapStageExitsPartial) {
                                         " --time-limit 0.01",
                                     tmp);
   EXPECT_EQ(r.code, 3) << r.err;
-  EXPECT_NE(r.err.find("the map stage (load, octree, navigability) needs about"), std::string::npos)
+  // The limit is the command's: it may already have passed while the scenario was read.
+  EXPECT_TRUE(r.err.find("the map stage (load, octree, navigability) needs about") !=
+                  std::string::npos ||
+              r.err.find("ran out while the inputs were read") != std::string::npos)
       << r.err;
   EXPECT_FALSE(std::filesystem::exists(tmp.file("o/plan.json")));
 }

@@ -375,3 +375,33 @@ TEST(ParallelFor, RejectsFewerThanOneThread) {
 
 }  // namespace
 }  // namespace scantour
+
+#include "scantour/core/paced_loop.hpp"
+
+// A paced loop runs every item when it may, and stops after its first chunk when the time is
+// gone: the status says how long the whole would take and how far it got.
+TEST(PacedParallelFor, RunsEverythingInTimeAndStopsEarlyWhenTheRestCannotFit) {
+  using scantour::paced_parallel_for;
+  using scantour::Status;
+  using scantour::StopCondition;
+  for (int threads : {1, 2}) {
+    std::vector<std::atomic<int>> runs(1000);
+    auto body = [&](std::size_t i, std::size_t) { ++runs[i]; };
+    const StopCondition wide = StopCondition::after_seconds(3600);
+    ASSERT_TRUE(paced_parallel_for(1000, threads, &wide, "a step", "item", body).ok());
+    ASSERT_TRUE(paced_parallel_for(1000, threads, nullptr, "a step", "item", body).ok());
+    for (const auto& r : runs) ASSERT_EQ(r.load(), 2);
+
+    std::vector<std::atomic<int>> cut(1000);
+    const StopCondition gone = StopCondition::after_seconds(0);
+    const Status s = paced_parallel_for(1000, threads, &gone, "a step", "item",
+                                        [&](std::size_t i, std::size_t) { ++cut[i]; });
+    ASSERT_TRUE(s.budget_spent()) << s.message();
+    const std::size_t first = 16 * static_cast<std::size_t>(threads);  // max(16 a worker, 1%)
+    for (std::size_t i = 0; i < cut.size(); ++i) EXPECT_EQ(cut[i].load(), i < first ? 1 : 0) << i;
+    EXPECT_NE(s.message().find("in a step: they need about"), std::string::npos) << s.message();
+    EXPECT_NE(s.message().find("for 1000 items"), std::string::npos) << s.message();
+    EXPECT_NE(s.message().find("for the first " + std::to_string(first) + ")"), std::string::npos)
+        << s.message();
+  }
+}

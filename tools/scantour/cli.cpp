@@ -2,10 +2,16 @@
 
 #include "cli.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <chrono>
 #include <cstdint>
+#include <ctime>
+#include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "scantour/io/scenario_io.hpp"
@@ -25,6 +31,29 @@ void print_error_line(const Status& s) {
 }
 
 }  // namespace
+
+double seconds_since_process_start() {
+  static const auto first_call = std::chrono::steady_clock::now();
+  const double since_first =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - first_call).count();
+  // /proc/self/stat's 22nd field: the start time in clock ticks after boot (CLOCK_BOOTTIME).
+  std::ifstream in("/proc/self/stat");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto close = text.rfind(')');  // the command name (field 2) may hold spaces
+  timespec now{};
+  const long ticks = sysconf(_SC_CLK_TCK);
+  if (close == std::string::npos || ticks <= 0 || clock_gettime(CLOCK_BOOTTIME, &now) != 0)
+    return since_first;
+  std::istringstream fields(text.substr(close + 2));
+  std::string field;
+  for (int k = 3; k < 22 && (fields >> field); ++k) {
+  }
+  unsigned long long start = 0;
+  if (!(fields >> start)) return since_first;
+  const double up = static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+  const double since = up - static_cast<double>(start) / static_cast<double>(ticks);
+  return since >= 0.0 && since < 1e7 ? std::max(since, since_first) : since_first;
+}
 
 nlohmann::json error_json(const Status& s) {
   return {{"kind", to_string(s.code())}, {"message", safe_text(s.message())}};

@@ -29,6 +29,11 @@ enum ExitCode : int {
   kExitCancelled = 130
 };
 
+/// Seconds since this process started (the kernel's start time, so that loading the shared
+/// libraries counts too; from the first call when /proc cannot be read). `--time-limit` is the
+/// whole command's: what the command did before the planner started comes off it.
+double seconds_since_process_start();
+
 struct GlobalOptions {
   bool quiet = false;
   bool json = false;

@@ -84,6 +84,7 @@ int run(const MapOptions& o, const GlobalOptions& g) {
                           {"navigability", job->times.navigability},
                           {"occlusion_build", job->times.occlusion_build},
                           {"viewpoints", job->times.viewpoints},
+                          {"shut_in", job->times.shut_in},
                           {"write", write_seconds}}}};
     if (job->viewpoints) j["viewpoints"] = nlohmann::json::parse(io::viewpoints_json(*job));
     std::cout << json_text(j, 2) << "\n";
@@ -111,8 +112,8 @@ int run(const MapOptions& o, const GlobalOptions& g) {
     const auto& t = job->times;
     std::cout << std::fixed << std::setprecision(2) << "seconds: load " << t.load << ", octree "
               << t.octree << ", navigability " << t.navigability << ", occlusion build "
-              << t.occlusion_build << ", viewpoints " << t.viewpoints << ", write " << write_seconds
-              << "\n";
+              << t.occlusion_build << ", viewpoints " << t.viewpoints << " (shut-in check "
+              << t.shut_in << "), write " << write_seconds << "\n";
     std::cout << "wrote " << o.out_dir << "/{occupancy.bt, navigability.pgm, navigability.yaml"
               << (job->viewpoints ? ", viewpoints.json" : "") << ", map.png}\n";
   }

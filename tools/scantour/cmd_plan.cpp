@@ -143,8 +143,10 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
   po.time_limit = o.time_limit;
   if (o.time_limit_given && o.time_limit_given->count() > 0) {
     po.tour_seconds = o.time_limit;
-    // The pictures written after the plan take about a microsecond a grid cell: kept back.
+    // The files written after the plan take about a microsecond a grid cell and 150 us a POI
+    // (plan.png and plan.svg draw each; 3 s for 20,000 POIs on 2 cores): kept back.
     po.output_seconds_per_cell = 1.2e-6;
+    po.output_seconds_per_poi = 1.5e-4;  // kept back at once, below
   }
   po.smoothing.enabled = !o.no_smooth;
   po.pass_by = !o.no_pass_by;
@@ -160,6 +162,21 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
   const ObserveMode mode = po.observe.value_or(sc.observe);
   if (auto s = io::check_plan_folder(o.out_dir, overwrite_rule(o.overwrite), sc, mode); !s.ok())
     return fail(g, s);
+  // The limit is the command's: reading the scan's scenario and POIs came off it.
+  if (o.time_limit_given && o.time_limit_given->count() > 0) {
+    const double used = seconds_since_process_start();
+    if (used >= o.time_limit)
+      return fail(g,
+                  Status::BudgetSpent("the time limit (" + seconds_text(o.time_limit) +
+                                      ") ran out while the inputs were read (" +
+                                      seconds_text(used) + "); nothing was planned"),
+                  kExitPartial);
+    // The files written after the plan draw every POI (about 150 us each): kept back from the
+    // start, since a plan cut short in its map stage writes them too (at most half the limit).
+    const double files = std::min(0.5 * (o.time_limit - used),
+                                  po.output_seconds_per_poi * static_cast<double>(sc.pois.size()));
+    po.time_limit = o.time_limit - used - files;
+  }
   Planner planner(sc, po);
   // SCANTOUR_PROGRESS=frames: frames as on a terminal (for tests that read them from a file).
   const char* frames = std::getenv("SCANTOUR_PROGRESS");

@@ -62,6 +62,7 @@ int scantour_main(int argc, char** argv, GlobalOptions& g) {
 int main(int argc, char** argv) {
   // No exception leaves main: one that escapes is a bug of scantour (commands report bad input
   // as a Status); the last handler reports it, as JSON too once --json has been parsed.
+  (void)seconds_since_process_start();  // its fallback clock starts here
   GlobalOptions g;
   return run_guarded([&] { return scantour_main(argc, argv, g); }, g.json, std::cout, std::cerr);
 }

@@ -31,6 +31,7 @@
 // `heuristic_cache_bytes` between calls. Fixed: one byte per grid cell (which cells are passable).
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <span>
@@ -40,6 +41,29 @@
 #include "scantour/motion/vehicle.hpp"
 
 namespace scantour::motion {
+
+/// The pruning states (grid cell, heading bin) from which a pocket check got out (reached a
+/// pose farther than HybridAStar::pocket_escape() from its root, or the start): a bit per state,
+/// cells x heading_bins bits (9 bytes a cell at 72 bins). Shared by the shut-in checks of one
+/// map (planner::shut_in_flags), which then stop as soon as they meet a state already known.
+class EscapeMemo {
+ public:
+  EscapeMemo(std::size_t cells, int heading_bins)
+      : bits_((cells * static_cast<std::size_t>(heading_bins) + 63) / 64, 0) {}
+  bool has(std::int64_t state) const {
+    const auto s = static_cast<std::uint64_t>(state);
+    return state >= 0 && s / 64 < bits_.size() && ((bits_[s / 64] >> (s % 64)) & 1u);
+  }
+  void add(std::span<const std::int64_t> states) {
+    for (std::int64_t state : states) {
+      const auto s = static_cast<std::uint64_t>(state);
+      if (state >= 0 && s / 64 < bits_.size()) bits_[s / 64] |= std::uint64_t{1} << (s % 64);
+    }
+  }
+
+ private:
+  std::vector<std::uint64_t> bits_;
+};
 
 struct HybridAStarOptions {
   int heading_bins = 72;
@@ -140,6 +164,14 @@ class HybridAStar final : public ArcPlanner {
   /// then finds no path either (HybridAStarOptions::pocket_after).
   std::optional<std::size_t> shut_in(const Vec2d& at, const Pose2& start,
                                      std::size_t max_expansions, const StopCondition& stop) const;
+  /// shut_in() sharing what earlier checks found: a search that reaches a state of `known`
+  /// (states earlier checks got out from) has got out too, since every drive reversed is a
+  /// drive. When this check gets out, the states it reached are appended to `reached` (when
+  /// given), for the caller to add to `known`.
+  std::optional<std::size_t> shut_in(const Vec2d& at, const Pose2& start,
+                                     std::size_t max_expansions, const StopCondition& stop,
+                                     const EscapeMemo* known,
+                                     std::vector<std::int64_t>* reached) const;
   /// m: how far from its root the pocket check looks (HybridAStarOptions::pocket_turns).
   double pocket_escape() const;
   const FootprintChecker& checker() const { return checker_; }
@@ -157,7 +189,8 @@ class HybridAStar final : public ArcPlanner {
   /// The pocket check of plan() and shut_in(), from `at` in the headings `yaws`.
   std::optional<std::size_t> pocket(const std::vector<double>& yaws, const Vec2d& at,
                                     const Pose2& start, std::size_t max_expansions,
-                                    const StopCondition& stop) const;
+                                    const StopCondition& stop, const EscapeMemo* known = nullptr,
+                                    std::vector<std::int64_t>* reached = nullptr) const;
 
   const density::NavigabilityGrid* grid_;
   VehicleParams vehicle_;

@@ -81,6 +81,7 @@ struct MapJobOptions {
 
 struct StageTimes {
   double load = 0, octree = 0, navigability = 0, occlusion_build = 0, viewpoints = 0;
+  double shut_in = 0;  ///< of `viewpoints`: the shut-in check (drop_shut_in)
 };
 
 struct MapJob {
@@ -158,6 +159,9 @@ Status build_occlusion(MapJob& job, const MapJobOptions& options);
 /// viewpoint), are taken out; the POIs only they saw become not_reachable. Returns how many
 /// went. Vehicles that may not reverse are not checked.
 inline constexpr std::size_t kShutInExpansions = 4000;
+/// The viewpoints checked at a time (in parallel), each chunk sharing what the chunks before it
+/// found (motion::EscapeMemo): the flags are the same for every thread count.
+inline constexpr std::size_t kShutInChunk = 128;
 std::size_t drop_shut_in(MapJob& job, const motion::HybridAStarOptions& options, int threads,
                          const StopCondition& stop);
 /// The check of drop_shut_in() on any viewpoints of `job`'s map (the pass-by candidates): 1

@@ -64,6 +64,9 @@ struct PlannerOptions {
   /// what the caller does after plan() (the command writes the pictures: about a microsecond a
   /// cell); at most half the time left. 0: none.
   double output_seconds_per_cell = 0.0;
+  /// The same per POI of the scenario (the pictures draw each one): not applied by the planner
+  /// (the POIs are known before plan(): the caller keeps it back from time_limit). 0: none.
+  double output_seconds_per_poi = 0.0;
   /// Ruin-and-recreate rounds of our search (0: 4 per candidate, at least 500, at most 20,000).
   std::size_t search_iterations = 0;
   /// Real arcs the refinement may plan (0: 8 per stop, and 200).

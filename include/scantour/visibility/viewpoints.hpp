@@ -23,6 +23,7 @@
 
 #include "scantour/core/grid2d.hpp"
 #include "scantour/core/ids.hpp"
+#include "scantour/core/stop_condition.hpp"
 #include "scantour/core/visibility_matrix.hpp"
 #include "scantour/density/navigability.hpp"
 #include "scantour/visibility/occlusion.hpp"
@@ -94,6 +95,11 @@ struct ViewpointOptions : SensorReach {
   /// The POIs' surface normals as given (any length; unset or missing: estimated from the map,
   /// see poi_normal), in POI order; read only when a quality limit is set (has_limits).
   std::vector<std::optional<Vec3d>> normals;
+  /// A time limit (or cancel) on the ray step (null: none). The POIs are then sighted in
+  /// chunks; once the time the rest would take at the rate so far exceeds what `stop` leaves,
+  /// compute_viewpoints fails at once (BudgetSpent, naming the time the step needs) rather than
+  /// at the end. Not owned; must outlive the call.
+  const StopCondition* stop = nullptr;
 
   static ViewpointOptions from_scenario(const Scenario& s);
   Status validate() const;
