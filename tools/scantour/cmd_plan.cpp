@@ -175,9 +175,9 @@ int run(const PlanOptions& o, const GlobalOptions& g) {
     const double used = seconds_since_process_start();
     if (used >= o.time_limit)
       return fail(g,
-                  Status::BudgetSpent("the time limit (" + seconds_text(o.time_limit) +
-                                      ") ran out while the inputs were read (" +
-                                      seconds_text(used) + "); nothing was planned"),
+                  Status::BudgetSpent("the time limit ran out while the inputs were read (" +
+                                      seconds_text(used) + " of " + seconds_text(o.time_limit) +
+                                      "); nothing was planned"),
                   kExitPartial);
     // The files written after the plan draw every POI (about 150 us each): kept back from the
     // start, since a plan cut short in its map stage writes them too (at most half the limit).
