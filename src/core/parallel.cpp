@@ -77,7 +77,7 @@ Status pace_exceeded(const std::string& what, const std::string& items, std::siz
                      std::size_t done, double spent, double need, double left, bool cancelled) {
   if (cancelled) return Status::Cancelled("cancelled in " + what);
   return Status::BudgetSpent(
-      "the time limit ran out in " + what + ": they need about " + seconds_text(spent + need) +
+      "the time limit ran out in " + what + ": it needs about " + seconds_text(spent + need) +
       " for " + count_text(count, items) + " (" + seconds_text(spent) + " for the first " +
       std::to_string(done) + "), and " + seconds_text(std::max(0.0, left)) +
       " of the limit were left for " + std::to_string(count - done) + " more");

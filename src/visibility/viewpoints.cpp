@@ -646,12 +646,15 @@ Result<ViewpointSet> compute_viewpoints(const density::NavigabilityGrid& grid,
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<Scratch> scratch(parallel_workers(np, opt.threads));
   // Under a time limit, in chunks: a step that cannot end in time fails early (paced_loop.hpp).
+  // What follows the rays (pairs, viewpoints, the matrix, the shut-in check) took about as long
+  // as the rays on the district with 20,000 POIs (4.3 s after 4.6 s): counted as much again.
   if (auto s = paced_parallel_for(
-          np, opt.threads, opt.stop, "the visibility stage's rays", "POI",
+          np, opt.threads, opt.stop, "the visibility stage", "POI",
           [&](std::size_t p, std::size_t worker) {
             sight_poi(sc, pois[p], p < opt.normals.size() ? opt.normals[p] : std::nullopt, per[p],
                       scratch[worker]);
-          });
+          },
+          1.0);
       !s.ok())
     return s;
   ViewpointSet out;

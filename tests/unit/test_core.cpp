@@ -399,7 +399,7 @@ TEST(PacedParallelFor, RunsEverythingInTimeAndStopsEarlyWhenTheRestCannotFit) {
     ASSERT_TRUE(s.budget_spent()) << s.message();
     const std::size_t first = 16 * static_cast<std::size_t>(threads);  // max(16 a worker, 1%)
     for (std::size_t i = 0; i < cut.size(); ++i) EXPECT_EQ(cut[i].load(), i < first ? 1 : 0) << i;
-    EXPECT_NE(s.message().find("in a step: they need about"), std::string::npos) << s.message();
+    EXPECT_NE(s.message().find("in a step: it needs about"), std::string::npos) << s.message();
     EXPECT_NE(s.message().find("for 1000 items"), std::string::npos) << s.message();
     EXPECT_NE(s.message().find("for the first " + std::to_string(first) + ")"), std::string::npos)
         << s.message();

@@ -28,10 +28,13 @@ Status pace_exceeded(const std::string& what, const std::string& items, std::siz
 /// 5%); after each chunk but the last, fails (the items after it not run) when `stop` was
 /// cancelled or when the rest, at the rate so far, needs more than stop->remaining_seconds().
 /// `what` names the step ("the visibility stage's rays"), `items` the items' noun ("POI").
+/// `after`: the work that follows the loop in the same step, as a multiple of the loop's whole
+/// time (counted in the need: the rest fits when rest + after x (spent + rest) <= what is left).
 /// Which items run depends on the clock; what each computes does not.
 template <class Body>
 Status paced_parallel_for(std::size_t count, int threads, const StopCondition* stop,
-                          const std::string& what, const std::string& items, Body&& body) {
+                          const std::string& what, const std::string& items, Body&& body,
+                          double after = 0.0) {
   if (!stop) {
     parallel_for(count, threads, body);
     return Status::Ok();
@@ -47,7 +50,8 @@ Status paced_parallel_for(std::size_t count, int threads, const StopCondition* s
     if (begin == count) break;
     const double spent =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double need = spent / static_cast<double>(begin) * static_cast<double>(count - begin);
+    const double rest = spent / static_cast<double>(begin) * static_cast<double>(count - begin);
+    const double need = rest + after * (spent + rest);
     const auto left = stop->remaining_seconds();
     if (stop->cancelled() || (left && need > *left))
       return detail::pace_exceeded(what, items, count, begin, spent, need, left.value_or(0.0),
