@@ -380,7 +380,8 @@ bool covers_needs(const CoverageProblem& p, const Setup& s, const std::vector<in
 /// anytime promise, docs/algorithms.md "Out of time"): each leg the clock cut short (Arc::cut)
 /// takes the working cost as its estimated cost (a lower bound of the arc's), the straight line
 /// as its length and the line's heading as its arrival, and is marked estimated; the legs
-/// planned already are taken as they are. A leg known to have no arc leaves it infeasible.
+/// planned already are taken as they are. A leg known to have no arc from a heading the vehicle
+/// drove leaves it infeasible; after an estimated leg, whose heading is made up, it is estimated.
 Tour evaluate_provisional(CoverageProblem& p, const Setup& s, const std::vector<int>& nodes) {
   Tour t;
   t.nodes = nodes;
@@ -388,10 +389,13 @@ Tour evaluate_provisional(CoverageProblem& p, const Setup& s, const std::vector<
   ArcOracle& o = *p.arcs;
   int at = 0;
   double yaw = o.start_yaw();
+  bool guessed = false;  // `yaw` is an estimated leg's, not a heading the vehicle drove
   for (std::size_t k = 0; k <= nodes.size(); ++k) {
     const int to = k < nodes.size() ? nodes[k] : 0;
     Arc a = o.arc(at, yaw, to);
-    if (!a.exists() && a.cut) {
+    // After an estimated leg, a leg from its made-up heading that has no arc (the vehicle may
+    // not fit there in that heading) is estimated too: its real start heading is unknown.
+    if (!a.exists() && (a.cut || guessed)) {
       const Vec2d d = o.position(to) - o.position(at);
       const double w = s.cost(at, to);
       a.cost = std::max(w < kBig ? w : 0.0, o.cheap_lower_bound(at, to));
@@ -400,6 +404,7 @@ Tour evaluate_provisional(CoverageProblem& p, const Setup& s, const std::vector<
       a.estimated = true;
       ++t.estimated_legs;
     }
+    guessed = a.estimated;
     t.legs.push_back(a);
     if (!a.exists()) {
       t.cost = t.length = kNoArc;

@@ -159,7 +159,7 @@ TEST(Budget, ShortLimitsInBothModesGivePlansThatNeverContradictThemselves) {
       const auto w = nlohmann::json::parse(test::read_bytes(whole + "/plan.json"));
       ASSERT_EQ(w["tour_status"], "optimal");
       expect_consistent(w, base);
-      for (const char* limit : {"0.05", "0.1", "0.2", "0.3", "0.4", "0.5", "0.7", "1"}) {
+      for (const char* limit : {"0.1", "0.2", "0.3", "0.45", "0.6", "0.8", "1.1", "1.5"}) {
         const std::string out = whole + "-" + limit;
         const std::string args = base + " --time-limit " + limit + " -o " + out;
         const test::Run r = test::run_cli(args, tmp);
@@ -178,7 +178,8 @@ TEST(Budget, ShortLimitsInBothModesGivePlansThatNeverContradictThemselves) {
       }
     }
   // The sweep reaches the tour stage and cuts some plans short (how many depends on the
-  // machine's load: the short limits end in the map stage when it is busy).
+  // machine's load: the short limits end in the map stage when it is busy, or before it, since
+  // the limit counts from the process's start).
   EXPECT_GE(plans, 4);
   EXPECT_GE(cut, 1);
 }
